@@ -1,0 +1,213 @@
+"""The ``catchbot`` command line.
+
+Exit status: 0 when every throw asked for is caught, 1 when one is not, 2 for a usage error
+(a one-line message, no traceback)."""
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+EXIT_CAUGHT, EXIT_NOT_CAUGHT, EXIT_USAGE = 0, 1, 2
+
+
+class UsageError(Exception):
+    """A mistake in what the user asked for."""
+
+
+def _finite(name):
+    def parse(text):
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be a number, got {text!r}") from None
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"{name} must be a finite number, got {text!r}")
+        return value
+    return parse
+
+
+def _add_scenario_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("simulation")
+    g.add_argument("--scenario", default="Defaults",
+                   help="a named scenario (catchbot/scenarios/scenarios.yaml); default Defaults")
+    g.add_argument("--scenario-file", help="a YAML file of named scenarios")
+    g.add_argument("--set", dest="overrides", metavar="YAML",
+                   help="YAML applied on top of the scenario, e.g. '{plan: {hold_s: 0.3}}'")
+    g.add_argument("--contact", choices=["hydroelastic", "point"],
+                   help="contact model (default hydroelastic)")
+    g.add_argument("--time-step", type=_finite("--time-step"),
+                   help="plant time step in s (default 0.001)")
+    g.add_argument("--ik", choices=["robust", "thesis"],
+                   help="IK method: robust (damped least squares, exact Jacobian; default) or "
+                        "thesis (Newton-Raphson, forward-difference Jacobian)")
+
+
+def _scenario(args):
+    from catchbot.scenario import load_scenario
+
+    try:
+        scenario = load_scenario(args.scenario, args.scenario_file, args.overrides)
+    except (RuntimeError, ValueError, OSError) as e:
+        raise UsageError(f"bad scenario: {e}") from None
+    if args.contact:
+        scenario.contact.model = args.contact
+    if args.time_step is not None:
+        scenario.plant.time_step = args.time_step
+    if args.ik:
+        scenario.ik.method = args.ik
+    try:
+        scenario.validate()
+    except ValueError as e:
+        raise UsageError(str(e)) from None
+    return scenario
+
+
+def _throw_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("throw")
+    g.add_argument("--speed", type=_finite("--speed"), default=5.2,
+                   help="throw speed in m/s (default 5.2)")
+    g.add_argument("--elevation", type=_finite("--elevation"), default=45.0,
+                   help="throw elevation in deg (default 45)")
+
+
+# ---------------------------------------------------------------------------------------------
+
+
+def cmd_show_arm(args) -> int:
+    from catchbot.render import draw_arm
+
+    out = draw_arm(args.out, html=args.html, renderer=args.renderer)
+    print(f"wrote {out}" + (f" and {args.html}" if args.html else ""))
+    return EXIT_CAUGHT
+
+
+def cmd_catch(args) -> int:
+    from catchbot.ballistics import BallFlightError
+    from catchbot.experiment import Throw, run_catch
+
+    scenario = _scenario(args)
+    try:
+        if args.target is not None:
+            if args.ball_position or args.ball_velocity:
+                raise UsageError("give either --target or --ball-position/--ball-velocity")
+            throw = Throw.at_target(*args.target, speed=args.speed,
+                                    elevation_deg=args.elevation)
+        elif args.ball_position and args.ball_velocity:
+            throw = Throw(list(args.ball_position), list(args.ball_velocity))
+        else:
+            raise UsageError("give --target X H, or both --ball-position and --ball-velocity")
+        throw.validate(scenario)
+    except BallFlightError as e:
+        raise UsageError(str(e)) from None
+
+    meshcat = None
+    if args.html:
+        from pydrake.geometry import Meshcat
+
+        meshcat = Meshcat()
+    run = run_catch(scenario, throw, meshcat=meshcat, html=args.html)
+    result = run.result
+    if args.plots:
+        from catchbot.plots import plot_catch
+
+        plot_catch(run, Path(args.plots))
+    if args.json:
+        print(json.dumps(result.to_dict()))
+    else:
+        print(format_result(result))
+        if args.plots:
+            print(f"plots in {args.plots}/")
+        if args.html:
+            print(f"recording in {args.html}")
+    return EXIT_CAUGHT if result.caught else EXIT_NOT_CAUGHT
+
+
+def format_result(r) -> str:
+    def vec(v):
+        return "(" + ", ".join(f"{x:.3f}" for x in v) + ")" if v is not None else "-"
+
+    def num(x, fmt=".3f"):
+        return format(x, fmt) if x is not None else "-"
+
+    lines = [
+        f"verdict: {r.verdict}" + (f"  ({r.note})" if r.note else ""),
+        f"  catch: t = {num(r.catch_time_s)} s at {vec(r.catch_point_m)} m (W); impact "
+        f"{num(r.impact_time_s)} s; held {num(r.held_from_s)} - {num(r.held_until_s)} s; "
+        f"release {num(r.release_time_s)} s",
+        f"  ball at the end: {vec(r.ball_final_position_m)} m, {r.ball_final_speed_m_s:.3f} m/s;"
+        f" in the bin: {'yes' if r.in_bin else 'no'}",
+        f"  position error: max {r.max_position_error_mm:.2f} mm (before the catch "
+        f"{r.max_position_error_before_catch_mm:.2f}), mean {r.mean_position_error_mm:.2f} mm",
+        f"  orientation error (Euler): max {r.max_orientation_error_deg:.2f} deg (before the "
+        f"catch {r.max_orientation_error_before_catch_deg:.2f}), mean "
+        f"{r.mean_orientation_error_deg:.3f} deg; geodesic max {r.max_geodesic_error_deg:.2f} deg",
+        "  peak torque (N m): " + ", ".join(f"{x:.1f}" for x in r.peak_torque_nm),
+        "  at the impact:     " + ", ".join(f"{x:.1f}" for x in r.impact_torque_nm),
+        f"  ik {r.ik_method} ({num(r.ik_iterations_mean, '.2f')} iterations/step), contact "
+        f"{r.contact_model}, step {r.time_step_s:g} s; catch orientation shortfall "
+        f"{num(r.catch_orientation_shortfall_deg, '.2f')} deg",
+        f"  simulated {r.sim_time_s:.2f} s in {r.wall_time_s:.2f} s of wall time "
+        f"(real-time factor {r.sim_time_s / r.wall_time_s:.2f})",
+    ]
+    return "\n".join(lines)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="catchbot",
+        description="A humanoid arm on Drake that catches a thrown ball (a reproduction of a "
+                    "2013 Purdue MS thesis). World frame W: z up, origin at the shoulder.")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    p = sub.add_parser("show-arm", help="draw the arm at the home pose (PNG, headless)")
+    p.add_argument("--out", default="arm.png", help="PNG file to write (default arm.png)")
+    p.add_argument("--html", help="also write a Meshcat static HTML scene")
+    p.add_argument("--renderer", choices=["vtk", "matplotlib"], default="vtk",
+                   help="Drake's VTK renderer (default) or a matplotlib sketch")
+    p.set_defaults(func=cmd_show_arm)
+
+    p = sub.add_parser("catch", help="simulate one throw and catch")
+    g = p.add_argument_group("what to throw")
+    g.add_argument("--target", nargs=2, type=_finite("--target"), metavar=("X", "H"),
+                   help="the thesis's throw, crossing the catch plane at (X, 0.35, H) m in W")
+    g.add_argument("--ball-position", nargs=3, type=_finite("--ball-position"),
+                   metavar=("X", "Y", "Z"), help="any throw: initial position in W (m)")
+    g.add_argument("--ball-velocity", nargs=3, type=_finite("--ball-velocity"),
+                   metavar=("VX", "VY", "VZ"), help="... and velocity in W (m/s)")
+    _throw_options(p)
+    _add_scenario_options(p)
+    o = p.add_argument_group("output")
+    o.add_argument("--json", action="store_true", help="print one JSON object")
+    o.add_argument("--plots", metavar="DIR", help="write PNG figures (Figs. 6.15-6.20) to DIR")
+    o.add_argument("--html", metavar="FILE", help="write a Meshcat recording (static HTML)")
+    p.set_defaults(func=cmd_catch)
+
+    try:
+        from catchbot.batch import add_grid_parser
+    except ImportError:  # pragma: no cover - the grid is optional while it is being written
+        pass
+    else:
+        add_grid_parser(sub, _add_scenario_options, _throw_options, _finite)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return EXIT_USAGE
+    try:
+        return args.func(args)
+    except UsageError as e:
+        print(f"catchbot {args.command}: error: {e}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("catchbot: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

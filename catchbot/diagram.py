@@ -1,0 +1,251 @@
+"""The catch as a Drake systems diagram: plant and scene graph, ball sensing and prediction, the
+IK trajectory source, PD control (inside the plant) and the grasp, with loggers.
+
+    ball state --> BallSensor --> BallPredictor --catch--> CatchTrajectorySource --+
+                                                   \\--> GraspSequencer ----------+--> plant
+    plant (implicit PD actuators, SAP) <-- desired state [arm q_d, v_d; hand q_d, v_d] <-+
+
+PD control: the arm's Table 5.2 gains (and the digits') are the plant's own PD actuators
+(``JointActuator.set_controller_gains``), which SAP integrates implicitly. The thesis ran its
+explicit PD at a 2e-5 s step; the distal links are so light (forearm 1e-4 kg m^2) that the
+same explicit law evaluated once per 1 ms step is unstable (kp * h^2 / I >> 1), while the
+implicit one is stable at any step. It is the same law: tau = -kp (q - q_d) - kd (v - v_d).
+"""
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import yaml
+from pydrake.geometry import RoleAssign, SceneGraph
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
+from pydrake.multibody.tree import PdControllerGains
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput, MatrixGain, Multiplexer, VectorLogSink
+
+from catchbot.contact import ball_proximity_properties, surface_proximity_properties
+from catchbot.kinematics import JOINT_NAMES, Q_HOME, R_W_T
+from catchbot.metrics import BinGeometry
+from catchbot.scenario import Scenario
+from catchbot.systems import (
+    BallContactMonitor,
+    BallPredictor,
+    BallSensor,
+    CatchTrajectorySource,
+    GraspSequencer,
+)
+
+MODELS_DIR = Path(__file__).resolve().parents[1] / "sdf"
+
+
+#: The bin's inside (sdf/bin.sdf, written by tools/make_models.py): its floor's top face is the
+#: model frame.
+BIN_INNER_SIZE = (0.30, 0.30)  # m, x and y
+BIN_WALL_HEIGHT = 0.15  # m
+
+
+def load_bin_geometry(scenario: Scenario) -> BinGeometry:
+    """Where the bin of a scenario is, for the in-the-bin verdict."""
+    return BinGeometry(np.asarray(scenario.bin_position, dtype=float), BIN_INNER_SIZE,
+                       BIN_WALL_HEIGHT)
+
+
+def model_path(name: str) -> str:
+    """Absolute path of a model in sdf/ (e.g. "catchbot_arm.sdf")."""
+    path = MODELS_DIR / name
+    if not path.exists():
+        raise FileNotFoundError(f"model {path} not found (is catchbot installed from its "
+                                f"repository, `pip install -e .`?)")
+    return str(path)
+
+
+@dataclasses.dataclass(frozen=True)
+class Digit:
+    """One digit of the hand: its actuated (proximal) joint, the joints that follow it, and its
+    open and closed positions (rad, of the proximal joint)."""
+
+    name: str
+    joint: str
+    dependent_joints: tuple[str, ...]
+    multipliers: tuple[float, ...]  # q_dependent = multiplier * q_proximal (coupler constraints)
+    open_rad: float
+    closed_rad: float
+
+    def bodies(self, plant, instance) -> list:
+        """The phalanges: the child bodies of the digit's joints."""
+        return [plant.GetJointByName(j, instance).child_body()
+                for j in (self.joint, *self.dependent_joints)]
+
+
+def load_hand() -> list[Digit]:
+    """The digits as documented in sdf/hand.yaml (written by tools/make_models.py)."""
+    data = yaml.safe_load(Path(model_path("hand.yaml")).read_text())
+    return [Digit(name=name, joint=d["proximal_joint"],
+                  dependent_joints=tuple(d["dependent_joints"]),
+                  multipliers=tuple(float(v["multiplier"])
+                                    for v in d["dependent_joints"].values()),
+                  open_rad=float(d["open_rad"]), closed_rad=float(d["closed_rad"]))
+            for name, d in data["digits"].items()]
+
+
+@dataclasses.dataclass
+class CatchDiagram:
+    """The built diagram and handles to what is inside it."""
+
+    diagram: Diagram
+    plant: MultibodyPlant
+    scene_graph: SceneGraph
+    arm: object  # ModelInstanceIndex
+    ball: object
+    digits: list[Digit]
+    predictor: BallPredictor
+    trajectory_source: CatchTrajectorySource
+    grasp: GraspSequencer
+    contact_monitor: BallContactMonitor
+    loggers: dict[str, VectorLogSink]
+    actuator_joints: list[str]  # joint of each entry of the actuation log, in order
+    arm_q_index: np.ndarray  # where the six arm joints are in the arm's logged positions
+
+    def set_initial_state(self, context, p_WBall, v_WBall, q_arm=Q_HOME) -> None:
+        """Arm at q_arm (the thesis's home pose), hand open, ball at p_WBall moving at v_WBall."""
+        plant_context = self.plant.GetMyMutableContextFromRoot(context)
+        for name, q in zip(JOINT_NAMES, q_arm):
+            self.plant.GetJointByName(name, self.arm).set_angle(plant_context, q)
+        set_hand(self.plant, plant_context, self.arm, self.digits, closed=False)
+        body = self.plant.GetBodyByName("ball", self.ball)
+        self.plant.SetFreeBodyPose(plant_context, body, RigidTransform(np.asarray(p_WBall)))
+        self.plant.SetFreeBodySpatialVelocity(
+            plant_context, body, _spatial_velocity(np.asarray(v_WBall)))
+
+
+def _spatial_velocity(v):
+    from pydrake.multibody.math import SpatialVelocity
+
+    return SpatialVelocity(w=np.zeros(3), v=v)
+
+
+def set_hand(plant, plant_context, arm, digits, closed: bool) -> None:
+    """Put every digit at its open or closed position, the coupled joints consistent with it."""
+    for digit in digits:
+        q = digit.closed_rad if closed else digit.open_rad
+        plant.GetJointByName(digit.joint, arm).set_angle(plant_context, q)
+        for joint, multiplier in zip(digit.dependent_joints, digit.multipliers):
+            plant.GetJointByName(joint, arm).set_angle(plant_context, multiplier * q)
+
+
+def _apply_contact_properties(plant, scene_graph, scenario, ball, others) -> None:
+    """Replace the models' proximity properties with the scenario's contact parameters."""
+    inspector = scene_graph.model_inspector()
+    source = plant.get_source_id()
+    ball_props = ball_proximity_properties(scenario.contact)
+    surface_props = surface_proximity_properties(scenario.contact)
+    for body_index in plant.GetBodyIndices(ball):
+        for g in plant.GetCollisionGeometriesForBody(plant.get_body(body_index)):
+            scene_graph.AssignRole(source, g, ball_props, RoleAssign.kReplace)
+    for instance in others:
+        for body_index in plant.GetBodyIndices(instance):
+            for g in plant.GetCollisionGeometriesForBody(plant.get_body(body_index)):
+                props = surface_props
+                old = inspector.GetProximityProperties(g)
+                if old is None:
+                    continue
+                scene_graph.AssignRole(source, g, props, RoleAssign.kReplace)
+
+
+def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | None = None
+                        ) -> CatchDiagram:
+    """The catch diagram for a scenario. Visualization only when a Meshcat is given."""
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(scenario.plant_config(), builder)
+    parser = Parser(plant)
+    arm = parser.AddModels(model_path("catchbot_arm.sdf"))[0]
+    ball = parser.AddModels(model_path("ball.sdf"))[0]
+    bin_ = parser.AddModels(model_path("bin.sdf"))[0]
+    room = parser.AddModels(model_path("room.sdf"))[0]
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("arm_base", arm),
+                     RigidTransform(RotationMatrix(R_W_T), np.zeros(3)))
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("bin", bin_),
+                     RigidTransform(np.asarray(scenario.bin_position)))
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("room", room),
+                     RigidTransform([0.0, 0.0, scenario.floor_z]))
+    _apply_contact_properties(plant, scene_graph, scenario, ball, [arm, bin_, room])
+
+    digits = load_hand()
+    gains = scenario.arm_gains
+    for name, kp, kd in zip(JOINT_NAMES, gains.kp, gains.kd):
+        actuator = plant.GetJointActuatorByName(name, arm)
+        actuator.set_controller_gains(PdControllerGains(p=kp, d=kd))
+    for digit in digits:
+        plant.GetJointActuatorByName(digit.joint, arm).set_controller_gains(
+            PdControllerGains(p=scenario.hand_gains.kp, d=scenario.hand_gains.kd))
+    plant.Finalize()
+
+    # The desired state of the arm's model instance is [q_d; v_d] in actuator order.
+    actuators = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices(arm)]
+    names = [a.joint().name() for a in actuators]
+    ordered = list(JOINT_NAMES) + [d.joint for d in digits]
+    if sorted(names) != sorted(ordered):
+        raise RuntimeError(f"the arm's actuators {names} are not the joints {ordered}")
+    n = len(ordered)
+    P = np.zeros((2 * n, 2 * n))  # [arm q, arm v, hand q, hand v] -> [q in actuator order, v]
+    for i, joint in enumerate(ordered):
+        k = names.index(joint)
+        src_q, src_v = (i, 6 + i) if i < 6 else (12 + (i - 6), 12 + (n - 6) + (i - 6))
+        P[k, src_q] = 1.0
+        P[n + k, src_v] = 1.0
+    mux = builder.AddNamedSystem("desired_state_mux", Multiplexer([12, 2 * (n - 6)]))
+    order = builder.AddNamedSystem("actuator_order", MatrixGain(P))
+    builder.Connect(mux.get_output_port(), order.get_input_port())
+    builder.Connect(order.get_output_port(), plant.get_desired_state_input_port(arm))
+
+    sensor = builder.AddNamedSystem("ball_sensor", BallSensor())
+    builder.Connect(plant.get_state_output_port(ball), sensor.get_input_port())
+    predictor = builder.AddNamedSystem("ball_predictor", BallPredictor(
+        floor_z=scenario.floor_z))
+    builder.Connect(sensor.get_output_port(), predictor.get_input_port())
+    source = builder.AddNamedSystem("trajectory_source", CatchTrajectorySource(
+        Q_HOME, scenario.plan, scenario.ik, scenario.control_period_s))
+    builder.Connect(predictor.GetOutputPort("catch"), source.GetInputPort("catch"))
+    builder.Connect(source.GetOutputPort("desired_state"), mux.get_input_port(0))
+    grasp = builder.AddNamedSystem("grasp", GraspSequencer(
+        [d.open_rad for d in digits],
+        [d.closed_rad + scenario.grasp.squeeze_rad for d in digits],
+        scenario.grasp.close_lead_s, scenario.grasp.open_delay_s))
+    builder.Connect(predictor.GetOutputPort("catch"), grasp.GetInputPort("catch"))
+    builder.Connect(grasp.GetOutputPort("hand_desired_state"), mux.get_input_port(1))
+
+    groups = {"palm": [plant.GetBodyByName("palm", arm)]}
+    for digit in digits:
+        groups[digit.name] = digit.bodies(plant, arm)
+    monitor = builder.AddNamedSystem("contact_monitor", BallContactMonitor(
+        plant, plant.GetBodyByName("ball", ball), groups))
+    builder.Connect(plant.get_contact_results_output_port(), monitor.get_input_port())
+
+    period = log_period if log_period is not None else scenario.plant.time_step
+    loggers = {
+        "arm_state": LogVectorOutput(plant.get_state_output_port(arm), builder, period),
+        "desired_state": LogVectorOutput(source.GetOutputPort("desired_state"), builder, period),
+        "actuation": LogVectorOutput(plant.get_net_actuation_output_port(arm), builder, period),
+        "ball_state": LogVectorOutput(plant.get_state_output_port(ball), builder, period),
+        "hand_closed": LogVectorOutput(grasp.GetOutputPort("closed"), builder, period),
+        "ball_contacts": LogVectorOutput(monitor.get_output_port(), builder, period),
+    }
+    for name, logger in loggers.items():
+        logger.set_name(f"log_{name}")
+
+    if meshcat is not None:
+        from pydrake.visualization import AddDefaultVisualization
+
+        AddDefaultVisualization(builder, meshcat)
+
+    diagram = builder.Build()
+    diagram.set_name("catchbot")
+    marker = np.zeros(plant.num_positions())
+    for k, name in enumerate(JOINT_NAMES):
+        marker[plant.GetJointByName(name, arm).position_start()] = k + 1
+    in_instance = plant.GetPositionsFromArray(arm, marker)
+    arm_q_index = np.array([int(np.flatnonzero(in_instance == k + 1)[0]) for k in range(6)])
+    return CatchDiagram(diagram, plant, scene_graph, arm, ball, digits, predictor, source,
+                        grasp, monitor, loggers, names, arm_q_index)

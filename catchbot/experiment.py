@@ -1,0 +1,221 @@
+"""One catch, end to end: build the diagram, throw the ball, simulate, measure, judge.
+
+:func:`run_catch` returns a :class:`CatchRun`: the :class:`CatchResult` (the numbers that
+``catchbot catch --json`` prints) and the time series behind them, for plots."""
+
+import dataclasses
+import math
+import time
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+
+from catchbot import metrics
+from catchbot.ballistics import BallFlightError, check_state, plane_crossing, thesis_throw
+from catchbot.diagram import CatchDiagram, build_catch_diagram, load_bin_geometry
+from catchbot.kinematics import JOINT_NAMES, R_W_T
+from catchbot.scenario import Scenario
+
+
+@dataclasses.dataclass
+class Throw:
+    """The ball's initial state in W (m, m/s), and the thesis target it came from, if any."""
+
+    p_WBall: list[float]
+    v_WBall: list[float]
+    target: list[float] | None = None  # (x, h) on the catch plane
+
+    @staticmethod
+    def at_target(x: float, h: float, speed: float = 5.2, elevation_deg: float = 45.0,
+                  plane_y: float = 0.35) -> "Throw":
+        p, v = thesis_throw(x, h, speed, elevation_deg, plane_y)
+        return Throw(p.tolist(), v.tolist(), [x, h])
+
+    def validate(self, scenario: Scenario) -> None:
+        """BallFlightError (a ValueError) when the ball cannot be caught on the plane."""
+        check_state(self.p_WBall, self.v_WBall)
+        plane_crossing(self.p_WBall, self.v_WBall, floor_z=scenario.floor_z)
+
+
+@dataclasses.dataclass
+class CatchResult:
+    """The measurements of one catch (SI units unless the name says otherwise)."""
+
+    verdict: str
+    caught: bool
+    in_bin: bool
+    catch_time_s: float | None
+    catch_point_m: list[float] | None
+    impact_time_s: float | None
+    release_time_s: float | None
+    held_from_s: float | None
+    held_until_s: float | None
+    ball_final_position_m: list[float]
+    ball_final_speed_m_s: float
+    max_position_error_mm: float
+    mean_position_error_mm: float
+    max_position_error_before_catch_mm: float
+    max_orientation_error_deg: float
+    max_orientation_error_before_catch_deg: float
+    mean_orientation_error_deg: float
+    max_geodesic_error_deg: float
+    mean_geodesic_error_deg: float
+    peak_torque_nm: list[float]
+    impact_torque_nm: list[float]
+    catch_orientation_shortfall_deg: float | None
+    ik_method: str
+    ik_iterations_mean: float | None
+    contact_model: str
+    time_step_s: float
+    sim_time_s: float
+    wall_time_s: float
+    p_WBall0: list[float]
+    v_WBall0: list[float]
+    target: list[float] | None = None
+    note: str | None = None
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+@dataclasses.dataclass
+class CatchRun:
+    """A result and the time series it was measured from."""
+
+    result: CatchResult
+    t: np.ndarray  # s
+    position_error: np.ndarray  # m, 3-D distance
+    position_error_xyz: np.ndarray  # m (N, 3), actual - desired in W
+    euler_error: np.ndarray  # rad (N, 3)
+    geodesic_error: np.ndarray  # rad
+    torque: np.ndarray  # N m (N, 6), arm joints in joint order
+    hand_closed: np.ndarray
+    p_WBall: np.ndarray  # (N, 3)
+
+
+def duration_for(scenario: Scenario, t_catch: float | None) -> float:
+    """Simulated time: the thesis's 2.2 s at least, and long enough after the release for the
+    ball to fall and settle in the bin."""
+    if t_catch is None:
+        return scenario.min_duration_s
+    release = t_catch + scenario.grasp.open_delay_s
+    return max(scenario.min_duration_s, release + scenario.settle_time_s)
+
+
+def _nan_to_none(x):
+    return None if x is None or (isinstance(x, float) and not math.isfinite(x)) else x
+
+
+def run_catch(scenario: Scenario, throw: Throw, meshcat=None, html: str | None = None
+              ) -> CatchRun:
+    """Simulate one throw. Raises BallFlightError (a ValueError) for a throw that never
+    reaches the catch plane; every other outcome is a verdict."""
+    scenario.validate()
+    throw.validate(scenario)
+    start = time.perf_counter()
+    crossing = plane_crossing(throw.p_WBall, throw.v_WBall, floor_z=scenario.floor_z)
+    built = build_catch_diagram(scenario, meshcat=meshcat)
+    simulator = Simulator(built.diagram)
+    context = simulator.get_mutable_context()
+    built.set_initial_state(context, throw.p_WBall, throw.v_WBall)
+    duration = duration_for(scenario, crossing.time)
+    if meshcat is not None and html:
+        meshcat.StartRecording(set_transforms_while_recording=False)
+    simulator.Initialize()
+    simulator.AdvanceTo(duration)
+    if meshcat is not None and html:
+        meshcat.StopRecording()
+        meshcat.PublishRecording()
+        with open(html, "w") as f:
+            f.write(meshcat.StaticHtml())
+    wall = time.perf_counter() - start
+    return measure(built, context, scenario, throw, duration, wall)
+
+
+def measure(built: CatchDiagram, context, scenario: Scenario, throw: Throw, duration: float,
+            wall: float) -> CatchRun:
+    """The CatchRun of a finished simulation."""
+    logs = {name: logger.FindLog(context) for name, logger in built.loggers.items()}
+    t = logs["arm_state"].sample_times()
+    q = logs["arm_state"].data()[built.arm_q_index].T
+    record = built.trajectory_source.record(
+        built.trajectory_source.GetMyContextFromRoot(context))
+    plan = record.plan
+    planned = plan is not None and plan.success
+    catch = record.catch if plan is not None else None
+
+    X_actual = metrics.palm_poses(q)
+    if planned:
+        X_desired = np.array([plan.task.X_TP(ti) for ti in t])
+    else:  # the arm holds its start pose
+        X_desired = np.repeat(X_actual[:1], len(t), axis=0)
+    dp, de, dg = metrics.tracking_errors(X_actual, X_desired)
+
+    names = built.actuator_joints
+    actuation = logs["actuation"].data()
+    torque = np.column_stack([actuation[names.index(j)] for j in JOINT_NAMES])
+    ball = logs["ball_state"].data()
+    p_ball = ball[4:7].T
+    v_ball = ball[10:13].T
+    closed = logs["hand_closed"].data()[0]
+    contacts = logs["ball_contacts"].data().T
+    hold = metrics.analyse_hold(t, metrics.ball_in_palm_frame(p_ball, X_actual), contacts,
+                                closed)
+
+    t_catch = float(catch[1]) if catch is not None and catch[0] > 0.5 else None
+    release = t_catch + scenario.grasp.open_delay_s if t_catch is not None else None
+    bin_geometry = load_bin_geometry(scenario)
+    final_speed = float(np.linalg.norm(v_ball[-1]))
+    in_bin = bin_geometry.contains(p_ball[-1], v_ball[-1])
+    verdict = metrics.verdict(planned, hold, release if release else math.inf, in_bin,
+                              scenario.plant.time_step)
+
+    before = t < (min(t_catch, hold.impact_time or math.inf) if t_catch else math.inf)
+    impact = (t >= hold.impact_time) & (t <= hold.impact_time + 0.1) if hold.impact_time \
+        else np.zeros(len(t), dtype=bool)
+    iterations = None
+    if plan is not None and len(plan.joints.iterations) > 1:
+        moving = plan.joints.iterations[plan.joints.iterations > 0]
+        iterations = float(moving.mean()) if len(moving) else 0.0
+    note = None
+    if plan is None:
+        note = built.predictor.last_error or "no catch was predicted"
+    elif not plan.success:
+        note = (f"no IK solution along the path (status {plan.joints.status.value} at "
+                f"t = {plan.joints.failed_at:.3f} s)")
+
+    def deg_max(x):
+        return float(np.degrees(np.max(x))) if len(x) else 0.0
+
+    result = CatchResult(
+        verdict=verdict, caught=verdict == "caught", in_bin=in_bin,
+        catch_time_s=t_catch,
+        catch_point_m=catch[2:5].tolist() if t_catch is not None else None,
+        impact_time_s=hold.impact_time, release_time_s=release,
+        held_from_s=hold.first_held, held_until_s=hold.held_until,
+        ball_final_position_m=p_ball[-1].tolist(), ball_final_speed_m_s=final_speed,
+        max_position_error_mm=1e3 * float(dp.max()),
+        mean_position_error_mm=1e3 * float(dp.mean()),
+        max_position_error_before_catch_mm=1e3 * float(dp[before].max()) if before.any()
+        else 0.0,
+        max_orientation_error_deg=deg_max(np.abs(de).max(axis=1)),
+        max_orientation_error_before_catch_deg=deg_max(np.abs(de[before]).max(axis=1))
+        if before.any() else 0.0,
+        mean_orientation_error_deg=float(np.degrees(np.abs(de).mean())),
+        max_geodesic_error_deg=deg_max(dg),
+        mean_geodesic_error_deg=float(np.degrees(dg.mean())),
+        peak_torque_nm=np.abs(torque).max(axis=0).tolist(),
+        impact_torque_nm=(np.abs(torque[impact]).max(axis=0).tolist() if impact.any()
+                          else [0.0] * 6),
+        catch_orientation_shortfall_deg=_nan_to_none(
+            float(np.degrees(plan.orientation_shortfall)) if plan is not None else None),
+        ik_method=scenario.ik.method, ik_iterations_mean=iterations,
+        contact_model=scenario.contact.model, time_step_s=scenario.plant.time_step,
+        sim_time_s=float(duration), wall_time_s=float(wall),
+        p_WBall0=list(map(float, throw.p_WBall)), v_WBall0=list(map(float, throw.v_WBall)),
+        target=throw.target, note=note)
+    dxyz = (X_actual[:, :3, 3] - X_desired[:, :3, 3]) @ R_W_T.T
+    return CatchRun(result, t, dp, dxyz, de, dg, torque, closed, p_ball)
+
+
+__all__ = ["BallFlightError", "CatchResult", "CatchRun", "Throw", "run_catch"]

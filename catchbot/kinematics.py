@@ -1,0 +1,444 @@
+"""The thesis's arm kinematics: Denavit-Hartenberg table, forward kinematics, ZXZ Euler angles
+and inverse kinematics. Pure numpy; no Drake systems.
+
+Everything here is expressed in the thesis frame T (the DH base, y up), which the SDF model
+exposes as the frame ``arm_base``. Joint positions q are the DH variables q1..q6 of Table 5.1,
+identical to Drake's joint positions of the model ``sdf/catchbot_arm.sdf``.
+
+Two inverse-kinematics methods share one interface (:func:`solve_ik`):
+
+- ``"thesis"``: the thesis's own method, reproduced on purpose (section 5.1.2, Appendix A):
+  Newton-Raphson on the residual (ZXZ Euler angles, palm position) with a forward-difference
+  Jacobian of step 0.12 rad. Its only changes are those that make it well defined: angle residuals
+  are wrapped to (-pi, pi], the stopping test uses the largest *absolute* residual (Appendix A's
+  ``tcheck`` takes the largest signed one), and it stops with a status after ``max_iterations``
+  or when the joints run away instead of looping forever.
+- ``"robust"``: damped least squares on the exact geometric Jacobian with the pose error in
+  SE(3) (position error and the rotation vector of R_desired R^T), a bounded step, joint limits
+  respected by projection, and a clear status when the target cannot be reached.
+"""
+
+import dataclasses
+import enum
+import math
+
+import numpy as np
+
+# ---------------------------------------------------------------------------------------------
+# The DH table (Table 5.1 / Appendix A f()).
+
+
+@dataclasses.dataclass(frozen=True)
+class DhRow:
+    """One row of a standard DH table: T = Rz(theta) Tz(d) Tx(a) Rx(alpha) (eq. 5.1).
+
+    ``joint`` is the index (0..5) of the joint variable that is theta, or None when theta is the
+    fixed value ``theta`` (rad)."""
+
+    a: float  # m
+    alpha: float  # rad
+    d: float  # m
+    theta: float  # rad; fixed value, or the offset added to the joint variable (always 0 here)
+    joint: int | None = None
+
+
+_deg = math.radians
+
+#: Table 5.1, rows in chain order. The a of the fourth row is Appendix A's 0.04743165 m
+#: (Table 5.1 rounds it to 0.0474).
+DH_TABLE: tuple[DhRow, ...] = (
+    DhRow(0.0, _deg(90), 0.0, _deg(90)),  # fixed: T base to shoulder
+    DhRow(0.0, _deg(90), 0.12, 0.0, joint=0),  # q1 Shoulder 1
+    DhRow(0.09, _deg(0), 0.0075, 0.0, joint=1),  # q2 Shoulder 2
+    DhRow(0.04743165, _deg(-90), 0.0, _deg(-90)),  # fixed offset
+    DhRow(0.0, _deg(-90), 0.231, 0.0, joint=2),  # q3 Shoulder 3 (about the upper arm)
+    DhRow(0.012, _deg(0), 0.0, 0.0, joint=3),  # q4 Elbow
+    DhRow(0.061, _deg(0), 0.0, _deg(90)),  # fixed offset
+    DhRow(0.0, _deg(-90), 0.0, _deg(-90)),  # fixed offset
+    DhRow(0.0, _deg(90), 0.19, 0.0, joint=4),  # q5 Forearm (about the forearm)
+    DhRow(0.095, _deg(-90), 0.0, 0.0, joint=5),  # q6 Wrist; the last frame is the palm frame
+)
+
+JOINT_NAMES: tuple[str, ...] = ("shoulder_1", "shoulder_2", "shoulder_3", "elbow", "forearm",
+                                "wrist")
+NUM_JOINTS = 6
+
+#: Section 5.2.1 / Appendix A: upper arm vertical, forearm horizontal, palm up.
+Q_HOME = np.array([0.0, math.pi, -math.pi / 2, -math.pi / 2, 0.0, math.pi / 2])
+
+#: Rotation of the thesis frame T in the world W (z up): x_W = x_T, y_W = -z_T, z_W = y_T.
+R_W_T = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
+
+
+def dh_transform(a: float, alpha: float, d: float, theta: float) -> np.ndarray:
+    """The 4x4 homogeneous transform of one DH row (eq. 5.1)."""
+    ct, st = math.cos(theta), math.sin(theta)
+    ca, sa = math.cos(alpha), math.sin(alpha)
+    return np.array([
+        [ct, -st * ca, st * sa, a * ct],
+        [st, ct * ca, -ct * sa, a * st],
+        [0.0, sa, ca, d],
+        [0.0, 0.0, 0.0, 1.0],
+    ])
+
+
+def _rz(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def row_transform(row: DhRow, q: np.ndarray) -> np.ndarray:
+    theta = row.theta + (q[row.joint] if row.joint is not None else 0.0)
+    return dh_transform(row.a, row.alpha, row.d, theta)
+
+
+def dh_frames(q: np.ndarray) -> list[np.ndarray]:
+    """X_T_Fi for i = 0..len(DH_TABLE): frame 0 is T itself, the last is the palm frame."""
+    frames = [np.eye(4)]
+    for row in DH_TABLE:
+        frames.append(frames[-1] @ row_transform(row, q))
+    return frames
+
+
+def _constant_factors() -> tuple[np.ndarray, ...]:
+    """A0..A6 with X_TP(q) = A0 Rz(q1) A1 Rz(q2) A2 ... Rz(q6) A6: the table with the fixed rows
+    multiplied out once, so that forward kinematics costs six rotations and seven products."""
+    factors = [np.eye(4)]
+    for row in DH_TABLE:
+        if row.joint is None:
+            factors[-1] = factors[-1] @ dh_transform(row.a, row.alpha, row.d, row.theta)
+        else:
+            factors[-1] = factors[-1] @ _rz4(row.theta)
+            factors.append(dh_transform(row.a, row.alpha, row.d, 0.0))
+    return tuple(factors)
+
+
+def _rz4(theta: float) -> np.ndarray:
+    X = np.eye(4)
+    X[:3, :3] = _rz(theta)
+    return X
+
+
+def _joint_frames(q) -> tuple[list[np.ndarray], np.ndarray]:
+    """The frames whose z axes are the six joint axes (before each joint's rotation), and X_TP."""
+    frames = []
+    X = _FACTORS[0]
+    for k in range(NUM_JOINTS):
+        frames.append(X)
+        c, s = math.cos(q[k]), math.sin(q[k])
+        Xr = X.copy()
+        Xr[:, 0] = c * X[:, 0] + s * X[:, 1]
+        Xr[:, 1] = c * X[:, 1] - s * X[:, 0]
+        X = Xr @ _FACTORS[k + 1]
+    return frames, X
+
+
+def forward_kinematics(q: np.ndarray) -> np.ndarray:
+    """X_TP: the 4x4 pose of the palm frame P in the thesis frame T for joint positions q (rad).
+
+    The same product as :func:`dh_frames` (a test checks it), evaluated with the fixed rows
+    multiplied out in advance."""
+    return _joint_frames(q)[1]
+
+
+def _jacobian_from_frames(frames: list[np.ndarray], X: np.ndarray) -> np.ndarray:
+    # A DH joint turns about the z axis of the frame before its row.
+    z = np.array([F[:3, 2] for F in frames])  # (6, 3)
+    r = X[:3, 3] - np.array([F[:3, 3] for F in frames])
+    v = np.column_stack([z[:, 1] * r[:, 2] - z[:, 2] * r[:, 1],
+                         z[:, 2] * r[:, 0] - z[:, 0] * r[:, 2],
+                         z[:, 0] * r[:, 1] - z[:, 1] * r[:, 0]])
+    return np.vstack([z.T, v.T])
+
+
+def geometric_jacobian(q: np.ndarray) -> np.ndarray:
+    """J (6x6) with [w_TP; v_TP] = J qdot, expressed in T, v of the palm frame's origin.
+
+    Rows 0-2 angular, rows 3-5 translational (Drake's spatial-velocity order)."""
+    return _jacobian_from_frames(*_joint_frames(np.asarray(q, dtype=float)))
+
+
+_FACTORS = _constant_factors()
+
+
+# ---------------------------------------------------------------------------------------------
+# ZXZ Euler angles exactly as Appendix A's f() codes them.
+
+
+def euler_from_rotation(R: np.ndarray) -> np.ndarray:
+    """(theta, phi, gamma) of Appendix A f(): theta = acos(R33), phi = atan2(R31, R32),
+    gamma = atan2(R13, R23) (rad). The order is the thesis's (its posRot[0..2]).
+
+    Note that f()'s alternative branch for R33 = 0 (eq. 5.5-5.7) can never run (its test is
+    ``|cos(theta)| >= 0``), so it is not reproduced. The angles are singular where
+    R33 = +-1 (palm normal along z_T)."""
+    theta = math.acos(max(-1.0, min(1.0, R[2, 2])))
+    phi = math.atan2(R[2, 0], R[2, 1])
+    gamma = math.atan2(R[0, 2], R[1, 2])
+    return np.array([theta, phi, gamma])
+
+
+def _rx(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def rotation_from_euler(euler: np.ndarray) -> np.ndarray:
+    """Inverse of :func:`euler_from_rotation`: R = Rz(pi - gamma) Rx(theta) Rz(phi).
+
+    (With R = Rz(a) Rx(theta) Rz(b): R31 = sin(theta) sin(b), R32 = sin(theta) cos(b),
+    R13 = sin(a) sin(theta), R23 = -cos(a) sin(theta); hence b = phi and a = pi - gamma.)"""
+    theta, phi, gamma = euler
+    return _rz(math.pi - gamma) @ _rx(theta) @ _rz(phi)
+
+
+def wrap_angle(a):
+    """Wrap angle(s) to [-pi, pi)."""
+    return (np.asarray(a) + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def pose_to_task(X: np.ndarray) -> np.ndarray:
+    """The thesis's six task-space components (theta, phi, gamma, px, py, pz) of a pose in T."""
+    return np.concatenate([euler_from_rotation(X[:3, :3]), X[:3, 3]])
+
+
+def task_to_pose(x: np.ndarray) -> np.ndarray:
+    X = np.eye(4)
+    X[:3, :3] = rotation_from_euler(x[:3])
+    X[:3, 3] = x[3:]
+    return X
+
+
+def thesis_residual(q: np.ndarray, x_desired: np.ndarray) -> np.ndarray:
+    """Appendix A f(q, posRot): current minus desired task components, angles wrapped."""
+    f = pose_to_task(forward_kinematics(q)) - x_desired
+    f[:3] = wrap_angle(f[:3])
+    return f
+
+
+# ---------------------------------------------------------------------------------------------
+# Joint limits.
+
+
+@dataclasses.dataclass(frozen=True)
+class JointLimits:
+    """Position limits (rad) of the six arm joints, in joint order."""
+
+    lower: tuple[float, ...]
+    upper: tuple[float, ...]
+
+    def contains(self, q: np.ndarray, margin: float = 0.0) -> bool:
+        q = np.asarray(q)
+        return bool(np.all(q >= np.asarray(self.lower) - margin)
+                    and np.all(q <= np.asarray(self.upper) + margin))
+
+    def clip(self, q: np.ndarray) -> np.ndarray:
+        return np.clip(q, self.lower, self.upper)
+
+
+#: Limits a human arm would have, as seen by this joint layout (documented in sdf/README.md and
+#: written into the SDF): wide enough for the home pose, the 30 thesis catch poses and the drop.
+ARM_JOINT_LIMITS = JointLimits(
+    lower=(-0.5, 1.5, -3.7, -3.0, -1.3, -1.3),
+    upper=(2.9, 4.0, -0.9, -0.4, 1.8, 1.9),
+)
+
+
+# ---------------------------------------------------------------------------------------------
+# Inverse kinematics.
+
+
+class IkStatus(enum.Enum):
+    CONVERGED = "converged"
+    MAX_ITERATIONS = "max_iterations"  # no convergence within the iteration budget
+    DIVERGED = "diverged"  # the thesis's method ran away (joint step or angle too large)
+    JOINT_LIMITS = "joint_limits"  # the nearest pose within the limits is not the target
+    UNREACHABLE = "unreachable"  # the target is outside the workspace (stalled far from it)
+
+
+@dataclasses.dataclass
+class IkConfig:
+    """Settings of :func:`solve_ik`."""
+
+    method: str = "robust"  # "robust" (damped least squares, exact Jacobian) or "thesis"
+    tolerance: float = 2.5e-4  # thesis: on every residual component, m and rad alike
+    max_iterations: int = 50
+    fd_step: float = 0.12  # rad; the thesis's forward-difference step ("thesis" only)
+    damping: float = 1e-3  # damped-least-squares lambda ("robust"; m or rad)
+    max_step: float = 0.3  # rad; largest joint change per iteration ("robust")
+    respect_joint_limits: bool = True
+
+    def validate(self) -> None:
+        if self.method not in IK_METHODS:
+            raise ValueError(f"ik method {self.method!r} is not one of {sorted(IK_METHODS)}")
+        for name in ("tolerance", "fd_step", "max_step"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"ik {name} must be a positive number, got {value!r}")
+        if self.max_iterations < 1:
+            raise ValueError(f"ik max_iterations must be >= 1, got {self.max_iterations}")
+        if not (math.isfinite(self.damping) and self.damping >= 0):
+            raise ValueError(f"ik damping must be >= 0, got {self.damping!r}")
+
+
+@dataclasses.dataclass
+class IkResult:
+    q: np.ndarray  # the solution, or the last iterate when not converged
+    status: IkStatus
+    iterations: int
+    position_error: float  # m, |p(q) - p_desired|
+    rotation_error: float  # rad, geodesic angle between R(q) and R_desired
+
+    @property
+    def success(self) -> bool:
+        """True when the palm frame is at the target within the tolerance."""
+        return self.status is IkStatus.CONVERGED
+
+
+def pose_error(X: np.ndarray, X_desired: np.ndarray) -> tuple[float, float]:
+    """(position error m, geodesic rotation angle rad) between two poses."""
+    dp = float(np.linalg.norm(X[:3, 3] - X_desired[:3, 3]))
+    R_err = X_desired[:3, :3] @ X[:3, :3].T
+    c = (np.trace(R_err) - 1.0) / 2.0
+    return dp, math.acos(max(-1.0, min(1.0, c)))
+
+
+def _rotation_vector(R: np.ndarray) -> np.ndarray:
+    """log(R) as a rotation vector (axis * angle), robust near 0 and pi."""
+    c = (np.trace(R) - 1.0) / 2.0
+    angle = math.acos(max(-1.0, min(1.0, c)))
+    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    if angle < 1e-9:
+        return 0.5 * w
+    if math.pi - angle < 1e-6:
+        # Near pi: the axis is the column of R + I with the largest norm.
+        B = R + np.eye(3)
+        axis = B[:, int(np.argmax(np.linalg.norm(B, axis=0)))]
+        return angle * axis / np.linalg.norm(axis)
+    return angle / (2.0 * math.sin(angle)) * w
+
+
+def _result(q, status, iterations, X_desired) -> IkResult:
+    dp, dr = pose_error(forward_kinematics(q), X_desired)
+    return IkResult(np.asarray(q, dtype=float), status, iterations, dp, dr)
+
+
+def _solve_thesis(X_desired, q0, config: IkConfig, limits: JointLimits) -> IkResult:
+    x_d = pose_to_task(X_desired)
+    q = np.array(q0, dtype=float)
+    f = thesis_residual(q, x_d)
+    for it in range(config.max_iterations + 1):
+        if np.max(np.abs(f)) <= config.tolerance:
+            status = IkStatus.CONVERGED
+            if config.respect_joint_limits and not limits.contains(q, margin=1e-9):
+                status = IkStatus.JOINT_LIMITS
+            return _result(q, status, it, X_desired)
+        if it == config.max_iterations:
+            break
+        J = np.empty((6, 6))
+        for j in range(6):
+            q_step = q.copy()
+            q_step[j] += config.fd_step
+            J[:, j] = (thesis_residual(q_step, x_d) - f) / config.fd_step
+        try:
+            dq = np.linalg.solve(J, f)
+        except np.linalg.LinAlgError:
+            return _result(q, IkStatus.DIVERGED, it, X_desired)
+        q = q - dq
+        if not np.all(np.isfinite(q)) or np.max(np.abs(q - q0)) > 4.0 * math.pi:
+            return _result(q, IkStatus.DIVERGED, it + 1, X_desired)
+        f = thesis_residual(q, x_d)
+    return _result(q, IkStatus.MAX_ITERATIONS, config.max_iterations, X_desired)
+
+
+def _dls_iterate(X_desired, q, config: IkConfig, limits: JointLimits, max_iterations: int):
+    """Damped-least-squares iterations from q. Returns (q, iterations, stalled)."""
+    lam2 = config.damping**2
+    last_cost = math.inf
+    stall = 0
+    for it in range(max_iterations + 1):
+        frames, X = _joint_frames(q)
+        e = np.concatenate([_rotation_vector(X_desired[:3, :3] @ X[:3, :3].T),
+                            X_desired[:3, 3] - X[:3, 3]])
+        if (max(float(np.linalg.norm(e[:3])), float(np.linalg.norm(e[3:]))) <= config.tolerance
+                or it == max_iterations):
+            return q, it, False
+        cost = float(e @ e)
+        stall = stall + 1 if cost > (1.0 - 1e-4) * last_cost else 0
+        if stall >= 4:
+            return q, it, True
+        last_cost = min(cost, last_cost)
+        J = _jacobian_from_frames(frames, X)
+        free = np.ones(6, dtype=bool)
+        for _ in range(2):
+            # Joints pushed against a limit are held there; the free ones make up for them.
+            Jf = J[:, free]
+            dq = np.zeros(6)
+            dq[free] = Jf.T @ np.linalg.solve(Jf @ Jf.T + lam2 * np.eye(6), e)
+            step = float(np.max(np.abs(dq)))
+            if step > config.max_step:
+                dq *= config.max_step / step
+            if not config.respect_joint_limits:
+                break
+            q_new = q + dq
+            blocked = ((q_new < limits.lower) | (q_new > limits.upper)) & free
+            if not np.any(blocked):
+                break
+            free &= ~blocked
+        q = q + dq
+        if config.respect_joint_limits:
+            q = limits.clip(q)
+    return q, max_iterations, False
+
+
+def _solve_robust(X_desired, q0, config: IkConfig, limits: JointLimits) -> IkResult:
+    q = np.array(q0, dtype=float)
+    if config.respect_joint_limits:
+        q = limits.clip(q)
+    q, it, stalled = _dls_iterate(X_desired, q, config, limits, config.max_iterations)
+    result = _result(q, IkStatus.CONVERGED, it, X_desired)
+    if max(result.position_error, result.rotation_error) <= config.tolerance:
+        return result
+    result.status = IkStatus.MAX_ITERATIONS
+    if stalled:
+        # Stuck: against the joint limits if the same target is reached without them, else
+        # outside the workspace.
+        result.status = IkStatus.UNREACHABLE
+        if config.respect_joint_limits:
+            free = _solve_robust(X_desired, q, dataclasses.replace(
+                config, respect_joint_limits=False), limits)
+            if free.success:
+                result.status = IkStatus.JOINT_LIMITS
+    return result
+
+
+IK_METHODS = {"thesis": _solve_thesis, "robust": _solve_robust}
+
+
+def solve_ik(X_desired: np.ndarray, q_seed: np.ndarray, config: IkConfig = IkConfig(),
+             limits: JointLimits = ARM_JOINT_LIMITS) -> IkResult:
+    """Joint positions q (rad) that put the palm frame at X_desired (4x4, in T), from q_seed.
+
+    Never raises for an unreachable target: the result's ``status`` says what happened."""
+    return IK_METHODS[config.method](np.asarray(X_desired, dtype=float), q_seed, config, limits)
+
+
+# ---------------------------------------------------------------------------------------------
+# Frame helpers.
+
+
+def X_W_T() -> np.ndarray:
+    """Pose of the thesis frame T (arm_base) in the world W: same origin, rotated by R_W_T."""
+    X = np.eye(4)
+    X[:3, :3] = R_W_T
+    return X
+
+
+def to_world(X_T: np.ndarray) -> np.ndarray:
+    return X_W_T() @ X_T
+
+
+def to_thesis(X_W: np.ndarray) -> np.ndarray:
+    X_T_W = np.eye(4)
+    X_T_W[:3, :3] = R_W_T.T
+    return X_T_W @ X_W

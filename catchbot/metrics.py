@@ -1,0 +1,120 @@
+"""Measurements of one catch from its logs (thesis section 6.2-6.3) and its verdict.
+
+Pure numpy on arrays: tracking errors of the palm frame against the planned task path, the
+actuator torques, and whether the ball was held from the impact until the release and ended at
+rest in the bin."""
+
+import dataclasses
+import math
+
+import numpy as np
+
+from catchbot.kinematics import R_W_T, euler_from_rotation, forward_kinematics, wrap_angle
+
+BALL_RADIUS = 0.025  # m
+
+#: Where the ball's centre is when the closed hand holds it, in the palm frame P (m): over the
+#: palm face (z_P = -0.025), under the closed fingers, between the thumb and the little finger.
+#: A box in all three axes, so that a ball beside or above the hand is not "held".
+HOLD_REGION_P = {"x": (-0.075, 0.085), "y": (-0.075, 0.075), "z": (-0.035, 0.075)}
+
+VERDICTS = ("caught", "dropped", "missed", "not_in_bin", "unreachable")
+
+
+@dataclasses.dataclass
+class BinGeometry:
+    """The open box the ball is dropped into: its floor centre in W and inner sizes (m)."""
+
+    floor_center: np.ndarray  # top face of the bin's floor, W
+    inner_size_xy: tuple[float, float]
+    wall_height: float
+
+    def contains(self, p_WBall: np.ndarray, v_WBall: np.ndarray, gravity: float = 9.81,
+                 tolerance: float = 0.005) -> bool:
+        """The ball (centre p_WBall, m) is inside the bin and stays there: within the walls, on
+        or above the floor, and too slow (v_WBall, m/s) to climb over the rim. (A ball rolling on
+        the bin's floor is in the bin; Drake has no rolling resistance to stop it.)"""
+        d = np.asarray(p_WBall) - self.floor_center
+        half_x, half_y = self.inner_size_xy[0] / 2, self.inner_size_xy[1] / 2
+        speed2 = float(np.dot(v_WBall, v_WBall))
+        lowest_over_rim = d[2] - BALL_RADIUS + speed2 / (2.0 * gravity) - self.wall_height
+        return bool(abs(d[0]) <= half_x - BALL_RADIUS + tolerance
+                    and abs(d[1]) <= half_y - BALL_RADIUS + tolerance
+                    and d[2] >= BALL_RADIUS - 0.02
+                    and lowest_over_rim < 0.0)
+
+
+def palm_poses(q: np.ndarray) -> np.ndarray:
+    """X_TP (N, 4, 4) for joint positions q (N, 6)."""
+    return np.array([forward_kinematics(qi) for qi in q])
+
+
+def tracking_errors(X_actual: np.ndarray, X_desired: np.ndarray):
+    """Per sample: position error (m, 3-D distance), Euler-angle errors (N, 3) rad (wrapped,
+    the thesis's measure), geodesic rotation angle (rad)."""
+    dp = np.linalg.norm(X_actual[:, :3, 3] - X_desired[:, :3, 3], axis=1)
+    euler = np.empty((len(X_actual), 3))
+    geodesic = np.empty(len(X_actual))
+    for i, (Xa, Xd) in enumerate(zip(X_actual, X_desired)):
+        euler[i] = wrap_angle(euler_from_rotation(Xa[:3, :3]) - euler_from_rotation(Xd[:3, :3]))
+        c = (np.trace(Xd[:3, :3].T @ Xa[:3, :3]) - 1.0) / 2.0
+        geodesic[i] = math.acos(max(-1.0, min(1.0, c)))
+    return dp, euler, geodesic
+
+
+def ball_in_palm_frame(p_WBall: np.ndarray, X_TP: np.ndarray) -> np.ndarray:
+    """The ball's centre (N, 3) in the palm frame, from W positions and palm poses in T."""
+    p_T = p_WBall @ R_W_T  # R_W_T^T p_W, row-wise
+    return np.einsum("nji,nj->ni", X_TP[:, :3, :3], p_T - X_TP[:, :3, 3])
+
+
+def in_hold_region(p_P: np.ndarray) -> np.ndarray:
+    ok = np.ones(len(p_P), dtype=bool)
+    for axis, (lo, hi) in zip(range(3), HOLD_REGION_P.values()):
+        ok &= (p_P[:, axis] >= lo) & (p_P[:, axis] <= hi)
+    return ok
+
+
+@dataclasses.dataclass
+class HoldAnalysis:
+    impact_time: float | None  # s, first touch of the hand
+    first_held: float | None  # s
+    held_until: float | None  # s, end of the hold that started at first_held
+
+
+def analyse_hold(t, p_P, contacts, hand_closed) -> HoldAnalysis:
+    """When the hand held the ball.
+
+    contacts (N, 7): [palm, five digits, other] touching the ball. Held at a sample: the hand
+    is commanded closed, the ball's centre is in HOLD_REGION_P, and it touches the palm or at
+    least two digits. The hold lasts while the centre stays in the region (contacts may break
+    for an instant as the ball settles in the closed hand)."""
+    hand_touch = (contacts[:, 0] > 0.5) | (contacts[:, 1:6].sum(axis=1) > 0.5)
+    impact = np.flatnonzero(hand_touch)
+    impact_time = float(t[impact[0]]) if len(impact) else None
+    grip = (contacts[:, 0] > 0.5) | (contacts[:, 1:6].sum(axis=1) >= 2)
+    region = in_hold_region(p_P)
+    held = region & grip & (hand_closed > 0.5)
+    first = np.flatnonzero(held)
+    if not len(first):
+        return HoldAnalysis(impact_time, None, None)
+    i0 = first[0]
+    out = np.flatnonzero(~region[i0:])
+    i1 = i0 + (out[0] - 1 if len(out) else len(region) - 1 - i0)
+    # The last sample of the hold that still has grip (the ball may leave the region later).
+    gripped = np.flatnonzero(grip[i0:i1 + 1])
+    i_last = i0 + gripped[-1]
+    return HoldAnalysis(impact_time, float(t[i0]), float(t[i_last]))
+
+
+def verdict(planned: bool, hold: HoldAnalysis, release_time: float, in_bin: bool,
+            time_step: float) -> str:
+    """caught / dropped / missed / not_in_bin / unreachable (see the README)."""
+    if not planned:
+        return "unreachable"
+    if hold.first_held is None:
+        return "missed"
+    # Held up to the release command: the fingers take a few steps to open.
+    if hold.held_until < release_time - 2.0 * time_step:
+        return "dropped"
+    return "caught" if in_bin else "not_in_bin"

@@ -1,0 +1,125 @@
+"""Pictures of the arm, headless: Drake's VTK renderer, or a matplotlib sketch of the DH chain."""
+
+from pathlib import Path
+
+import numpy as np
+
+from catchbot.kinematics import JOINT_NAMES, Q_HOME, R_W_T, dh_frames
+
+
+def _scene(q_arm=Q_HOME, meshcat=None):
+    """A diagram of the scene (arm, bin, room) with a VTK renderer, at the arm pose q_arm."""
+    from pydrake.geometry import MakeRenderEngineVtk, RenderEngineVtkParams
+    from pydrake.math import RigidTransform, RotationMatrix
+    from pydrake.multibody.parsing import Parser
+    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+    from pydrake.systems.framework import DiagramBuilder
+
+    from catchbot.diagram import load_hand, model_path, set_hand
+    from catchbot.scenario import Scenario
+
+    scenario = Scenario()
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=1e-3), builder)
+    scene_graph.AddRenderer("vtk", MakeRenderEngineVtk(RenderEngineVtkParams()))
+    parser = Parser(plant)
+    arm = parser.AddModels(model_path("catchbot_arm.sdf"))[0]
+    bin_ = parser.AddModels(model_path("bin.sdf"))[0]
+    room = parser.AddModels(model_path("room.sdf"))[0]
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("arm_base", arm),
+                     RigidTransform(RotationMatrix(R_W_T), np.zeros(3)))
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("bin", bin_),
+                     RigidTransform(np.asarray(scenario.bin_position)))
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("room", room),
+                     RigidTransform([0.0, 0.0, scenario.floor_z]))
+    plant.Finalize()
+    if meshcat is not None:
+        from pydrake.visualization import AddDefaultVisualization
+
+        AddDefaultVisualization(builder, meshcat)
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    for name, q in zip(JOINT_NAMES, q_arm):
+        plant.GetJointByName(name, arm).set_angle(plant_context, q)
+    set_hand(plant, plant_context, arm, load_hand(), closed=False)
+    return diagram, plant, scene_graph, context
+
+
+def render_vtk(out: Path, q_arm=Q_HOME, width: int = 960, height: int = 720) -> None:
+    """A colour image of the scene from the front right, written as PNG."""
+    import matplotlib.pyplot as plt
+    from pydrake.geometry import ClippingRange, ColorRenderCamera, RenderCameraCore
+    from pydrake.math import RigidTransform
+    from pydrake.systems.sensors import CameraInfo
+
+    diagram, plant, scene_graph, context = _scene(q_arm)
+    core = RenderCameraCore("vtk", CameraInfo(width, height, np.radians(45.0)),
+                            ClippingRange(0.05, 20.0), RigidTransform())
+    camera = ColorRenderCamera(core, False)
+    eye = np.array([1.25, 1.35, 0.35])
+    target = np.array([0.08, 0.12, -0.3])
+    X_WC = RigidTransform(_look_at(eye, target), eye)
+    query = scene_graph.get_query_output_port().Eval(
+        scene_graph.GetMyContextFromRoot(context))
+    image = query.RenderColorImage(camera, scene_graph.world_frame_id(), X_WC)
+    plt.imsave(str(out), np.array(image.data)[:, :, :3])
+
+
+def _look_at(eye, target):
+    """R_WC of a camera at eye looking at target (Drake cameras: +z forward, +y down)."""
+    from pydrake.math import RotationMatrix
+
+    z = target - eye
+    z /= np.linalg.norm(z)
+    x = np.cross(z, [0.0, 0.0, 1.0])
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    return RotationMatrix(np.column_stack([x, y, z]))
+
+
+def render_matplotlib(out: Path, q_arm=Q_HOME) -> None:
+    """A sketch of the DH chain (joint origins and the palm frame) in W."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    frames = [np.block([[R_W_T, np.zeros((3, 1))], [0, 0, 0, 1]]) @ F for F in dh_frames(q_arm)]
+    p = np.array([F[:3, 3] for F in frames])
+    fig = plt.figure(figsize=(6, 6))
+    ax = fig.add_subplot(projection="3d")
+    ax.plot(p[:, 0], p[:, 1], p[:, 2], "o-", color="tab:grey", lw=4)
+    palm = frames[-1]
+    for axis, colour in zip(range(3), ("r", "g", "b")):
+        tip = palm[:3, 3] + 0.08 * palm[:3, axis]
+        ax.plot(*np.column_stack([palm[:3, 3], tip]), color=colour, lw=2)
+    ax.set_xlabel("x_W (m)")
+    ax.set_ylabel("y_W (m)")
+    ax.set_zlabel("z_W (m)")
+    ax.set_box_aspect((1, 1, 1))
+    ax.set_xlim(-0.3, 0.4)
+    ax.set_ylim(-0.2, 0.5)
+    ax.set_zlim(-0.5, 0.2)
+    ax.set_title("catchbot arm, home pose (palm frame: x red, y green, z blue)")
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+
+
+def draw_arm(out="arm.png", html: str | None = None, renderer: str = "vtk",
+             q_arm=Q_HOME) -> Path:
+    """Draw the arm at q_arm (the home pose) to a PNG; optionally a Meshcat static HTML too."""
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    if renderer == "vtk":
+        render_vtk(out, q_arm)
+    else:
+        render_matplotlib(out, q_arm)
+    if html:
+        from pydrake.geometry import Meshcat
+
+        meshcat = Meshcat()
+        diagram, _, _, context = _scene(q_arm, meshcat=meshcat)
+        diagram.ForcedPublish(context)
+        Path(html).write_text(meshcat.StaticHtml())
+    return out

@@ -1,0 +1,203 @@
+"""The grid's summary, its side-by-side table with the thesis (section 6.3) and its figures
+(Figs. 6.21-6.22, peak torques, a map of the catch plane by verdict)."""
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from catchbot.kinematics import JOINT_NAMES
+
+VERDICT_COLOURS = {"caught": "tab:green", "dropped": "tab:orange", "missed": "tab:red",
+                   "not_in_bin": "gold", "unreachable": "tab:grey", "error": "black"}
+
+
+def _float(row, key):
+    value = row.get(key)
+    if value in (None, "", "None"):
+        return math.nan
+    return float(value)
+
+
+def _column(rows, key):
+    return np.array([_float(r, key) for r in rows])
+
+
+def summarize(rows: list[dict], wall_time_s: float | None = None, workers: int | None = None
+              ) -> dict:
+    """The grid's figures, measured the thesis's way: max over every test of each test's max,
+    mean over tests of each test's mean (every test simulates the same length)."""
+    n = len(rows)
+    caught = sum(r.get("caught") in (True, "True") for r in rows)
+    ok = [r for r in rows if r.get("verdict") not in ("error", "unreachable")]
+
+    def agg(key, how):
+        values = _column(ok, key)
+        values = values[np.isfinite(values)]
+        return float(how(values)) if len(values) else None
+
+    impact = np.array([[_float(r, f"impact_torque_nm_{k}") for k in range(6)] for r in ok]) \
+        if ok else np.zeros((0, 6))
+    peak = np.array([[_float(r, f"peak_torque_nm_{k}") for k in range(6)] for r in ok]) \
+        if ok else np.zeros((0, 6))
+    wall = _column(ok, "wall_time_s")
+    sim = _column(ok, "sim_time_s")
+    verdicts = {}
+    for r in rows:
+        verdicts[r.get("verdict")] = verdicts.get(r.get("verdict"), 0) + 1
+    return {
+        "throws": n,
+        "caught": caught,
+        "in_bin": sum(r.get("in_bin") in (True, "True") for r in rows),
+        "verdicts": verdicts,
+        "errors": [{"test": r["test"], "error": r.get("error")} for r in rows
+                   if r.get("error")],
+        "max_position_error_mm": agg("max_position_error_mm", np.max),
+        "max_position_error_before_catch_mm": agg("max_position_error_before_catch_mm", np.max),
+        "mean_position_error_mm": agg("mean_position_error_mm", np.mean),
+        "max_orientation_error_deg": agg("max_orientation_error_deg", np.max),
+        "max_orientation_error_before_catch_deg": agg("max_orientation_error_before_catch_deg",
+                                                      np.max),
+        "mean_orientation_error_deg": agg("mean_orientation_error_deg", np.mean),
+        "max_geodesic_error_deg": agg("max_geodesic_error_deg", np.max),
+        "max_impact_torque_nm": dict(zip(JOINT_NAMES, np.nanmax(impact, axis=0).tolist()))
+        if len(impact) else None,
+        "max_peak_torque_nm": dict(zip(JOINT_NAMES, np.nanmax(peak, axis=0).tolist()))
+        if len(peak) else None,
+        "max_catch_orientation_shortfall_deg": agg("catch_orientation_shortfall_deg", np.max),
+        "mean_wall_time_per_throw_s": float(np.mean(wall)) if len(wall) else None,
+        "mean_real_time_factor": float(np.mean(sim / wall)) if len(wall) else None,
+        "total_wall_time_s": wall_time_s,
+        "workers": workers,
+    }
+
+
+def comparison_table(s: dict) -> str:
+    """Markdown: each figure of the thesis's section 6.3 beside the project's."""
+
+    def mm(x):
+        return f"{x:.1f} mm" if x is not None else "-"
+
+    def deg(x, digits=2):
+        return f"{x:.{digits}f} deg" if x is not None else "-"
+
+    torque = s.get("max_impact_torque_nm") or {}
+    rows = [
+        ("catch rate", "30 / 30 caught, dropped in the bin",
+         f"{s['caught']} / {s['throws']} caught, in the bin"),
+        ("max position error (whole run)", "13.6 mm", mm(s["max_position_error_mm"])),
+        ("max position error before the catch", "8.4 mm",
+         mm(s["max_position_error_before_catch_mm"])),
+        ("mean position error", "3.3 mm (3.5 in the abstract)",
+         f"{s['mean_position_error_mm']:.2f} mm" if s["mean_position_error_mm"] is not None
+         else "-"),
+        ("max orientation error (Euler)", "4.3 deg", deg(s["max_orientation_error_deg"])),
+        ("max orientation error before the catch", "4.3 deg",
+         deg(s["max_orientation_error_before_catch_deg"])),
+        ("mean orientation error (Euler)", "0.27 deg (0.3 in the abstract)",
+         deg(s["mean_orientation_error_deg"], 3)),
+        ("impact torque, shoulder 1 / elbow", "above 200 N m",
+         f"{torque.get('shoulder_1', math.nan):.0f} / {torque.get('elbow', math.nan):.0f} N m"
+         if torque else "-"),
+        ("time per 2.2 s simulation", "about 45 min of CPU (i7, 2.93 GHz)",
+         f"{s['mean_wall_time_per_throw_s']:.1f} s wall per throw"
+         if s["mean_wall_time_per_throw_s"] else "-"),
+    ]
+    if s.get("total_wall_time_s") is not None:
+        rows.append(("whole grid", "22.5 h of CPU",
+                     f"{s['total_wall_time_s']:.1f} s wall ({s.get('workers') or 'all'} "
+                     f"workers)"))
+    lines = ["| measure | thesis (section 6.3) | catchbot |", "| --- | --- | --- |"]
+    lines += [f"| {a} | {b} | {c} |" for a, b, c in rows]
+    return "\n".join(lines)
+
+
+def plot_grid(rows: list[dict], out_dir: Path) -> list[Path]:
+    """Figures of the grid: errors per test (Figs. 6.21, 6.22), peak torques, verdict map."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out_dir = Path(out_dir)
+    tests = np.array([int(r["test"]) for r in rows])
+    written = []
+    for name, keys, unit, title in (
+            ("position_error_per_test.png", ("max_position_error_mm", "mean_position_error_mm"),
+             "mm", "Position error per test (cf. Fig. 6.21)"),
+            ("orientation_error_per_test.png",
+             ("max_orientation_error_deg", "mean_orientation_error_deg"), "deg",
+             "Orientation error per test (cf. Fig. 6.22)")):
+        fig, ax = plt.subplots(figsize=(9, 3.8))
+        width = 0.4
+        for k, (key, label) in enumerate(zip(keys, ("max", "mean"))):
+            ax.bar(tests + (k - 0.5) * width, _column(rows, key), width, label=label)
+        ax.set(xlabel="test number (6 i + j + 1)", ylabel=unit, title=title)
+        ax.set_xticks(tests)
+        ax.tick_params(axis="x", labelsize=7)
+        ax.legend()
+        ax.grid(axis="y", alpha=0.3)
+        written.append(out_dir / name)
+        fig.savefig(written[-1], dpi=110, bbox_inches="tight")
+        plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(9, 3.8))
+    width = 0.8 / 6
+    for k, joint in enumerate(JOINT_NAMES):
+        ax.bar(tests + (k - 2.5) * width, _column(rows, f"peak_torque_nm_{k}"), width,
+               label=joint)
+    ax.set(xlabel="test number", ylabel="peak |torque| (N m)", title="Peak actuator torques")
+    ax.set_xticks(tests)
+    ax.tick_params(axis="x", labelsize=7)
+    ax.legend(fontsize=7, ncol=3)
+    ax.grid(axis="y", alpha=0.3)
+    written.append(out_dir / "peak_torques.png")
+    fig.savefig(written[-1], dpi=110, bbox_inches="tight")
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(5.5, 5))
+    x = np.array([_float(r, "catch_point_m_0") if r.get("catch_point_m_0") not in ("", None)
+                  else _float(r, "target_x") for r in rows])
+    h = np.array([_float(r, "catch_point_m_2") if r.get("catch_point_m_2") not in ("", None)
+                  else _float(r, "target_h") for r in rows])
+    for verdict, colour in VERDICT_COLOURS.items():
+        sel = np.array([r.get("verdict") == verdict for r in rows])
+        if sel.any():
+            ax.scatter(x[sel], h[sel], s=140, c=colour, edgecolors="k", label=verdict)
+    for xi, hi, ti in zip(x, h, tests):
+        if np.isfinite(xi) and np.isfinite(hi):
+            ax.annotate(str(ti), (xi, hi), ha="center", va="center", fontsize=7)
+    ax.set(xlabel="x_W on the catch plane (m)", ylabel="z_W on the catch plane (m)",
+           title="Throws on the catch plane y_W = 0.35 m, by verdict")
+    ax.set_aspect("equal")
+    ax.margins(0.15)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1, 1))
+    ax.grid(alpha=0.3)
+    written.append(out_dir / "verdict_map.png")
+    fig.savefig(written[-1], dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return written
+
+
+def write_report(rows: list[dict], out_dir: Path, scenario, wall_time_s: float | None = None,
+                 workers: int | None = None, figures: bool = True) -> dict:
+    """summary.json, report.md and (optionally) the figures in out_dir; returns the summary
+    with its markdown table under "table_markdown"."""
+    out_dir = Path(out_dir)
+    summary = summarize(rows, wall_time_s, workers)
+    summary["scenario"] = {"contact": scenario.contact.model, "ik": scenario.ik.method,
+                           "time_step_s": scenario.plant.time_step}
+    table = comparison_table(summary)
+    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2))
+    written = plot_grid(rows, out_dir) if figures and rows else []
+    lines = ["# catchbot grid", "",
+             f"Contact {scenario.contact.model}, IK {scenario.ik.method}, time step "
+             f"{scenario.plant.time_step:g} s; {summary['throws']} throws.", "", table, ""]
+    if summary["errors"]:
+        lines += ["## Errors", ""] + [f"- test {e['test']}: {e['error']}"
+                                      for e in summary["errors"]] + [""]
+    lines += [f"![{p.stem}]({p.name})" for p in written]
+    (out_dir / "report.md").write_text("\n".join(lines) + "\n")
+    summary["table_markdown"] = table
+    return summary

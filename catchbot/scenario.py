@@ -1,0 +1,121 @@
+"""The configuration of a catch: typed dataclasses, loadable from YAML with Drake's
+``yaml_load_typed`` (unknown keys are rejected, so a typo fails loudly).
+
+Named scenarios live in ``catchbot/scenarios/*.yaml``; ``Defaults`` is the thesis's set-up.
+(No ``from __future__ import annotations`` here: yaml_load_typed reads real annotations.)"""
+
+import copy
+import dataclasses
+import math
+from pathlib import Path
+
+from pydrake.common.yaml import yaml_load_typed
+from pydrake.multibody.plant import MultibodyPlantConfig
+
+from catchbot.contact import CONTACT_MODELS, DISCRETE_CONTACT_APPROXIMATION, ContactConfig
+from catchbot.kinematics import IkConfig
+from catchbot.planning import PlanConfig
+
+SCENARIOS_FILE = Path(__file__).parent / "scenarios" / "scenarios.yaml"
+
+
+@dataclasses.dataclass
+class ArmGains:
+    """PD gains of the six arm joints in joint order (Table 5.2)."""
+
+    kp: list[float] = dataclasses.field(  # N m/rad
+        default_factory=lambda: [1200.0, 1000.0, 1500.0, 1000.0, 600.0, 500.0])
+    kd: list[float] = dataclasses.field(  # N m s/rad
+        default_factory=lambda: [5.0, 3.0, 5.0, 3.0, 2.0, 2.0])
+
+
+@dataclasses.dataclass
+class HandGains:
+    """PD gains of each digit's actuator (its proximal joint), the same for every digit.
+
+    The thesis drives its fingers with linear actuators (1600 N/m, 50 N s/m over a 17 mm stroke)
+    and its thumb with 5 N m/rad, 0.03 N m s/rad; our digits are revolute, so the gains are
+    ours, chosen to close a digit in about 30 ms and hold a 0.12 kg ball against the impact."""
+
+    kp: float = 2.0  # N m/rad
+    kd: float = 0.02  # N m s/rad
+
+
+@dataclasses.dataclass
+class GraspConfig:
+    """When the hand closes and opens, relative to the predicted catch time (Appendix A)."""
+
+    close_lead_s: float = 0.02  # s before t_catch
+    open_delay_s: float = 1.2  # s after t_catch (the release over the bin)
+    # rad; the close command goes this far past each digit's closed (wrapped) angle, so that
+    # the digits press on the ball (grip force ~ kp * squeeze) instead of just resting on it.
+    squeeze_rad: float = 0.3
+
+
+@dataclasses.dataclass
+class Scenario:
+    """Everything that defines a catch simulation, except the throw."""
+
+    # Drake's plant settings: discrete, SAP ("lagged"), 1 ms. Its contact_model is set from
+    # `contact.model`.
+    plant: MultibodyPlantConfig = dataclasses.field(default_factory=lambda: MultibodyPlantConfig(
+        time_step=1e-3, discrete_contact_approximation=DISCRETE_CONTACT_APPROXIMATION))
+    # Contact model ("hydroelastic" or "point") and the ball's contact parameters.
+    contact: ContactConfig = dataclasses.field(default_factory=ContactConfig)
+    # Inverse kinematics: "robust" (default) or "thesis".
+    ik: IkConfig = dataclasses.field(default_factory=IkConfig)
+    # The thesis's catch and drop rules.
+    plan: PlanConfig = dataclasses.field(default_factory=PlanConfig)
+    arm_gains: ArmGains = dataclasses.field(default_factory=ArmGains)
+    hand_gains: HandGains = dataclasses.field(default_factory=HandGains)
+    grasp: GraspConfig = dataclasses.field(default_factory=GraspConfig)
+    # s; the IK trajectory source's rate (the thesis solves the IK every step).
+    control_period_s: float = 1e-3
+    # s; simulated time at least (the thesis's 2.2 s) ...
+    min_duration_s: float = 2.2
+    # ... and at least this long after the release, for the ball to settle in the bin.
+    settle_time_s: float = 1.0
+    # m; the centre of the bin's floor (top face) in W, under the drop pose.
+    bin_position: list[float] = dataclasses.field(default_factory=lambda: [0.30, 0.40, -0.80])
+    # m; the floor's height in W.
+    floor_z: float = -1.2
+
+    def validate(self) -> None:
+        """Raises ValueError saying what is wrong and what is allowed."""
+        self.contact.validate()
+        self.ik.validate()
+        self.plan.validate()
+        if not (math.isfinite(self.plant.time_step) and 0.0 < self.plant.time_step <= 0.01):
+            raise ValueError(
+                f"time step must be in (0, 0.01] s, got {self.plant.time_step}")
+        if not (math.isfinite(self.control_period_s) and self.control_period_s > 0.0):
+            raise ValueError(f"control period must be > 0 s, got {self.control_period_s}")
+        for name in ("kp", "kd"):
+            value = getattr(self.arm_gains, name)
+            if len(value) != 6 or not all(math.isfinite(v) and v >= 0.0 for v in value):
+                raise ValueError(f"arm_gains.{name} must be 6 numbers >= 0, got {value}")
+        if len(self.bin_position) != 3:
+            raise ValueError(f"bin_position must be 3 numbers, got {self.bin_position}")
+
+    def plant_config(self) -> MultibodyPlantConfig:
+        config = copy.copy(self.plant)
+        config.contact_model = CONTACT_MODELS[self.contact.model]
+        return config
+
+
+def load_scenario(name: str = "Defaults", filename: Path | str | None = None,
+                  overrides: str | None = None) -> Scenario:
+    """The scenario `name` from a YAML file of named scenarios (the package's by default), with
+    an optional YAML override string applied on top. Unknown keys raise."""
+    import yaml
+
+    path = Path(filename) if filename else SCENARIOS_FILE
+    names = list(yaml.safe_load(path.read_text()) or {})
+    if name not in names:
+        raise ValueError(f"no scenario {name!r} in {path}; there are {names}")
+    scenario = yaml_load_typed(schema=Scenario, filename=str(path), child_name=name,
+                               defaults=Scenario())
+    if overrides:
+        scenario = yaml_load_typed(schema=Scenario, data=overrides, defaults=scenario)
+    scenario.validate()
+    return scenario

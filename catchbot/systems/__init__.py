@@ -1,0 +1,9 @@
+"""The catch's LeafSystems, one concept each."""
+
+from catchbot.systems.ball_predictor import BallPredictor, BallSensor
+from catchbot.systems.contact_monitor import BallContactMonitor
+from catchbot.systems.grasp import GraspSequencer
+from catchbot.systems.trajectory_source import CatchTrajectorySource
+
+__all__ = ["BallContactMonitor", "BallPredictor", "BallSensor", "CatchTrajectorySource",
+           "GraspSequencer"]

@@ -1,0 +1,83 @@
+"""The IK trajectory source: plans the catch and the drop, and outputs the desired arm state."""
+
+import dataclasses
+import math
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import EventStatus, LeafSystem
+
+from catchbot.kinematics import ARM_JOINT_LIMITS, NUM_JOINTS, IkConfig, JointLimits
+from catchbot.planning import CatchPlan, PlanConfig, plan_catch
+
+
+@dataclasses.dataclass
+class PlanRecord:
+    """What the source planned, and from which catch."""
+
+    catch: np.ndarray  # the `catch` input the plan was made for
+    plan: CatchPlan | None  # None while no valid catch has been seen
+    planned_at: float  # s
+    trajectory: object = None  # PiecewisePolynomial q(t), when the plan succeeded
+
+    def __deepcopy__(self, memo):
+        # Never changed once made (a re-plan stores a new record), so a copy may share it:
+        # Drake copies the state at every unrestricted update, and copying a plan of
+        # thousands of IK samples at 1 kHz cost half the simulation's time.
+        return self
+
+
+class CatchTrajectorySource(LeafSystem):
+    """Desired joint positions and velocities of the six arm joints that follow the thesis's
+    task-space cubics (section 5.2.3) through the IK, one solve per control step.
+
+    Input ``catch``: the BallPredictor's [valid, t_catch, p_WCatch, v_WCatch]. Output
+    ``desired_state``: [q_d (6) rad, v_d (6) rad/s]; v_d is the finite-difference derivative of
+    q_d, as Appendix A feeds its PD law. Until a valid catch arrives, and when the plan fails
+    (no IK solution along the path: the catch is out of reach), the arm holds q_start.
+
+    The plan is made in a periodic update every ``period`` seconds, but only when the catch
+    input changed: once, for the thesis's single measurement; again whenever a re-measured
+    catch moves, starting from where the current plan is."""
+
+    def __init__(self, q_start, plan_config: PlanConfig = PlanConfig(),
+                 ik_config: IkConfig = IkConfig(), period: float = 1e-3,
+                 limits: JointLimits = ARM_JOINT_LIMITS):
+        super().__init__()
+        self._q_start = np.asarray(q_start, dtype=float)
+        self._plan_config, self._ik, self._period, self._limits = (
+            plan_config, ik_config, period, limits)
+        self._catch = self.DeclareVectorInputPort("catch", 8)
+        self._record = self.DeclareAbstractState(AbstractValue.Make(
+            PlanRecord(catch=np.zeros(8), plan=None, planned_at=-math.inf)))
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._maybe_replan)
+        self.DeclareVectorOutputPort("desired_state", 2 * NUM_JOINTS, self._calc_desired,
+                                     prerequisites_of_calc={self.time_ticket(),
+                                                            self.abstract_state_ticket(self._record)})
+
+    def record(self, context) -> PlanRecord:
+        return context.get_abstract_state(self._record).get_value()
+
+    def _maybe_replan(self, context, state):
+        catch = self._catch.Eval(context)
+        record = self.record(context)
+        if np.array_equal(catch, record.catch) or catch[0] < 0.5:
+            return EventStatus.DidNothing()
+        t = context.get_time()
+        q0 = self._q_start if record.trajectory is None else record.trajectory.value(t).ravel()
+        plan = plan_catch(q0, t, catch[1], catch[2:5], catch[5:8], self._plan_config,
+                          self._ik, self._period, self._limits)
+        trajectory = plan.joints.trajectory() if plan.success else record.trajectory
+        state.get_mutable_abstract_state(self._record).set_value(
+            PlanRecord(catch=catch.copy(), plan=plan, planned_at=t, trajectory=trajectory))
+        return EventStatus.Succeeded()
+
+    def _calc_desired(self, context, output):
+        trajectory = self.record(context).trajectory
+        if trajectory is None:
+            output.SetFromVector(np.concatenate([self._q_start, np.zeros(NUM_JOINTS)]))
+            return
+        t = min(max(context.get_time(), trajectory.start_time()), trajectory.end_time())
+        v = (trajectory.EvalDerivative(t, 1).ravel() if t < trajectory.end_time()
+             else np.zeros(NUM_JOINTS))
+        output.SetFromVector(np.concatenate([trajectory.value(t).ravel(), v]))

@@ -1,0 +1,80 @@
+"""Restitution of the ball against the palm, for both contact models."""
+
+import dataclasses
+
+import pytest
+from pydrake.multibody.plant import MultibodyPlantConfig
+
+from catchbot.contact import (
+    DISCRETE_CONTACT_APPROXIMATION,
+    ContactConfig,
+    add_contact_properties,
+    make_plant_config,
+    measure_restitution,
+)
+
+COR_MIN, COR_MAX = 0.4, 0.6  # a hard ball on metal (the issue's goal)
+MAX_STEP_SPREAD = 0.1  # |COR(1 ms) - COR(0.25 ms)|
+
+
+@pytest.mark.parametrize("model", ["point", "hydroelastic"])
+def test_restitution_at_5_m_s_is_realistic_and_step_independent(model):
+    config = ContactConfig(model=model)
+    cor_1ms = measure_restitution(config, time_step=1e-3, speed=5.0)
+    cor_quarter_ms = measure_restitution(config, time_step=2.5e-4, speed=5.0)
+    assert COR_MIN <= cor_1ms <= COR_MAX, cor_1ms
+    assert COR_MIN <= cor_quarter_ms <= COR_MAX, cor_quarter_ms
+    assert abs(cor_1ms - cor_quarter_ms) < MAX_STEP_SPREAD, (
+        cor_1ms, cor_quarter_ms)
+
+
+def test_drake_default_contact_approximation_is_sap_based():
+    # Plant PD actuators and coupler constraints need SAP; "lagged" is SAP.
+    assert MultibodyPlantConfig().discrete_contact_approximation == "lagged"
+    assert DISCRETE_CONTACT_APPROXIMATION == "lagged"
+    plant_config = make_plant_config(ContactConfig(), time_step=1e-3)
+    assert plant_config.contact_model == "hydroelastic_with_fallback"
+    assert make_plant_config(
+        ContactConfig(model="point"), 1e-3).contact_model == "point"
+
+
+def test_validate_accepts_defaults():
+    ContactConfig().validate()
+    ContactConfig(model="point").validate()
+
+
+def test_validate_rejects_bad_model_name():
+    with pytest.raises(ValueError, match=r"model.*'hydro'.*allowed"):
+        ContactConfig(model="hydro").validate()
+
+
+def test_validate_rejects_non_positive_stiffness():
+    config = dataclasses.replace(ContactConfig(), ball_point_stiffness=0.0)
+    with pytest.raises(ValueError, match="ball_point_stiffness"):
+        config.validate()
+
+
+def test_properties_carry_the_configured_values():
+    config = ContactConfig()
+    ball = add_contact_properties(config, "ball")
+    assert ball.GetProperty("material", "point_contact_stiffness") == \
+        config.ball_point_stiffness
+    assert ball.GetProperty("hydroelastic", "hydroelastic_modulus") == \
+        config.ball_hydroelastic_modulus
+    surface = add_contact_properties(config, "surface")
+    assert surface.HasProperty("hydroelastic", "compliance_type")
+    assert not surface.HasProperty("hydroelastic", "hydroelastic_modulus")
+    with pytest.raises(ValueError, match="role"):
+        add_contact_properties(config, "finger")
+
+
+def test_loads_from_yaml_and_rejects_typos():
+    # Guards against `from __future__ import annotations` in contact.py,
+    # which yaml_load_typed cannot read.
+    from pydrake.common.yaml import yaml_load_typed
+
+    config = yaml_load_typed(
+        schema=ContactConfig, data="{model: point, ball_point_stiffness: 8000}")
+    assert config.model == "point" and config.ball_point_stiffness == 8000.0
+    with pytest.raises(RuntimeError, match="unknown"):
+        yaml_load_typed(schema=ContactConfig, data="{modle: point}")

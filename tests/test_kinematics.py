@@ -1,0 +1,143 @@
+"""The thesis's kinematics (DH table, Euler angles, IK) against independent truths."""
+
+import math
+
+import numpy as np
+import pytest
+
+from catchbot.kinematics import (
+    ARM_JOINT_LIMITS,
+    Q_HOME,
+    R_W_T,
+    IkConfig,
+    IkStatus,
+    dh_frames,
+    euler_from_rotation,
+    forward_kinematics,
+    geometric_jacobian,
+    pose_error,
+    pose_to_task,
+    rotation_from_euler,
+    solve_ik,
+    thesis_residual,
+    to_world,
+)
+
+
+def random_q(rng, n):
+    lo, hi = np.array(ARM_JOINT_LIMITS.lower), np.array(ARM_JOINT_LIMITS.upper)
+    return lo + (hi - lo) * rng.random((n, 6))
+
+
+def test_fast_fk_is_the_dh_product():
+    rng = np.random.default_rng(0)
+    for q in random_q(rng, 200):
+        np.testing.assert_allclose(forward_kinematics(q), dh_frames(q)[-1], atol=1e-14)
+
+
+def test_home_pose_is_the_thesis_one():
+    X = forward_kinematics(Q_HOME)
+    # Section 5.2.1 / thesis_data.yaml: palm at T (0.1674, -0.333, -0.3535), normal +y_T.
+    np.testing.assert_allclose(X[:3, 3], [0.1674, -0.333, -0.3535], atol=5e-4)
+    np.testing.assert_allclose(X[:3, 2], [0, 1, 0], atol=1e-12)
+    np.testing.assert_allclose(X[:3, 1], [-1, 0, 0], atol=1e-12)  # side vector, App. A
+    X_W = to_world(X)
+    np.testing.assert_allclose(X_W[:3, 3], [0.1674, 0.3535, -0.333], atol=5e-4)
+    np.testing.assert_allclose(X_W[:3, 2], [0, 0, 1], atol=1e-12)  # facing up in W
+    assert np.allclose(R_W_T @ [0, 1, 0], [0, 0, 1])
+
+
+def test_euler_angles_round_trip_and_match_appendix_a_formulas():
+    rng = np.random.default_rng(1)
+    for _ in range(200):
+        q = rng.normal(size=4)
+        q /= np.linalg.norm(q)
+        w, x, y, z = q
+        R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                      [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+        theta, phi, gamma = euler_from_rotation(R)
+        assert theta == pytest.approx(math.acos(R[2, 2]))
+        assert phi == pytest.approx(math.atan2(R[2, 0], R[2, 1]))
+        assert gamma == pytest.approx(math.atan2(R[0, 2], R[1, 2]))
+        if abs(R[2, 2]) < 0.999:  # away from the ZXZ singularity
+            np.testing.assert_allclose(rotation_from_euler([theta, phi, gamma]), R, atol=1e-9)
+
+
+def test_geometric_jacobian_is_the_derivative_of_the_dh_kinematics():
+    rng = np.random.default_rng(2)
+    h = 1e-6
+    worst = 0.0
+    for q in random_q(rng, 50):
+        J = geometric_jacobian(q)
+        X = forward_kinematics(q)
+        for k in range(6):
+            dq = np.zeros(6)
+            dq[k] = h
+            Xp, Xm = forward_kinematics(q + dq), forward_kinematics(q - dq)
+            v = (Xp[:3, 3] - Xm[:3, 3]) / (2 * h)
+            W = (Xp[:3, :3] - Xm[:3, :3]) / (2 * h) @ X[:3, :3].T  # skew(w)
+            w = np.array([W[2, 1], W[0, 2], W[1, 0]])
+            worst = max(worst, np.abs(J[3:, k] - v).max(), np.abs(J[:3, k] - w).max())
+    assert worst < 1e-8
+
+
+@pytest.mark.parametrize("method", ["robust", "thesis"])
+def test_ik_round_trip_from_a_nearby_seed(method):
+    rng = np.random.default_rng(3)
+    config = IkConfig(method=method)
+    tested = 0
+    for q in random_q(rng, 100):
+        q_target = q + rng.normal(scale=0.05, size=6)
+        X = forward_kinematics(q_target)
+        if not ARM_JOINT_LIMITS.contains(q_target, margin=-0.05):
+            continue  # a target at a limit is the joint-limit test's business
+        if np.linalg.svd(geometric_jacobian(q_target))[1][-1] < 0.02:
+            continue  # near a kinematic singularity the step is no test of the method
+        if method == "thesis" and abs(X[2, 2]) > 0.98:
+            continue  # the thesis's ZXZ residual is singular where the palm normal is along z_T
+        tested += 1
+        result = solve_ik(X, q, config)
+        assert result.success, (method, result.status, result.iterations)
+        dp, dr = pose_error(forward_kinematics(result.q), X)
+        if method == "robust":  # its test: position (m) and geodesic angle (rad)
+            assert dp <= 2.5e-4 and dr <= 2.5e-4
+        else:  # the thesis's test: every task component, Euler angles one by one
+            assert np.abs(thesis_residual(result.q, pose_to_task(X))).max() <= 2.5e-4
+            assert dp <= 2.5e-4 * math.sqrt(3)
+    assert tested > 50
+
+
+def test_robust_ik_reports_an_unreachable_target_and_stays_in_the_limits():
+    X = forward_kinematics(Q_HOME)
+    X[:3, 3] = [1.5, 0.0, 0.0]  # 1.5 m from the shoulder; the arm reaches about 0.6 m
+    result = solve_ik(X, Q_HOME)
+    assert result.status is IkStatus.UNREACHABLE
+    assert ARM_JOINT_LIMITS.contains(result.q)
+    assert np.all(np.isfinite(result.q))
+    assert result.position_error > 0.5
+
+
+def test_robust_ik_reports_a_target_behind_a_joint_limit():
+    q = np.array(Q_HOME)
+    q[5] = ARM_JOINT_LIMITS.upper[5] + 0.3  # reachable only past the wrist's limit
+    X = forward_kinematics(q)
+    result = solve_ik(X, Q_HOME)
+    assert result.status is IkStatus.JOINT_LIMITS
+    assert ARM_JOINT_LIMITS.contains(result.q)
+
+
+def test_thesis_ik_stops_with_a_status_instead_of_running_away():
+    X = forward_kinematics(Q_HOME)
+    X[:3, 3] = [1.5, 0.0, 0.0]
+    result = solve_ik(X, Q_HOME, IkConfig(method="thesis"))
+    assert not result.success
+    assert result.status in (IkStatus.DIVERGED, IkStatus.MAX_ITERATIONS)
+    assert np.all(np.isfinite(result.q))
+
+
+def test_ik_config_rejects_bad_values():
+    with pytest.raises(ValueError, match="ik method"):
+        IkConfig(method="magic").validate()
+    with pytest.raises(ValueError, match="tolerance"):
+        IkConfig(tolerance=0.0).validate()

@@ -1,0 +1,120 @@
+"""Each LeafSystem alone, in a context of its own."""
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from catchbot.ballistics import GRAVITY, plane_crossing, thesis_throw
+from catchbot.kinematics import Q_HOME, forward_kinematics, pose_error
+from catchbot.planning import PlanConfig, catch_pose
+from catchbot.systems import BallPredictor, BallSensor, CatchTrajectorySource, GraspSequencer
+from catchbot.systems.ball_predictor import catch_vector
+
+
+def _fix(system, context, name, value):
+    system.GetInputPort(name).FixValue(context, np.asarray(value, dtype=float))
+
+
+def test_sensor_reads_position_and_velocity_from_the_plant_state():
+    sensor = BallSensor()
+    context = sensor.CreateDefaultContext()
+    state = np.r_[1, 0, 0, 0, 0.1, 0.2, 0.3, 9, 9, 9, -1.0, -2.0, 3.0]
+    _fix(sensor, context, "ball_state", state)
+    np.testing.assert_array_equal(sensor.GetOutputPort("measurement").Eval(context),
+                                  [0.1, 0.2, 0.3, -1.0, -2.0, 3.0])
+
+
+def test_predictor_matches_the_closed_form_parabola():
+    predictor = BallPredictor()
+    context = predictor.CreateDefaultContext()
+    p0 = np.array([0.12, 3.0, -0.1])
+    v0 = np.array([0.3, -4.0, 2.5])
+    _fix(predictor, context, "measurement", np.r_[p0, v0])
+    context.SetTime(0.5)
+    predictor.ExecuteInitializationEvents(context)
+    catch = predictor.GetOutputPort("catch").Eval(context)
+    t = (3.0 - 0.35) / 4.0  # y(t) = 3 - 4 t = 0.35
+    assert catch[0] == 1.0
+    assert catch[1] == pytest.approx(0.5 + t)  # simulation time of the catch
+    expected_p = p0 + v0 * t + 0.5 * np.array([0, 0, -GRAVITY]) * t**2
+    np.testing.assert_allclose(catch[2:5], expected_p, atol=1e-12)
+    np.testing.assert_allclose(catch[5:8], v0 + np.array([0, 0, -GRAVITY * t]), atol=1e-12)
+
+
+def test_predictor_flags_a_ball_that_never_reaches_the_plane():
+    predictor = BallPredictor()
+    context = predictor.CreateDefaultContext()
+    _fix(predictor, context, "measurement", [0, 3, 0, 0, 1.0, 0])
+    predictor.ExecuteInitializationEvents(context)
+    assert predictor.GetOutputPort("catch").Eval(context)[0] == 0.0
+    assert "moves away" in predictor.last_error
+
+
+def test_grasp_closes_at_catch_minus_lead_and_opens_after_the_delay():
+    open_q, closed_q = [0.1, 0.2, 0.3, 0.4, 0.5], [1.1, 1.2, 1.3, 1.4, 1.5]
+    grasp = GraspSequencer(open_q, closed_q, close_lead=0.02, open_delay=1.2)
+    context = grasp.CreateDefaultContext()
+    _fix(grasp, context, "catch", catch_vector(True, 0.75))
+    for t, closed in ((0.0, False), (0.7299, False), (0.7301, True), (1.0, True),
+                      (1.9499, True), (1.9501, False), (3.0, False)):
+        context.SetTime(t)
+        desired = grasp.GetOutputPort("hand_desired_state").Eval(context)
+        np.testing.assert_array_equal(desired[:5], closed_q if closed else open_q)
+        np.testing.assert_array_equal(desired[5:], 0.0)
+        assert grasp.GetOutputPort("closed").Eval(context)[0] == float(closed)
+    _fix(grasp, context, "catch", catch_vector(False))
+    context.SetTime(1.0)
+    np.testing.assert_array_equal(grasp.GetOutputPort("hand_desired_state").Eval(context)[:5],
+                                  open_q)
+
+
+def _source_context(catch):
+    source = CatchTrajectorySource(Q_HOME, PlanConfig())
+    context = source.CreateDefaultContext()
+    _fix(source, context, "catch", catch)
+    return source, context
+
+
+def test_trajectory_source_holds_home_until_it_has_a_catch():
+    source, context = _source_context(catch_vector(False))
+    context.SetTime(0.3)
+    desired = source.GetOutputPort("desired_state").Eval(context)
+    np.testing.assert_array_equal(desired, np.r_[Q_HOME, np.zeros(6)])
+
+
+def test_trajectory_source_ends_at_the_catch_and_drop_poses_at_rest():
+    c = plane_crossing(*thesis_throw(0.2, 0.14))
+    catch = catch_vector(True, c.time, c.p_WBall, c.v_WBall)
+    source, context = _source_context(catch)
+    simulator_like_update(source, context)
+    record = source.record(context)
+    assert record.plan is not None and record.plan.success
+    desired = source.GetOutputPort("desired_state")
+    context.SetTime(0.0)
+    np.testing.assert_allclose(desired.Eval(context)[:6], Q_HOME, atol=1e-9)
+    context.SetTime(c.time)
+    d = desired.Eval(context)
+    assert max(pose_error(forward_kinematics(d[:6]),
+                          catch_pose(c.p_WBall, c.v_WBall))) <= 2.5e-4
+    np.testing.assert_allclose(d[6:], 0.0, atol=0.05)  # cubic ends at rest (FD over 1 ms)
+    t_end = record.plan.task.t_release
+    context.SetTime(t_end + 0.5)
+    d = desired.Eval(context)
+    assert max(pose_error(forward_kinematics(d[:6]), record.plan.task.X_TP_drop)) <= 2.5e-4
+    np.testing.assert_array_equal(d[6:], 0.0)
+    # Between two control steps the velocity is the finite difference of their positions, as
+    # Appendix A feeds its PD law.
+    context.SetTime(0.3005)
+    v = desired.Eval(context)[6:].copy()
+    context.SetTime(0.300)
+    q0 = desired.Eval(context)[:6].copy()
+    context.SetTime(0.301)
+    q1 = desired.Eval(context)[:6]
+    np.testing.assert_allclose(v, (q1 - q0) / 1e-3, rtol=1e-6, atol=1e-9)
+
+
+def simulator_like_update(source, context):
+    """Run the source as the simulator would over its first step (its update fires at t=0)."""
+    simulator = Simulator(source, context)
+    simulator.Initialize()
+    simulator.AdvanceTo(1e-3)
