@@ -95,8 +95,9 @@ class ContactConfig:
     cannot read string annotations.)
     """
 
-    # "hydroelastic" (Drake "hydroelastic_with_fallback") or "point".
-    model: str = "hydroelastic"
+    # "point" (penalty contact, as the thesis's simulator; the default: the faster of the two)
+    # or "hydroelastic" (Drake "hydroelastic_with_fallback": compliant ball, rigid hand).
+    model: str = "point"
 
     # N/m; ball point-contact stiffness. Soft enough that a 1 ms step resolves
     # the ~16 ms impact, so the bounce barely depends on the step.

@@ -154,10 +154,20 @@ def _apply_contact_properties(plant, scene_graph, scenario, ball, others) -> Non
                 scene_graph.AssignRole(source, g, props, RoleAssign.kReplace)
 
 
-def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | None = None
-                        ) -> CatchDiagram:
-    """The catch diagram for a scenario. Visualization only when a Meshcat is given."""
-    builder = DiagramBuilder()
+@dataclasses.dataclass
+class Scene:
+    """The plant and scene graph of a scenario: the room, the arm (PD gains set), the ball and
+    the bin, finalized."""
+
+    plant: MultibodyPlant
+    scene_graph: SceneGraph
+    arm: object  # ModelInstanceIndex
+    ball: object
+    digits: list[Digit]
+
+
+def add_scene(builder: DiagramBuilder, scenario: Scenario) -> Scene:
+    """Adds the scenario's plant (discrete, SAP) and scene graph to builder."""
     plant, scene_graph = AddMultibodyPlant(scenario.plant_config(), builder)
     parser = Parser(plant)
     arm = parser.AddModels(model_path("catchbot_arm.sdf"))[0]
@@ -181,6 +191,16 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
         plant.GetJointActuatorByName(digit.joint, arm).set_controller_gains(
             PdControllerGains(p=scenario.hand_gains.kp, d=scenario.hand_gains.kd))
     plant.Finalize()
+    return Scene(plant, scene_graph, arm, ball, digits)
+
+
+def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | None = None
+                        ) -> CatchDiagram:
+    """The catch diagram for a scenario. Visualization only when a Meshcat is given."""
+    builder = DiagramBuilder()
+    scene = add_scene(builder, scenario)
+    plant, scene_graph, arm, ball, digits = (scene.plant, scene.scene_graph, scene.arm,
+                                             scene.ball, scene.digits)
 
     # The desired state of the arm's model instance is [q_d; v_d] in actuator order.
     actuators = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices(arm)]
