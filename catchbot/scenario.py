@@ -35,9 +35,11 @@ class HandGains:
 
     The thesis drives its fingers with linear actuators (1600 N/m, 50 N s/m over a 17 mm stroke)
     and its thumb with 5 N m/rad, 0.03 N m s/rad; our digits are revolute, so the gains are
-    ours, chosen to close a digit in about 30 ms and hold a 0.12 kg ball against the impact."""
+    ours, chosen by measurement on the 30-throw grid: kp = 2 N m/rad closed the hand with a jolt
+    that moved the palm 11 mm off its path just before the catch (worse than the thesis's
+    8.4 mm); 1 N m/rad keeps it within 8.2 mm and still holds the ball to the bin."""
 
-    kp: float = 2.0  # N m/rad
+    kp: float = 1.0  # N m/rad
     kd: float = 0.02  # N m s/rad
 
 
