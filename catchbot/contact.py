@@ -103,8 +103,10 @@ class ContactConfig:
     # the ~16 ms impact, so the bounce barely depends on the step.
     ball_point_stiffness: float = 6.0e3
     # s/m; Hunt-Crossley dissipation of the ball (both models). Sets the
-    # restitution to ~0.45-0.53 at 5 m/s together with the stiffness/modulus.
-    ball_dissipation: float = 0.24
+    # restitution at 5 m/s together with the stiffness/modulus; measured against
+    # the arm's palm (tests/test_diagram.py): point 0.42 / 0.51, hydroelastic
+    # 0.44 / 0.53 at 1 ms / 0.25 ms.
+    ball_dissipation: float = 0.22
     # Pa; hydroelastic modulus of the compliant ball. Chosen, like the point
     # stiffness, to give the same bounce at 1 ms and 0.25 ms steps.
     ball_hydroelastic_modulus: float = 2.5e5

@@ -32,7 +32,7 @@ def test_drake_default_contact_approximation_is_sap_based():
     # Plant PD actuators and coupler constraints need SAP; "lagged" is SAP.
     assert MultibodyPlantConfig().discrete_contact_approximation == "lagged"
     assert DISCRETE_CONTACT_APPROXIMATION == "lagged"
-    plant_config = make_plant_config(ContactConfig(), time_step=1e-3)
+    plant_config = make_plant_config(ContactConfig(model="hydroelastic"), time_step=1e-3)
     assert plant_config.contact_model == "hydroelastic_with_fallback"
     assert make_plant_config(
         ContactConfig(model="point"), 1e-3).contact_model == "point"

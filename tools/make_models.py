@@ -33,6 +33,7 @@ REPO = Path(__file__).resolve().parents[1]
 if str(REPO) not in sys.path:  # run as a script: make the package importable without install
     sys.path.insert(0, str(REPO))
 
+from catchbot.contact import ContactConfig  # noqa: E402
 from catchbot.kinematics import (  # noqa: E402
     ARM_JOINT_LIMITS,
     DH_TABLE,
@@ -152,34 +153,37 @@ ACTUATOR_EFFORT_LIMITS: dict[str, tuple[float, str]] = {  # joint -> (N m, why)
 }
 
 # --- Contact (placeholders; another helper tunes them) -----------------------------------------
-PALM_POINT_STIFFNESS = 1e6  # N/m, point contact, every hand geometry (palm and phalanges)
-HC_DISSIPATION = 0.5  # s/m, Hunt-Crossley dissipation, hand and arm geometries
-HAND_FRICTION = 0.8  # static = dynamic Coulomb friction of the hand
-HAND_RESOLUTION_HINT = 0.005  # m, tessellation of the rigid hydroelastic finger capsules
-ARM_POINT_STIFFNESS = 1e6  # N/m, upper arm and forearm
-ARM_FRICTION = 0.8
-ARM_RESOLUTION_HINT = 0.02  # m, rigid hydroelastic upper-arm / forearm capsules
+# Contact numbers: catchbot.contact.ContactConfig's defaults, chosen there by measurement
+# (the diagram re-applies a scenario's ContactConfig at run time; these make the SDFs agree).
+_CONTACT = ContactConfig()
+PALM_POINT_STIFFNESS = _CONTACT.surface_point_stiffness  # N/m, every hand geometry
+HC_DISSIPATION = _CONTACT.surface_dissipation  # s/m, Hunt-Crossley, hand and arm
+HAND_FRICTION = _CONTACT.surface_friction  # static = dynamic Coulomb friction of the hand
+HAND_RESOLUTION_HINT = _CONTACT.surface_resolution_hint  # m, rigid hydroelastic capsules
+ARM_POINT_STIFFNESS = _CONTACT.surface_point_stiffness  # N/m, upper arm and forearm
+ARM_FRICTION = _CONTACT.surface_friction
+ARM_RESOLUTION_HINT = _CONTACT.surface_resolution_hint  # m, upper-arm / forearm capsules
 
 BALL_MASS = 0.12  # kg, section 6.1
 BALL_DIAMETER = 0.05  # m, section 6.1
-BALL_FRICTION = 0.3  # section 6.1
-BALL_HYDROELASTIC_MODULUS = 5e7  # Pa, placeholder (a hard rubber / plastic ball)
-BALL_RESOLUTION_HINT = 0.02  # m, placeholder; sets fidelity and cost (DESIGN-NOTES)
-BALL_HC_DISSIPATION = 0.5  # s/m, placeholder
-BALL_POINT_STIFFNESS = 1e6  # N/m, placeholder
+BALL_FRICTION = _CONTACT.ball_friction  # 0.3, section 6.1
+BALL_HYDROELASTIC_MODULUS = _CONTACT.ball_hydroelastic_modulus  # Pa
+BALL_RESOLUTION_HINT = _CONTACT.ball_resolution_hint  # m; sets fidelity and cost
+BALL_HC_DISSIPATION = _CONTACT.ball_dissipation  # s/m
+BALL_POINT_STIFFNESS = _CONTACT.ball_point_stiffness  # N/m
 
 BIN_INNER_SIZE = (0.30, 0.30)  # m, x and y inside the walls
 BIN_WALL_HEIGHT = 0.15  # m, above the floor's top face
 BIN_WALL_THICKNESS = 0.005  # m, walls and floor
 BIN_MASS = 1.0  # kg (welded by the user; only needed to make the link valid)
-BIN_FRICTION = 0.5
-BIN_POINT_STIFFNESS = 1e6  # N/m
-BIN_HC_DISSIPATION = 0.5  # s/m
+BIN_FRICTION = _CONTACT.surface_friction
+BIN_POINT_STIFFNESS = _CONTACT.surface_point_stiffness  # N/m
+BIN_HC_DISSIPATION = _CONTACT.surface_dissipation  # s/m
 
 ROOM_FLOOR_SIZE = (8.0, 8.0, 0.1)  # m; top face at the model frame; the throw starts ~3.1 m out
-ROOM_FRICTION = 0.5
-ROOM_POINT_STIFFNESS = 1e6  # N/m
-ROOM_HC_DISSIPATION = 0.5  # s/m
+ROOM_FRICTION = _CONTACT.surface_friction
+ROOM_POINT_STIFFNESS = _CONTACT.surface_point_stiffness  # N/m
+ROOM_HC_DISSIPATION = _CONTACT.surface_dissipation  # s/m
 SHOULDER_HEIGHT = 1.2  # m, shoulder (W origin) above the floor
 MOUNT_COLUMN_XY = (-0.04, -0.22)  # m, in the room frame (= W x, y): behind the shoulder
 MOUNT_COLUMN_SIZE = (0.10, 0.10)  # m

@@ -7,7 +7,8 @@ from pydrake.systems.framework import LeafSystem
 class GraspSequencer(LeafSystem):
     """Closes every digit at t_catch - close_lead and opens them at t_catch + open_delay.
 
-    Input ``catch``: the BallPredictor's [valid, t_catch, ...]. Outputs ``hand_desired_state``:
+    Input ``catch``: [valid, t_catch, ...], the catch planned (CatchTrajectorySource's
+    ``planned_catch``). Outputs ``hand_desired_state``:
     [q_d (n), v_d (n)] for the n digit actuators (rad, rad/s), the open positions before the
     close and after the open, the closed ones in between (v_d = 0); and ``closed``: [1] while
     the hand is commanded closed, else [0]. With no valid catch the hand stays open."""

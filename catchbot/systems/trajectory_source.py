@@ -31,9 +31,10 @@ class CatchTrajectorySource(LeafSystem):
     """Desired joint positions and velocities of the six arm joints that follow the thesis's
     task-space cubics (section 5.2.3) through the IK, one solve per control step.
 
-    Input ``catch``: the BallPredictor's [valid, t_catch, p_WCatch, v_WCatch]. Output
+    Input ``catch``: the BallPredictor's [valid, t_catch, p_WCatch, v_WCatch]. Outputs
     ``desired_state``: [q_d (6) rad, v_d (6) rad/s]; v_d is the finite-difference derivative of
-    q_d, as Appendix A feeds its PD law. Until a valid catch arrives, and when the plan fails
+    q_d, as Appendix A feeds its PD law; and ``planned_catch``: the catch the current plan goes
+    to, in the same layout (valid = 0 while there is no successful plan), for the grasp. Until a valid catch arrives, and when the plan fails
     (no IK solution along the path: the catch is out of reach), the arm holds q_start.
 
     The plan is made in a periodic update every ``period`` seconds, but only when the catch
@@ -54,6 +55,9 @@ class CatchTrajectorySource(LeafSystem):
         self.DeclareVectorOutputPort("desired_state", 2 * NUM_JOINTS, self._calc_desired,
                                      prerequisites_of_calc={self.time_ticket(),
                                                             self.abstract_state_ticket(self._record)})
+        self.DeclareVectorOutputPort("planned_catch", 8, self._calc_planned_catch,
+                                     prerequisites_of_calc={
+                                         self.abstract_state_ticket(self._record)})
 
     def record(self, context) -> PlanRecord:
         return context.get_abstract_state(self._record).get_value()
@@ -71,6 +75,13 @@ class CatchTrajectorySource(LeafSystem):
         state.get_mutable_abstract_state(self._record).set_value(
             PlanRecord(catch=catch.copy(), plan=plan, planned_at=t, trajectory=trajectory))
         return EventStatus.Succeeded()
+
+    def _calc_planned_catch(self, context, output):
+        record = self.record(context)
+        catch = record.catch.copy()
+        if record.plan is None or not record.plan.success:
+            catch[0] = 0.0  # no catch the arm will be at
+        output.SetFromVector(catch)
 
     def _calc_desired(self, context, output):
         trajectory = self.record(context).trajectory

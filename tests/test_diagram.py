@@ -1,0 +1,211 @@
+"""The catch diagram: the plant's settings, the PD law, holding the home pose (the thesis's
+tuning test), the ball's bounce on the palm, and whole catches with their verdicts."""
+
+import numpy as np
+import pytest
+from pydrake.multibody.plant import DiscreteContactApproximation
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from catchbot import metrics
+from catchbot.diagram import add_scene, build_catch_diagram, set_hand
+from catchbot.experiment import Throw, run_catch
+from catchbot.kinematics import JOINT_NAMES, Q_HOME, R_W_T, forward_kinematics
+from catchbot.scenario import Scenario, load_scenario
+
+
+def _held_scene(scenario, q_arm=Q_HOME):
+    """The scene alone, its PD holding q_arm with the hand open; returns what a test needs."""
+    builder = DiagramBuilder()
+    scene = add_scene(builder, scenario)
+    plant = scene.plant
+    names = [plant.get_joint_actuator(i).joint().name()
+             for i in plant.GetJointActuatorIndices(scene.arm)]
+    q_d = dict(zip(JOINT_NAMES, q_arm))
+    q_d.update({d.joint: d.open_rad for d in scene.digits})
+    desired = np.r_[[q_d[n] for n in names], np.zeros(len(names))]
+    source = builder.AddSystem(ConstantVectorSource(desired))
+    builder.Connect(source.get_output_port(), plant.get_desired_state_input_port(scene.arm))
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    context = simulator.get_mutable_context()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    set_hand(plant, plant_context, scene.arm, scene.digits, closed=False)
+    return scene, simulator, plant_context, names
+
+
+@pytest.mark.parametrize("model,drake_model", [("point", "point"),
+                                               ("hydroelastic", "hydroelastic_with_fallback")])
+def test_plant_is_discrete_sap_with_the_configured_contact_model(model, drake_model):
+    scenario = Scenario()
+    scenario.contact.model = model
+    built = build_catch_diagram(scenario)
+    plant = built.plant
+    assert plant.time_step() == pytest.approx(1e-3)
+    # PD actuators and coupler constraints need SAP ("lagged" is SAP's default flavour).
+    assert plant.get_discrete_contact_approximation() == DiscreteContactApproximation.kLagged
+    assert scenario.plant_config().contact_model == drake_model
+    assert plant.num_constraints() == 9  # the digits' coupled joints
+    assert plant.num_actuators() == 11  # six arm joints, one per digit
+
+
+def test_pd_law_on_a_known_error():
+    """tau = -kp (q - q_d) - kd (v - v_d) with Table 5.2's gains, evaluated implicitly (at the
+    end of the step), from a known error of the home pose."""
+    scenario = Scenario()
+    scene, simulator, plant_context, names = _held_scene(scenario)
+    plant = scene.plant
+    error = np.array([0.01, -0.02, 0.015, 0.01, -0.01, 0.02])
+    for name, q, e in zip(JOINT_NAMES, Q_HOME, error):
+        plant.GetJointByName(name, scene.arm).set_angle(plant_context, q + e)
+    simulator.Initialize()
+    simulator.AdvanceTo(1e-3)
+    tau = plant.get_net_actuation_output_port(scene.arm).Eval(plant_context)
+    tau = np.array([tau[names.index(j)] for j in JOINT_NAMES])
+    q = np.array([plant.GetJointByName(j, scene.arm).get_angle(plant_context)
+                  for j in JOINT_NAMES])
+    v = np.array([plant.GetJointByName(j, scene.arm).get_angular_rate(plant_context)
+                  for j in JOINT_NAMES])
+    kp, kd = np.array([1200, 1000, 1500, 1000, 600, 500]), np.array([5, 3, 5, 3, 2, 2])
+    np.testing.assert_allclose(tau, -kp * (q - Q_HOME) - kd * v, rtol=1e-9, atol=1e-9)
+    # The heavy shoulder joints barely move in one step: there tau is -kp e itself.
+    np.testing.assert_allclose(tau[:4], -kp[:4] * error[:4], rtol=0.1)
+
+
+def test_arm_holds_the_home_pose_under_gravity_within_a_few_mm():
+    """Section 6.1's tuning test: the PD holds the home pose under gravity (< 5 mm)."""
+    scenario = Scenario()
+    scene, simulator, plant_context, _ = _held_scene(scenario)
+    plant = scene.plant
+    for name, q in zip(JOINT_NAMES, Q_HOME):
+        plant.GetJointByName(name, scene.arm).set_angle(plant_context, q)
+    X_home = forward_kinematics(Q_HOME)
+    palm = plant.GetFrameByName("palm_frame", scene.arm)
+    simulator.Initialize()
+    worst = 0.0
+    for t in np.arange(0.05, 2.0001, 0.05):
+        simulator.AdvanceTo(t)
+        p = palm.CalcPoseInWorld(plant_context).translation()
+        worst = max(worst, np.linalg.norm(R_W_T.T @ p - X_home[:3, 3]))
+    assert worst < 5e-3
+    assert worst > 1e-5  # gravity does pull it (no hidden gravity compensation)
+
+
+def _restitution_on_palm(model: str, time_step: float, speed: float = 5.0) -> float:
+    """A ball thrown at `speed` onto the open palm at home (palm up), the arm's joints locked
+    so that the number is the ball's and the palm's, not the PD-held arm's give."""
+    scenario = Scenario()
+    scenario.contact.model = model
+    scenario.plant.time_step = time_step
+    scene, simulator, plant_context, _ = _held_scene(scenario)
+    plant = scene.plant
+    for name, q in zip(JOINT_NAMES, Q_HOME):
+        plant.GetJointByName(name, scene.arm).set_angle(plant_context, q)
+    from pydrake.math import RigidTransform
+    from pydrake.multibody.math import SpatialVelocity
+
+    ball = plant.GetBodyByName("ball", scene.ball)
+    # The palm frame's origin is where a resting ball's centre is; start 10 mm above that.
+    p_palm = R_W_T @ forward_kinematics(Q_HOME)[:3, 3]
+    plant.SetFreeBodyPose(plant_context, ball, RigidTransform(p_palm + [0, 0, 0.01]))
+    plant.SetFreeBodySpatialVelocity(plant_context, ball,
+                                     SpatialVelocity(np.zeros(3), [0.0, 0.0, -speed]))
+    plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
+    for name in JOINT_NAMES:
+        plant.GetJointByName(name, scene.arm).Lock(plant_context)
+    simulator.Initialize()
+    v_out = -speed
+    t = 0.0
+    while t < 0.06:
+        t += time_step
+        simulator.AdvanceTo(t)
+        v_out = max(v_out, plant.EvalBodySpatialVelocityInWorld(plant_context, ball)
+                    .translational()[2])
+    return v_out / speed
+
+
+@pytest.mark.parametrize("model", ["point", "hydroelastic"])
+def test_ball_bounces_off_the_palm_like_a_hard_ball_on_metal(model):
+    """Restitution at 5 m/s between 0.4 and 0.6, nearly the same at 1 ms and 0.25 ms."""
+    e_coarse = _restitution_on_palm(model, 1e-3)
+    e_fine = _restitution_on_palm(model, 2.5e-4)
+    assert 0.4 <= e_coarse <= 0.6, e_coarse
+    assert 0.4 <= e_fine <= 0.6, e_fine
+    assert abs(e_coarse - e_fine) < 0.1
+
+
+@pytest.fixture(scope="module")
+def centre_catch():
+    return run_catch(load_scenario(), Throw.at_target(0.2, 0.14))
+
+
+def test_grid_centre_is_caught_and_dropped_in_the_bin(centre_catch):
+    r = centre_catch.result
+    assert r.verdict == "caught" and r.caught and r.in_bin
+    np.testing.assert_allclose(r.catch_point_m, [0.2, 0.35, 0.14], atol=1e-12)
+    assert r.held_from_s <= r.catch_time_s + 0.05
+    assert r.held_until_s >= r.release_time_s
+    assert r.sim_time_s >= 2.2
+    # In the range of the thesis's (max 13.6 mm, mean 3.5 mm, max 4.3 deg).
+    assert r.max_position_error_mm <= 13.6
+    assert r.mean_position_error_mm <= 3.5
+    assert r.max_orientation_error_deg <= 4.3
+    assert r.max_geodesic_error_deg < 10.0
+    assert len(r.peak_torque_nm) == 6 and min(r.peak_torque_nm) > 0.0
+
+
+def test_verdict_evidence_is_consistent(centre_catch):
+    """The time series behind the verdict: the ball was in the closed hand from the impact to
+    the release, and ends inside the bin."""
+    run = centre_catch
+    t, r = run.t, run.result
+    holding = (t >= r.held_from_s) & (t <= r.release_time_s)
+    assert np.all(run.hand_closed[holding] == 1.0)
+    bin_geometry = metrics.BinGeometry(np.array(Scenario().bin_position), (0.30, 0.30), 0.15)
+    assert bin_geometry.contains(run.p_WBall[-1], np.zeros(3))
+
+
+def test_same_throw_gives_the_same_numbers(centre_catch):
+    again = run_catch(load_scenario(), Throw.at_target(0.2, 0.14)).result.to_dict()
+    first = centre_catch.result.to_dict()
+    for d in (again, first):
+        d.pop("wall_time_s")
+    assert again == first
+
+
+def test_hydroelastic_catch_at_the_grid_centre():
+    scenario = load_scenario("Defaults")
+    scenario.contact.model = "hydroelastic"
+    r = run_catch(scenario, Throw.at_target(0.2, 0.14)).result
+    assert r.verdict == "caught", r
+    assert r.max_position_error_mm <= 13.6 and r.max_orientation_error_deg <= 4.3
+
+
+def test_a_hand_that_closes_late_misses_the_ball():
+    scenario = load_scenario(overrides="{grasp: {close_lead_s: -0.5}}")  # 0.5 s after impact
+    r = run_catch(scenario, Throw.at_target(0.2, 0.14)).result
+    assert r.verdict == "missed"
+    assert not r.caught and r.held_from_s is None
+
+
+def test_a_ball_out_of_reach_is_unreachable_and_the_arm_stays_home():
+    run = run_catch(load_scenario(), Throw.at_target(1.5, 0.0))
+    assert run.result.verdict == "unreachable"
+    assert run.result.max_position_error_mm < 5.0  # it held the home pose
+    assert "IK" in run.result.note
+
+
+def test_hold_check_looks_in_every_direction():
+    """A ball touching two digits but 20 cm to the side of the palm is not held."""
+    t = np.arange(0.0, 1.0, 0.001)
+    contacts = np.zeros((len(t), 7))
+    contacts[:, 1:3] = 1.0  # two digits "touch" it
+    closed = np.ones(len(t))
+    beside = np.tile([0.0, 0.20, 0.0], (len(t), 1))
+    assert metrics.analyse_hold(t, beside, contacts, closed).first_held is None
+    inside = np.tile([0.0, 0.0, 0.0], (len(t), 1))
+    hold = metrics.analyse_hold(t, inside, contacts, closed)
+    assert hold.first_held == 0.0 and hold.held_until == pytest.approx(t[-1])
+    above = np.tile([0.0, 0.0, 0.2], (len(t), 1))
+    assert metrics.analyse_hold(t, above, contacts, closed).first_held is None
