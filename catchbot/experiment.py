@@ -120,7 +120,7 @@ def run_catch(scenario: Scenario, throw: Throw, meshcat=None, html: str | None =
     built.set_initial_state(context, throw.p_WBall, throw.v_WBall)
     duration = duration_for(scenario, crossing.time)
     if meshcat is not None and html:
-        meshcat.StartRecording(set_transforms_while_recording=False)
+        meshcat.StartRecording(set_visualizations_while_recording=False)
     simulator.Initialize()
     simulator.AdvanceTo(duration)
     if meshcat is not None and html:

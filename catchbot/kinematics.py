@@ -267,6 +267,11 @@ class IkConfig:
     damping: float = 1e-3  # damped-least-squares lambda ("robust"; m or rad)
     max_step: float = 0.3  # rad; largest joint change per iteration ("robust")
     respect_joint_limits: bool = True
+    # "robust": iterations always taken, even when the seed is already within the tolerance.
+    # One step more makes the solution nearly exact (quadratic convergence), so that q along a
+    # path is smooth; stopping at the tolerance, as the thesis does, turns a slow stretch of the
+    # path into a staircase of q_d whose steps show as torque noise (cf. section 6.3).
+    min_iterations: int = 1
 
     def validate(self) -> None:
         if self.method not in IK_METHODS:
@@ -360,8 +365,9 @@ def _dls_iterate(X_desired, q, config: IkConfig, limits: JointLimits, max_iterat
         frames, X = _joint_frames(q)
         e = np.concatenate([_rotation_vector(X_desired[:3, :3] @ X[:3, :3].T),
                             X_desired[:3, 3] - X[:3, 3]])
-        if (max(float(np.linalg.norm(e[:3])), float(np.linalg.norm(e[3:]))) <= config.tolerance
-                or it == max_iterations):
+        converged = max(float(np.linalg.norm(e[:3])),
+                        float(np.linalg.norm(e[3:]))) <= config.tolerance
+        if (converged and it >= config.min_iterations) or it == max_iterations:
             return q, it, False
         cost = float(e @ e)
         stall = stall + 1 if cost > (1.0 - 1e-4) * last_cost else 0

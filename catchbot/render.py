@@ -57,8 +57,8 @@ def render_vtk(out: Path, q_arm=Q_HOME, width: int = 960, height: int = 720) -> 
     core = RenderCameraCore("vtk", CameraInfo(width, height, np.radians(45.0)),
                             ClippingRange(0.05, 20.0), RigidTransform())
     camera = ColorRenderCamera(core, False)
-    eye = np.array([1.25, 1.35, 0.35])
-    target = np.array([0.08, 0.12, -0.3])
+    eye = np.array([0.95, 1.0, 0.15])
+    target = np.array([0.1, 0.12, -0.38])
     X_WC = RigidTransform(_look_at(eye, target), eye)
     query = scene_graph.get_query_output_port().Eval(
         scene_graph.GetMyContextFromRoot(context))
