@@ -183,8 +183,8 @@ def result_columns() -> list[str]:
 class Progress:
     """done/total, catches so far, and an estimate of the time left, on one line of stderr."""
 
-    def __init__(self, total: int, already: int = 0, stream=sys.stderr):
-        self.total, self.done, self.caught = total, already, 0
+    def __init__(self, total: int, already: int = 0, caught: int = 0, stream=sys.stderr):
+        self.total, self.done, self.caught = total, already, caught
         self.start = time.perf_counter()
         self.new = 0
         self.stream = stream
@@ -195,12 +195,17 @@ class Progress:
         self.caught += bool(row.get("caught"))
         elapsed = time.perf_counter() - self.start
         left = (self.total - self.done) * elapsed / self.new if self.new else math.nan
-        self.stream.write(f"\r{self.done}/{self.total} throws, {self.caught} caught, "
-                          f"{elapsed:.0f} s elapsed, about {left:.0f} s left   ")
+        line = (f"{self.done}/{self.total} throws, {self.caught} caught, "
+                f"{elapsed:.0f} s elapsed, about {left:.0f} s left")
+        if self.stream.isatty():
+            self.stream.write(f"\r{line}   ")
+        elif self.done == self.total or self.new % max(1, self.total // 10) == 0:
+            self.stream.write(line + "\n")  # a log file gets a line now and then
         self.stream.flush()
 
     def finish(self) -> None:
-        self.stream.write("\n")
+        if self.stream.isatty():
+            self.stream.write("\n")
 
 
 def default_executor(workers: int | None = None) -> concurrent.futures.Executor:
@@ -227,13 +232,15 @@ def run_batch(throws: list[BatchThrow], scenario, out_dir: Path,
     results_path = out_dir / "results.csv"
     if not resume and results_path.exists():
         results_path.unlink()
-    done = {int(r["test"]) for r in read_results(results_path)} if resume else set()
+    earlier = read_results(results_path) if resume else []
+    done = {int(r["test"]) for r in earlier}
     todo = [t for t in throws if t.test not in done]
     scenario_yaml = yaml_dump_typed(scenario, schema=Scenario)
     (out_dir / "scenario.yaml").write_text(scenario_yaml)
 
     writer = ResultsWriter(results_path)
-    meter = Progress(len(throws), len(throws) - len(todo)) if progress else None
+    meter = Progress(len(throws), len(throws) - len(todo),
+                     sum(r.get("caught") == "True" for r in earlier)) if progress else None
     own = executor is None and todo
     executor = executor or (default_executor(workers) if todo else None)
     new_rows = []

@@ -323,10 +323,11 @@ def arm_and_kinematics() -> list:
         ## The corner throw (0.4, 0.35) m: a catch pose out of reach
 
         The thesis's rule turns the palm normal against the ball's velocity at the catch. For
-        the top outer corner of the grid that orientation is beyond the wrist's range: no joint
-        positions within the limits give it. `plan_catch` then keeps the palm at the catch point
-        and turns it as near to the rule's orientation as the joints allow, and reports the
-        difference as `orientation_shortfall` (about 15 deg here).
+        the top outer corner of the grid no joint positions give that orientation at that point.
+        `plan_catch` then keeps the palm at the catch point and turns it as near to the rule's
+        orientation as the arm allows, and reports the difference as `orientation_shortfall`
+        (about 15 deg here). With the `"thesis"` method the same path may still stop at a joint
+        limit (its Newton steps know nothing of the limits): the printout says where.
         """),
         _code("""
         corner = plane_crossing(*thesis_throw(0.4, 0.35))
@@ -361,17 +362,45 @@ def arm_and_kinematics() -> list:
 
         i_catch = int(np.searchsorted(plan.joints.times, corner.time))
         q_catch = plan.joints.q[i_catch]
-        at_limit = [name for name, q, lo, hi in zip(JOINT_NAMES, q_catch, ARM_JOINT_LIMITS.lower,
-                                                     ARM_JOINT_LIMITS.upper)
-                    if min(q - lo, hi - q) < 1e-3]
-        print("joints at the catch (rad):", q_catch, "; at a limit:", at_limit or "none")
-        try:
-            png = draw_arm(OUT / "arm_corner_catch_vtk.png", renderer="vtk", q_arm=q_catch)
-        except Exception as e:
-            print(f"the VTK renderer failed here ({type(e).__name__}: {e})")
-            png = draw_arm(OUT / "arm_corner_catch_sketch.png", renderer="matplotlib",
-                           q_arm=q_catch)
-        display(Image(filename=str(png)))
+        margin = np.minimum(q_catch - ARM_JOINT_LIMITS.lower, ARM_JOINT_LIMITS.upper - q_catch)
+        print("joints at the catch (rad):", q_catch)
+        print("distance to the nearest limit (deg):", np.degrees(margin))
+        """),
+        _md("""
+        The arm at home and at the planned corner catch (a sketch of the DH chain in W), with the
+        palm normal the rule asks for (against the ball) and the one the arm gives.
+        """),
+        _code("""
+        from catchbot.kinematics import dh_frames
+
+
+        def chain_in_world(q):
+            return np.array([to_world(F)[:3, 3] for F in dh_frames(q)])
+
+
+        fig = plt.figure(figsize=(11, 5))
+        for k, (elev, azim) in enumerate(((20, -60), (0, -90))):
+            ax = fig.add_subplot(1, 2, k + 1, projection="3d")
+            for q, colour, label in ((Q_HOME, "tab:grey", "home"),
+                                     (q_catch, "tab:blue", "corner catch")):
+                p = chain_in_world(q)
+                ax.plot(*p.T, "o-", color=colour, lw=3, ms=4, label=label)
+            tip = corner.p_WBall
+            for n, colour, label in ((n_exact, "tab:red", "normal, rule"),
+                                     (n_reached, "tab:green", "normal, planned")):
+                ax.plot(*np.column_stack([tip, tip + 0.15 * n]), color=colour, lw=2,
+                        label=label)
+            v = corner.v_WBall / np.linalg.norm(corner.v_WBall)
+            ax.plot(*np.column_stack([tip - 0.3 * v, tip]), color="tab:orange", ls="--",
+                    label="ball, last 0.3 m")
+            ax.set(xlabel="x_W (m)", ylabel="y_W (m)", zlabel="z_W (m)",
+                   xlim=(-0.2, 0.5), ylim=(-0.1, 0.6), zlim=(-0.4, 0.6))
+            ax.set_box_aspect((0.7, 0.7, 1.0))
+            ax.view_init(elev=elev, azim=azim)
+            ax.set_title("from the front right" if k == 0 else "from the front (thrower's view)")
+            if k == 0:
+                ax.legend(fontsize=8, loc="upper left")
+        show(fig)
         """),
     ]
 
@@ -580,29 +609,56 @@ def one_catch() -> list:
         p_ball = by_hand.p_WBall
         p_desired = np.array([task.X_TP(ti)[:3, 3] for ti in t_log]) @ R_W_T.T
         i_catch = int(np.searchsorted(t_log, crossing.time))
+        i_release = int(np.searchsorted(t_log, result.release_time_s or t_log[-1]))
+        near = p_ball[:, 1] < 0.8  # the ball's last part of the flight, near the arm
 
-        fig = plt.figure(figsize=(12, 5))
-        ax = fig.add_subplot(1, 2, 1, projection="3d")
-        ax.plot(*p_ball.T, color="tab:orange", lw=1.5, label="ball")
+        fig = plt.figure(figsize=(12, 9))
+        ax = fig.add_subplot(2, 2, 1, projection="3d")
+        ax.plot(*p_ball[near].T, color="tab:orange", lw=1.5, label="ball (y_W < 0.8 m)")
         ax.plot(*p_palm.T, color="tab:blue", lw=2, label="palm (actual)")
         ax.plot(*p_desired.T, color="k", ls=":", lw=1, label="palm (planned)")
         ax.scatter(*crossing.p_WBall, color="tab:red", s=40, label="predicted catch")
-        ax.set(xlabel="x_W (m)", ylabel="y_W (m)", zlabel="z_W (m)",
-               title="Ball and palm in W")
-        ax.legend(fontsize=8)
+        ax.scatter(*p_palm[i_release], color="tab:purple", s=40, label="release")
+        ax.set(xlabel="x_W (m)", ylabel="y_W (m)", zlabel="z_W (m)", title="Near the arm, in W")
+        span = np.ptp(np.vstack([p_ball[near], p_palm]), axis=0)
+        ax.set_box_aspect(np.maximum(span, 0.1))
+        ax.legend(fontsize=7, loc="upper left")
 
-        ax = fig.add_subplot(1, 2, 2)
+        ax = fig.add_subplot(2, 2, 2)
         ax.plot(p_ball[:, 1], p_ball[:, 2], color="tab:orange", lw=1.5, label="ball")
         ax.plot(p_palm[:, 1], p_palm[:, 2], color="tab:blue", lw=2, label="palm (actual)")
-        ax.plot(p_desired[:, 1], p_desired[:, 2], color="k", ls=":", lw=1,
-                label="palm (planned)")
         ax.axvline(0.35, color="grey", ls="--", lw=0.8, label="catch plane")
         ax.scatter(crossing.p_WBall[1], crossing.p_WBall[2], color="tab:red", s=40, zorder=3)
-        ax.set(xlabel="y_W (m)", ylabel="z_W (m)", title="Side view (the ball flies to -y)")
+        ax.set(xlabel="y_W (m)", ylabel="z_W (m)", title="The whole flight, side view")
         ax.set_aspect("equal")
-        ax.invert_xaxis()
+        ax.invert_xaxis()  # the ball flies to -y: left to right
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
+
+        ax = fig.add_subplot(2, 2, 3)
+        ax.plot(p_ball[near, 0], p_ball[near, 2], color="tab:orange", lw=1.5, label="ball")
+        ax.plot(p_palm[:, 0], p_palm[:, 2], color="tab:blue", lw=2, label="palm (actual)")
+        ax.plot(p_desired[:, 0], p_desired[:, 2], color="k", ls=":", lw=1,
+                label="palm (planned)")
+        ax.scatter(crossing.p_WBall[0], crossing.p_WBall[2], color="tab:red", s=40, zorder=3,
+                   label="predicted catch")
+        ax.scatter(p_palm[i_release, 0], p_palm[i_release, 2], color="tab:purple", s=40,
+                   zorder=3, label="release")
+        ax.set(xlabel="x_W (m)", ylabel="z_W (m)",
+               title="Front view (the thrower's): home -> catch -> bin")
+        ax.set_aspect("equal")
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
+
+        ax = fig.add_subplot(2, 2, 4)
+        ax.plot(t_log, 1e3 * np.linalg.norm(p_ball - p_palm, axis=1), color="tab:blue")
+        ax.axvline(crossing.time, color="k", ls="--", lw=0.8, label="catch")
+        ax.axvline(t_log[i_release], color="k", ls=":", lw=0.8, label="release")
+        ax.set(xlabel="time (s)", ylabel="mm", yscale="log",
+               title="Distance from the palm frame's origin to the ball's centre")
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
+        fig.tight_layout()
         show(fig)
 
         print(f"at t_catch: ball {p_ball[i_catch]}, palm {p_palm[i_catch]}, "

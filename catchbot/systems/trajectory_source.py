@@ -34,8 +34,9 @@ class CatchTrajectorySource(LeafSystem):
     Input ``catch``: the BallPredictor's [valid, t_catch, p_WCatch, v_WCatch]. Outputs
     ``desired_state``: [q_d (6) rad, v_d (6) rad/s]; v_d is the finite-difference derivative of
     q_d, as Appendix A feeds its PD law; and ``planned_catch``: the catch the current plan goes
-    to, in the same layout (valid = 0 while there is no successful plan), for the grasp. Until a valid catch arrives, and when the plan fails
-    (no IK solution along the path: the catch is out of reach), the arm holds q_start.
+    to, in the same layout (valid = 0 while there is no successful plan), for the grasp. Until
+    a valid catch arrives, and when the plan fails (no IK solution along the path: the catch is
+    out of reach), the arm holds q_start.
 
     The plan is made in a periodic update every ``period`` seconds, but only when the catch
     input changed: once, for the thesis's single measurement; again whenever a re-measured
