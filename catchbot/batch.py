@@ -78,14 +78,14 @@ def throws_from_file(path: Path, speed: float = 5.2, elevation_deg: float = 45.0
     for k, row in enumerate(rows, start=1):
         try:
             test = int(row.get("test") or k)
-            if "x" in row and "h" in row:
+            if row.get("x") not in (None, "") and row.get("h") not in (None, ""):
                 t = Throw.at_target(float(row["x"]), float(row["h"]), speed, elevation_deg)
                 throws.append(BatchThrow(test, t.p_WBall, t.v_WBall, t.target))
             else:
                 p = [float(row[key]) for key in ("px", "py", "pz")]
                 v = [float(row[key]) for key in ("vx", "vy", "vz")]
                 throws.append(BatchThrow(test, p, v))
-        except (KeyError, TypeError, ValueError) as e:
+        except (AttributeError, KeyError, TypeError, ValueError) as e:
             raise ValueError(f"{path}: row {k} must have x, h or px, py, pz, vx, vy, vz "
                              f"({e})") from None
     return throws
@@ -183,11 +183,11 @@ def result_columns() -> list[str]:
 class Progress:
     """done/total, catches so far, and an estimate of the time left, on one line of stderr."""
 
-    def __init__(self, total: int, already: int = 0, caught: int = 0, stream=sys.stderr):
+    def __init__(self, total: int, already: int = 0, caught: int = 0, stream=None):
         self.total, self.done, self.caught = total, already, caught
         self.start = time.perf_counter()
         self.new = 0
-        self.stream = stream
+        self.stream = stream or sys.stderr
 
     def update(self, row: dict) -> None:
         self.done += 1
@@ -305,9 +305,10 @@ def cmd_grid(args) -> int:
     try:
         if args.throws:
             throws = throws_from_file(Path(args.throws), args.speed, args.elevation)
-        elif args.nx or args.nh:
-            xs, hs = region_grid(args.x_range, args.h_range, args.nx or len(GRID_X),
-                                 args.nh or len(GRID_H))
+        elif args.nx is not None or args.nh is not None:
+            xs, hs = region_grid(args.x_range, args.h_range,
+                                 len(GRID_X) if args.nx is None else args.nx,
+                                 len(GRID_H) if args.nh is None else args.nh)
             throws = grid_throws(xs, hs, args.speed, args.elevation)
         else:
             throws = grid_throws(GRID_X, GRID_H, args.speed, args.elevation)

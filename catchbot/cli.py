@@ -16,6 +16,13 @@ class UsageError(Exception):
     """A mistake in what the user asked for."""
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (no usage block) and exit status 2."""
+
+    def error(self, message):
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+
 def _finite(name):
     def parse(text):
         try:
@@ -36,7 +43,7 @@ def _add_scenario_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--set", dest="overrides", metavar="YAML",
                    help="YAML applied on top of the scenario, e.g. '{plan: {hold_s: 0.3}}'")
     g.add_argument("--contact", choices=["hydroelastic", "point"],
-                   help="contact model (default hydroelastic)")
+                   help="contact model (default point)")
     g.add_argument("--time-step", type=_finite("--time-step"),
                    help="plant time step in s (default 0.001)")
     g.add_argument("--ik", choices=["robust", "thesis"],
@@ -45,11 +52,14 @@ def _add_scenario_options(p: argparse.ArgumentParser) -> None:
 
 
 def _scenario(args):
+    import yaml
+
     from catchbot.scenario import load_scenario
 
     try:
         scenario = load_scenario(args.scenario, args.scenario_file, args.overrides)
-    except (RuntimeError, ValueError, OSError) as e:
+    except (RuntimeError, ValueError, OSError, AssertionError, yaml.YAMLError) as e:
+        # (Drake's yaml_load_typed raises AssertionError for a value that is not a mapping.)
         raise UsageError(f"bad scenario: {e}") from None
     if args.contact:
         scenario.contact.model = args.contact
@@ -103,6 +113,8 @@ def cmd_catch(args) -> int:
         raise UsageError(str(e)) from None
 
     meshcat = None
+    if args.html and not Path(args.html).resolve().parent.is_dir():
+        raise UsageError(f"--html: the folder of {args.html} does not exist")
     if args.html:
         from pydrake.geometry import Meshcat
 
@@ -155,7 +167,7 @@ def format_result(r) -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="catchbot",
         description="A humanoid arm on Drake that catches a thrown ball (a reproduction of a "
                     "2013 Purdue MS thesis). World frame W: z up, origin at the shoulder.")
@@ -202,7 +214,7 @@ def main(argv=None) -> int:
     try:
         return args.func(args)
     except UsageError as e:
-        print(f"catchbot {args.command}: error: {e}", file=sys.stderr)
+        print(f"catchbot {args.command}: error: {' '.join(str(e).split())}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("catchbot: interrupted", file=sys.stderr)

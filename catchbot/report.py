@@ -3,6 +3,7 @@
 
 import json
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -68,8 +69,9 @@ def summarize(rows: list[dict], wall_time_s: float | None = None, workers: int |
         "max_catch_orientation_shortfall_deg": agg("catch_orientation_shortfall_deg", np.max),
         "mean_wall_time_per_throw_s": float(np.mean(wall)) if len(wall) else None,
         "mean_real_time_factor": float(np.mean(sim / wall)) if len(wall) else None,
+        "mean_sim_time_s": float(np.mean(sim)) if len(sim) else None,
         "total_wall_time_s": wall_time_s,
-        "workers": workers,
+        "workers": workers or os.cpu_count(),
     }
 
 
@@ -100,12 +102,13 @@ def comparison_table(s: dict) -> str:
         ("impact torque, shoulder 1 / elbow", "above 200 N m",
          f"{torque.get('shoulder_1', math.nan):.0f} / {torque.get('elbow', math.nan):.0f} N m"
          if torque else "-"),
-        ("time per 2.2 s simulation", "about 45 min of CPU (i7, 2.93 GHz)",
-         f"{s['mean_wall_time_per_throw_s']:.1f} s wall per throw"
+        ("time per simulation", "about 45 min of CPU for 2.2 s simulated (i7, 2.93 GHz)",
+         f"{s['mean_wall_time_per_throw_s']:.1f} s wall for {s['mean_sim_time_s']:.2f} s "
+         f"simulated (real-time factor {s['mean_real_time_factor']:.2f})"
          if s["mean_wall_time_per_throw_s"] else "-"),
     ]
     if s.get("total_wall_time_s") is not None:
-        rows.append(("whole grid", "22.5 h of CPU",
+        rows.append((f"all {s['throws']} throws", "22.5 h of CPU for 30",
                      f"{s['total_wall_time_s']:.1f} s wall ({s.get('workers') or 'all'} "
                      f"workers)"))
     lines = ["| measure | thesis (section 6.3) | catchbot |", "| --- | --- | --- |"]

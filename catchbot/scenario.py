@@ -96,6 +96,10 @@ class Scenario:
             value = getattr(self.arm_gains, name)
             if len(value) != 6 or not all(math.isfinite(v) and v >= 0.0 for v in value):
                 raise ValueError(f"arm_gains.{name} must be 6 numbers >= 0, got {value}")
+        for name in ("min_duration_s", "settle_time_s"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"{name} must be a finite number of seconds >= 0, got {value}")
         if len(self.bin_position) != 3:
             raise ValueError(f"bin_position must be 3 numbers, got {self.bin_position}")
 

@@ -291,9 +291,6 @@ def test_a_bad_throws_file_is_a_value_error_with_the_row(tmp_path, name, text, m
         throws_from_file(path)
 
 
-@pytest.mark.xfail(strict=True, raises=AttributeError,
-                   reason="BUG batch.py throws_from_file: a YAML item that is not a mapping "
-                          "raises AttributeError (row.get), not ValueError")
 def test_a_yaml_item_that_is_not_a_mapping_is_a_value_error(tmp_path):
     path = tmp_path / "list.yaml"
     path.write_text("- {x: 0.1, h: 0.2}\n- [0.1, 0.2]\n")
@@ -301,9 +298,6 @@ def test_a_yaml_item_that_is_not_a_mapping_is_a_value_error(tmp_path):
         throws_from_file(path)
 
 
-@pytest.mark.xfail(strict=True, raises=ValueError,
-                   reason="BUG batch.py throws_from_file: a CSV mixing x,h rows and px..vz "
-                          "rows has empty x/h cells, and `'x' in row` is True for them")
 def test_a_csv_may_mix_targets_and_full_states(tmp_path):
     path = tmp_path / "mixed.csv"
     path.write_text("test,x,h,px,py,pz,vx,vy,vz\n"
@@ -469,9 +463,6 @@ def test_grid_bad_throws_file_names_the_row(fake_run_batch, tmp_path, capsys):
     assert fake_run_batch == []
 
 
-@pytest.mark.xfail(strict=True,
-                   reason="BUG batch.py cmd_grid: `elif args.nx or args.nh` treats --nx 0 as "
-                          "not given and runs the whole 30-throw grid instead of exit 2")
 def test_grid_nx_zero_is_a_usage_error(fake_run_batch, tmp_path, capsys):
     assert run_cli(["grid", "--out", str(tmp_path), "--nx", "0", "--no-figures"]) == 2
     assert fake_run_batch == []

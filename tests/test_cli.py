@@ -238,18 +238,11 @@ def test_argparse_error_exits_2_with_the_reason_last(argv, words, capsys):
     assert words in err.strip().splitlines()[-1]
 
 
-@pytest.mark.xfail(strict=True,
-                   reason="BUG cli.py: argparse prints its usage block before the error line "
-                          "(8 lines on stderr, the contract says one)")
 @pytest.mark.parametrize("argv, words", ARGPARSE_ERRORS.values(), ids=ARGPARSE_ERRORS.keys())
 def test_argparse_error_is_one_line(argv, words, capsys):
     _check_usage_error(argv, words, capsys)
 
 
-@pytest.mark.xfail(strict=True,
-                   reason="BUG cli.py _scenario: yaml.YAMLError (malformed YAML) and the "
-                          "AssertionError of yaml_load_typed for a non-mapping value are not "
-                          "caught: a traceback and exit 1")
 @pytest.mark.parametrize("overrides", ["{plan: [", "plan: 3"])
 def test_malformed_set_yaml_is_a_usage_error(overrides, capsys):
     _check_usage_error(["--target", "0.2", "0.14", "--set", overrides], "bad scenario", capsys)

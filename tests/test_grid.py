@@ -30,3 +30,17 @@ def test_corners_and_centre_of_the_grid(tmp_path):
 def test_the_thesis_grid_30_of_30(tmp_path):
     rows = run_batch(grid_throws(), load_scenario(), tmp_path, progress=False)
     _check(summarize(rows), 30)
+
+
+def test_the_same_batch_runs_on_a_dask_cluster(tmp_path):
+    """run_batch takes any concurrent.futures.Executor: here a local dask.distributed
+    cluster's, as a cluster engine would provide."""
+    distributed = pytest.importorskip("dask.distributed")
+    throws = [t for t in grid_throws() if t.test in (15, 16)]
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        rows = run_batch(throws, load_scenario(), tmp_path, executor=client.get_executor(),
+                         progress=False)
+    assert sorted(int(r["test"]) for r in rows) == [15, 16]
+    assert all(r["caught"] == "True" for r in rows)

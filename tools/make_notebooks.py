@@ -378,28 +378,32 @@ def arm_and_kinematics() -> list:
             return np.array([to_world(F)[:3, 3] for F in dh_frames(q)])
 
 
-        fig = plt.figure(figsize=(11, 5))
-        for k, (elev, azim) in enumerate(((20, -60), (0, -90))):
-            ax = fig.add_subplot(1, 2, k + 1, projection="3d")
-            for q, colour, label in ((Q_HOME, "tab:grey", "home"),
-                                     (q_catch, "tab:blue", "corner catch")):
-                p = chain_in_world(q)
-                ax.plot(*p.T, "o-", color=colour, lw=3, ms=4, label=label)
-            tip = corner.p_WBall
-            for n, colour, label in ((n_exact, "tab:red", "normal, rule"),
-                                     (n_reached, "tab:green", "normal, planned")):
-                ax.plot(*np.column_stack([tip, tip + 0.15 * n]), color=colour, lw=2,
-                        label=label)
-            v = corner.v_WBall / np.linalg.norm(corner.v_WBall)
-            ax.plot(*np.column_stack([tip - 0.3 * v, tip]), color="tab:orange", ls="--",
-                    label="ball, last 0.3 m")
-            ax.set(xlabel="x_W (m)", ylabel="y_W (m)", zlabel="z_W (m)",
-                   xlim=(-0.2, 0.5), ylim=(-0.1, 0.6), zlim=(-0.4, 0.6))
-            ax.set_box_aspect((0.7, 0.7, 1.0))
-            ax.view_init(elev=elev, azim=azim)
-            ax.set_title("from the front right" if k == 0 else "from the front (thrower's view)")
-            if k == 0:
-                ax.legend(fontsize=8, loc="upper left")
+        fig = plt.figure(figsize=(12, 5.5))
+        ax3 = fig.add_subplot(1, 2, 1, projection="3d")
+        ax2 = fig.add_subplot(1, 2, 2)
+        tip = corner.p_WBall
+        v = corner.v_WBall / np.linalg.norm(corner.v_WBall)
+        lines = [(chain_in_world(Q_HOME), dict(color="tab:grey", marker="o", lw=3, ms=4,
+                                                label="arm at home")),
+                 (chain_in_world(q_catch), dict(color="tab:blue", marker="o", lw=3, ms=4,
+                                                 label="arm at the corner catch")),
+                 (np.array([tip, tip + 0.15 * n_exact]), dict(color="tab:red", lw=2,
+                                                              label="palm normal, rule")),
+                 (np.array([tip, tip + 0.15 * n_reached]), dict(color="tab:green", lw=2,
+                                                                label="palm normal, planned")),
+                 (np.array([tip - 0.3 * v, tip]), dict(color="tab:orange", ls="--",
+                                                        label="ball, its last 0.3 m"))]
+        for p, style in lines:
+            ax3.plot(*p.T, **style)
+            ax2.plot(p[:, 0], p[:, 2], **style)
+        ax3.set(xlabel="x_W (m)", ylabel="y_W (m)", zlabel="z_W (m)", xlim=(-0.2, 0.5),
+                ylim=(-0.1, 0.6), zlim=(-0.4, 0.6), title="From the front right")
+        ax3.set_box_aspect((0.7, 0.7, 1.0))
+        ax3.view_init(elev=20, azim=-60)
+        ax3.legend(fontsize=8, loc="upper left")
+        ax2.set(xlabel="x_W (m)", ylabel="z_W (m)", title="From the front (the thrower's view)")
+        ax2.set_aspect("equal")
+        ax2.grid(alpha=0.3)
         show(fig)
         """),
     ]
@@ -620,8 +624,8 @@ def one_catch() -> list:
         ax.scatter(*crossing.p_WBall, color="tab:red", s=40, label="predicted catch")
         ax.scatter(*p_palm[i_release], color="tab:purple", s=40, label="release")
         ax.set(xlabel="x_W (m)", ylabel="y_W (m)", zlabel="z_W (m)", title="Near the arm, in W")
-        span = np.ptp(np.vstack([p_ball[near], p_palm]), axis=0)
-        ax.set_box_aspect(np.maximum(span, 0.1))
+        ax.set(xlim=(-0.1, 0.5), ylim=(0.0, 0.8), zlim=(-0.85, 0.6))
+        ax.set_box_aspect((0.6, 0.8, 1.45))
         ax.legend(fontsize=7, loc="upper left")
 
         ax = fig.add_subplot(2, 2, 2)
@@ -645,8 +649,7 @@ def one_catch() -> list:
         ax.scatter(p_palm[i_release, 0], p_palm[i_release, 2], color="tab:purple", s=40,
                    zorder=3, label="release")
         ax.set(xlabel="x_W (m)", ylabel="z_W (m)",
-               title="Front view (the thrower's): home -> catch -> bin")
-        ax.set_aspect("equal")
+               title="Front view (the thrower's): home -> catch -> bin", xlim=(-0.05, 0.45))
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
 
