@@ -11,45 +11,22 @@ import io
 import pstats
 import time
 
-import numpy as np
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource
 
 from catchbot.ballistics import plane_crossing
-from catchbot.diagram import add_scene, set_hand
+from catchbot.diagram import build_held_scene
 from catchbot.experiment import Throw, duration_for, run_catch
-from catchbot.kinematics import JOINT_NAMES, Q_HOME, IkConfig
+from catchbot.kinematics import Q_HOME, IkConfig
 from catchbot.planning import plan_catch
 from catchbot.scenario import load_scenario
 
 
 def plant_alone(scenario, throw, duration):
-    """Wall time (s) of the scene's plant stepped alone for `duration` simulated seconds."""
-    builder = DiagramBuilder()
-    scene = add_scene(builder, scenario)
-    plant = scene.plant
-    names = [plant.get_joint_actuator(i).joint().name()
-             for i in plant.GetJointActuatorIndices(scene.arm)]
-    q_d = dict(zip(JOINT_NAMES, Q_HOME))
-    q_d.update({d.joint: d.open_rad for d in scene.digits})
-    desired = np.concatenate([[q_d[n] for n in names], np.zeros(len(names))])
-    source = builder.AddSystem(ConstantVectorSource(desired))
-    builder.Connect(source.get_output_port(), plant.get_desired_state_input_port(scene.arm))
-    diagram = builder.Build()
-    simulator = Simulator(diagram)
-    context = simulator.get_mutable_context()
-    plant_context = plant.GetMyMutableContextFromRoot(context)
-    for name, q in zip(JOINT_NAMES, Q_HOME):
-        plant.GetJointByName(name, scene.arm).set_angle(plant_context, q)
-    set_hand(plant, plant_context, scene.arm, scene.digits, closed=False)
-    from pydrake.math import RigidTransform
-    from pydrake.multibody.math import SpatialVelocity
-
-    ball = plant.GetBodyByName("ball", scene.ball)
-    plant.SetFreeBodyPose(plant_context, ball, RigidTransform(np.asarray(throw.p_WBall)))
-    plant.SetFreeBodySpatialVelocity(plant_context, ball,
-                                     SpatialVelocity(np.zeros(3), np.asarray(throw.v_WBall)))
+    """Wall time (s) of the scene's plant stepped alone for `duration` simulated seconds: its
+    PD holding the home pose, the same ball thrown, no planning, no logging."""
+    held = build_held_scene(scenario)
+    held.set_ball(throw.p_WBall, throw.v_WBall)
+    simulator = Simulator(held.diagram, held.context)
     start = time.perf_counter()
     simulator.Initialize()
     simulator.AdvanceTo(duration)

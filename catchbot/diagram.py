@@ -23,11 +23,17 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.multibody.tree import PdControllerGains
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput, MatrixGain, Multiplexer, VectorLogSink
+from pydrake.systems.primitives import (
+    ConstantVectorSource,
+    LogVectorOutput,
+    MatrixGain,
+    Multiplexer,
+    VectorLogSink,
+)
 
 from catchbot.contact import ball_proximity_properties, surface_proximity_properties
 from catchbot.kinematics import JOINT_NAMES, Q_HOME, R_W_T
-from catchbot.metrics import BinGeometry
+from catchbot.metrics import BALL_RADIUS, BinGeometry
 from catchbot.scenario import Scenario
 from catchbot.systems import (
     BallContactMonitor,
@@ -270,3 +276,56 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
     arm_q_index = np.array([int(np.flatnonzero(in_instance == k + 1)[0]) for k in range(6)])
     return CatchDiagram(diagram, plant, scene_graph, arm, ball, digits, predictor, source,
                         grasp, monitor, loggers, names, arm_q_index)
+
+
+@dataclasses.dataclass
+class HeldScene:
+    """The scene alone, its PD holding one arm pose with the hand open (no planning)."""
+
+    diagram: Diagram
+    scene: Scene
+    context: object  # the diagram's context
+    actuator_joints: list[str]
+
+    @property
+    def plant_context(self):
+        return self.scene.plant.GetMyMutableContextFromRoot(self.context)
+
+    def set_ball(self, p_WBall, v_WBall=(0.0, 0.0, 0.0)) -> None:
+        plant = self.scene.plant
+        body = plant.GetBodyByName("ball", self.scene.ball)
+        plant.SetFreeBodyPose(self.plant_context, body, RigidTransform(np.asarray(p_WBall)))
+        plant.SetFreeBodySpatialVelocity(self.plant_context, body,
+                                         _spatial_velocity(np.asarray(v_WBall, dtype=float)))
+
+
+def build_held_scene(scenario: Scenario, q_arm=Q_HOME, meshcat=None,
+                     renderer: bool = False) -> HeldScene:
+    """The scenario's plant with its PD actuators holding q_arm (and the digits open), for
+    tests, benchmarks and pictures. The ball starts at rest on the bin's floor."""
+    builder = DiagramBuilder()
+    scene = add_scene(builder, scenario)
+    plant = scene.plant
+    if renderer:
+        from pydrake.geometry import MakeRenderEngineVtk, RenderEngineVtkParams
+
+        scene.scene_graph.AddRenderer("vtk", MakeRenderEngineVtk(RenderEngineVtkParams()))
+    names = [plant.get_joint_actuator(i).joint().name()
+             for i in plant.GetJointActuatorIndices(scene.arm)]
+    q_d = dict(zip(JOINT_NAMES, q_arm))
+    q_d.update({d.joint: d.open_rad for d in scene.digits})
+    desired = np.concatenate([[q_d[n] for n in names], np.zeros(len(names))])
+    source = builder.AddNamedSystem("held_pose", ConstantVectorSource(desired))
+    builder.Connect(source.get_output_port(), plant.get_desired_state_input_port(scene.arm))
+    if meshcat is not None:
+        from pydrake.visualization import AddDefaultVisualization
+
+        AddDefaultVisualization(builder, meshcat)
+    diagram = builder.Build()
+    held = HeldScene(diagram, scene, diagram.CreateDefaultContext(), names)
+    plant_context = held.plant_context
+    for name, q in zip(JOINT_NAMES, q_arm):
+        plant.GetJointByName(name, scene.arm).set_angle(plant_context, q)
+    set_hand(plant, plant_context, scene.arm, scene.digits, closed=False)
+    held.set_ball(np.asarray(scenario.bin_position) + [0.0, 0.0, BALL_RADIUS])
+    return held

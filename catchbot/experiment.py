@@ -91,6 +91,11 @@ class CatchRun:
     torque: np.ndarray  # N m (N, 6), arm joints in joint order
     hand_closed: np.ndarray
     p_WBall: np.ndarray  # (N, 3)
+    q: np.ndarray  # rad (N, 6), the arm's joints
+    q_desired: np.ndarray  # rad (N, 6), what the trajectory source asked for
+    p_WPalm: np.ndarray  # m (N, 3), the palm frame's origin
+    p_WPalm_desired: np.ndarray  # m (N, 3), on the planned task path
+    plan: object  # the CatchPlan (None when no catch was predicted)
 
 
 def duration_for(scenario: Scenario, t_catch: float | None) -> float:
@@ -214,8 +219,11 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw: Throw, dura
         sim_time_s=float(duration), wall_time_s=float(wall),
         p_WBall0=list(map(float, throw.p_WBall)), v_WBall0=list(map(float, throw.v_WBall)),
         target=throw.target, note=note)
-    dxyz = (X_actual[:, :3, 3] - X_desired[:, :3, 3]) @ R_W_T.T
-    return CatchRun(result, t, dp, dxyz, de, dg, torque, closed, p_ball)
+    p_palm = X_actual[:, :3, 3] @ R_W_T.T
+    p_palm_desired = X_desired[:, :3, 3] @ R_W_T.T
+    q_desired = logs["desired_state"].data()[:6].T
+    return CatchRun(result, t, dp, p_palm - p_palm_desired, de, dg, torque, closed, p_ball, q,
+                    q_desired, p_palm, p_palm_desired, plan)
 
 
 __all__ = ["BallFlightError", "CatchResult", "CatchRun", "Throw", "run_catch"]

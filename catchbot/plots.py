@@ -2,13 +2,10 @@
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure  # no pyplot: no backend is switched, no window opened
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from catchbot.kinematics import JOINT_NAMES  # noqa: E402
+from catchbot.kinematics import JOINT_NAMES
 
 
 def _mark_events(ax, r):
@@ -24,7 +21,8 @@ def plot_catch(run, out_dir: Path) -> list[Path]:
     r, t = run.result, run.t
     written = []
 
-    fig, ax = plt.subplots(figsize=(8, 4))
+    fig = Figure(figsize=(8, 4))
+    ax = fig.subplots()
     for k, name in enumerate("xyz"):
         ax.plot(t, 1e3 * run.position_error_xyz[:, k], lw=1, label=f"{name}_W")
     ax.plot(t, 1e3 * run.position_error, "k", lw=1.2, label="3-D distance")
@@ -36,9 +34,9 @@ def plot_catch(run, out_dir: Path) -> list[Path]:
     ax.grid(alpha=0.3)
     written.append(out_dir / "position_error.png")
     fig.savefig(written[-1], dpi=110, bbox_inches="tight")
-    plt.close(fig)
 
-    fig, ax = plt.subplots(figsize=(8, 4))
+    fig = Figure(figsize=(8, 4))
+    ax = fig.subplots()
     for k, name in enumerate(("theta", "phi", "gamma")):
         ax.plot(t, np.degrees(run.euler_error[:, k]), lw=1, label=name)
     ax.plot(t, np.degrees(run.geodesic_error), "k", lw=1.2, label="geodesic")
@@ -50,11 +48,11 @@ def plot_catch(run, out_dir: Path) -> list[Path]:
     ax.grid(alpha=0.3)
     written.append(out_dir / "orientation_error.png")
     fig.savefig(written[-1], dpi=110, bbox_inches="tight")
-    plt.close(fig)
 
     for name, window, fig_no in (("torques", None, "6.17-6.18"),
                                  ("torques_catch", 0.25, "6.19-6.20")):
-        fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+        fig = Figure(figsize=(8, 6))
+        axes = fig.subplots(2, 1, sharex=True)
         sel = np.ones(len(t), dtype=bool)
         if window is not None and r.impact_time_s is not None:
             sel = (t >= r.impact_time_s - 0.05) & (t <= r.impact_time_s + window)
@@ -73,5 +71,4 @@ def plot_catch(run, out_dir: Path) -> list[Path]:
                           f"(cf. Figs. {fig_no})")
         written.append(out_dir / f"{name}.png")
         fig.savefig(written[-1], dpi=110, bbox_inches="tight")
-        plt.close(fig)
     return written

@@ -4,46 +4,17 @@ from pathlib import Path
 
 import numpy as np
 
-from catchbot.kinematics import JOINT_NAMES, Q_HOME, R_W_T, dh_frames
+from catchbot.kinematics import Q_HOME, R_W_T, dh_frames
 
 
 def _scene(q_arm=Q_HOME, meshcat=None):
-    """A diagram of the scene (arm, bin, room) with a VTK renderer, at the arm pose q_arm."""
-    from pydrake.geometry import MakeRenderEngineVtk, RenderEngineVtkParams
-    from pydrake.math import RigidTransform, RotationMatrix
-    from pydrake.multibody.parsing import Parser
-    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
-    from pydrake.systems.framework import DiagramBuilder
-
-    from catchbot.diagram import load_hand, model_path, set_hand
+    """The default scene (arm, ball in the bin, room) held at the arm pose q_arm, with a VTK
+    renderer."""
+    from catchbot.diagram import build_held_scene
     from catchbot.scenario import Scenario
 
-    scenario = Scenario()
-    builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=1e-3), builder)
-    scene_graph.AddRenderer("vtk", MakeRenderEngineVtk(RenderEngineVtkParams()))
-    parser = Parser(plant)
-    arm = parser.AddModels(model_path("catchbot_arm.sdf"))[0]
-    bin_ = parser.AddModels(model_path("bin.sdf"))[0]
-    room = parser.AddModels(model_path("room.sdf"))[0]
-    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("arm_base", arm),
-                     RigidTransform(RotationMatrix(R_W_T), np.zeros(3)))
-    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("bin", bin_),
-                     RigidTransform(np.asarray(scenario.bin_position)))
-    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("room", room),
-                     RigidTransform([0.0, 0.0, scenario.floor_z]))
-    plant.Finalize()
-    if meshcat is not None:
-        from pydrake.visualization import AddDefaultVisualization
-
-        AddDefaultVisualization(builder, meshcat)
-    diagram = builder.Build()
-    context = diagram.CreateDefaultContext()
-    plant_context = plant.GetMyMutableContextFromRoot(context)
-    for name, q in zip(JOINT_NAMES, q_arm):
-        plant.GetJointByName(name, arm).set_angle(plant_context, q)
-    set_hand(plant, plant_context, arm, load_hand(), closed=False)
-    return diagram, plant, scene_graph, context
+    held = build_held_scene(Scenario(), q_arm, meshcat=meshcat, renderer=True)
+    return held.diagram, held.scene.plant, held.scene.scene_graph, held.context
 
 
 def render_vtk(out: Path, q_arm=Q_HOME, width: int = 960, height: int = 720) -> None:
@@ -80,14 +51,11 @@ def _look_at(eye, target):
 
 def render_matplotlib(out: Path, q_arm=Q_HOME) -> None:
     """A sketch of the DH chain (joint origins and the palm frame) in W."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     frames = [np.block([[R_W_T, np.zeros((3, 1))], [0, 0, 0, 1]]) @ F for F in dh_frames(q_arm)]
     p = np.array([F[:3, 3] for F in frames])
-    fig = plt.figure(figsize=(6, 6))
+    fig = Figure(figsize=(6, 6))
     ax = fig.add_subplot(projection="3d")
     ax.plot(p[:, 0], p[:, 1], p[:, 2], "o-", color="tab:grey", lw=4)
     palm = frames[-1]
@@ -103,7 +71,6 @@ def render_matplotlib(out: Path, q_arm=Q_HOME) -> None:
     ax.set_zlim(-0.5, 0.2)
     ax.set_title("catchbot arm, home pose (palm frame: x red, y green, z blue)")
     fig.savefig(out, dpi=120)
-    plt.close(fig)
 
 
 def draw_arm(out="arm.png", html: str | None = None, renderer: str = "vtk",

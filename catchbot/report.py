@@ -118,10 +118,7 @@ def comparison_table(s: dict) -> str:
 
 def plot_grid(rows: list[dict], out_dir: Path) -> list[Path]:
     """Figures of the grid: errors per test (Figs. 6.21, 6.22), peak torques, verdict map."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure  # no pyplot: no backend is switched
 
     out_dir = Path(out_dir)
     tests = np.array([int(r["test"]) for r in rows])
@@ -132,7 +129,8 @@ def plot_grid(rows: list[dict], out_dir: Path) -> list[Path]:
             ("orientation_error_per_test.png",
              ("max_orientation_error_deg", "mean_orientation_error_deg"), "deg",
              "Orientation error per test (cf. Fig. 6.22)")):
-        fig, ax = plt.subplots(figsize=(9, 3.8))
+        fig = Figure(figsize=(9, 3.8))
+        ax = fig.subplots()
         width = 0.4
         for k, (key, label) in enumerate(zip(keys, ("max", "mean"))):
             ax.bar(tests + (k - 0.5) * width, _column(rows, key), width, label=label)
@@ -143,9 +141,9 @@ def plot_grid(rows: list[dict], out_dir: Path) -> list[Path]:
         ax.grid(axis="y", alpha=0.3)
         written.append(out_dir / name)
         fig.savefig(written[-1], dpi=110, bbox_inches="tight")
-        plt.close(fig)
 
-    fig, ax = plt.subplots(figsize=(9, 3.8))
+    fig = Figure(figsize=(9, 3.8))
+    ax = fig.subplots()
     width = 0.8 / 6
     for k, joint in enumerate(JOINT_NAMES):
         ax.bar(tests + (k - 2.5) * width, _column(rows, f"peak_torque_nm_{k}"), width,
@@ -157,9 +155,9 @@ def plot_grid(rows: list[dict], out_dir: Path) -> list[Path]:
     ax.grid(axis="y", alpha=0.3)
     written.append(out_dir / "peak_torques.png")
     fig.savefig(written[-1], dpi=110, bbox_inches="tight")
-    plt.close(fig)
 
-    fig, ax = plt.subplots(figsize=(5.5, 5))
+    fig = Figure(figsize=(5.5, 5))
+    ax = fig.subplots()
     x = np.array([_float(r, "catch_point_m_0") if r.get("catch_point_m_0") not in ("", None)
                   else _float(r, "target_x") for r in rows])
     h = np.array([_float(r, "catch_point_m_2") if r.get("catch_point_m_2") not in ("", None)
@@ -179,7 +177,6 @@ def plot_grid(rows: list[dict], out_dir: Path) -> list[Path]:
     ax.grid(alpha=0.3)
     written.append(out_dir / "verdict_map.png")
     fig.savefig(written[-1], dpi=110, bbox_inches="tight")
-    plt.close(fig)
     return written
 
 

@@ -5,34 +5,19 @@ import numpy as np
 import pytest
 from pydrake.multibody.plant import DiscreteContactApproximation
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource
 
 from catchbot import metrics
-from catchbot.diagram import add_scene, build_catch_diagram, set_hand
+from catchbot.diagram import build_catch_diagram, build_held_scene
 from catchbot.experiment import Throw, run_catch
 from catchbot.kinematics import JOINT_NAMES, Q_HOME, R_W_T, forward_kinematics
 from catchbot.scenario import Scenario, load_scenario
 
 
 def _held_scene(scenario, q_arm=Q_HOME):
-    """The scene alone, its PD holding q_arm with the hand open; returns what a test needs."""
-    builder = DiagramBuilder()
-    scene = add_scene(builder, scenario)
-    plant = scene.plant
-    names = [plant.get_joint_actuator(i).joint().name()
-             for i in plant.GetJointActuatorIndices(scene.arm)]
-    q_d = dict(zip(JOINT_NAMES, q_arm))
-    q_d.update({d.joint: d.open_rad for d in scene.digits})
-    desired = np.r_[[q_d[n] for n in names], np.zeros(len(names))]
-    source = builder.AddSystem(ConstantVectorSource(desired))
-    builder.Connect(source.get_output_port(), plant.get_desired_state_input_port(scene.arm))
-    diagram = builder.Build()
-    simulator = Simulator(diagram)
-    context = simulator.get_mutable_context()
-    plant_context = plant.GetMyMutableContextFromRoot(context)
-    set_hand(plant, plant_context, scene.arm, scene.digits, closed=False)
-    return scene, simulator, plant_context, names
+    """The scene alone, its PD holding q_arm with the hand open."""
+    held = build_held_scene(scenario, q_arm)
+    simulator = Simulator(held.diagram, held.context)
+    return held.scene, simulator, held.plant_context, held.actuator_joints
 
 
 @pytest.mark.parametrize("model,drake_model", [("point", "point"),
