@@ -146,12 +146,15 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw: Throw, dura
     record = built.trajectory_source.record(
         built.trajectory_source.GetMyContextFromRoot(context))
     plan = record.plan
-    planned = plan is not None and plan.success
+    planned = plan is not None and plan.reaches_catch
     catch = record.catch if plan is not None else None
 
     X_actual = metrics.palm_poses(q)
     if planned:
-        X_desired = np.array([plan.task.X_TP(ti) for ti in t])
+        # The task path; where the IK failed on the way to the drop, the arm holds the last
+        # solution, and so does the desired pose.
+        t_end = plan.joints.times[-1]
+        X_desired = np.array([plan.task.X_TP(min(ti, t_end)) for ti in t])
     else:  # the arm holds its start pose
         X_desired = np.repeat(X_actual[:1], len(t), axis=0)
     dp, de, dg = metrics.tracking_errors(X_actual, X_desired)
@@ -186,7 +189,8 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw: Throw, dura
     if plan is None:
         note = built.predictor.last_error or "no catch was predicted"
     elif not plan.success:
-        note = (f"no IK solution along the path (status {plan.joints.status.value} at "
+        where = "to the catch" if not planned else "to the drop pose"
+        note = (f"no IK solution along the path {where} (status {plan.joints.status.value} at "
                 f"t = {plan.joints.failed_at:.3f} s)")
 
     def deg_max(x):

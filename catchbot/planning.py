@@ -239,7 +239,15 @@ class CatchPlan:
 
     @property
     def success(self) -> bool:
+        """Every step of the path, the drop included, has an IK solution."""
         return self.joints.success and math.isfinite(self.orientation_shortfall)
+
+    @property
+    def reaches_catch(self) -> bool:
+        """The path has IK solutions at least to the end of the hold at the catch pose (a
+        failure later, on the way to the drop, leaves a catch without the drop)."""
+        return (math.isfinite(self.orientation_shortfall) and len(self.joints.times) > 0
+                and self.joints.times[-1] >= self.task.t_catch)
 
 
 def plan_catch(q_start: np.ndarray, t0: float, t_catch: float, p_WCatch, v_WCatch,

@@ -72,7 +72,8 @@ class CatchTrajectorySource(LeafSystem):
         q0 = self._q_start if record.trajectory is None else record.trajectory.value(t).ravel()
         plan = plan_catch(q0, t, catch[1], catch[2:5], catch[5:8], self._plan_config,
                           self._ik, self._period, self._limits)
-        trajectory = plan.joints.trajectory() if plan.success else record.trajectory
+        # A path that fails on the way to the drop is still followed up to its last solution.
+        trajectory = plan.joints.trajectory() if plan.reaches_catch else record.trajectory
         state.get_mutable_abstract_state(self._record).set_value(
             PlanRecord(catch=catch.copy(), plan=plan, planned_at=t, trajectory=trajectory))
         return EventStatus.Succeeded()
@@ -80,7 +81,7 @@ class CatchTrajectorySource(LeafSystem):
     def _calc_planned_catch(self, context, output):
         record = self.record(context)
         catch = record.catch.copy()
-        if record.plan is None or not record.plan.success:
+        if record.plan is None or not record.plan.reaches_catch:
             catch[0] = 0.0  # no catch the arm will be at
         output.SetFromVector(catch)
 
