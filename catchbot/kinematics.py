@@ -303,9 +303,14 @@ class IkResult:
 def pose_error(X: np.ndarray, X_desired: np.ndarray) -> tuple[float, float]:
     """(position error m, geodesic rotation angle rad) between two poses."""
     dp = float(np.linalg.norm(X[:3, 3] - X_desired[:3, 3]))
-    R_err = X_desired[:3, :3] @ X[:3, :3].T
-    c = (np.trace(R_err) - 1.0) / 2.0
-    return dp, math.acos(max(-1.0, min(1.0, c)))
+    return dp, rotation_angle(X_desired[:3, :3] @ X[:3, :3].T)
+
+
+def rotation_angle(R: np.ndarray) -> float:
+    """The angle (rad) of a rotation matrix; atan2, so accurate near 0 where acos is not."""
+    s = 0.5 * math.sqrt((R[2, 1] - R[1, 2]) ** 2 + (R[0, 2] - R[2, 0]) ** 2
+                        + (R[1, 0] - R[0, 1]) ** 2)
+    return math.atan2(s, (R[0, 0] + R[1, 1] + R[2, 2] - 1.0) / 2.0)
 
 
 def _rotation_vector(R: np.ndarray) -> np.ndarray:

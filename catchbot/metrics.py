@@ -5,11 +5,16 @@ actuator torques, and whether the ball was held from the impact until the releas
 rest in the bin."""
 
 import dataclasses
-import math
 
 import numpy as np
 
-from catchbot.kinematics import R_W_T, euler_from_rotation, forward_kinematics, wrap_angle
+from catchbot.kinematics import (
+    R_W_T,
+    euler_from_rotation,
+    forward_kinematics,
+    rotation_angle,
+    wrap_angle,
+)
 
 BALL_RADIUS = 0.025  # m
 
@@ -57,8 +62,7 @@ def tracking_errors(X_actual: np.ndarray, X_desired: np.ndarray):
     geodesic = np.empty(len(X_actual))
     for i, (Xa, Xd) in enumerate(zip(X_actual, X_desired)):
         euler[i] = wrap_angle(euler_from_rotation(Xa[:3, :3]) - euler_from_rotation(Xd[:3, :3]))
-        c = (np.trace(Xd[:3, :3].T @ Xa[:3, :3]) - 1.0) / 2.0
-        geodesic[i] = math.acos(max(-1.0, min(1.0, c)))
+        geodesic[i] = rotation_angle(Xd[:3, :3].T @ Xa[:3, :3])
     return dp, euler, geodesic
 
 
