@@ -252,17 +252,23 @@ class CatchPlan:
 
 def plan_catch(q_start: np.ndarray, t0: float, t_catch: float, p_WCatch, v_WCatch,
                config: PlanConfig, ik: IkConfig = IkConfig(), dt: float = 1e-3,
-               limits: JointLimits = ARM_JOINT_LIMITS) -> CatchPlan:
+               limits: JointLimits = ARM_JOINT_LIMITS, xdot0: np.ndarray | None = None,
+               x_drop: np.ndarray | None = None) -> CatchPlan:
     """Plan the catch and the drop from the arm at q_start at time t0 (Appendix A's plan), and
     solve the IK along it every dt seconds.
 
     When the thesis's catch pose is out of reach (two of its 30 grid throws are, for this arm),
     the palm still goes to the catch point, turned as near to the rule's orientation as the arm
-    allows (see :func:`nearest_reachable_pose`); the shortfall is reported."""
+    allows (see :func:`nearest_reachable_pose`); the shortfall is reported.
+
+    A re-plan during the flight passes the task velocity the arm has (xdot0, so the path stays
+    smooth) and the drop pose of the first plan (x_drop: the thesis sets it from the pose at the
+    start of the motion); by default both are those of a start at rest."""
     x_start = pose_to_task(forward_kinematics(q_start))
-    x_drop = drop_task(x_start, config)
+    if x_drop is None:
+        x_drop = drop_task(x_start, config)
     X_catch = catch_pose(p_WCatch, v_WCatch, config.side_T)
-    task = plan_task_path(t0, x_start, t_catch, X_catch, x_drop, config)
+    task = plan_task_path(t0, x_start, t_catch, X_catch, x_drop, config, xdot0)
     joints = track_task_path(task, q_start, t0, task.t_release, dt, ik, limits)
     if joints.success or (joints.failed_at is not None and joints.failed_at > t_catch):
         return CatchPlan(task, joints, 0.0)
@@ -270,6 +276,6 @@ def plan_catch(q_start: np.ndarray, t0: float, t_catch: float, p_WCatch, v_WCatc
     X_reach, shortfall = nearest_reachable_pose(X_catch, seeds, ik, limits)
     if X_reach is None:
         return CatchPlan(task, joints, math.inf)
-    task = plan_task_path(t0, x_start, t_catch, X_reach, x_drop, config)
+    task = plan_task_path(t0, x_start, t_catch, X_reach, x_drop, config, xdot0)
     joints = track_task_path(task, q_start, t0, task.t_release, dt, ik, limits)
     return CatchPlan(task, joints, shortfall)

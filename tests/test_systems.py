@@ -118,3 +118,65 @@ def simulator_like_update(source, context):
     simulator = Simulator(source, context)
     simulator.Initialize()
     simulator.AdvanceTo(1e-3)
+
+
+def test_trajectory_source_replans_smoothly_when_the_catch_moves():
+    """The hook for sensing during the flight: a new catch at t = 0.3 s gives a new plan that
+    starts where and as fast as the old one was, and ends at the new catch pose."""
+    c = plane_crossing(*thesis_throw(0.2, 0.14))
+    source, context = _source_context(catch_vector(True, c.time, c.p_WBall, c.v_WBall))
+    simulator = Simulator(source, context)
+    simulator.Initialize()
+    simulator.AdvanceTo(0.2995)
+    desired = source.GetOutputPort("desired_state")
+    before = desired.Eval(context).copy()
+    X_drop_first = source.record(context).plan.task.X_TP_drop
+    p_new = c.p_WBall + np.array([0.03, 0.0, -0.02])
+    _fix(source, context, "catch", catch_vector(True, c.time + 0.01, p_new, c.v_WBall))
+    simulator.AdvanceTo(0.3005)
+    record = source.record(context)
+    assert record.planned_at == pytest.approx(0.3, abs=1e-9) and record.plan.success
+    after = desired.Eval(context)
+    np.testing.assert_allclose(after[:6], before[:6] + 1e-3 * before[6:], atol=2e-4)
+    np.testing.assert_allclose(after[6:], before[6:], atol=0.05 * np.abs(before[6:]).max())
+    context.SetTime(c.time + 0.01)
+    q_catch = desired.Eval(context)[:6]
+    assert max(pose_error(forward_kinematics(q_catch), catch_pose(p_new, c.v_WBall))) <= 2.5e-4
+    # The drop pose is still the first plan's (set from the pose at the start of the motion).
+    assert max(pose_error(record.plan.task.X_TP_drop, X_drop_first)) < 1e-9
+    context.SetTime(record.plan.task.t_release + 0.1)
+    assert max(pose_error(forward_kinematics(desired.Eval(context)[:6]), X_drop_first)) <= 2.5e-4
+
+
+@pytest.mark.parametrize("model", ["point", "hydroelastic"])
+def test_contact_monitor_reports_what_touches_the_ball(model):
+    from pydrake.common.value import AbstractValue
+
+    from catchbot.diagram import build_held_scene
+    from catchbot.kinematics import R_W_T
+    from catchbot.scenario import Scenario
+    from catchbot.systems import BallContactMonitor
+
+    scenario = Scenario()
+    scenario.contact.model = model
+    held = build_held_scene(scenario)
+    plant, arm = held.scene.plant, held.scene.arm
+    groups = {"palm": [plant.GetBodyByName("palm", arm)]}
+    for digit in held.scene.digits:
+        groups[digit.name] = digit.bodies(plant, arm)
+    monitor = BallContactMonitor(plant, plant.GetBodyByName("ball", held.scene.ball), groups)
+    monitor_context = monitor.CreateDefaultContext()
+
+    def touching(p_WBall):
+        held.set_ball(p_WBall)
+        simulator = Simulator(held.diagram, held.context)
+        simulator.AdvanceTo(held.context.get_time() + 0.05)
+        results = plant.get_contact_results_output_port().Eval(held.plant_context)
+        monitor.get_input_port().FixValue(monitor_context, AbstractValue.Make(results))
+        return dict(zip(monitor.group_names, monitor.get_output_port().Eval(monitor_context)))
+
+    resting = touching(R_W_T @ forward_kinematics(Q_HOME)[:3, 3])  # on the palm, palm up
+    assert resting["palm"] == 1.0 and resting["other"] == 0.0
+    assert sum(resting[d.name] for d in held.scene.digits) == 0.0  # the hand is open
+    in_bin = touching(np.asarray(scenario.bin_position) + [0.0, 0.0, 0.025])
+    assert in_bin["other"] == 1.0 and in_bin["palm"] == 0.0

@@ -69,9 +69,17 @@ class CatchTrajectorySource(LeafSystem):
         if np.array_equal(catch, record.catch) or catch[0] < 0.5:
             return EventStatus.DidNothing()
         t = context.get_time()
-        q0 = self._q_start if record.trajectory is None else record.trajectory.value(t).ravel()
+        if catch[1] <= t + self._period:
+            return EventStatus.DidNothing()  # too late to move the catch
+        q0, xdot0, x_drop = self._q_start, None, None
+        if record.trajectory is not None:
+            # Re-plan from where the current plan is, moving as it moves, to the same drop.
+            previous = record.plan.task
+            q0 = record.trajectory.value(t).ravel()
+            xdot0 = previous.path.EvalDerivative(min(t, previous.path.end_time()), 1).ravel()
+            x_drop = previous.path.value(previous.path.end_time()).ravel()
         plan = plan_catch(q0, t, catch[1], catch[2:5], catch[5:8], self._plan_config,
-                          self._ik, self._period, self._limits)
+                          self._ik, self._period, self._limits, xdot0, x_drop)
         # A path that fails on the way to the drop is still followed up to its last solution.
         trajectory = plan.joints.trajectory() if plan.reaches_catch else record.trajectory
         state.get_mutable_abstract_state(self._record).set_value(
