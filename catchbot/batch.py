@@ -9,7 +9,6 @@ recorded with its error; the others go on."""
 import concurrent.futures
 import csv
 import dataclasses
-import json
 import math
 import multiprocessing
 import os
@@ -350,4 +349,4 @@ def cmd_grid(args) -> int:
     return EXIT_CAUGHT if all_caught else EXIT_NOT_CAUGHT
 
 
-__all__ = ["BatchThrow", "grid_throws", "json", "run_batch", "run_one", "throws_from_file"]
+__all__ = ["BatchThrow", "grid_throws", "run_batch", "run_one", "throws_from_file"]

@@ -230,4 +230,36 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw: Throw, dura
                     q_desired, p_palm, p_palm_desired, plan)
 
 
-__all__ = ["BallFlightError", "CatchResult", "CatchRun", "Throw", "run_catch"]
+def measure_palm_restitution(scenario: Scenario, speed: float = 5.0,
+                             duration: float = 0.06) -> float:
+    """The ball's coefficient of restitution against the palm: the arm at its home pose (palm
+    up) with its joints locked, so that the number is the ball's and the palm's and not the
+    PD-held arm's give; gravity off; the ball thrown at `speed` (m/s) along the palm normal from
+    10 mm above its resting place. Returns v_out / v_in along the normal."""
+    from pydrake.systems.analysis import Simulator
+
+    from catchbot.diagram import build_held_scene
+    from catchbot.kinematics import Q_HOME, forward_kinematics
+
+    held = build_held_scene(scenario)
+    plant = held.scene.plant
+    plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
+    for name in JOINT_NAMES:
+        plant.GetJointByName(name, held.scene.arm).Lock(held.plant_context)
+    # The palm frame's origin is where a resting ball's centre is; it faces +z_W at home.
+    p_rest = R_W_T @ forward_kinematics(Q_HOME)[:3, 3]
+    held.set_ball(p_rest + [0.0, 0.0, 0.01], [0.0, 0.0, -speed])
+    ball = plant.GetBodyByName("ball", held.scene.ball)
+    simulator = Simulator(held.diagram, held.context)
+    simulator.Initialize()
+    v_out = -speed
+    step = scenario.plant.time_step
+    for k in range(1, int(round(duration / step)) + 1):
+        simulator.AdvanceTo(k * step)
+        v = plant.EvalBodySpatialVelocityInWorld(held.plant_context, ball).translational()[2]
+        v_out = max(v_out, v)
+    return v_out / speed
+
+
+__all__ = ["BallFlightError", "CatchResult", "CatchRun", "Throw", "measure_palm_restitution",
+           "run_catch"]

@@ -12,7 +12,7 @@ from pathlib import Path
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
 
-from catchbot.contact import CONTACT_MODELS, DISCRETE_CONTACT_APPROXIMATION, ContactConfig
+from catchbot.contact import DISCRETE_CONTACT_APPROXIMATION, ContactConfig
 from catchbot.kinematics import IkConfig
 from catchbot.planning import PlanConfig
 
@@ -105,7 +105,7 @@ class Scenario:
 
     def plant_config(self) -> MultibodyPlantConfig:
         config = copy.copy(self.plant)
-        config.contact_model = CONTACT_MODELS[self.contact.model]
+        config.contact_model = self.contact.drake_contact_model()
         return config
 
 

@@ -1,4 +1,5 @@
-"""Restitution of the ball against the palm, for both contact models."""
+"""The contact configuration: its validation, its properties and its YAML form. (The
+restitution it gives on the palm is measured in tests/test_diagram.py.)"""
 
 import dataclasses
 
@@ -8,24 +9,10 @@ from pydrake.multibody.plant import MultibodyPlantConfig
 from catchbot.contact import (
     DISCRETE_CONTACT_APPROXIMATION,
     ContactConfig,
-    add_contact_properties,
+    ball_proximity_properties,
     make_plant_config,
-    measure_restitution,
+    surface_proximity_properties,
 )
-
-COR_MIN, COR_MAX = 0.4, 0.6  # a hard ball on metal (the issue's goal)
-MAX_STEP_SPREAD = 0.1  # |COR(1 ms) - COR(0.25 ms)|
-
-
-@pytest.mark.parametrize("model", ["point", "hydroelastic"])
-def test_restitution_at_5_m_s_is_realistic_and_step_independent(model):
-    config = ContactConfig(model=model)
-    cor_1ms = measure_restitution(config, time_step=1e-3, speed=5.0)
-    cor_quarter_ms = measure_restitution(config, time_step=2.5e-4, speed=5.0)
-    assert COR_MIN <= cor_1ms <= COR_MAX, cor_1ms
-    assert COR_MIN <= cor_quarter_ms <= COR_MAX, cor_quarter_ms
-    assert abs(cor_1ms - cor_quarter_ms) < MAX_STEP_SPREAD, (
-        cor_1ms, cor_quarter_ms)
 
 
 def test_drake_default_contact_approximation_is_sap_based():
@@ -56,16 +43,14 @@ def test_validate_rejects_non_positive_stiffness():
 
 def test_properties_carry_the_configured_values():
     config = ContactConfig()
-    ball = add_contact_properties(config, "ball")
+    ball = ball_proximity_properties(config)
     assert ball.GetProperty("material", "point_contact_stiffness") == \
         config.ball_point_stiffness
     assert ball.GetProperty("hydroelastic", "hydroelastic_modulus") == \
         config.ball_hydroelastic_modulus
-    surface = add_contact_properties(config, "surface")
+    surface = surface_proximity_properties(config)
     assert surface.HasProperty("hydroelastic", "compliance_type")
     assert not surface.HasProperty("hydroelastic", "hydroelastic_modulus")
-    with pytest.raises(ValueError, match="role"):
-        add_contact_properties(config, "finger")
 
 
 def test_loads_from_yaml_and_rejects_typos():

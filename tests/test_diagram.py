@@ -8,7 +8,7 @@ from pydrake.systems.analysis import Simulator
 
 from catchbot import metrics
 from catchbot.diagram import build_catch_diagram, build_held_scene
-from catchbot.experiment import Throw, run_catch
+from catchbot.experiment import Throw, measure_palm_restitution, run_catch
 from catchbot.kinematics import JOINT_NAMES, Q_HOME, R_W_T, forward_kinematics
 from catchbot.scenario import Scenario, load_scenario
 
@@ -77,37 +77,11 @@ def test_arm_holds_the_home_pose_under_gravity_within_a_few_mm():
     assert worst > 1e-5  # gravity does pull it (no hidden gravity compensation)
 
 
-def _restitution_on_palm(model: str, time_step: float, speed: float = 5.0) -> float:
-    """A ball thrown at `speed` onto the open palm at home (palm up), the arm's joints locked
-    so that the number is the ball's and the palm's, not the PD-held arm's give."""
+def _restitution_on_palm(model: str, time_step: float) -> float:
     scenario = Scenario()
     scenario.contact.model = model
     scenario.plant.time_step = time_step
-    scene, simulator, plant_context, _ = _held_scene(scenario)
-    plant = scene.plant
-    for name, q in zip(JOINT_NAMES, Q_HOME):
-        plant.GetJointByName(name, scene.arm).set_angle(plant_context, q)
-    from pydrake.math import RigidTransform
-    from pydrake.multibody.math import SpatialVelocity
-
-    ball = plant.GetBodyByName("ball", scene.ball)
-    # The palm frame's origin is where a resting ball's centre is; start 10 mm above that.
-    p_palm = R_W_T @ forward_kinematics(Q_HOME)[:3, 3]
-    plant.SetFreeBodyPose(plant_context, ball, RigidTransform(p_palm + [0, 0, 0.01]))
-    plant.SetFreeBodySpatialVelocity(plant_context, ball,
-                                     SpatialVelocity(np.zeros(3), [0.0, 0.0, -speed]))
-    plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
-    for name in JOINT_NAMES:
-        plant.GetJointByName(name, scene.arm).Lock(plant_context)
-    simulator.Initialize()
-    v_out = -speed
-    t = 0.0
-    while t < 0.06:
-        t += time_step
-        simulator.AdvanceTo(t)
-        v_out = max(v_out, plant.EvalBodySpatialVelocityInWorld(plant_context, ball)
-                    .translational()[2])
-    return v_out / speed
+    return measure_palm_restitution(scenario, speed=5.0)
 
 
 @pytest.mark.parametrize("model", ["point", "hydroelastic"])

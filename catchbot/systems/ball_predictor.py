@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
+from pydrake.systems.framework import EventStatus, LeafSystem
 
 from catchbot.ballistics import CATCH_PLANE_Y, FLOOR_Z, GRAVITY, BallFlightError, plane_crossing
 
@@ -71,4 +71,4 @@ class BallPredictor(LeafSystem):
         return EventStatus.Succeeded()
 
 
-__all__ = ["BallPredictor", "BallSensor", "BasicVector", "CATCH_SIZE", "catch_vector"]
+__all__ = ["BallPredictor", "BallSensor", "CATCH_SIZE", "catch_vector"]
