@@ -120,16 +120,17 @@ class CatchDiagram:
         for name, q in zip(JOINT_NAMES, q_arm):
             self.plant.GetJointByName(name, self.arm).set_angle(plant_context, q)
         set_hand(self.plant, plant_context, self.arm, self.digits, closed=False)
-        body = self.plant.GetBodyByName("ball", self.ball)
-        self.plant.SetFreeBodyPose(plant_context, body, RigidTransform(np.asarray(p_WBall)))
-        self.plant.SetFreeBodySpatialVelocity(
-            plant_context, body, _spatial_velocity(np.asarray(v_WBall)))
+        set_ball(self.plant, plant_context, self.ball, p_WBall, v_WBall)
 
 
-def _spatial_velocity(v):
+def set_ball(plant, plant_context, ball, p_WBall, v_WBall=(0.0, 0.0, 0.0)) -> None:
+    """The ball (model instance `ball`) at p_WBall (m), moving at v_WBall (m/s), not spinning."""
     from pydrake.multibody.math import SpatialVelocity
 
-    return SpatialVelocity(w=np.zeros(3), v=v)
+    body = plant.GetBodyByName("ball", ball)
+    plant.SetFreeBodyPose(plant_context, body, RigidTransform(np.asarray(p_WBall, dtype=float)))
+    plant.SetFreeBodySpatialVelocity(
+        plant_context, body, SpatialVelocity(w=np.zeros(3), v=np.asarray(v_WBall, dtype=float)))
 
 
 def set_hand(plant, plant_context, arm, digits, closed: bool) -> None:
@@ -143,7 +144,6 @@ def set_hand(plant, plant_context, arm, digits, closed: bool) -> None:
 
 def _apply_contact_properties(plant, scene_graph, scenario, ball, others) -> None:
     """Replace the models' proximity properties with the scenario's contact parameters."""
-    inspector = scene_graph.model_inspector()
     source = plant.get_source_id()
     ball_props = ball_proximity_properties(scenario.contact)
     surface_props = surface_proximity_properties(scenario.contact)
@@ -153,11 +153,7 @@ def _apply_contact_properties(plant, scene_graph, scenario, ball, others) -> Non
     for instance in others:
         for body_index in plant.GetBodyIndices(instance):
             for g in plant.GetCollisionGeometriesForBody(plant.get_body(body_index)):
-                props = surface_props
-                old = inspector.GetProximityProperties(g)
-                if old is None:
-                    continue
-                scene_graph.AssignRole(source, g, props, RoleAssign.kReplace)
+                scene_graph.AssignRole(source, g, surface_props, RoleAssign.kReplace)
 
 
 @dataclasses.dataclass
@@ -292,11 +288,7 @@ class HeldScene:
         return self.scene.plant.GetMyMutableContextFromRoot(self.context)
 
     def set_ball(self, p_WBall, v_WBall=(0.0, 0.0, 0.0)) -> None:
-        plant = self.scene.plant
-        body = plant.GetBodyByName("ball", self.scene.ball)
-        plant.SetFreeBodyPose(self.plant_context, body, RigidTransform(np.asarray(p_WBall)))
-        plant.SetFreeBodySpatialVelocity(self.plant_context, body,
-                                         _spatial_velocity(np.asarray(v_WBall, dtype=float)))
+        set_ball(self.scene.plant, self.plant_context, self.scene.ball, p_WBall, v_WBall)
 
 
 def build_held_scene(scenario: Scenario, q_arm=Q_HOME, meshcat=None,
