@@ -4,7 +4,7 @@
 
 Each finished throw is appended to ``results.csv`` at once, so an interrupted run loses no
 finished throw and ``resume=True`` runs only the rest. A throw whose simulation raises is
-recorded with its error; the others go on."""
+recorded with its error; the others go on (and a resume tries it again)."""
 
 import concurrent.futures
 import csv
@@ -129,6 +129,18 @@ def _flatten(row: dict) -> dict:
     return flat
 
 
+def _rewrite(path: Path, rows: list[dict]) -> None:
+    """results.csv with only these rows (its header kept), replaced atomically."""
+    with Path(path).open(newline="") as f:
+        header = next(csv.reader(f))
+    tmp = Path(path).with_suffix(".csv.tmp")
+    with tmp.open("w", newline="") as f:
+        writer = csv.DictWriter(f, header, extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(rows)
+    os.replace(tmp, path)
+
+
 def read_results(path: Path) -> list[dict]:
     """The rows of a results.csv (values as strings, as CSV keeps them)."""
     if not Path(path).exists():
@@ -220,8 +232,9 @@ def run_batch(throws: list[BatchThrow], scenario, out_dir: Path,
               resume: bool = False, progress: bool = True) -> list[dict]:
     """Run the throws, appending each row to out_dir/results.csv as it finishes.
 
-    With resume, throws whose test number is already in results.csv are not run again. Returns
-    every row (earlier and new), in test order."""
+    With resume, throws whose test number is already in results.csv are not run again, except
+    those recorded with an error, which are. Returns every row (earlier and new), in test
+    order."""
     from pydrake.common.yaml import yaml_dump_typed
 
     from catchbot.scenario import Scenario
@@ -232,6 +245,10 @@ def run_batch(throws: list[BatchThrow], scenario, out_dir: Path,
     if not resume and results_path.exists():
         results_path.unlink()
     earlier = read_results(results_path) if resume else []
+    if any(r.get("verdict") == "error" for r in earlier):
+        # A throw whose simulation raised is run again (the cause may be gone); its row goes.
+        earlier = [r for r in earlier if r.get("verdict") != "error"]
+        _rewrite(results_path, earlier)
     done = {int(r["test"]) for r in earlier}
     todo = [t for t in throws if t.test not in done]
     scenario_yaml = yaml_dump_typed(scenario, schema=Scenario)

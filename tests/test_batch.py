@@ -151,10 +151,11 @@ def test_resume_runs_only_the_missing_throws(batch_run, quick_scenario, tmp_path
                             progress=False)
     finally:
         executor.shutdown()
-    assert executor.tests == [2]
+    # test 2 was missing; test 3 had raised, and a resume tries it again
+    assert sorted(executor.tests) == [2, 3]
     assert [r["test"] for r in resumed] == ["1", "2", "3"]
     assert resumed[0] == rows[0]  # not redone: the same wall_time_s cell and all
-    assert resumed[2] == rows[2]
+    assert resumed[2]["verdict"] == "error" and resumed[2]["error"] == rows[2]["error"]
     assert resumed[1]["verdict"] in VERDICTS
     assert resumed[1]["target_x"] == "" and resumed[1]["p_WBall0_0"] == "0.1"
     assert len(read_results(out / "results.csv")) == 3
@@ -164,15 +165,16 @@ def test_resume_with_nothing_left_runs_nothing(batch_run, quick_scenario, tmp_pa
     source, rows, _ = batch_run
     out = tmp_path / "done"
     shutil.copytree(source, out)
+    _rewrite_without(out / "results.csv", 3)  # only the throws that finished without error
     before = (out / "results.csv").read_text()
     executor = CountingExecutor()
     try:
-        again = run_batch(THROWS, quick_scenario, out, executor=executor, resume=True,
+        again = run_batch(THROWS[:2], quick_scenario, out, executor=executor, resume=True,
                           progress=False)
     finally:
         executor.shutdown()
     assert executor.tests == []
-    assert again == rows
+    assert again == rows[:2]
     assert (out / "results.csv").read_text() == before
 
 
