@@ -113,9 +113,11 @@ def cmd_catch(args) -> int:
         raise UsageError(str(e)) from None
 
     meshcat = None
-    if args.html and not Path(args.html).resolve().parent.is_dir():
-        raise UsageError(f"--html: the folder of {args.html} does not exist")
     if args.html:
+        try:
+            Path(args.html).resolve().parent.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise UsageError(f"--html: cannot write {args.html} ({e.strerror})") from None
         from pydrake.geometry import Meshcat
 
         meshcat = Meshcat()

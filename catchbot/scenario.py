@@ -49,6 +49,9 @@ class GraspConfig:
 
     close_lead_s: float = 0.02  # s before t_catch
     open_delay_s: float = 1.2  # s after t_catch (the release over the bin)
+    # s; the digits open along a cubic over this time from the release (0: a step, as in
+    # Appendix A; a step flings the ball off the fingers, see GraspSequencer).
+    open_duration_s: float = 0.2
     # rad; the close command goes this far past each digit's closed (wrapped) angle, so that
     # the digits press on the ball (grip force ~ kp * squeeze) instead of just resting on it.
     squeeze_rad: float = 0.3

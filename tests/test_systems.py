@@ -52,7 +52,8 @@ def test_predictor_flags_a_ball_that_never_reaches_the_plane():
 
 def test_grasp_closes_at_catch_minus_lead_and_opens_after_the_delay():
     open_q, closed_q = [0.1, 0.2, 0.3, 0.4, 0.5], [1.1, 1.2, 1.3, 1.4, 1.5]
-    grasp = GraspSequencer(open_q, closed_q, close_lead=0.02, open_delay=1.2)
+    grasp = GraspSequencer(open_q, closed_q, close_lead=0.02, open_delay=1.2,
+                           open_duration=0.0)  # Appendix A's steps
     context = grasp.CreateDefaultContext()
     _fix(grasp, context, "catch", catch_vector(True, 0.75))
     for t, closed in ((0.0, False), (0.7299, False), (0.7301, True), (1.0, True),
@@ -66,6 +67,24 @@ def test_grasp_closes_at_catch_minus_lead_and_opens_after_the_delay():
     context.SetTime(1.0)
     np.testing.assert_array_equal(grasp.GetOutputPort("hand_desired_state").Eval(context)[:5],
                                   open_q)
+
+
+def test_grasp_opens_along_a_cubic_when_asked():
+    open_q, closed_q = np.array([0.2] * 5), np.array([1.4] * 5)
+    grasp = GraspSequencer(open_q, closed_q, close_lead=0.02, open_delay=1.2, open_duration=0.2)
+    context = grasp.CreateDefaultContext()
+    _fix(grasp, context, "catch", catch_vector(True, 0.75))
+    port = grasp.GetOutputPort("hand_desired_state")
+    samples = {}
+    for t in (1.9499, 1.9501, 2.05, 2.1499, 2.1501):
+        context.SetTime(t)
+        samples[t] = port.Eval(context).copy()
+    np.testing.assert_allclose(samples[1.9499][:5], closed_q)
+    np.testing.assert_allclose(samples[1.9501][:5], closed_q, atol=1e-5)  # starts at rest
+    np.testing.assert_allclose(samples[2.05][:5], (open_q + closed_q) / 2)  # half way
+    np.testing.assert_allclose(samples[2.05][5:], 1.5 * (open_q - closed_q) / 0.2)  # peak speed
+    np.testing.assert_allclose(samples[2.1501][:5], open_q)
+    np.testing.assert_allclose(samples[2.1499][5:], 0.0, atol=0.05)  # ends at rest (peak 9)
 
 
 def _source_context(catch):
