@@ -199,3 +199,21 @@ def test_contact_monitor_reports_what_touches_the_ball(model):
     assert sum(resting[d.name] for d in held.scene.digits) == 0.0  # the hand is open
     in_bin = touching(np.asarray(scenario.bin_position) + [0.0, 0.0, 0.025])
     assert in_bin["other"] == 1.0 and in_bin["palm"] == 0.0
+
+
+def test_a_failed_replan_keeps_the_plan_being_followed():
+    c = plane_crossing(*thesis_throw(0.2, 0.14))
+    source, context = _source_context(catch_vector(True, c.time, c.p_WBall, c.v_WBall))
+    simulator = Simulator(source, context)
+    simulator.Initialize()
+    simulator.AdvanceTo(0.2995)
+    first = source.record(context)
+    # A re-measured catch 1.5 m away: no path reaches it.
+    far = c.p_WBall + np.array([1.5, 0.0, 0.0])
+    _fix(source, context, "catch", catch_vector(True, c.time, far, c.v_WBall))
+    simulator.AdvanceTo(0.3005)
+    record = source.record(context)
+    assert record.plan is first.plan and record.trajectory is first.trajectory
+    np.testing.assert_array_equal(record.seen[2:5], far)  # not tried again at every step
+    np.testing.assert_array_equal(source.GetOutputPort("planned_catch").Eval(context),
+                                  first.catch)  # the grasp keeps the catch the arm goes to

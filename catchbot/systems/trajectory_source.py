@@ -13,12 +13,13 @@ from catchbot.planning import CatchPlan, PlanConfig, plan_catch
 
 @dataclasses.dataclass
 class PlanRecord:
-    """What the source planned, and from which catch."""
+    """The plan the source follows, and the catch inputs it has acted on."""
 
-    catch: np.ndarray  # the `catch` input the plan was made for
-    plan: CatchPlan | None  # None while no valid catch has been seen
+    seen: np.ndarray  # the last `catch` input planned for (successfully or not)
+    catch: np.ndarray  # the catch input `plan` was made for
+    plan: CatchPlan | None  # the plan followed; a failed one only while none has succeeded
     planned_at: float  # s
-    trajectory: object = None  # PiecewisePolynomial q(t), when the plan succeeded
+    trajectory: object = None  # plan's joint path q(t) (PiecewisePolynomial), if it is followed
 
     def __deepcopy__(self, memo):
         # Never changed once made (a re-plan stores a new record), so a copy may share it:
@@ -40,7 +41,8 @@ class CatchTrajectorySource(LeafSystem):
 
     The plan is made in a periodic update every ``period`` seconds, but only when the catch
     input changed: once, for the thesis's single measurement; again whenever a re-measured
-    catch moves, starting from where the current plan is."""
+    catch moves, starting from where the current plan is. A re-plan that finds no path leaves
+    the current plan in place."""
 
     def __init__(self, q_start, plan_config: PlanConfig = PlanConfig(),
                  ik_config: IkConfig = IkConfig(), period: float = 1e-3,
@@ -51,7 +53,7 @@ class CatchTrajectorySource(LeafSystem):
             plan_config, ik_config, period, limits)
         self._catch = self.DeclareVectorInputPort("catch", 8)
         self._record = self.DeclareAbstractState(AbstractValue.Make(
-            PlanRecord(catch=np.zeros(8), plan=None, planned_at=-math.inf)))
+            PlanRecord(seen=np.zeros(8), catch=np.zeros(8), plan=None, planned_at=-math.inf)))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._maybe_replan)
         self.DeclareVectorOutputPort("desired_state", 2 * NUM_JOINTS, self._calc_desired,
                                      prerequisites_of_calc={self.time_ticket(),
@@ -66,7 +68,7 @@ class CatchTrajectorySource(LeafSystem):
     def _maybe_replan(self, context, state):
         catch = self._catch.Eval(context)
         record = self.record(context)
-        if np.array_equal(catch, record.catch) or catch[0] < 0.5:
+        if np.array_equal(catch, record.seen) or catch[0] < 0.5:
             return EventStatus.DidNothing()
         t = context.get_time()
         if catch[1] <= t + self._period:
@@ -80,16 +82,20 @@ class CatchTrajectorySource(LeafSystem):
             x_drop = previous.path.value(previous.path.end_time()).ravel()
         plan = plan_catch(q0, t, catch[1], catch[2:5], catch[5:8], self._plan_config,
                           self._ik, self._period, self._limits, xdot0, x_drop)
-        # A path that fails on the way to the drop is still followed up to its last solution.
-        trajectory = plan.joints.trajectory() if plan.reaches_catch else record.trajectory
-        state.get_mutable_abstract_state(self._record).set_value(
-            PlanRecord(catch=catch.copy(), plan=plan, planned_at=t, trajectory=trajectory))
+        if plan.reaches_catch:
+            # (A path that fails on the way to the drop is followed to its last solution.)
+            new = PlanRecord(catch.copy(), catch.copy(), plan, t, plan.joints.trajectory())
+        elif record.trajectory is not None:
+            new = dataclasses.replace(record, seen=catch.copy())  # keep following the old plan
+        else:
+            new = PlanRecord(catch.copy(), catch.copy(), plan, t)  # nothing to follow: hold
+        state.get_mutable_abstract_state(self._record).set_value(new)
         return EventStatus.Succeeded()
 
     def _calc_planned_catch(self, context, output):
         record = self.record(context)
         catch = record.catch.copy()
-        if record.plan is None or not record.plan.reaches_catch:
+        if record.trajectory is None:
             catch[0] = 0.0  # no catch the arm will be at
         output.SetFromVector(catch)
 
