@@ -1,5 +1,5 @@
 """The thesis's arm kinematics: Denavit-Hartenberg table, forward kinematics, ZXZ Euler angles
-and inverse kinematics. Pure numpy; no Drake systems.
+and inverse kinematics. numpy, and Drake's RotationMatrix for angle-axis; no Drake systems.
 
 Everything here is expressed in the thesis frame T (the DH base, y up), which the SDF model
 exposes as the frame ``arm_base``. Joint positions q are the DH variables q1..q6 of Table 5.1,
@@ -23,6 +23,7 @@ import enum
 import math
 
 import numpy as np
+from pydrake.math import RotationMatrix
 
 # ---------------------------------------------------------------------------------------------
 # The DH table (Table 5.1 / Appendix A f()).
@@ -307,29 +308,19 @@ def pose_error(X: np.ndarray, X_desired: np.ndarray) -> tuple[float, float]:
 
 
 def rotation_angle(R: np.ndarray) -> float:
-    """The angle (rad) of a rotation matrix; atan2, so accurate near 0 where acos is not."""
-    s = 0.5 * math.sqrt((R[2, 1] - R[1, 2]) ** 2 + (R[0, 2] - R[2, 0]) ** 2
-                        + (R[1, 0] - R[0, 1]) ** 2)
-    return math.atan2(s, (R[0, 0] + R[1, 1] + R[2, 2] - 1.0) / 2.0)
+    """The angle (rad) of a rotation matrix (Drake's angle-axis: accurate near 0 and pi)."""
+    return RotationMatrix(R).ToAngleAxis().angle()
 
 
 def _rotation_vector(R: np.ndarray) -> np.ndarray:
-    """log(R) as a rotation vector (axis * angle), robust near 0 and pi."""
-    c = (np.trace(R) - 1.0) / 2.0
-    angle = math.acos(max(-1.0, min(1.0, c)))
-    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    if angle < 1e-9:
-        return 0.5 * w
-    if math.pi - angle < 1e-6:
-        # Near pi: the axis is the column of R + I with the largest norm.
-        B = R + np.eye(3)
-        axis = B[:, int(np.argmax(np.linalg.norm(B, axis=0)))]
-        return angle * axis / np.linalg.norm(axis)
-    return angle / (2.0 * math.sin(angle)) * w
+    """log(R) as a rotation vector (axis * angle)."""
+    angle_axis = RotationMatrix(R).ToAngleAxis()
+    return angle_axis.angle() * angle_axis.axis()
 
 
-def _result(q, status, iterations, X_desired) -> IkResult:
-    dp, dr = pose_error(forward_kinematics(q), X_desired)
+def _result(q, status, iterations, X_desired, X=None) -> IkResult:
+    """The result at q; X is FK(q) when the caller has it already."""
+    dp, dr = pose_error(forward_kinematics(q) if X is None else X, X_desired)
     return IkResult(np.asarray(q, dtype=float), status, iterations, dp, dr)
 
 
@@ -362,7 +353,7 @@ def _solve_thesis(X_desired, q0, config: IkConfig, limits: JointLimits) -> IkRes
 
 
 def _dls_iterate(X_desired, q, config: IkConfig, limits: JointLimits, max_iterations: int):
-    """Damped-least-squares iterations from q. Returns (q, iterations, stalled)."""
+    """Damped-least-squares iterations from q. Returns (q, FK(q), iterations, stalled)."""
     lam2 = config.damping**2
     last_cost = math.inf
     stall = 0
@@ -373,11 +364,11 @@ def _dls_iterate(X_desired, q, config: IkConfig, limits: JointLimits, max_iterat
         converged = max(float(np.linalg.norm(e[:3])),
                         float(np.linalg.norm(e[3:]))) <= config.tolerance
         if (converged and it >= config.min_iterations) or it == max_iterations:
-            return q, it, False
+            return q, X, it, False
         cost = float(e @ e)
         stall = stall + 1 if cost > (1.0 - 1e-4) * last_cost else 0
         if stall >= 4:
-            return q, it, True
+            return q, X, it, True
         last_cost = min(cost, last_cost)
         J = _jacobian_from_frames(frames, X)
         free = np.ones(6, dtype=bool)
@@ -399,15 +390,15 @@ def _dls_iterate(X_desired, q, config: IkConfig, limits: JointLimits, max_iterat
         q = q + dq
         if config.respect_joint_limits:
             q = limits.clip(q)
-    return q, max_iterations, False
+    raise AssertionError("unreachable: the loop returns at it == max_iterations")
 
 
 def _solve_robust(X_desired, q0, config: IkConfig, limits: JointLimits) -> IkResult:
     q = np.array(q0, dtype=float)
     if config.respect_joint_limits:
         q = limits.clip(q)
-    q, it, stalled = _dls_iterate(X_desired, q, config, limits, config.max_iterations)
-    result = _result(q, IkStatus.CONVERGED, it, X_desired)
+    q, X, it, stalled = _dls_iterate(X_desired, q, config, limits, config.max_iterations)
+    result = _result(q, IkStatus.CONVERGED, it, X_desired, X)
     if max(result.position_error, result.rotation_error) <= config.tolerance:
         return result
     result.status = IkStatus.MAX_ITERATIONS
@@ -447,9 +438,3 @@ def X_W_T() -> np.ndarray:
 
 def to_world(X_T: np.ndarray) -> np.ndarray:
     return X_W_T() @ X_T
-
-
-def to_thesis(X_W: np.ndarray) -> np.ndarray:
-    X_T_W = np.eye(4)
-    X_T_W[:3, :3] = R_W_T.T
-    return X_T_W @ X_W

@@ -171,14 +171,6 @@ def plan_task_path(t0: float, x0: np.ndarray, t_catch: float, X_TP_catch: np.nda
                     X_TP_drop=task_to_pose(x_drop), path=path, t_release=t_release)
 
 
-def thesis_plan(q_start: np.ndarray, t0: float, t_catch: float, p_WCatch, v_WCatch,
-                config: PlanConfig) -> TaskPlan:
-    """The plan of Appendix A from the arm's joint positions at the start of its motion."""
-    x_start = pose_to_task(forward_kinematics(q_start))
-    return plan_task_path(t0, x_start, t_catch, catch_pose(p_WCatch, v_WCatch, config.side_T),
-                          drop_task(x_start, config), config)
-
-
 @dataclasses.dataclass
 class JointPath:
     """Joint positions that follow a task path, one IK solve per control step."""
@@ -244,8 +236,8 @@ class CatchPlan:
 
     @property
     def reaches_catch(self) -> bool:
-        """The path has IK solutions at least to the end of the hold at the catch pose (a
-        failure later, on the way to the drop, leaves a catch without the drop)."""
+        """The path has IK solutions up to the catch (a failure later, on the way to the drop,
+        leaves a catch without the drop; the hold that follows the catch cannot fail)."""
         return (math.isfinite(self.orientation_shortfall) and len(self.joints.times) > 0
                 and self.joints.times[-1] >= self.task.t_catch)
 

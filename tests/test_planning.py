@@ -15,7 +15,7 @@ from catchbot.kinematics import (
     pose_error,
     pose_to_task,
 )
-from catchbot.planning import PlanConfig, catch_pose, catch_rotation, plan_catch, thesis_plan
+from catchbot.planning import PlanConfig, catch_pose, catch_rotation, plan_catch
 
 GRID_X = [0.0, 0.1, 0.2, 0.3, 0.4]
 GRID_H = [0.0, 0.07, 0.14, 0.21, 0.28, 0.35]
@@ -40,7 +40,7 @@ def test_catch_rotation_with_a_sideways_ball_keeps_the_side_as_near_as_it_can():
 def test_task_path_ends_at_the_catch_and_drop_poses_with_zero_velocity():
     c = plane_crossing(*thesis_throw(0.2, 0.14))
     config = PlanConfig()
-    plan = thesis_plan(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, config)
+    plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, config).task
     X0 = forward_kinematics(Q_HOME)
     assert max(pose_error(plan.X_TP(0.0), X0)) < 1e-12
     X_catch = catch_pose(c.p_WBall, c.v_WBall)
