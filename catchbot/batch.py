@@ -16,8 +16,12 @@ import sys
 import time
 import traceback
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:  # catchbot.experiment imports Drake: not at the command line's start-up
+    from catchbot.experiment import Throw
 
 GRID_X = (0.0, 0.1, 0.2, 0.3, 0.4)  # m, thesis Fig. 6.1 (x_W)
 GRID_H = (0.0, 0.07, 0.14, 0.21, 0.28, 0.35)  # m (z_W)
@@ -25,12 +29,10 @@ GRID_H = (0.0, 0.07, 0.14, 0.21, 0.28, 0.35)  # m (z_W)
 
 @dataclasses.dataclass
 class BatchThrow:
-    """One throw of a batch: its test number and initial state (W, SI)."""
+    """One throw of a batch: its test number and the throw (catchbot.experiment.Throw)."""
 
     test: int
-    p_WBall: list[float]
-    v_WBall: list[float]
-    target: list[float] | None = None  # (x, h) on the catch plane, for grid throws
+    throw: "Throw"
 
 
 def grid_throws(xs=GRID_X, hs=GRID_H, speed: float = 5.2, elevation_deg: float = 45.0
@@ -42,8 +44,8 @@ def grid_throws(xs=GRID_X, hs=GRID_H, speed: float = 5.2, elevation_deg: float =
     throws = []
     for i, x in enumerate(xs):
         for j, h in enumerate(hs):
-            t = Throw.at_target(float(x), float(h), speed, elevation_deg)
-            throws.append(BatchThrow(len(hs) * i + j + 1, t.p_WBall, t.v_WBall, t.target))
+            throws.append(BatchThrow(len(hs) * i + j + 1,
+                                     Throw.at_target(float(x), float(h), speed, elevation_deg)))
     return throws
 
 
@@ -78,12 +80,11 @@ def throws_from_file(path: Path, speed: float = 5.2, elevation_deg: float = 45.0
         try:
             test = int(row.get("test") or k)
             if row.get("x") not in (None, "") and row.get("h") not in (None, ""):
-                t = Throw.at_target(float(row["x"]), float(row["h"]), speed, elevation_deg)
-                throws.append(BatchThrow(test, t.p_WBall, t.v_WBall, t.target))
+                throw = Throw.at_target(float(row["x"]), float(row["h"]), speed, elevation_deg)
             else:
-                p = [float(row[key]) for key in ("px", "py", "pz")]
-                v = [float(row[key]) for key in ("vx", "vy", "vz")]
-                throws.append(BatchThrow(test, p, v))
+                throw = Throw([float(row[key]) for key in ("px", "py", "pz")],
+                              [float(row[key]) for key in ("vx", "vy", "vz")])
+            throws.append(BatchThrow(test, throw))
         except (AttributeError, KeyError, TypeError, ValueError) as e:
             raise ValueError(f"{path}: row {k} must have x, h or px, py, pz, vx, vy, vz "
                              f"({e})") from None
@@ -94,19 +95,20 @@ def throws_from_file(path: Path, speed: float = 5.2, elevation_deg: float = 45.0
 # Running.
 
 
-def run_one(scenario_yaml: str, throw: BatchThrow) -> dict:
+def run_one(scenario_yaml: str, item: BatchThrow) -> dict:
     """Simulate one throw (in a worker). Never raises: an error becomes a row with `error`."""
-    row = {"test": throw.test, "target_x": None, "target_h": None}
+    throw = item.throw
+    row = {"test": item.test, "target_x": None, "target_h": None}
     if throw.target is not None:
         row["target_x"], row["target_h"] = throw.target
     try:
         from pydrake.common.yaml import yaml_load_typed
 
-        from catchbot.experiment import Throw, run_catch
+        from catchbot.experiment import run_catch
         from catchbot.scenario import Scenario
 
         scenario = yaml_load_typed(schema=Scenario, data=scenario_yaml)
-        run = run_catch(scenario, Throw(throw.p_WBall, throw.v_WBall, throw.target))
+        run = run_catch(scenario, throw)
         row.update(run.result.to_dict())
         row["error"] = None
     except Exception as e:  # noqa: BLE001 - a batch records every failure and goes on

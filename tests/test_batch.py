@@ -30,6 +30,7 @@ from catchbot.batch import (
     throws_from_file,
 )
 from catchbot.cli import main
+from catchbot.experiment import Throw
 from catchbot.kinematics import JOINT_NAMES
 from catchbot.metrics import VERDICTS
 from catchbot.report import write_report
@@ -41,12 +42,12 @@ QUICK = "{min_duration_s: 0.05, settle_time_s: 0.0, grasp: {open_delay_s: 0.0}}"
 
 def quick_throw(test, x=0.2, h=0.14):
     """A ball 0.1 m in front of the catch plane, flying straight at it at 3 m/s."""
-    return BatchThrow(test, [x, 0.45, h], [0.0, -3.0, 0.0])
+    return BatchThrow(test, Throw([x, 0.45, h], [0.0, -3.0, 0.0]))
 
 
 def bad_throw(test):
     """A throw whose simulation raises inside run_one (a NaN velocity)."""
-    return BatchThrow(test, [0.2, 1.0, 0.1], [0.0, math.nan, 0.0])
+    return BatchThrow(test, Throw([0.2, 1.0, 0.1], [0.0, math.nan, 0.0]))
 
 
 THROWS = [quick_throw(1), quick_throw(2, x=0.1, h=0.07), bad_throw(3)]
@@ -220,16 +221,16 @@ def test_grid_throws_numbering_is_the_thesis_fig_6_21():
     assert len(throws) == 30
     assert [t.test for t in throws] == list(range(1, 31))
     by_test = {t.test: t for t in throws}
-    assert by_test[1].target == [0.0, 0.0]
-    assert by_test[15].target == pytest.approx([0.2, 0.14])
-    assert by_test[30].target == pytest.approx([0.4, 0.35])
+    assert by_test[1].throw.target == [0.0, 0.0]
+    assert by_test[15].throw.target == pytest.approx([0.2, 0.14])
+    assert by_test[30].throw.target == pytest.approx([0.4, 0.35])
     for i, x in enumerate(GRID_X):
         for j, h in enumerate(GRID_H):
             t = by_test[6 * i + j + 1]
-            assert t.target == pytest.approx([x, h])
-            crossing = plane_crossing(t.p_WBall, t.v_WBall)
+            assert t.throw.target == pytest.approx([x, h])
+            crossing = plane_crossing(t.throw.p_WBall, t.throw.v_WBall)
             np.testing.assert_allclose(crossing.p_WBall, [x, 0.35, h], atol=1e-9)
-            assert np.linalg.norm(t.v_WBall) == pytest.approx(5.2)
+            assert np.linalg.norm(t.throw.v_WBall) == pytest.approx(5.2)
 
 
 def test_a_finer_grid_numbers_len_hs_i_plus_j_plus_1():
@@ -238,8 +239,9 @@ def test_a_finer_grid_numbers_len_hs_i_plus_j_plus_1():
     np.testing.assert_allclose(hs, [0.0, 0.35 / 3, 0.7 / 3, 0.35])
     throws = grid_throws(xs, hs, speed=4.0, elevation_deg=30.0)
     assert [t.test for t in throws] == list(range(1, 13))
-    assert throws[4 * 2 + 1].target == pytest.approx([0.4, 0.35 / 3])
-    np.testing.assert_allclose(throws[0].v_WBall, [0.0, -4.0 * math.cos(math.radians(30)), 2.0])
+    assert throws[4 * 2 + 1].throw.target == pytest.approx([0.4, 0.35 / 3])
+    np.testing.assert_allclose(throws[0].throw.v_WBall,
+                               [0.0, -4.0 * math.cos(math.radians(30)), 2.0])
     with pytest.raises(ValueError, match="at least 1 x 1"):
         region_grid((0.0, 0.4), (0.0, 0.35), 0, 4)
 
@@ -249,15 +251,15 @@ def test_throws_from_csv(tmp_path):
     path.write_text("test,x,h\n15,0.2,0.14\n,0.4,0.35\n")
     throws = throws_from_file(path, speed=5.2, elevation_deg=45.0)
     assert [t.test for t in throws] == [15, 2]  # no test number: the row number
-    assert throws[0].target == [0.2, 0.14]
-    assert throws[0].p_WBall == pytest.approx(grid_throws()[14].p_WBall)
-    assert throws[0].v_WBall == pytest.approx(grid_throws()[14].v_WBall)
+    assert throws[0].throw.target == [0.2, 0.14]
+    assert throws[0].throw.p_WBall == pytest.approx(grid_throws()[14].throw.p_WBall)
+    assert throws[0].throw.v_WBall == pytest.approx(grid_throws()[14].throw.v_WBall)
 
     full = tmp_path / "full.csv"
     full.write_text("px,py,pz,vx,vy,vz\n0.1,2.0,0.3,0.0,-4.0,1.0\n")
-    (throw,) = throws_from_file(full)
-    assert throw.test == 1 and throw.target is None
-    assert throw.p_WBall == [0.1, 2.0, 0.3] and throw.v_WBall == [0.0, -4.0, 1.0]
+    (item,) = throws_from_file(full)
+    assert item.test == 1 and item.throw.target is None
+    assert item.throw.p_WBall == [0.1, 2.0, 0.3] and item.throw.v_WBall == [0.0, -4.0, 1.0]
 
 
 def test_throws_from_yaml_at_any_speed(tmp_path):
@@ -267,14 +269,16 @@ def test_throws_from_yaml_at_any_speed(tmp_path):
                     "  - {px: 0.0, py: 3.0, pz: 0.1, vx: 0.0, vy: -5.0, vz: 2.0}\n")
     throws = throws_from_file(path, speed=4.0, elevation_deg=30.0)
     assert [t.test for t in throws] == [4, 2]
-    np.testing.assert_allclose(throws[0].v_WBall, [0.0, -4.0 * math.cos(math.radians(30)), 2.0])
-    np.testing.assert_allclose(plane_crossing(throws[0].p_WBall, throws[0].v_WBall).p_WBall,
+    np.testing.assert_allclose(throws[0].throw.v_WBall,
+                               [0.0, -4.0 * math.cos(math.radians(30)), 2.0])
+    first = throws[0].throw
+    np.testing.assert_allclose(plane_crossing(first.p_WBall, first.v_WBall).p_WBall,
                                [0.1, 0.35, 0.21], atol=1e-9)
-    assert throws[1].v_WBall == [0.0, -5.0, 2.0]
+    assert throws[1].throw.v_WBall == [0.0, -5.0, 2.0]
 
     plain = tmp_path / "plain.yml"
     plain.write_text("- {x: 0.3, h: 0.0}\n")
-    assert throws_from_file(plain)[0].target == [0.3, 0.0]
+    assert throws_from_file(plain)[0].throw.target == [0.3, 0.0]
 
 
 @pytest.mark.parametrize("name, text, match", [
@@ -306,8 +310,8 @@ def test_a_csv_may_mix_targets_and_full_states(tmp_path):
                     "1,0.2,0.14,,,,,,\n"
                     "2,,,0.1,2.0,0.3,0.0,-4.0,1.0\n")
     throws = throws_from_file(path)
-    assert throws[0].target == [0.2, 0.14]
-    assert throws[1].p_WBall == [0.1, 2.0, 0.3]
+    assert throws[0].throw.target == [0.2, 0.14]
+    assert throws[1].throw.p_WBall == [0.1, 2.0, 0.3]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -418,7 +422,7 @@ def test_grid_default_is_the_thesis_grid(fake_run_batch, tmp_path, capsys):
                     "--contact", "hydroelastic", "--no-figures"]) == 1  # nothing was caught
     (call,) = fake_run_batch
     assert [t.test for t in call["throws"]] == list(range(1, 31))
-    assert call["throws"][14].target == pytest.approx([0.2, 0.14])
+    assert call["throws"][14].throw.target == pytest.approx([0.2, 0.14])
     assert call["workers"] == 2 and call["resume"] is True
     assert call["scenario"].contact.model == "hydroelastic"
 
@@ -429,10 +433,11 @@ def test_grid_finer_grid_options(fake_run_batch, tmp_path):
     (call,) = fake_run_batch
     throws = call["throws"]
     assert [t.test for t in throws] == [1, 2, 3, 4, 5, 6]
-    np.testing.assert_allclose([t.target for t in throws],
+    np.testing.assert_allclose([t.throw.target for t in throws],
                                [[0.0, 0.1], [0.0, 0.3], [0.1, 0.1], [0.1, 0.3], [0.2, 0.1],
                                 [0.2, 0.3]])
-    np.testing.assert_allclose(throws[0].v_WBall, [0.0, -4.0 * math.cos(math.radians(30)), 2.0])
+    np.testing.assert_allclose(throws[0].throw.v_WBall,
+                               [0.0, -4.0 * math.cos(math.radians(30)), 2.0])
     # only one of --nx/--nh: the thesis's count for the other
     fake_run_batch.clear()
     run_cli(["grid", "--out", str(tmp_path), "--nx", "2", "--no-figures"])

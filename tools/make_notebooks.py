@@ -707,7 +707,7 @@ def grid() -> list:
         print(f"{len(throws)} throws on {workers} worker(s), results in {out_dir}")
         display(Markdown(markdown_table(
             ["test", "target (x, h) m", "p_WBall0 (m)", "v_WBall0 (m/s)"],
-            [[t.test, t.target, np.round(t.p_WBall, 3), np.round(t.v_WBall, 3)]
+            [[t.test, t.throw.target, np.round(t.throw.p_WBall, 3), np.round(t.throw.v_WBall, 3)]
              for t in throws])))
         """),
         _code("""
