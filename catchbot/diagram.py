@@ -31,9 +31,9 @@ from pydrake.systems.primitives import (
     VectorLogSink,
 )
 
-from catchbot.contact import ball_proximity_properties, surface_proximity_properties
+from catchbot.contact import BALL_RADIUS, ball_proximity_properties, surface_proximity_properties
 from catchbot.kinematics import JOINT_NAMES, Q_HOME, R_W_T
-from catchbot.metrics import BALL_RADIUS, BinGeometry
+from catchbot.metrics import BinGeometry
 from catchbot.scenario import Scenario
 from catchbot.systems import (
     BallContactMonitor,
@@ -46,16 +46,12 @@ from catchbot.systems import (
 MODELS_DIR = Path(__file__).resolve().parents[1] / "sdf"
 
 
-#: The bin's inside (sdf/bin.sdf, written by tools/make_models.py): its floor's top face is the
-#: model frame.
-BIN_INNER_SIZE = (0.30, 0.30)  # m, x and y
-BIN_WALL_HEIGHT = 0.15  # m
-
-
 def load_bin_geometry(scenario: Scenario) -> BinGeometry:
-    """Where the bin of a scenario is, for the in-the-bin verdict."""
-    return BinGeometry(np.asarray(scenario.bin_position, dtype=float), BIN_INNER_SIZE,
-                       BIN_WALL_HEIGHT)
+    """Where the bin of a scenario is and its inside (sdf/bin.yaml, written with sdf/bin.sdf by
+    tools/make_models.py), for the in-the-bin verdict."""
+    data = yaml.safe_load(Path(model_path("bin.yaml")).read_text())
+    return BinGeometry(np.asarray(scenario.bin_position, dtype=float),
+                       tuple(data["inner_size_xy"]), float(data["wall_height"]))
 
 
 def model_path(name: str) -> str:

@@ -1,13 +1,14 @@
 """Measurements of one catch from its logs (thesis section 6.2-6.3) and its verdict.
 
 Pure numpy on arrays: tracking errors of the palm frame against the planned task path, the
-actuator torques, and whether the ball was held from the impact until the release and ended at
-rest in the bin."""
+actuator torques, and whether the ball was held from the impact until the release and ended in
+the bin (inside its walls and too slow to climb out)."""
 
 import dataclasses
 
 import numpy as np
 
+from catchbot.contact import BALL_RADIUS
 from catchbot.kinematics import (
     R_W_T,
     euler_from_rotation,
@@ -15,8 +16,6 @@ from catchbot.kinematics import (
     rotation_angle,
     wrap_angle,
 )
-
-BALL_RADIUS = 0.025  # m
 
 #: Where the ball's centre is when the closed hand holds it, in the palm frame P (m): over the
 #: palm face (z_P = -0.025), under the closed fingers, between the thumb and the little finger.

@@ -7,7 +7,7 @@ from pydrake.multibody.plant import DiscreteContactApproximation
 from pydrake.systems.analysis import Simulator
 
 from catchbot import metrics
-from catchbot.diagram import build_catch_diagram, build_held_scene
+from catchbot.diagram import build_catch_diagram, build_held_scene, load_bin_geometry
 from catchbot.experiment import Throw, measure_palm_restitution, run_catch
 from catchbot.kinematics import JOINT_NAMES, Q_HOME, R_W_T, forward_kinematics
 from catchbot.scenario import Scenario, load_scenario
@@ -121,8 +121,13 @@ def test_verdict_evidence_is_consistent(centre_catch):
     t, r = run.t, run.result
     holding = (t >= r.held_from_s) & (t <= r.release_time_s)
     assert np.all(run.hand_closed[holding] == 1.0)
-    bin_geometry = metrics.BinGeometry(np.array(Scenario().bin_position), (0.30, 0.30), 0.15)
+    bin_geometry = load_bin_geometry(Scenario())
+    assert bin_geometry.inner_size_xy == (0.30, 0.30) and bin_geometry.wall_height == 0.15
     assert bin_geometry.contains(run.p_WBall[-1], np.zeros(3))
+    # ... and a ball beside the bin, or above its rim, is not in it.
+    assert not bin_geometry.contains(run.p_WBall[-1] + [0.3, 0.0, 0.0], np.zeros(3))
+    assert not bin_geometry.contains(bin_geometry.floor_center + [0, 0, 0.2], np.zeros(3))
+    assert not bin_geometry.contains(run.p_WBall[-1], [0.0, 0.0, 2.0])  # fast enough to leave
 
 
 def test_same_throw_gives_the_same_numbers(centre_catch):

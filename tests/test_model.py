@@ -42,7 +42,7 @@ from catchbot.kinematics import (  # noqa: E402
 SDF = REPO / "sdf"
 GENERATOR = REPO / "tools" / "make_models.py"
 THESIS_DATA = Path(__file__).resolve().parents[1].parent / "shared/reference/thesis_data.yaml"
-GENERATED = ("catchbot_arm.sdf", "ball.sdf", "bin.sdf", "room.sdf", "hand.yaml",
+GENERATED = ("catchbot_arm.sdf", "ball.sdf", "bin.sdf", "room.sdf", "hand.yaml", "bin.yaml",
              "actuator_limits.yaml")
 ARM_BODIES = ("shoulder_link_1", "shoulder_link_2", "shoulder_link_3", "upper_arm",
               "elbow_link", "forearm_link", "palm")
