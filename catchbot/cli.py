@@ -223,6 +223,29 @@ def cmd_convergence(args) -> int:
     return EXIT_CAUGHT if study.converged() else EXIT_NOT_CAUGHT
 
 
+def cmd_sweep(args) -> int:
+    from catchbot.batch import BatchError, prepare_out_dir
+    from catchbot.sweep import run_sweep
+
+    scenario = _scenario(args)
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers must be >= 1, got {args.workers}")
+    try:
+        out = prepare_out_dir(Path(args.out))
+        sweep = run_sweep(scenario, args.target, out, args.elevations, args.speeds,
+                          workers=args.workers, resume=args.resume)
+    except (BatchError, ValueError, OSError) as e:
+        raise UsageError(str(e)) from None
+    print(f"throws to ({args.target[0]:g}, {args.target[1]:g}) m on the catch plane:\n")
+    print(sweep.table())
+    lines = sweep.explanations()
+    if lines:
+        print("\nnot caught:")
+        print("\n".join(f"- {line}" for line in lines))
+    print(f"\n{sweep.caught()} / {len(sweep.rows)} caught; {out}/ (results.csv, sweep.md)")
+    return EXIT_CAUGHT if sweep.caught() == len(sweep.rows) else EXIT_NOT_CAUGHT
+
+
 def format_result(r) -> str:
     def vec(v):
         return "(" + ", ".join(f"{x:.3f}" for x in v) + ")" if v is not None else "-"
@@ -236,7 +259,9 @@ def format_result(r) -> str:
         f"{num(r.impact_time_s)} s; held {num(r.held_from_s)} - {num(r.held_until_s)} s; "
         f"release {num(r.release_time_s)} s",
         f"  ball at the end: {vec(r.ball_final_position_m)} m, {r.ball_final_speed_m_s:.3f} m/s;"
-        f" in the bin: {'yes' if r.in_bin else 'no'}",
+        f" in the bin: {'yes' if r.in_bin else 'no'}; first touched by: {r.first_touch or '-'}"
+        + (f"; the arm's links touched it at {r.arm_touch_s:.3f} s"
+           if r.arm_touch_s is not None else ""),
         f"  position error: max {r.max_position_error_mm:.2f} mm (before the catch "
         f"{r.max_position_error_before_catch_mm:.2f}), mean {r.mean_position_error_mm:.2f} mm",
         f"  orientation error (Euler): max {r.max_orientation_error_deg:.2f} deg (before the "
@@ -249,7 +274,9 @@ def format_result(r) -> str:
         "  peak / limit:      " + ", ".join(f"{x:.2f}" for x in r.peak_torque_over_limit),
         f"  ik {r.ik_method} ({num(r.ik_iterations_mean, '.2f')} iterations/step), contact "
         f"{r.contact_model}, step {r.time_step_s:g} s; catch orientation shortfall "
-        f"{num(r.catch_orientation_shortfall_deg, '.2f')} deg",
+        f"{num(r.catch_orientation_shortfall_deg, '.2f')} deg; palm roll "
+        f"{num(r.catch_roll_deg, '.0f')} deg; the ball's path {num(r.catch_clearance_mm, '.0f')}"
+        f" mm from the arm's links",
         f"  simulated {r.sim_time_s:.2f} s in {r.wall_time_s:.2f} s of wall time "
         f"(real-time factor {r.sim_time_s / r.wall_time_s:.2f})",
     ]
@@ -298,6 +325,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, help="processes (default: one per core)")
     p.add_argument("--resume", action="store_true", help="keep the throws already run")
     p.set_defaults(func=cmd_convergence)
+
+    p = sub.add_parser("sweep", help="throws at one catch point over speeds and elevations: "
+                                     "a table of verdicts, and why each miss failed")
+    p.add_argument("--target", nargs=2, type=_finite("--target"), metavar=("X", "H"),
+                   default=[0.2, 0.14], help="catch point on the plane (m, default the grid's "
+                                             "centre 0.2 0.14)")
+    p.add_argument("--elevations", nargs="+", type=_finite("--elevations"), metavar="DEG",
+                   default=[25.0, 35.0, 45.0, 55.0, 65.0],
+                   help="throw elevations in deg (default 25 35 45 55 65)")
+    p.add_argument("--speeds", nargs="+", type=_finite("--speeds"), metavar="V",
+                   default=[4.0, 5.0, 6.0, 7.0], help="throw speeds in m/s (default 4 5 6 7)")
+    _add_scenario_options(p)
+    p.add_argument("--out", default="catchbot_out/sweep",
+                   help="output folder (default catchbot_out/sweep)")
+    p.add_argument("--workers", type=int, help="processes (default: one per core)")
+    p.add_argument("--resume", action="store_true", help="keep the throws already run")
+    p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("bounce", help="the ball's bounce on a rigid surface and on the pads: "
                                       "simulated at a step, a quarter of it, and without one")

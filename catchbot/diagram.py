@@ -31,8 +31,9 @@ from pydrake.systems.primitives import (
     VectorLogSink,
 )
 
+from catchbot.clearance import ArmClearance
 from catchbot.contact import MATERIALS
-from catchbot.kinematics import JOINT_NAMES, Q_HOME, R_W_T
+from catchbot.kinematics import ARM_JOINT_LIMITS, JOINT_NAMES, Q_HOME, R_W_T
 from catchbot.metrics import BinGeometry
 from catchbot.scenario import Scenario
 from catchbot.systems import (
@@ -214,6 +215,12 @@ class Scene:
     digits: list[Digit]
 
 
+def weld_arm(plant, arm) -> None:
+    """The arm's base frame (the thesis's T) at the world's origin, y up (R_W_T)."""
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("arm_base", arm),
+                     RigidTransform(RotationMatrix(R_W_T), np.zeros(3)))
+
+
 def add_scene(builder: DiagramBuilder, scenario: Scenario) -> Scene:
     """Adds the scenario's plant (discrete, SAP) and scene graph to builder."""
     plant, scene_graph = AddMultibodyPlant(scenario.plant_config(), builder)
@@ -222,8 +229,7 @@ def add_scene(builder: DiagramBuilder, scenario: Scenario) -> Scene:
     ball = parser.AddModels(model_path("ball.sdf"))[0]
     bin_ = parser.AddModels(model_path("bin.sdf"))[0]
     room = parser.AddModels(model_path("room.sdf"))[0]
-    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("arm_base", arm),
-                     RigidTransform(RotationMatrix(R_W_T), np.zeros(3)))
+    weld_arm(plant, arm)
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("bin", bin_),
                      RigidTransform(np.asarray(scenario.bin_position)))
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("room", room),
@@ -239,6 +245,10 @@ def add_scene(builder: DiagramBuilder, scenario: Scenario) -> Scene:
     for digit in digits:
         plant.GetJointActuatorByName(digit.joint, arm).set_controller_gains(
             PdControllerGains(p=scenario.hand_gains.kp, d=scenario.hand_gains.kd))
+    limits = scenario.arm_joint_limits()
+    if limits is not ARM_JOINT_LIMITS:  # the SDF's are the human ranges
+        for name, lower, upper in zip(JOINT_NAMES, limits.lower, limits.upper):
+            plant.GetJointByName(name, arm).set_position_limits([lower], [upper])
     if scenario.apply_torque_limits:
         for joint, limit in actuator_limits().items():
             plant.GetJointActuatorByName(joint, arm).set_effort_limit(limit)
@@ -277,8 +287,10 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
     predictor = builder.AddNamedSystem("ball_predictor", BallPredictor(
         floor_z=scenario.floor_z))
     builder.Connect(sensor.get_output_port(), predictor.get_input_port())
+    clearance = ArmClearance().path_clearance if scenario.plan.roll_choice == "best" else None
     source = builder.AddNamedSystem("trajectory_source", CatchTrajectorySource(
-        Q_HOME, scenario.plan, scenario.ik, scenario.control_period_s))
+        Q_HOME, scenario.plan, scenario.ik, scenario.control_period_s,
+        scenario.arm_joint_limits(), clearance))
     builder.Connect(predictor.GetOutputPort("catch"), source.GetInputPort("catch"))
     builder.Connect(source.GetOutputPort("desired_state"), mux.get_input_port(0))
     grasp = builder.AddNamedSystem("grasp", GraspSequencer(
@@ -293,6 +305,9 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
     groups = {"palm": [plant.GetBodyByName("palm", arm)]}
     for digit in digits:
         groups[digit.name] = digit.bodies(plant, arm)
+    # The arm's other links: a ball that touches them is in the arm's way (the forearm, say).
+    hand = {b.index() for bodies in groups.values() for b in bodies}
+    groups["arm"] = [plant.get_body(i) for i in plant.GetBodyIndices(arm) if i not in hand]
     monitor = builder.AddNamedSystem("contact_monitor", BallContactMonitor(
         plant, plant.GetBodyByName("ball", ball), groups))
     builder.Connect(plant.get_contact_results_output_port(), monitor.get_input_port())

@@ -81,6 +81,16 @@ class CatchResult:
     # .yaml); > 1 only where the limits are not applied (Scenario.apply_torque_limits false).
     peak_torque_over_limit: list[float]
     catch_orientation_shortfall_deg: float | None
+    # What touched the ball first (palm, a digit, arm: the arm's other links, other: the bin or
+    # the floor), and when the arm's links first touched it (s): a ball that meets the forearm
+    # before the palm is in the arm's way.
+    first_touch: str | None
+    arm_touch_s: float | None
+    # The palm's roll about its normal the planner chose (deg from the thesis's side vector) and
+    # how near the ball's predicted path came to the arm's links on that plan (mm; None where it
+    # was not measured: the "first" roll choice).
+    catch_roll_deg: float | None
+    catch_clearance_mm: float | None
     ik_method: str
     ik_iterations_mean: float | None
     contact_model: str
@@ -266,7 +276,7 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw: Throw, dura
         # The task path; where the IK failed on the way to the drop, the arm holds the last
         # solution, and so does the desired pose.
         t_end = plan.joints.times[-1]
-        X_desired = np.array([plan.task.X_TP(min(ti, t_end)) for ti in t])
+        X_desired = np.array([plan.X_TP(min(ti, t_end)) for ti in t])
     else:  # the arm holds its start pose
         X_desired = np.repeat(X_actual[:1], len(t), axis=0)
     dp, de, dg = metrics.tracking_errors(X_actual, X_desired)
@@ -284,6 +294,8 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw: Throw, dura
                                     [d.open_rad for d in digits], [d.closed_rad for d in digits])
     hold = metrics.analyse_hold(t, metrics.ball_in_palm_frame(p_ball, X_actual), contacts,
                                 closure)
+    first_touch, arm_touch = metrics.first_touches(t, contacts,
+                                                   built.contact_monitor.group_names)
 
     t_catch = float(catch[1]) if catch is not None and catch[0] > 0.5 else None
     release = scenario.phases(t_catch).release if t_catch is not None else None
@@ -291,11 +303,11 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw: Throw, dura
     final_speed = float(np.linalg.norm(v_ball[-1]))
     in_bin = bin_geometry.contains(p_ball[-1], v_ball[-1])
     verdict = metrics.verdict(planned, hold, release if release else math.inf, in_bin,
-                              scenario.plant.time_step)
+                              scenario.plant.time_step, arm_touch)
 
     before = t < (min(t_catch, hold.impact_time or math.inf) if t_catch else math.inf)
     iterations = None
-    if plan is not None and len(plan.joints.iterations) > 1:
+    if plan is not None and plan.joint_cubic is None and len(plan.joints.iterations) > 1:
         moving = plan.joints.iterations[plan.joints.iterations > 0]
         iterations = float(moving.mean()) if len(moving) else 0.0
     note = None
@@ -336,6 +348,9 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw: Throw, dura
         peak_torque_over_limit=(np.abs(torque).max(axis=0) / torque_limits()).tolist(),
         catch_orientation_shortfall_deg=_nan_to_none(
             float(np.degrees(plan.orientation_shortfall)) if plan is not None else None),
+        first_touch=first_touch, arm_touch_s=arm_touch,
+        catch_roll_deg=plan.roll_deg if plan is not None else None,
+        catch_clearance_mm=_nan_to_none(1e3 * plan.clearance_m) if plan is not None else None,
         ik_method=scenario.ik.method, ik_iterations_mean=iterations,
         contact_model=scenario.contact.model, time_step_s=scenario.plant.time_step,
         sim_time_s=float(duration), wall_time_s=float(wall),

@@ -237,12 +237,73 @@ class JointLimits:
         return np.clip(q, self.lower, self.upper)
 
 
-#: Limits a human arm would have, as seen by this joint layout (documented in sdf/README.md and
-#: written into the SDF): wide enough for the home pose, the 30 thesis catch poses and the drop.
-ARM_JOINT_LIMITS = JointLimits(
+#: The human arm's ranges of motion (deg) at the elbow, the forearm and the wrist: the AAOS's
+#: values (American Academy of Orthopaedic Surgeons, "Joint motion: method of measuring and
+#: recording", 1965) as Norkin & White tabulate them beside measured means (Measurement of Joint
+#: Motion: A Guide to Goniometry, 5th ed., F.A. Davis 2016, Table A.1): elbow flexion 0-150,
+#: pronation 80, supination 80, wrist flexion 80, extension 70. Supination is allowed 90 here: the
+#: thesis's home pose (palm up, the elbow at 90 deg, section 5.2.1) is 90 deg of supination, and
+#: the measured means of that table reach 96. Angles as :func:`anatomical_angles` measures them.
+HUMAN_RANGES_DEG: dict[str, tuple[float, float]] = {
+    "elbow_flexion": (0.0, 150.0),
+    "forearm_supination": (-80.0, 90.0),  # negative: pronation
+    "wrist_extension": (-80.0, 70.0),  # negative: flexion
+}
+
+
+def anatomical_angles(q: np.ndarray) -> dict[str, float]:
+    """The clinical angles (deg) of the elbow, forearm and wrist at arm joints q, measured on the
+    geometry of the DH frames: elbow flexion, the angle between the upper arm and the forearm
+    (0 straight); forearm supination, the palm normal's turn about the forearm from facing the
+    body's midline (thumb up; the thesis's palm-up home is 90; nan with the arm straight); wrist
+    extension, the turn of the
+    hand's long axis (x_P) back from the forearm's line (0 in line, negative: flexion)."""
+    frames = dh_frames(q)
+    p = [f[:3, 3] for f in frames]
+    upper, fore = p[5] - p[4], p[9] - p[8]
+    fore_axis = fore / np.linalg.norm(fore)
+    x_P, z_P = frames[10][:3, 0], frames[10][:3, 2]
+    flexion = math.acos(float(np.clip(upper @ fore / np.linalg.norm(upper) / np.linalg.norm(fore),
+                                      -1.0, 1.0)))
+    flexion_axis = np.cross(upper, fore)
+    supination = math.nan  # undefined with the arm straight: no plane of flexion
+    if np.linalg.norm(flexion_axis) > 1e-9:
+        midline = -flexion_axis / np.linalg.norm(flexion_axis)  # the palm's way at thumb-up
+        normal = z_P - fore_axis * float(fore_axis @ z_P)
+        supination = math.atan2(float(np.cross(midline, normal) @ fore_axis),
+                                float(midline @ normal))
+    extension = math.atan2(float(fore_axis @ z_P), float(fore_axis @ x_P))
+    return {"elbow_flexion": math.degrees(flexion), "forearm_supination": math.degrees(supination),
+            "wrist_extension": math.degrees(extension)}
+
+
+def _human_limits() -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """Joint limits (rad) from HUMAN_RANGES_DEG. With this DH table's offsets (tests check it
+    against :func:`anatomical_angles`): q4 = flexion - pi, q5 = supination - pi / 2,
+    q6 = pi / 2 - extension."""
+    r = {k: tuple(math.radians(v) for v in values) for k, values in HUMAN_RANGES_DEG.items()}
+    elbow = (r["elbow_flexion"][0] - math.pi, r["elbow_flexion"][1] - math.pi)
+    forearm = tuple(v - math.pi / 2 for v in r["forearm_supination"])
+    wrist = (math.pi / 2 - r["wrist_extension"][1], math.pi / 2 - r["wrist_extension"][0])
+    # The shoulder's three DH angles are not the clinical shoulder angles (flexion, abduction,
+    # rotation are a nonlinear function of all three); they keep the model's ranges.
+    lower = (-0.5, 1.5, -3.7, elbow[0], forearm[0], wrist[0])
+    upper = (2.9, 4.0, -0.9, elbow[1], forearm[1], wrist[1])
+    return lower, upper
+
+
+#: The human arm's limits (HUMAN_RANGES_DEG; the SDF's): the default.
+HUMAN_JOINT_LIMITS = JointLimits(*_human_limits())
+#: The first sessions' limits, wide enough for the thesis's catch poses, which fold the wrist back
+#: 96-148 deg (no human wrist extends past about 70) and turn the palm past palm-up: the thesis's
+#: scenario, which reproduces its grid.
+WIDE_JOINT_LIMITS = JointLimits(
     lower=(-0.5, 1.5, -3.7, -3.0, -1.3, -1.3),
     upper=(2.9, 4.0, -0.9, -0.4, 1.8, 1.9),
 )
+JOINT_LIMIT_SETS: dict[str, JointLimits] = {"human": HUMAN_JOINT_LIMITS,
+                                            "wide": WIDE_JOINT_LIMITS}
+ARM_JOINT_LIMITS = HUMAN_JOINT_LIMITS
 
 
 # ---------------------------------------------------------------------------------------------

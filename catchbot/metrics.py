@@ -29,7 +29,7 @@ HOLD_REGION_P = {"x": (-0.03, 0.03), "y": (-0.03, 0.03), "z": (-0.035, 0.025)}
 #: the ball (its measured proximal angle), for the hand to count as closed around the ball.
 CLOSED_FRACTION = 0.5
 
-VERDICTS = ("caught", "dropped", "missed", "not_in_bin", "unreachable")
+VERDICTS = ("caught", "hit_arm", "dropped", "missed", "not_in_bin", "unreachable")
 
 
 @dataclasses.dataclass
@@ -107,7 +107,7 @@ def digit_closure(q_digits: np.ndarray, open_rad, closed_rad) -> np.ndarray:
 def analyse_hold(t, p_P, contacts, closure) -> HoldAnalysis:
     """When the hand held the ball, judged from what was measured, not from what was commanded.
 
-    contacts (N, 7): [palm, five digits, other] touching the ball; closure (N,): the measured
+    contacts (N, >= 6): [palm, five digits, ...] touching the ball; closure (N,): the measured
     :func:`digit_closure`. Held at a sample: every digit has closed at least CLOSED_FRACTION
     of the way round the ball, the ball's centre is in HOLD_REGION_P (inside the closed hand),
     and it touches the palm or at least two digits. The hold lasts while the centre stays in
@@ -130,11 +130,29 @@ def analyse_hold(t, p_P, contacts, closure) -> HoldAnalysis:
     return HoldAnalysis(impact_time, float(t[i0]), float(t[i_last]))
 
 
+def first_touches(t, contacts, names) -> tuple[str | None, float | None]:
+    """What touched the ball first (a name of `names`, the columns of contacts (N, len(names)))
+    and when the arm's links ("arm") first touched it, s; None for what never happened."""
+    contacts = np.asarray(contacts) > 0.5
+    touched = np.flatnonzero(contacts.any(axis=1))
+    first = None
+    if len(touched):
+        first = names[int(np.flatnonzero(contacts[touched[0]])[0])]
+    arm = np.flatnonzero(contacts[:, list(names).index("arm")]) if "arm" in names else []
+    return first, (float(t[arm[0]]) if len(arm) else None)
+
+
 def verdict(planned: bool, hold: HoldAnalysis, release_time: float, in_bin: bool,
-            time_step: float) -> str:
-    """caught / dropped / missed / not_in_bin / unreachable (see the README)."""
+            time_step: float, arm_touch_time: float | None = None) -> str:
+    """caught / hit_arm / dropped / missed / not_in_bin / unreachable (see the README).
+    hit_arm: the ball touched the arm's links (first at arm_touch_time, s) before the hand
+    touched it (or without the hand touching it): the arm was in its way, whatever happened
+    after. (A ball the hand has already met may brush the wrist's end of the forearm.)"""
     if not planned:
         return "unreachable"
+    if arm_touch_time is not None and (hold.impact_time is None
+                                       or arm_touch_time < hold.impact_time):
+        return "hit_arm"
     if hold.first_held is None:
         return "missed"
     # Held up to the release command: the fingers take a few steps to open.

@@ -18,6 +18,7 @@ from catchbot.kinematics import (
     IkStatus,
     JointLimits,
     forward_kinematics,
+    geometric_jacobian,
     pose_error,
     pose_to_task,
     solve_ik,
@@ -39,11 +40,22 @@ class PlanConfig:
     drop_position_T: list[float] = dataclasses.field(default_factory=lambda: [0.3, -0.3, -0.35])
     # The palm's side vector y_P is kept along this direction of T during the catch.
     side_T: list[float] = dataclasses.field(default_factory=lambda: [-1.0, 0.0, 0.0])
-    # deg; rolls of the palm about its normal from side_T to try, in order: the first whose
-    # whole path (catch and drop) has IK solutions is taken. The thesis: [0]. 35 deg first
-    # keeps the forearm's capsule out of the ball's path at the grid's centre (with the thesis's
-    # roll a solid ball hits the forearm just before the palm and bounces out).
-    catch_rolls_deg: list[float] = dataclasses.field(default_factory=lambda: [35.0, 0.0])
+    # How the arm moves: "joint", a cubic in the joint angles from the start to the IK solution
+    # of the catch pose, a hold, and a cubic to the drop pose's (a human-like reach that keeps
+    # every joint inside its range); or "task", the thesis's cubics in the task components
+    # (section 5.2.3) with an IK solve at every control step (within human ranges the straight
+    # task-space path leaves them on the way: the wrist would have to fold back).
+    path_space: str = "joint"
+    # deg; rolls of the palm about its normal from side_T to try. The thesis: [0].
+    catch_rolls_deg: list[float] = dataclasses.field(
+        default_factory=lambda: [0.0, 30.0, 60.0, 90.0, 120.0, 150.0, 180.0, -150.0, -120.0,
+                                 -90.0, -60.0, -30.0])
+    # Which roll: "best", the one whose palm turns least from facing the ball (the rule's
+    # orientation, or the nearest the joint ranges allow) among those whose path is reachable
+    # and keeps the ball's path min_clearance_m from the arm's links, the clearance breaking
+    # ties; "first", the first whose path is reachable, in the order given (the thesis's).
+    roll_choice: str = "best"
+    min_clearance_m: float = 0.01  # m, ball surface to the arm's links (catchbot.clearance)
 
     def validate(self) -> None:
         for name in ("hold_s", "drop_duration_s"):
@@ -58,6 +70,20 @@ class PlanConfig:
         if not 1 <= len(rolls) <= 12 or not all(math.isfinite(r) and abs(r) <= 180 for r in rolls):
             raise ValueError(f"plan catch_rolls_deg must be 1 to 12 angles in [-180, 180] deg, "
                              f"got {rolls}")
+        for name, allowed in (("path_space", PATH_SPACES), ("roll_choice", ROLL_CHOICES)):
+            if getattr(self, name) not in allowed:
+                raise ValueError(f"plan {name} must be one of {list(allowed)}, got "
+                                 f"{getattr(self, name)!r}")
+        if not (math.isfinite(self.min_clearance_m) and 0.0 <= self.min_clearance_m <= 0.2):
+            raise ValueError(f"plan min_clearance_m must be in [0, 0.2] m, got "
+                             f"{self.min_clearance_m}")
+
+
+PATH_SPACES = ("joint", "task")
+ROLL_CHOICES = ("best", "first")
+def thesis_plan() -> PlanConfig:
+    """The thesis's rule and method: the palm's side along side_T (no roll), task-space cubics."""
+    return PlanConfig(path_space="task", catch_rolls_deg=[0.0], roll_choice="first")
 
 
 def catch_rotation(v_WBall, side_T=(-1.0, 0.0, 0.0), roll: float = 0.0) -> np.ndarray:
@@ -114,13 +140,19 @@ def nearest_reachable_pose(X_TP: np.ndarray, seeds, ik: IkConfig = IkConfig(),
         return np.concatenate([position_weight * (X[:3, 3] - p_d),
                                (X[:3, :3] - R_d).ravel() / math.sqrt(2.0)])
 
+    def jacobian(q):  # analytic: d p / dq = J_v, d R / dq_i = [w_i]x R
+        X, J = forward_kinematics(q), geometric_jacobian(q)
+        R = X[:3, :3]
+        dR = np.stack([np.cross(J[:3, i], R, axis=0) for i in range(6)], axis=-1)
+        return np.vstack([position_weight * J[3:], dR.reshape(9, 6) / math.sqrt(2.0)])
+
     for seed in seeds:
         result = solve_ik(X_TP, seed, robust, limits)
         if result.success:
             return X_TP, 0.0
         q0 = limits.clip(np.asarray(seed, dtype=float))
-        fit = least_squares(residual, q0, bounds=(limits.lower, limits.upper), xtol=1e-12,
-                            ftol=1e-12, gtol=1e-12, max_nfev=2000)
+        fit = least_squares(residual, q0, jac=jacobian, bounds=(limits.lower, limits.upper),
+                            xtol=1e-9, ftol=1e-9, gtol=1e-9, max_nfev=300)
         X = forward_kinematics(fit.x)
         dp, dr = pose_error(X, X_TP)
         if dp <= ik.tolerance and dr < best[1]:
@@ -149,7 +181,7 @@ class TaskPlan:
     t_catch: float  # s, when the ball reaches the catch point (simulation time)
     X_TP_catch: np.ndarray
     X_TP_drop: np.ndarray
-    path: PiecewisePolynomial
+    path: PiecewisePolynomial | None  # None in a joint-space plan (CatchPlan.X_TP)
     t_release: float  # s, end of the move to the drop pose
 
     def X_TP(self, t: float) -> np.ndarray:
@@ -245,6 +277,10 @@ class CatchPlan:
     # rad: how far the catch orientation had to turn from the thesis's rule (palm normal against
     # the ball) to be within reach; 0 inside the workspace, inf when even the position is not.
     orientation_shortfall: float
+    # A joint-space plan's q(t) (cubics), None for a task-space plan (its joint path is the IK's).
+    joint_cubic: PiecewisePolynomial | None = None
+    roll_deg: float = 0.0  # the palm's roll about its normal from the rule's side vector
+    clearance_m: float = math.nan  # the ball's path to the arm's links (nan: not measured)
 
     @property
     def success(self) -> bool:
@@ -258,38 +294,255 @@ class CatchPlan:
         return (math.isfinite(self.orientation_shortfall) and len(self.joints.times) > 0
                 and self.joints.times[-1] >= self.task.t_catch)
 
+    def trajectory(self) -> PiecewisePolynomial:
+        """q(t) the arm follows: the joint cubics, or the IK's path linear between steps."""
+        return self.joint_cubic if self.joint_cubic is not None else self.joints.trajectory()
+
+    def X_TP(self, t: float) -> np.ndarray:
+        """The palm pose the plan asks for at t (in T): the task path's, or FK of q(t)."""
+        if self.joint_cubic is None:
+            return self.task.X_TP(t)
+        cubic = self.joint_cubic
+        return forward_kinematics(cubic.value(min(max(t, cubic.start_time()),
+                                                  cubic.end_time())).ravel())
+
+    def continuation(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """(start velocity, drop) for a re-plan at t that continues this plan: the task rates
+        and the drop's task components (task space), or q' and the drop's q (joint space)."""
+        path = self.joint_cubic if self.joint_cubic is not None else self.task.path
+        return (path.EvalDerivative(min(t, path.end_time()), 1).ravel(),
+                path.value(path.end_time()).ravel())
+
 
 def plan_catch(q_start: np.ndarray, t0: float, t_catch: float, p_WCatch, v_WCatch,
                config: PlanConfig, ik: IkConfig = IkConfig(), dt: float = 1e-3,
-               limits: JointLimits = ARM_JOINT_LIMITS, xdot0: np.ndarray | None = None,
-               x_drop: np.ndarray | None = None) -> CatchPlan:
-    """Plan the catch and the drop from the arm at q_start at time t0 (Appendix A's plan), and
-    solve the IK along it every dt seconds.
+               limits: JointLimits = ARM_JOINT_LIMITS, start_velocity: np.ndarray | None = None,
+               drop: np.ndarray | None = None, clearance=None) -> CatchPlan:
+    """Plan the catch and the drop from the arm at q_start at time t0, and sample its joint
+    path every dt seconds: in task space (Appendix A's plan, an IK solve at every step) or in
+    joint space (config.path_space).
 
-    When the thesis's catch pose is out of reach (two of its 30 grid throws are, for this arm),
-    the palm still goes to the catch point, turned as near to the rule's orientation as the arm
-    allows (see :func:`nearest_reachable_pose`); the shortfall is reported.
+    The palm faces the ball (the thesis's rule) turned by each of config.catch_rolls_deg about
+    its normal; where a roll's pose is out of reach, the palm still goes to the catch point,
+    turned as near to the rule's orientation as the joint ranges allow (see
+    :func:`nearest_reachable_pose`; the shortfall is reported). config.roll_choice picks the
+    roll. clearance(q_of_t, t_catch, p_WCatch, v_WCatch) -> m, if given (an
+    catchbot.clearance.ArmClearance's path_clearance), measures how near the ball's path comes to
+    the arm's links; without it every roll counts as clear.
 
-    A re-plan during the flight passes the task velocity the arm has (xdot0, so the path stays
-    smooth) and the drop pose of the first plan (x_drop: the thesis sets it from the pose at the
-    start of the motion); by default both are those of a start at rest."""
+    A re-plan during the flight passes the velocity the arm has and the first plan's drop (see
+    CatchPlan.continuation: task rates and task components, or q' and q); by default both are
+    those of a start at rest, the drop pose from the start's (the thesis's rule)."""
     x_start = pose_to_task(forward_kinematics(q_start))
-    if x_drop is None:
-        x_drop = drop_task(x_start, config)
-    first = None
-    for roll in config.catch_rolls_deg:  # the first roll whose whole path is reachable
-        X_catch = catch_pose(p_WCatch, v_WCatch, config.side_T, math.radians(roll))
-        plan = _plan_pose(q_start, t0, x_start, t_catch, X_catch, x_drop, config, ik, dt,
-                          limits, xdot0)
-        if plan.success:
-            return plan
-        first = first or plan
-    return first
+    poses = [(float(roll), catch_pose(p_WCatch, v_WCatch, config.side_T, math.radians(roll)))
+             for roll in config.catch_rolls_deg]
+
+    def measured(plan, roll):
+        plan.roll_deg = roll
+        if config.roll_choice == "best" and plan.reaches_catch and clearance is not None:
+            plan.clearance_m = clearance(plan.trajectory(), t_catch, p_WCatch, v_WCatch)
+        return plan
+
+    if config.path_space == "task":
+        x_drop = drop if drop is not None else drop_task(x_start, config)
+        candidates = []
+        for roll, X_catch in poses:
+            plan = measured(_plan_pose(q_start, t0, x_start, t_catch, X_catch, x_drop, config,
+                                       ik, dt, limits, start_velocity), roll)
+            if config.roll_choice == "first" and plan.success:
+                return plan
+            candidates.append(plan)
+        return candidates[0] if config.roll_choice == "first" else min(
+            candidates, key=lambda plan: _roll_cost(plan, config))
+
+    q_start = np.asarray(q_start, dtype=float)
+    q_drop = drop if drop is not None else _drop_configuration(
+        drop_task(x_start, config), q_start, ik, limits)
+    seeds = [q_start] + ([np.asarray(q_drop)] if q_drop is not None else [])
+
+    def joint_plan(q_catch, shortfall, roll):
+        return measured(_plan_joint_space(q_start, t0, t_catch, q_catch, shortfall, q_drop,
+                                          config, dt, start_velocity), roll)
+
+    # First the rolls whose pose the arm reaches exactly (each IK seeded by the last roll's
+    # solution: the rolls are neighbours); the costlier nearest-reachable fits only when none
+    # of those is clear of the arm.
+    # (A converging solve takes a few iterations from a near seed; the scan gives up sooner.)
+    scan = dataclasses.replace(ik, max_iterations=min(ik.max_iterations, SCAN_ITERATIONS))
+    candidates, last = [], None
+    for roll, X_catch in poses:
+        q = _exact_configuration(X_catch, ([last] if last is not None else []) + seeds, scan,
+                                 limits)
+        if q is not None:
+            last = q
+            plan = joint_plan(q, 0.0, roll)
+            if config.roll_choice == "first" and plan.success:
+                return plan
+            candidates.append(plan)
+    if candidates and config.roll_choice == "best":
+        best = min(candidates, key=lambda plan: _roll_cost(plan, config))
+        if _roll_cost(best, config)[:3] == (False, False, False):
+            return best
+    if config.roll_choice == "first":
+        for roll, X_catch in poses:
+            if not any(plan.roll_deg == roll for plan in candidates):
+                q, shortfall = _nearest_configuration(X_catch, seeds, ik, limits)
+                plan = joint_plan(q, shortfall, roll)
+                if plan.success:
+                    return plan
+                candidates.append(plan)
+        return candidates[0]
+    # No roll's pose is reachable and clear: the palm at the catch point, its normal as near to
+    # facing the ball as the joint ranges allow, the roll free.
+    R_rule = poses[0][1][:3, :3]
+    q, shortfall = nearest_facing_configuration(poses[0][1][:3, 3], R_rule[:, 2],
+                                                seeds + ik_seeds(limits)[:1], ik, limits)
+    roll = math.nan
+    if q is not None:
+        y = forward_kinematics(q)[:3, 1]
+        roll = math.degrees(math.atan2(-float(y @ R_rule[:, 0]), float(y @ R_rule[:, 1])))
+        roll += float(config.catch_rolls_deg[0])
+    candidates.append(joint_plan(q, shortfall, roll))
+    return min(candidates, key=lambda plan: _roll_cost(plan, config))
+
+
+def _roll_cost(plan: CatchPlan, config: PlanConfig) -> tuple:
+    """Order of preference among a throw's rolls: a whole path first, then one whose catch is
+    reached; among those, clear of the arm; then the least shortfall (to 0.5 deg), then the
+    least joint travel to the catch (rad, the largest joint's: the slowest reach)."""
+    clear = not plan.clearance_m < config.min_clearance_m  # nan (not measured) counts as clear
+    shortfall = (round(math.degrees(plan.orientation_shortfall) * 2.0) / 2.0
+                 if math.isfinite(plan.orientation_shortfall) else math.inf)
+    travel = math.inf
+    if plan.reaches_catch:
+        q = plan.trajectory()
+        travel = float(np.abs(q.value(plan.task.t_catch) - q.value(q.start_time())).max())
+    return (not plan.success, not plan.reaches_catch, not clear, shortfall, travel)
+
+
+#: How many spread-out seeds the joint-space planner's IK tries after the arm's own pose: the
+#: catch and drop poses within human ranges are often in another IK branch than the home pose's.
+IK_SEEDS = 4
+SCAN_ITERATIONS = 20  # IK iterations per seed in the scan over the rolls
+TRAVEL_WEIGHT = 0.01  # of the joint travel in nearest_facing_configuration's fit
+
+
+def ik_seeds(limits: JointLimits, n: int = IK_SEEDS) -> list[np.ndarray]:
+    """n joint configurations spread over the limits' box (uniform, from a generator with a
+    fixed seed: the same seeds every run)."""
+    lower, upper = np.asarray(limits.lower), np.asarray(limits.upper)
+    points = np.random.default_rng(0).uniform(size=(n, 6))
+    return list(lower + points * (upper - lower))
+
+
+def _exact_configuration(X_TP: np.ndarray, seeds, ik: IkConfig, limits: JointLimits
+                         ) -> np.ndarray | None:
+    """Joint angles that put the palm exactly at X_TP, from the first seed (then the
+    ik_seeds) whose IK converges; None when none does."""
+    for seed in list(seeds) + ik_seeds(limits):
+        result = solve_ik(X_TP, seed, ik, limits)
+        if result.success:
+            return result.q
+    return None
+
+
+def _nearest_configuration(X_TP: np.ndarray, seeds, ik: IkConfig, limits: JointLimits
+                           ) -> tuple[np.ndarray | None, float]:
+    """Joint angles that put the palm at X_TP's position, turned as near to its orientation
+    as the limits allow; and the orientation shortfall (rad; inf, None: no position)."""
+    X_reach, shortfall = nearest_reachable_pose(X_TP, seeds, ik, limits)
+    if X_reach is None:
+        return None, math.inf
+    q = _exact_configuration(X_reach, seeds, dataclasses.replace(ik, method="robust"), limits)
+    return (q, shortfall) if q is not None else (None, math.inf)
+
+
+def nearest_facing_configuration(p_TP, n_T, seeds, ik: IkConfig = IkConfig(),
+                                 limits: JointLimits = ARM_JOINT_LIMITS,
+                                 position_weight: float = 1000.0
+                                 ) -> tuple[np.ndarray | None, float]:
+    """Joint angles that put the palm frame's origin at p_TP (m, T) with its normal z_P as near
+    to n_T as the limits allow, the roll about the normal free: a bounded least-squares fit
+    (scipy, analytic Jacobian) from each seed. Returns (q, the angle between z_P and n_T, rad),
+    or (None, inf) when the position is out of reach."""
+    from scipy.optimize import least_squares
+
+    p_d, n_d = np.asarray(p_TP, dtype=float), np.asarray(n_T, dtype=float)
+
+    # A light pull towards the first seed (the arm's pose) picks, of the poses that face the
+    # ball equally well, the one with the least travel (it costs ~1e-3 rad of facing).
+    q_ref = np.asarray(seeds[0], dtype=float)
+
+    def residual(q):
+        X = forward_kinematics(q)
+        return np.concatenate([position_weight * (X[:3, 3] - p_d), X[:3, 2] - n_d,
+                               TRAVEL_WEIGHT * (q - q_ref)])
+
+    def jacobian(q):
+        X, J = forward_kinematics(q), geometric_jacobian(q)
+        return np.vstack([position_weight * J[3:], np.cross(J[:3].T, X[:3, 2]).T,
+                          TRAVEL_WEIGHT * np.eye(6)])
+
+    best: tuple[np.ndarray | None, float] = (None, math.inf)
+    for seed in seeds:
+        fit = least_squares(residual, limits.clip(np.asarray(seed, dtype=float)), jac=jacobian,
+                            bounds=(limits.lower, limits.upper), xtol=1e-9, ftol=1e-9,
+                            gtol=1e-9, max_nfev=300)
+        X = forward_kinematics(fit.x)
+        if np.linalg.norm(X[:3, 3] - p_d) <= ik.tolerance:
+            angle = math.acos(float(np.clip(X[:3, 2] @ n_d, -1.0, 1.0)))
+            if angle < best[1]:
+                best = (fit.x, angle)
+    return best
+
+
+def _drop_configuration(x_drop: np.ndarray, q_seed: np.ndarray, ik: IkConfig,
+                        limits: JointLimits) -> np.ndarray | None:
+    """The joint angles of the drop pose (or the nearest reachable orientation at its
+    position); None when its position is out of reach."""
+    X_drop = task_to_pose(x_drop)
+    seeds = [q_seed] + ik_seeds(limits, 4 * IK_SEEDS)  # once a plan: worth more seeds
+    q = _exact_configuration(X_drop, seeds, ik, limits)
+    return q if q is not None else _nearest_configuration(X_drop, seeds[:4], ik, limits)[0]
+
+
+def _plan_joint_space(q_start, t0, t_catch, q_catch, shortfall, q_drop, config, dt,
+                      qdot0) -> CatchPlan:
+    """Cubics in the joint angles: from q_start (moving at qdot0) at t0 to q_catch at t_catch,
+    a hold of config.hold_s, and to q_drop over config.drop_duration_s, sampled every dt. A
+    cubic between two configurations inside the limits, at rest at both ends, stays inside
+    them. q_catch None: the catch is out of reach; q_drop None: the drop is."""
+    if not t_catch > t0:
+        raise ValueError(f"the catch time {t_catch:.3f} s is not after the start {t0:.3f} s")
+    t_hold_end, t_release = arm_times(t_catch, config)
+    if q_catch is None:
+        X = forward_kinematics(q_start)
+        return CatchPlan(TaskPlan(t_catch, X, X, None, t_release),
+                         JointPath(np.zeros(0), np.zeros((0, 6)), np.zeros(0, dtype=int),
+                                   IkStatus.MAX_ITERATIONS, t_catch), math.inf)
+    knots, breaks = [q_start, q_catch, q_catch], [t0, t_catch, t_hold_end]
+    if q_drop is not None:
+        knots.append(np.asarray(q_drop))
+        breaks.append(t_release)
+    samples = np.column_stack(knots)
+    dots = np.zeros_like(samples)
+    if qdot0 is not None:
+        dots[:, 0] = qdot0
+    cubic = PiecewisePolynomial.CubicHermite(breaks, samples, dots)
+    times = t0 + dt * np.arange(int(round((breaks[-1] - t0) / dt)) + 1)
+    q = cubic.vector_values(times).T
+    status, failed_at = ((IkStatus.CONVERGED, None) if q_drop is not None
+                         else (IkStatus.MAX_ITERATIONS, float(t_hold_end)))
+    joints = JointPath(times, q, np.zeros(len(times), dtype=int), status, failed_at)
+    X_drop = forward_kinematics(q_drop) if q_drop is not None else forward_kinematics(q_catch)
+    task = TaskPlan(t_catch, forward_kinematics(q_catch), X_drop, None, t_release)
+    return CatchPlan(task, joints, shortfall, joint_cubic=cubic)
 
 
 def _plan_pose(q_start, t0, x_start, t_catch, X_catch, x_drop, config, ik, dt, limits,
                xdot0) -> CatchPlan:
-    """The plan to one catch pose, or to the nearest reachable one when it is out of reach."""
+    """The task-space plan to one catch pose, or to the nearest reachable one when it is out of
+    reach."""
     task = plan_task_path(t0, x_start, t_catch, X_catch, x_drop, config, xdot0)
     joints = track_task_path(task, q_start, t0, task.t_release, dt, ik, limits)
     if joints.success or (joints.failed_at is not None and joints.failed_at > t_catch):

@@ -19,7 +19,8 @@ import numpy as np
 from catchbot.kinematics import JOINT_NAMES
 from catchbot.metrics import finite_or_none
 
-VERDICT_COLOURS = {"caught": "tab:green", "dropped": "tab:orange", "missed": "tab:red",
+VERDICT_COLOURS = {"caught": "tab:green", "hit_arm": "tab:brown", "dropped": "tab:orange",
+                   "missed": "tab:red",
                    "not_in_bin": "gold", "unreachable": "tab:grey", "error": "black",
                    "invalid_throw": "tab:purple"}
 NOT_MEASURED = ("error", "unreachable", "invalid_throw")  # verdicts without measurements

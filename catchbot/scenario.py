@@ -14,7 +14,7 @@ from pydrake.common.yaml import yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
 
 from catchbot.contact import CONTACT_MODELS, DISCRETE_CONTACT_APPROXIMATION, ContactConfig
-from catchbot.kinematics import IkConfig
+from catchbot.kinematics import JOINT_LIMIT_SETS, IkConfig, JointLimits
 from catchbot.planning import PlanConfig, arm_times
 
 SCENARIOS_FILE = Path(__file__).parent / "scenarios" / "scenarios.yaml"
@@ -151,6 +151,12 @@ class Scenario:
     # Clamp every actuator to its torque limit (sdf/actuator_limits.yaml), as a real arm's
     # motors are; off by default, as the thesis ran its PD without limits.
     apply_torque_limits: bool = False
+    # The arm's joint ranges (catchbot.kinematics.JOINT_LIMIT_SETS): "human", the human arm's
+    # (the SDF's), or "wide", the first sessions' (the thesis's catch poses need them).
+    joint_limits: str = "human"
+
+    def arm_joint_limits(self) -> JointLimits:
+        return JOINT_LIMIT_SETS[self.joint_limits]
 
     def validate(self) -> None:
         """Raises ValueError saying what is wrong and what is allowed.
@@ -158,6 +164,9 @@ class Scenario:
         Every number anywhere in the scenario must be finite (checked generically, so a new
         field is covered without a line here); then each field's own range."""
         check_finite(self)
+        if self.joint_limits not in JOINT_LIMIT_SETS:
+            raise ValueError(f"joint_limits must be one of {list(JOINT_LIMIT_SETS)}, got "
+                             f"{self.joint_limits!r}")
         self.contact.validate()
         self.ik.validate()
         self.plan.validate()

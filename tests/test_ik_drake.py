@@ -11,25 +11,29 @@ from pydrake.solvers import Solve
 from catchbot.ballistics import plane_crossing, thesis_throw
 from catchbot.diagram import model_path
 from catchbot.kinematics import (
-    ARM_JOINT_LIMITS,
     JOINT_NAMES,
     Q_HOME,
+    WIDE_JOINT_LIMITS,
     IkConfig,
     forward_kinematics,
     pose_error,
     solve_ik,
 )
-from catchbot.planning import PlanConfig, catch_pose, plan_catch
+from catchbot.planning import catch_pose, plan_catch, thesis_plan
 
 #: The thesis's catch-pose rule, roll and all (section 5.2.2).
-THESIS_RULE = PlanConfig(catch_rolls_deg=[0.0])
+THESIS_RULE = thesis_plan()
 
 
 @pytest.fixture(scope="module")
 def arm():
+    """The SDF's arm with the wide joint ranges the thesis's catch poses need (the SDF's own
+    are the human arm's)."""
     plant = MultibodyPlant(0.0)
     instance = Parser(plant).AddModels(model_path("catchbot_arm.sdf"))[0]
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("arm_base", instance))
+    for name, lo, hi in zip(JOINT_NAMES, WIDE_JOINT_LIMITS.lower, WIDE_JOINT_LIMITS.upper):
+        plant.GetJointByName(name, instance).set_position_limits([lo], [hi])
     plant.Finalize()
     return plant, instance
 
@@ -60,7 +64,7 @@ def drake_ik(plant, instance, X_TP, q_seed):
 def test_drake_ik_and_the_robust_ik_agree_on_random_reachable_poses(arm):
     plant, instance = arm
     rng = np.random.default_rng(7)
-    lo, hi = np.array(ARM_JOINT_LIMITS.lower), np.array(ARM_JOINT_LIMITS.upper)
+    lo, hi = np.array(WIDE_JOINT_LIMITS.lower), np.array(WIDE_JOINT_LIMITS.upper)
     checked = 0
     for _ in range(20):
         q_true = lo + 0.1 + (hi - lo - 0.2) * rng.random(6)
@@ -68,7 +72,7 @@ def test_drake_ik_and_the_robust_ik_agree_on_random_reachable_poses(arm):
             continue
         X = forward_kinematics(q_true)
         seed = q_true + rng.normal(scale=0.1, size=6)
-        ours = solve_ik(X, seed, IkConfig(method="robust"))
+        ours = solve_ik(X, seed, IkConfig(method="robust"), WIDE_JOINT_LIMITS)
         ok, q_drake = drake_ik(plant, instance, X, seed)
         assert ours.success and ok
         assert max(pose_error(forward_kinematics(q_drake), X)) < 1e-5
@@ -88,7 +92,8 @@ def _jac(q):
 def test_drake_ik_reaches_the_thesis_catch_poses_like_ours(arm, x, h):
     plant, instance = arm
     c = plane_crossing(*thesis_throw(x, h))
-    plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, THESIS_RULE)
+    plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, THESIS_RULE,
+                      limits=WIDE_JOINT_LIMITS)
     q_ours = plan.joints.q[int(round(c.time / 1e-3))]
     X = catch_pose(c.p_WBall, c.v_WBall)
     ok, q_drake = drake_ik(plant, instance, X, q_ours + 0.05)
@@ -102,7 +107,8 @@ def test_drake_ik_also_finds_the_corner_catch_pose_out_of_reach(arm):
     plant, instance = arm
     c = plane_crossing(*thesis_throw(0.4, 0.35))
     X = catch_pose(c.p_WBall, c.v_WBall)
-    plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, THESIS_RULE)
+    plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, THESIS_RULE,
+                      limits=WIDE_JOINT_LIMITS)
     for seed in (Q_HOME, plan.joints.q[int(round(c.time / 1e-3))]):
         ok, _ = drake_ik(plant, instance, X, seed)
         assert not ok

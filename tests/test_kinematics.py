@@ -7,10 +7,13 @@ import pytest
 
 from catchbot.kinematics import (
     ARM_JOINT_LIMITS,
+    HUMAN_RANGES_DEG,
     Q_HOME,
     R_W_T,
+    WIDE_JOINT_LIMITS,
     IkConfig,
     IkStatus,
+    anatomical_angles,
     dh_frames,
     euler_from_rotation,
     forward_kinematics,
@@ -24,8 +27,9 @@ from catchbot.kinematics import (
 )
 
 
-def random_q(rng, n):
-    lo, hi = np.array(ARM_JOINT_LIMITS.lower), np.array(ARM_JOINT_LIMITS.upper)
+def random_q(rng, n, limits=WIDE_JOINT_LIMITS):
+    """Configurations over the wide ranges (the thesis's IK is tested where the thesis used it)."""
+    lo, hi = np.array(limits.lower), np.array(limits.upper)
     return lo + (hi - lo) * rng.random((n, 6))
 
 
@@ -90,14 +94,14 @@ def test_ik_round_trip_from_a_nearby_seed(method):
     for q in random_q(rng, 100):
         q_target = q + rng.normal(scale=0.05, size=6)
         X = forward_kinematics(q_target)
-        if not ARM_JOINT_LIMITS.contains(q_target, margin=-0.05):
+        if not WIDE_JOINT_LIMITS.contains(q_target, margin=-0.05):
             continue  # a target at a limit is the joint-limit test's business
         if np.linalg.svd(geometric_jacobian(q_target))[1][-1] < 0.02:
             continue  # near a kinematic singularity the step is no test of the method
         if method == "thesis" and abs(X[2, 2]) > 0.98:
             continue  # the thesis's ZXZ residual is singular where the palm normal is along z_T
         tested += 1
-        result = solve_ik(X, q, config)
+        result = solve_ik(X, q, config, WIDE_JOINT_LIMITS)
         assert result.success, (method, result.status, result.iterations)
         dp, dr = pose_error(forward_kinematics(result.q), X)
         if method == "robust":  # its test: position (m) and geodesic angle (rad)
@@ -141,3 +145,25 @@ def test_ik_config_rejects_bad_values():
         IkConfig(method="magic").validate()
     with pytest.raises(ValueError, match="tolerance"):
         IkConfig(tolerance=0.0).validate()
+
+
+def test_the_human_joint_ranges_are_the_clinical_angles_they_claim():
+    """The joint limits (HUMAN_RANGES_DEG mapped to q4, q5, q6) measured on the arm's geometry
+    (anatomical_angles, from the DH frames): at home, the elbow at 90 deg, the palm up (90 deg
+    of supination), the wrist straight; at each limit, the clinical number."""
+    home = anatomical_angles(Q_HOME)
+    assert home == pytest.approx({"elbow_flexion": 90.0, "forearm_supination": 90.0,
+                                  "wrist_extension": 0.0}, abs=1e-9)
+    lower, upper = ARM_JOINT_LIMITS.lower, ARM_JOINT_LIMITS.upper
+    for joint, name, at_lower, at_upper in (
+            (3, "elbow_flexion", 0, 1), (4, "forearm_supination", 0, 1),
+            (5, "wrist_extension", 1, 0)):  # q6 grows as the wrist flexes
+        for bound, index in ((lower, at_lower), (upper, at_upper)):
+            q = np.array(Q_HOME)
+            q[joint] = bound[joint]
+            expected = HUMAN_RANGES_DEG[name][index]
+            assert anatomical_angles(q)[name] == pytest.approx(expected, abs=1e-6), (name, bound)
+    # The first sessions' ranges let the wrist extend 164 deg: no human wrist does (70).
+    q = np.array(Q_HOME)
+    q[5] = WIDE_JOINT_LIMITS.lower[5]
+    assert anatomical_angles(q)["wrist_extension"] > 150.0

@@ -1,4 +1,6 @@
-"""The catch pose rule, the task-space cubics, and the IK along the 30 thesis paths."""
+"""The catch pose rule, the task-space cubics and the IK along the 30 thesis paths (the thesis's
+method, with the wide joint ranges its poses need), and the joint-space plan within the human
+arm's ranges that the defaults use."""
 
 import math
 
@@ -7,18 +9,28 @@ import pytest
 
 from catchbot.ballistics import plane_crossing, thesis_throw
 from catchbot.kinematics import (
-    ARM_JOINT_LIMITS,
+    HUMAN_JOINT_LIMITS,
+    HUMAN_RANGES_DEG,
     Q_HOME,
     R_W_T,
+    WIDE_JOINT_LIMITS,
     IkConfig,
+    anatomical_angles,
     forward_kinematics,
     pose_error,
     pose_to_task,
 )
-from catchbot.planning import PlanConfig, catch_pose, catch_rotation, plan_catch
+from catchbot.planning import (
+    PlanConfig,
+    catch_pose,
+    catch_rotation,
+    plan_catch,
+    thesis_plan,
+)
 
-#: The thesis's catch-pose rule, roll and all (section 5.2.2).
-THESIS_RULE = PlanConfig(catch_rolls_deg=[0.0])
+#: The thesis's catch-pose rule, roll and all (section 5.2.2), and its task-space cubics.
+THESIS_RULE = thesis_plan()
+WIDE = WIDE_JOINT_LIMITS
 
 GRID_X = [0.0, 0.1, 0.2, 0.3, 0.4]
 GRID_H = [0.0, 0.07, 0.14, 0.21, 0.28, 0.35]
@@ -43,7 +55,7 @@ def test_catch_rotation_with_a_sideways_ball_keeps_the_side_as_near_as_it_can():
 def test_task_path_ends_at_the_catch_and_drop_poses_with_zero_velocity():
     c = plane_crossing(*thesis_throw(0.2, 0.14))
     config = THESIS_RULE
-    plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, config).task
+    plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, config, limits=WIDE).task
     X0 = forward_kinematics(Q_HOME)
     assert max(pose_error(plan.X_TP(0.0), X0)) < 1e-12
     X_catch = catch_pose(c.p_WBall, c.v_WBall)
@@ -68,11 +80,11 @@ def test_task_path_ends_at_the_catch_and_drop_poses_with_zero_velocity():
 def test_every_thesis_catch_is_reached_by_ik_at_1khz_within_the_limits(x, h):
     c = plane_crossing(*thesis_throw(x, h))
     plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, THESIS_RULE,
-                      IkConfig(method="robust"), dt=1e-3)
+                      IkConfig(method="robust"), dt=1e-3, limits=WIDE)
     assert plan.success, (plan.joints.status, plan.joints.failed_at)
     q = plan.joints.q
     assert len(q) == round(plan.task.t_release / 1e-3) + 1
-    assert all(ARM_JOINT_LIMITS.contains(qi) for qi in q)
+    assert all(WIDE.contains(qi) for qi in q)
     for i in range(0, len(q), 50):  # every step converged: the palm is on the path
         dp, dr = pose_error(forward_kinematics(q[i]), plan.task.X_TP(plan.joints.times[i]))
         assert dp <= 2.5e-4 and dr <= 2.5e-4
@@ -94,7 +106,7 @@ def test_every_thesis_catch_is_reached_by_ik_at_1khz_within_the_limits(x, h):
 def test_thesis_ik_follows_the_path_too(x, h):
     c = plane_crossing(*thesis_throw(x, h))
     plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, THESIS_RULE,
-                      IkConfig(method="thesis"), dt=1e-3)
+                      IkConfig(method="thesis"), dt=1e-3, limits=WIDE)
     assert plan.success, (plan.joints.status, plan.joints.failed_at)
 
 
@@ -107,15 +119,67 @@ def test_a_roll_turns_the_palm_about_its_normal_only():
 
 
 def test_the_planner_takes_the_first_roll_whose_whole_path_is_reachable():
-    """At the centre the 35 deg roll is reachable and taken; at the grid's corner (0.4, 0) its
-    drop is not, and the thesis's roll (0) is taken instead."""
-    config = PlanConfig(catch_rolls_deg=[35.0, 0.0])
+    """roll_choice "first": at the centre the 35 deg roll is reachable and taken; at the grid's
+    corner (0.4, 0) its drop is not, and the thesis's roll (0) is taken instead."""
+    config = PlanConfig(path_space="task", catch_rolls_deg=[35.0, 0.0], roll_choice="first")
     for (x, h), roll in (((0.2, 0.14), 35.0), ((0.4, 0.0), 0.0)):
         c = plane_crossing(*thesis_throw(x, h))
-        plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, config)
-        assert plan.success
+        plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, config, limits=WIDE)
+        assert plan.success and plan.roll_deg == roll
         expected = catch_pose(c.p_WBall, c.v_WBall, roll=math.radians(roll))
         assert max(pose_error(plan.task.X_TP_catch, expected)) < 1e-12
-    only = PlanConfig(catch_rolls_deg=[35.0])  # negative control: no fallback
-    c = plane_crossing(*thesis_throw(0.4, 0.0))
-    assert not plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, only).success
+    only = PlanConfig(path_space="task", catch_rolls_deg=[35.0], roll_choice="first")
+    c = plane_crossing(*thesis_throw(0.4, 0.0))  # negative control: no fallback
+    assert not plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, only, limits=WIDE).success
+
+
+def _within_human_ranges(q, margin_deg=1e-6):
+    angles = anatomical_angles(q)
+    return all(lo - margin_deg <= angles[k] <= hi + margin_deg
+               for k, (lo, hi) in HUMAN_RANGES_DEG.items())
+
+
+@pytest.mark.parametrize("x,h", [(0.2, 0.14), (0.0, 0.0), (0.4, 0.35), (0.1, 0.07)])
+def test_the_default_plan_faces_the_ball_within_human_ranges_and_clear_of_the_arm(x, h):
+    """The joint-space plan: at the catch the palm is at the catch point, every joint is within
+    the human arm's ranges (measured on the geometry, anatomical_angles), the ball's path keeps
+    min_clearance_m from the arm's links, and the cubics start and end at rest."""
+    from catchbot.clearance import ArmClearance
+
+    clearance = ArmClearance()
+    c = plane_crossing(*thesis_throw(x, h))
+    config = PlanConfig()
+    plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, config,
+                      limits=HUMAN_JOINT_LIMITS, clearance=clearance.path_clearance)
+    assert plan.success
+    q = plan.trajectory()
+    q_catch = q.value(c.time).ravel()
+    X = forward_kinematics(q_catch)
+    np.testing.assert_allclose(R_W_T @ X[:3, 3], c.p_WBall, atol=2.5e-4)
+    assert all(_within_human_ranges(qi) for qi in plan.joints.q[::25])
+    assert all(HUMAN_JOINT_LIMITS.contains(qi, 1e-9) for qi in plan.joints.q)
+    assert plan.clearance_m >= config.min_clearance_m
+    # The measured clearance is the arm's: recomputed from the plan, the same.
+    assert clearance.path_clearance(q, c.time, c.p_WBall, c.v_WBall) == plan.clearance_m
+    # How far the palm's normal is from facing the ball (the shortfall) is what it says.
+    facing = math.acos(np.clip(-(R_W_T @ X[:3, 2]) @ c.v_WBall / np.linalg.norm(c.v_WBall),
+                               -1.0, 1.0))
+    assert facing == pytest.approx(plan.orientation_shortfall, abs=1e-3)
+    for t in (0.0, c.time, c.time + config.hold_s, plan.task.t_release):
+        np.testing.assert_allclose(q.EvalDerivative(t, 1).ravel(), 0.0, atol=1e-9)
+
+
+def test_the_thesis_rule_needs_a_wrist_no_human_has():
+    """Negative control of the human ranges: at the grid's centre the thesis's catch pose (its
+    roll, the palm facing the ball) folds the wrist back past 90 deg; within the human ranges
+    the same roll cannot face the ball (the planner turns the roll instead)."""
+    c = plane_crossing(*thesis_throw(0.2, 0.14))
+    wide = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, THESIS_RULE, limits=WIDE)
+    q = wide.joints.q[int(round(c.time / 1e-3))]
+    assert wide.orientation_shortfall == 0.0
+    assert anatomical_angles(q)["wrist_extension"] > 90.0  # measured: 142 deg
+    assert not _within_human_ranges(q)
+    rule_in_human = PlanConfig(catch_rolls_deg=[0.0], roll_choice="first")
+    human = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, rule_in_human,
+                       limits=HUMAN_JOINT_LIMITS)
+    assert human.orientation_shortfall > math.radians(20.0)  # measured: 68 deg

@@ -5,8 +5,15 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from catchbot.ballistics import GRAVITY, plane_crossing, thesis_throw
-from catchbot.kinematics import Q_HOME, forward_kinematics, pose_error
-from catchbot.planning import PlanConfig, catch_pose
+from catchbot.kinematics import (
+    HUMAN_JOINT_LIMITS,
+    Q_HOME,
+    R_W_T,
+    WIDE_JOINT_LIMITS,
+    forward_kinematics,
+    pose_error,
+)
+from catchbot.planning import PlanConfig, catch_pose, thesis_plan
 from catchbot.systems import BallPredictor, BallSensor, CatchTrajectorySource, GraspSequencer
 from catchbot.systems.ball_predictor import catch_vector
 
@@ -88,7 +95,9 @@ def test_grasp_opens_along_a_cubic_when_asked():
 
 
 def _source_context(catch):
-    source = CatchTrajectorySource(Q_HOME, PlanConfig(catch_rolls_deg=[0.0]))  # the rule
+    # The thesis's rule and task-space cubics (its ranges); the joint-space plan is
+    # tests/test_planning.py's.
+    source = CatchTrajectorySource(Q_HOME, thesis_plan(), limits=WIDE_JOINT_LIMITS)
     context = source.CreateDefaultContext()
     _fix(source, context, "catch", catch)
     return source, context
@@ -201,6 +210,37 @@ def test_contact_monitor_reports_what_touches_the_ball(model):
 
     in_bin = touching(load_bin_geometry(scenario).resting_position())  # on the bin's liner
     assert in_bin["other"] == 1.0 and in_bin["palm"] == 0.0
+
+
+def test_a_joint_space_replan_continues_the_motion_and_reaches_the_new_catch():
+    """The defaults' plan (joint-space cubics, human ranges): a new catch at t = 0.3 s gives a
+    plan that starts where and as fast as the old one was (q and q'), puts the palm at the new
+    catch point, and keeps the first plan's drop configuration."""
+    c = plane_crossing(*thesis_throw(0.2, 0.14))
+    source = CatchTrajectorySource(Q_HOME, PlanConfig(), limits=HUMAN_JOINT_LIMITS)
+    context = source.CreateDefaultContext()
+    _fix(source, context, "catch", catch_vector(True, c.time, c.p_WBall, c.v_WBall))
+    simulator = Simulator(source, context)
+    simulator.Initialize()
+    simulator.AdvanceTo(0.2995)
+    desired = source.GetOutputPort("desired_state")
+    before = desired.Eval(context).copy()
+    first = source.record(context).plan
+    q_drop_first = first.trajectory().value(first.task.t_release).ravel()
+    p_new = c.p_WBall + np.array([0.03, 0.0, -0.02])
+    _fix(source, context, "catch", catch_vector(True, c.time + 0.01, p_new, c.v_WBall))
+    simulator.AdvanceTo(0.3005)
+    record = source.record(context)
+    assert record.planned_at == pytest.approx(0.3, abs=1e-9) and record.plan.success
+    assert record.plan.joint_cubic is not None
+    after = desired.Eval(context)
+    np.testing.assert_allclose(after[:6], before[:6] + 1e-3 * before[6:], atol=2e-4)
+    np.testing.assert_allclose(after[6:], before[6:], atol=0.02 * np.abs(before[6:]).max())
+    context.SetTime(c.time + 0.01)
+    p_palm = R_W_T @ forward_kinematics(desired.Eval(context)[:6])[:3, 3]
+    np.testing.assert_allclose(p_palm, p_new, atol=2.5e-4)
+    context.SetTime(record.plan.task.t_release + 0.1)
+    np.testing.assert_allclose(desired.Eval(context)[:6], q_drop_first, atol=1e-12)
 
 
 def test_a_failed_replan_keeps_the_plan_being_followed():

@@ -177,3 +177,27 @@ def test_the_replay_camera_looks_at_the_arm_from_a_couple_of_metres():
     frame_camera(camera, Throw.at_target(0.2, 0.14), Scenario().bin_position)
     assert np.linalg.norm(camera.target) < 1.0  # near the shoulder, bin and catch point
     assert 1.5 < np.linalg.norm(camera.camera - camera.target) < 3.0  # not a speck
+
+
+def test_a_ball_that_meets_the_forearm_first_is_not_caught(centre_catch):
+    """At (0.1, 0.14) the thesis's rule (its roll, its wide wrist) puts the forearm in the ball's
+    path: the planner's clearance says so before the throw (negative) and the simulation agrees
+    (the ball touches the forearm before the hand: hit_arm, though it ends up held and binned).
+    The defaults' plan keeps the path clear and the hand touches first."""
+    from catchbot.ballistics import plane_crossing
+    from catchbot.clearance import ArmClearance
+    from catchbot.kinematics import Q_HOME, WIDE_JOINT_LIMITS
+    from catchbot.planning import plan_catch, thesis_plan
+
+    throw = Throw.at_target(0.1, 0.14)
+    c = plane_crossing(throw.p_WBall, throw.v_WBall)
+    plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, thesis_plan(),
+                      limits=WIDE_JOINT_LIMITS)
+    assert ArmClearance().path_clearance(plan.trajectory(), c.time, c.p_WBall,
+                                         c.v_WBall) < 0.0
+    r = run_catch(load_scenario("Thesis"), throw).result
+    assert r.verdict == "hit_arm" and r.first_touch == "arm"
+    assert r.arm_touch_s < r.impact_time_s and r.held_from_s is not None and r.in_bin
+    clean = centre_catch.result  # the defaults at the grid's centre
+    assert clean.first_touch in ("palm", "index", "middle", "ring", "little", "thumb")
+    assert clean.arm_touch_s is None and clean.catch_clearance_mm >= 10.0

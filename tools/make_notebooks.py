@@ -127,11 +127,12 @@ def arm_and_kinematics() -> list:
 
         from catchbot.ballistics import plane_crossing, thesis_throw
         from catchbot.kinematics import (
-            ARM_JOINT_LIMITS,
             DH_TABLE,
+            HUMAN_JOINT_LIMITS,
             JOINT_NAMES,
             Q_HOME,
             R_W_T,
+            WIDE_JOINT_LIMITS,
             IkConfig,
             forward_kinematics,
             pose_error,
@@ -139,7 +140,12 @@ def arm_and_kinematics() -> list:
             solve_ik,
             to_world,
         )
-        from catchbot.planning import PlanConfig, catch_pose, plan_catch
+        from catchbot.planning import catch_pose, plan_catch, thesis_plan
+
+        # This notebook follows the thesis's method: its catch rule, its task-space cubics and
+        # the wide joint ranges its catch poses need (the defaults keep the human arm's ranges:
+        # notebook 02).
+        ARM_JOINT_LIMITS = WIDE_JOINT_LIMITS
         """),
         _md("""
         ## The DH table
@@ -163,11 +169,14 @@ def arm_and_kinematics() -> list:
             ["row", "a (m)", "alpha (deg)", "d (m)", "theta (deg)", "joint"], rows)))
 
         limits = [[k + 1, name, f"{math.degrees(lo):.1f}", f"{math.degrees(hi):.1f}",
+                   f"{math.degrees(h_lo):.1f}", f"{math.degrees(h_hi):.1f}",
                    f"{math.degrees(q):.1f}"]
-                  for k, (name, lo, hi, q) in enumerate(zip(
-                      JOINT_NAMES, ARM_JOINT_LIMITS.lower, ARM_JOINT_LIMITS.upper, Q_HOME))]
+                  for k, (name, lo, hi, h_lo, h_hi, q) in enumerate(zip(
+                      JOINT_NAMES, WIDE_JOINT_LIMITS.lower, WIDE_JOINT_LIMITS.upper,
+                      HUMAN_JOINT_LIMITS.lower, HUMAN_JOINT_LIMITS.upper, Q_HOME))]
         display(Markdown(markdown_table(
-            ["joint", "name", "lower (deg)", "upper (deg)", "home (deg)"], limits)))
+            ["joint", "name", "wide lower (deg)", "wide upper (deg)", "human lower (deg)",
+             "human upper (deg)", "home (deg)"], limits)))
         """),
         _md("""
         ## Forward kinematics at the home pose
@@ -262,7 +271,7 @@ def arm_and_kinematics() -> list:
             X = forward_kinematics(q_true)
             seed = ARM_JOINT_LIMITS.clip(q_true + rng.normal(0.0, 0.3, 6))
             for method in ("robust", "thesis"):
-                r = solve_ik(X, seed, IkConfig(method=method))
+                r = solve_ik(X, seed, IkConfig(method=method), ARM_JOINT_LIMITS)
                 rows.append([k + 1, method, r.status.value, r.iterations,
                              f"{1e3 * r.position_error:.3g}",
                              f"{math.degrees(r.rotation_error):.3g}",
@@ -289,7 +298,8 @@ def arm_and_kinematics() -> list:
         for method in ("robust", "thesis"):
             for dt in (1e-3, 1e-2):
                 plan = plan_catch(Q_HOME, 0.0, crossing.time, crossing.p_WBall, crossing.v_WBall,
-                                  PlanConfig(), IkConfig(method=method), dt=dt)
+                                  thesis_plan(), IkConfig(method=method), dt=dt,
+                                  limits=ARM_JOINT_LIMITS)
                 paths[method, dt] = plan.joints
                 it = plan.joints.iterations
                 solved = it[it > 0]
@@ -332,7 +342,7 @@ def arm_and_kinematics() -> list:
         _code("""
         corner = plane_crossing(*thesis_throw(0.4, 0.35))
         X_exact = catch_pose(corner.p_WBall, corner.v_WBall)
-        exact = solve_ik(X_exact, Q_HOME, IkConfig(method="robust"))
+        exact = solve_ik(X_exact, Q_HOME, IkConfig(method="robust"), ARM_JOINT_LIMITS)
         print(f"the exact catch pose from home, robust IK: {exact.status.value}, "
               f"{1e3 * exact.position_error:.1f} mm / "
               f"{math.degrees(exact.rotation_error):.1f} deg away")
@@ -340,7 +350,7 @@ def arm_and_kinematics() -> list:
         corner_plans = {}
         for method in ("robust", "thesis"):
             plan = plan_catch(Q_HOME, 0.0, corner.time, corner.p_WBall, corner.v_WBall,
-                              PlanConfig(), IkConfig(method=method))
+                              thesis_plan(), IkConfig(method=method), limits=ARM_JOINT_LIMITS)
             corner_plans[method] = plan
             failed = (f", failed at t = {plan.joints.failed_at:.3f} s"
                       if plan.joints.failed_at is not None else "")
@@ -439,16 +449,17 @@ def one_catch() -> list:
         import time
 
         from catchbot.ballistics import plane_crossing
+        from catchbot.clearance import ArmClearance
         from catchbot.cli import format_result
         from catchbot.diagram import build_catch_diagram
         from catchbot.experiment import Throw, duration_for, measure, run_catch
-        from catchbot.kinematics import JOINT_NAMES, Q_HOME, R_W_T
+        from catchbot.kinematics import JOINT_NAMES, Q_HOME, R_W_T, anatomical_angles, pose_to_task
         from catchbot.metrics import palm_poses
         from catchbot.planning import catch_pose, plan_catch
         from catchbot.plots import plot_catch
         from catchbot.scenario import load_scenario
 
-        scenario = load_scenario()  # the "Defaults" scenario: the thesis's set-up
+        scenario = load_scenario()  # the "Defaults" scenario: the physical catch
         print(f"contact {scenario.contact.model}, IK {scenario.ik.method}, time step "
               f"{scenario.plant.time_step} s, control period {scenario.control_period_s} s")
         """),
@@ -479,21 +490,32 @@ def one_catch() -> list:
         ## 3. The plan
 
         The same call the diagram's trajectory source makes when the catch arrives (at t = 0,
-        from the home pose). Each of the six task components follows a cubic with zero end
-        velocities to the catch pose at t_catch, holds for 0.2 s, then a cubic to the drop pose
-        above the bin.
+        from the home pose). The planner tries the palm's rolls about its normal (the rule's
+        side vector turned by 0, 30, ... deg), solves the IK of each catch pose within the
+        human arm's joint ranges, and measures how near the ball's path comes to the arm's links
+        (`ArmClearance`, Drake's signed distances); it takes the roll whose palm faces the ball
+        best and is clear of the arm, the least joint travel breaking ties. The arm then follows
+        cubics in the joint angles: to the catch pose at t_catch, a hold of 0.2 s, and to the
+        drop pose above the bin.
         """),
         _code("""
         plan = plan_catch(Q_HOME, 0.0, crossing.time, crossing.p_WBall, crossing.v_WBall,
-                          scenario.plan, scenario.ik, dt=scenario.control_period_s)
+                          scenario.plan, scenario.ik, dt=scenario.control_period_s,
+                          limits=scenario.arm_joint_limits(),
+                          clearance=ArmClearance().path_clearance)
         task = plan.task
         print(f"plan success {plan.success}; catch {task.t_catch:.3f} s, hold until "
               f"{task.t_catch + scenario.plan.hold_s:.3f} s, at the drop pose "
-              f"{task.t_release:.3f} s; orientation shortfall "
-              f"{math.degrees(plan.orientation_shortfall):.2f} deg")
+              f"{task.t_release:.3f} s; palm roll {plan.roll_deg:.0f} deg; orientation "
+              f"shortfall {math.degrees(plan.orientation_shortfall):.2f} deg; the ball's path "
+              f"{1e3 * plan.clearance_m:.0f} mm from the arm's links")
+        q_catch = plan.trajectory().value(task.t_catch).ravel()
+        angles = anatomical_angles(q_catch)
+        print("at the catch (deg):", {k: round(v, 1) for k, v in angles.items()})
 
-        t = np.linspace(task.path.start_time(), task.path.end_time(), 500)
-        x = np.array([task.path.value(ti).ravel() for ti in t])
+        t = np.linspace(0.0, task.t_release, 500)
+        x = np.array([pose_to_task(plan.X_TP(ti)) for ti in t])
+        x[:, :3] = np.unwrap(x[:, :3], axis=0)
         labels = ["theta (deg)", "phi (deg)", "gamma (deg)", "p_x in T (m)", "p_y in T (m)",
                   "p_z in T (m)"]
         fig, axes = plt.subplots(2, 3, figsize=(11, 5), sharex=True)
@@ -506,7 +528,7 @@ def one_catch() -> list:
             ax.grid(alpha=0.3)
         for ax in axes[1]:
             ax.set_xlabel("time (s)")
-        fig.suptitle("Task path: catch (--), end of the hold (:), at the drop pose (-.)")
+        fig.suptitle("The palm's path: catch (--), end of the hold (:), at the drop pose (-.)")
         show(fig)
 
         joints = plan.joints
@@ -514,7 +536,7 @@ def one_catch() -> list:
         for k, name in enumerate(JOINT_NAMES):
             ax.plot(joints.times, joints.q[:, k], lw=1.2, label=name)
         ax.axvline(task.t_catch, color="k", ls="--", lw=0.7)
-        ax.set(xlabel="time (s)", ylabel="q (rad)", title="Joint path from the IK (1 ms steps)")
+        ax.set(xlabel="time (s)", ylabel="q (rad)", title="Joint path (cubics, 1 ms samples)")
         ax.legend(fontsize=8, ncol=3)
         ax.grid(alpha=0.3)
         show(fig)
@@ -523,7 +545,7 @@ def one_catch() -> list:
         ## 4. The diagram
 
         `build_catch_diagram` wires the plant (arm with its PD actuators, ball, bin, room) and
-        scene graph to the ball sensor and predictor, the IK trajectory source, the grasp
+        scene graph to the ball sensor and predictor, the trajectory source, the grasp
         sequencer, a contact monitor and loggers. Below: its systems with their ports, the
         connections, and the start of its Graphviz description (not rendered here).
         """),
@@ -611,7 +633,7 @@ def one_catch() -> list:
         q_log = arm_log.data()[built.arm_q_index].T
         p_palm = palm_poses(q_log)[:, :3, 3] @ R_W_T.T  # T -> W (same origin)
         p_ball = by_hand.p_WBall
-        p_desired = np.array([task.X_TP(ti)[:3, 3] for ti in t_log]) @ R_W_T.T
+        p_desired = np.array([plan.X_TP(ti)[:3, 3] for ti in t_log]) @ R_W_T.T
         i_catch = int(np.searchsorted(t_log, crossing.time))
         i_release = int(np.searchsorted(t_log, result.release_time_s or t_log[-1]))
         near = p_ball[:, 1] < 0.8  # the ball's last part of the flight, near the arm

@@ -1,29 +1,43 @@
-# Named catch scenarios (catchbot.scenario.Scenario). `Defaults` is the physical catch (a solid
-# rubber ball, padded hands, the palm rolled out of the forearm's way; catchbot/contact.py); the
-# others change one thing each. Load with catchbot.scenario.load_scenario(name).
+# Named catch scenarios (catchbot.scenario.Scenario). `Defaults` is the physical catch: a solid
+# rubber ball, padded hands, the human arm's joint ranges, a joint-space reach to the catch pose
+# whose roll keeps the ball's path clear of the arm (catchbot/contact.py, catchbot/planning.py);
+# the others change one thing each. Load with catchbot.scenario.load_scenario(name).
 Defaults: {}
 
 PointContact:
   contact:
     model: point
 
-ThesisIk:
-  ik:
-    method: thesis
-
 FineStep:
   plant:
     time_step: 0.00025
 
 # The thesis's own set-up, as the first sessions reproduced it: the soft foam ball on a rigid
-# hand, the palm's roll by the thesis's rule. Its verdicts depend on the step (catchbot
-# convergence --scenario Thesis).
+# hand, the palm's roll by the thesis's rule, task-space cubics through the IK at every step, and
+# the wide joint ranges its catch poses need (they fold the wrist back past any human's). Its
+# verdicts depend on the step (catchbot convergence --scenario Thesis).
 Thesis:
   contact:
     ball_material: foam_ball
     hand_material: rigid
   plan:
+    path_space: task
     catch_rolls_deg: [0.0]
+    roll_choice: first
+  joint_limits: wide
+
+# The thesis's set-up with its own IK (Newton-Raphson, forward-difference Jacobian).
+ThesisIk:
+  contact:
+    ball_material: foam_ball
+    hand_material: rigid
+  plan:
+    path_space: task
+    catch_rolls_deg: [0.0]
+    roll_choice: first
+  joint_limits: wide
+  ik:
+    method: thesis
 
 # The defaults with the motors' torque limits (sdf/actuator_limits.yaml) applied.
 TorqueLimits:

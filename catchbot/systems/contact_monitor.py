@@ -9,10 +9,11 @@ from pydrake.systems.framework import LeafSystem
 class BallContactMonitor(LeafSystem):
     """Reads the plant's contact results and reports what touches the ball.
 
-    Input ``contact_results`` (the plant's ContactResults). Output ``ball_contacts``:
-    [palm, digit_0, ..., digit_{n-1}, other], 1 where that group touches the ball, else 0.
-    ``groups`` maps a group name to the bodies it is made of, palm first; bodies of no group
-    count as "other" (the bin, the floor, the arm's links)."""
+    Input ``contact_results`` (the plant's ContactResults). Output ``ball_contacts``: one entry
+    per group, in the order of ``groups``, then "other"; 1 where that group touches the ball,
+    else 0. ``groups`` maps a group name to the bodies it is made of (the catch diagram's: palm,
+    the digits, the arm's other links); bodies of no group count as "other" (the bin, the
+    floor)."""
 
     def __init__(self, plant, ball_body, groups: dict[str, list]):
         super().__init__()

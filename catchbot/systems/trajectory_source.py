@@ -29,8 +29,9 @@ class PlanRecord:
 
 
 class CatchTrajectorySource(LeafSystem):
-    """Desired joint positions and velocities of the six arm joints that follow the thesis's
-    task-space cubics (section 5.2.3) through the IK, one solve per control step.
+    """Desired joint positions and velocities of the six arm joints that follow the catch plan
+    (catchbot.planning.plan_catch): cubics in the joint angles, or the thesis's task-space cubics
+    (section 5.2.3) through the IK, one solve per control step.
 
     Input ``catch``: the BallPredictor's [valid, t_catch, p_WCatch, v_WCatch]. Outputs
     ``desired_state``: [q_d (6) rad, v_d (6) rad/s]; v_d is the finite-difference derivative of
@@ -46,11 +47,14 @@ class CatchTrajectorySource(LeafSystem):
 
     def __init__(self, q_start, plan_config: PlanConfig = PlanConfig(),
                  ik_config: IkConfig = IkConfig(), period: float = 1e-3,
-                 limits: JointLimits = ARM_JOINT_LIMITS):
+                 limits: JointLimits = ARM_JOINT_LIMITS, clearance=None):
         super().__init__()
         self._q_start = np.asarray(q_start, dtype=float)
         self._plan_config, self._ik, self._period, self._limits = (
             plan_config, ik_config, period, limits)
+        # clearance(q_of_t, t_catch, p_WCatch, v_WCatch) -> m, for the planner's choice of the
+        # palm's roll (catchbot.clearance.ArmClearance.path_clearance), or None.
+        self.clearance = clearance
         self._catch = self.DeclareVectorInputPort("catch", 8)
         self._record = self.DeclareAbstractState(AbstractValue.Make(
             PlanRecord(seen=np.zeros(8), catch=np.zeros(8), plan=None, planned_at=-math.inf)))
@@ -73,18 +77,17 @@ class CatchTrajectorySource(LeafSystem):
         t = context.get_time()
         if catch[1] <= t + self._period:
             return EventStatus.DidNothing()  # too late to move the catch
-        q0, xdot0, x_drop = self._q_start, None, None
+        q0, start_velocity, drop = self._q_start, None, None
         if record.trajectory is not None:
             # Re-plan from where the current plan is, moving as it moves, to the same drop.
-            previous = record.plan.task
             q0 = record.trajectory.value(t).ravel()
-            xdot0 = previous.path.EvalDerivative(min(t, previous.path.end_time()), 1).ravel()
-            x_drop = previous.path.value(previous.path.end_time()).ravel()
+            start_velocity, drop = record.plan.continuation(t)
         plan = plan_catch(q0, t, catch[1], catch[2:5], catch[5:8], self._plan_config,
-                          self._ik, self._period, self._limits, xdot0, x_drop)
+                          self._ik, self._period, self._limits, start_velocity, drop,
+                          self.clearance)
         if plan.reaches_catch:
             # (A path that fails on the way to the drop is followed to its last solution.)
-            new = PlanRecord(catch.copy(), catch.copy(), plan, t, plan.joints.trajectory())
+            new = PlanRecord(catch.copy(), catch.copy(), plan, t, plan.trajectory())
         elif record.trajectory is not None:
             new = dataclasses.replace(record, seen=catch.copy())  # keep following the old plan
         else:
