@@ -10,6 +10,8 @@ import re
 import sys
 from pathlib import Path
 
+from catchbot.sweep import DEFAULT_ELEVATIONS_DEG, DEFAULT_SPEEDS_M_S
+
 EXIT_CAUGHT, EXIT_NOT_CAUGHT, EXIT_USAGE = 0, 1, 2
 
 
@@ -283,6 +285,10 @@ def format_result(r) -> str:
     return "\n".join(lines)
 
 
+def _listed(values) -> str:
+    return " ".join(f"{v:g}" for v in values)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="catchbot",
@@ -332,10 +338,11 @@ def build_parser() -> argparse.ArgumentParser:
                    default=[0.2, 0.14], help="catch point on the plane (m, default the grid's "
                                              "centre 0.2 0.14)")
     p.add_argument("--elevations", nargs="+", type=_finite("--elevations"), metavar="DEG",
-                   default=[25.0, 35.0, 45.0, 55.0, 65.0],
-                   help="throw elevations in deg (default 25 35 45 55 65)")
+                   default=list(DEFAULT_ELEVATIONS_DEG),
+                   help=f"throw elevations in deg (default {_listed(DEFAULT_ELEVATIONS_DEG)})")
     p.add_argument("--speeds", nargs="+", type=_finite("--speeds"), metavar="V",
-                   default=[4.0, 5.0, 6.0, 7.0], help="throw speeds in m/s (default 4 5 6 7)")
+                   default=list(DEFAULT_SPEEDS_M_S),
+                   help=f"throw speeds in m/s (default {_listed(DEFAULT_SPEEDS_M_S)})")
     _add_scenario_options(p)
     p.add_argument("--out", default="catchbot_out/sweep",
                    help="output folder (default catchbot_out/sweep)")

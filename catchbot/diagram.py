@@ -1,5 +1,5 @@
 """The catch as a Drake systems diagram: plant and scene graph, ball sensing and prediction, the
-IK trajectory source, PD control (inside the plant) and the grasp, with loggers.
+trajectory source (the catch plan), PD control (inside the plant) and the grasp, with loggers.
 
     ball state --> BallSensor --> BallPredictor --catch--> CatchTrajectorySource --+
                                                    \\--> GraspSequencer ----------+--> plant

@@ -313,6 +313,9 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw: Throw, dura
     note = None
     if plan is None:
         note = built.predictor.last_error or "no catch was predicted"
+    elif not plan.success and plan.task.path is None:  # a joint-space plan: two IK poses
+        note = (f"the {'catch point' if not planned else 'drop pose'} is out of the arm's reach "
+                f"within its joint ranges ({scenario.joint_limits})")
     elif not plan.success:
         where = "to the catch" if not planned else "to the drop pose"
         note = (f"no IK solution along the path {where} (status {plan.joints.status.value} at "

@@ -295,8 +295,8 @@ def _human_limits() -> tuple[tuple[float, ...], tuple[float, ...]]:
 #: The human arm's limits (HUMAN_RANGES_DEG; the SDF's): the default.
 HUMAN_JOINT_LIMITS = JointLimits(*_human_limits())
 #: The first sessions' limits, wide enough for the thesis's catch poses, which fold the wrist back
-#: 96-148 deg (no human wrist extends past about 70) and turn the palm past palm-up: the thesis's
-#: scenario, which reproduces its grid.
+#: 90-147 deg (no human wrist extends past about 70) and pronate the forearm up to 124 deg (a
+#: human's 80): the thesis's scenario, which reproduces its grid.
 WIDE_JOINT_LIMITS = JointLimits(
     lower=(-0.5, 1.5, -3.7, -3.0, -1.3, -1.3),
     upper=(2.9, 4.0, -0.9, -0.4, 1.8, 1.9),

@@ -70,6 +70,10 @@ def summarize(rows: list[dict], wall_time_s: float | None = None, workers: int |
         "caught": caught,
         "in_bin": sum(r.get("in_bin") in (True, "True") for r in rows),
         "verdicts": verdicts,
+        # Throws whose ball met the arm's links before the hand (hit_arm) or that the hand
+        # touched first: what the verdicts rest on.
+        "arm_first": sum(r.get("first_touch") == "arm" for r in ok),
+        "hand_first": sum(r.get("first_touch") not in (None, "", "arm", "other") for r in ok),
         "errors": [{"test": r["test"], "error": r.get("error")} for r in rows
                    if r.get("error")],
         "invalid_throws": [{"test": r["test"], "reason": r.get("note")} for r in rows
@@ -122,7 +126,11 @@ def comparison_table(s: dict) -> str:
     torque = s.get("max_impact_torque_nm") or {}
     rows = [
         ("catch rate", "30 / 30 caught, dropped in the bin",
-         f"{s['caught']} / {s['throws']} caught, in the bin"),
+         f"{s['caught']} / {s['throws']} caught, in the bin"
+         + (f" ({', '.join(f'{n} {v}' for v, n in sorted(s['verdicts'].items()) if v != 'caught')})"
+            if s["caught"] < s["throws"] else "")),
+        ("balls the hand touched first / the arm's links first", "-",
+         f"{s.get('hand_first', 0)} / {s.get('arm_first', 0)}"),
         ("max position error (whole run)", "13.6 mm", mm(s["max_position_error_mm"])),
         ("max position error before the catch", "8.4 mm",
          mm(s["max_position_error_before_catch_mm"])),
@@ -136,6 +144,7 @@ def comparison_table(s: dict) -> str:
          "0.27 deg (0.3 in the abstract)", deg(s["mean_orientation_error_deg"], 3)),
         ("mean of the largest Euler-angle error", "-",
          deg(s["mean_largest_euler_error_deg"], 3)),
+        ("max orientation error (geodesic angle)", "-", deg(s["max_geodesic_error_deg"])),
         ("impact torque, shoulder 1 / elbow", "above 200 N m",
          f"{num(torque.get('shoulder_1'), '.0f')} / {num(torque.get('elbow'), '.0f')} N m"
          if torque else "-"),

@@ -1,7 +1,8 @@
 """The configuration of a catch: typed dataclasses, loadable from YAML with Drake's
 ``yaml_load_typed`` (unknown keys are rejected, so a typo fails loudly).
 
-Named scenarios live in ``catchbot/scenarios/*.yaml``; ``Defaults`` is the thesis's set-up.
+Named scenarios live in ``catchbot/scenarios/*.yaml``; ``Defaults`` is the physical catch,
+``Thesis`` the thesis's set-up.
 (No ``from __future__ import annotations`` here: yaml_load_typed reads real annotations.)"""
 
 import copy

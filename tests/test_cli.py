@@ -128,7 +128,7 @@ def test_unreachable_throw_exits_1_with_the_reason(capsys):
     assert run_cli(["catch", "--target", "1.5", "0.0"]) == 1
     out, err = capsys.readouterr()
     assert "Traceback" not in err
-    assert out.startswith("verdict: unreachable  (no IK solution")
+    assert out.startswith("verdict: unreachable  (the catch point is out of the arm's reach")
     assert "in the bin: no" in out
 
 

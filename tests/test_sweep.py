@@ -1,9 +1,9 @@
 """`catchbot sweep`: throws at one catch point over speeds and elevations."""
 
 import pytest
+from helpers import run_cli
 
 from catchbot.sweep import Sweep, sweep_throws
-from helpers import run_cli
 
 
 def test_sweep_throws_cross_the_plane_at_the_target_with_their_speed_and_elevation():
