@@ -401,7 +401,7 @@ def plan_catch(q_start: np.ndarray, t0: float, t_catch: float, p_WCatch, v_WCatc
     if q is not None:
         y = forward_kinematics(q)[:3, 1]
         roll = math.degrees(math.atan2(-float(y @ R_rule[:, 0]), float(y @ R_rule[:, 1])))
-        roll += float(config.catch_rolls_deg[0])
+        roll = math.remainder(roll + float(config.catch_rolls_deg[0]), 360.0)
     candidates.append(joint_plan(q, shortfall, roll))
     return min(candidates, key=lambda plan: _roll_cost(plan, config))
 

@@ -161,7 +161,7 @@ def test_a_ball_out_of_reach_is_unreachable_and_the_arm_stays_home():
     run = run_catch(load_scenario(), Throw.at_target(1.5, 0.0))
     assert run.result.verdict == "unreachable"
     assert run.result.max_position_error_mm < 5.0  # it held the home pose
-    assert "IK" in run.result.note
+    assert "out of the arm's reach" in run.result.note
 
 
 def test_hold_check_looks_in_every_direction():
