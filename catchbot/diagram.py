@@ -32,7 +32,8 @@ from pydrake.systems.primitives import (
 )
 
 from catchbot.clearance import ArmClearance
-from catchbot.contact import MATERIALS
+from catchbot.contact import BALL_RADIUS, MATERIALS
+from catchbot.drag import AirDrag
 from catchbot.kinematics import ARM_JOINT_LIMITS, JOINT_NAMES, Q_HOME, R_W_T
 from catchbot.metrics import BinGeometry
 from catchbot.scenario import Scenario
@@ -311,6 +312,12 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
     monitor = builder.AddNamedSystem("contact_monitor", BallContactMonitor(
         plant, plant.GetBodyByName("ball", ball), groups))
     builder.Connect(plant.get_contact_results_output_port(), monitor.get_input_port())
+
+    if scenario.drag.enabled:
+        drag = builder.AddNamedSystem("air_drag", AirDrag(plant.GetBodyByName("ball", ball),
+                                                          scenario.drag, BALL_RADIUS))
+        builder.Connect(plant.get_state_output_port(ball), drag.get_input_port())
+        builder.Connect(drag.get_output_port(), plant.get_applied_spatial_force_input_port())
 
     period = log_period if log_period is not None else scenario.plant.time_step
     loggers = {

@@ -15,6 +15,7 @@ from pydrake.common.yaml import yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
 
 from catchbot.contact import CONTACT_MODELS, DISCRETE_CONTACT_APPROXIMATION, ContactConfig
+from catchbot.drag import DragConfig
 from catchbot.kinematics import JOINT_LIMIT_SETS, IkConfig, JointLimits
 from catchbot.planning import PlanConfig, arm_times
 
@@ -132,6 +133,8 @@ class Scenario:
         time_step=1e-3, discrete_contact_approximation=DISCRETE_CONTACT_APPROXIMATION))
     # Contact model ("hydroelastic" or "point") and the ball's contact parameters.
     contact: ContactConfig = dataclasses.field(default_factory=ContactConfig)
+    # Air drag on the ball (catchbot.drag); off: the thesis's vacuum, which the predictor assumes.
+    drag: DragConfig = dataclasses.field(default_factory=DragConfig)
     # Inverse kinematics: "robust" (default) or "thesis".
     ik: IkConfig = dataclasses.field(default_factory=IkConfig)
     # The thesis's catch and drop rules.
@@ -169,6 +172,7 @@ class Scenario:
             raise ValueError(f"joint_limits must be one of {list(JOINT_LIMIT_SETS)}, got "
                              f"{self.joint_limits!r}")
         self.contact.validate()
+        self.drag.validate()
         self.ik.validate()
         self.plan.validate()
         plant = self.plant

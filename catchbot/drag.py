@@ -1,0 +1,102 @@
+"""Air drag on the ball: the quadratic drag law, the flight it gives (solved without a time step,
+the reference), and a LeafSystem that applies it to the plant's ball.
+
+    F = -1/2 rho Cd A |v| v,  A = pi r^2
+
+The numbers: dry air at 20 deg C and 101.325 kPa has rho = 1.204 kg/m^3 (the ideal-gas density,
+p / (R_specific T) with R_specific = 287.05 J/(kg K)). A smooth sphere's drag coefficient is about
+0.47 across the subcritical range 1e3 < Re < 2e5 (the standard drag curve of a sphere, as in
+Schlichting & Gersten, Boundary-Layer Theory, Springer); the thesis's ball (50 mm) at 3-9 m/s has
+Re = v D / nu = 1e4-3e4 (nu = 1.5e-5 m^2/s), inside it."""
+
+import dataclasses
+import math
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+from pydrake.systems.framework import LeafSystem
+
+from catchbot.ballistics import GRAVITY
+
+AIR_DENSITY_KG_M3 = 1.204  # dry air, 20 deg C, 101.325 kPa
+SPHERE_DRAG_COEFFICIENT = 0.47  # smooth sphere, 1e3 < Re < 2e5
+
+
+@dataclasses.dataclass
+class DragConfig:
+    """Air drag on the ball (off in the thesis's vacuum)."""
+
+    enabled: bool = False
+    air_density_kg_m3: float = AIR_DENSITY_KG_M3
+    drag_coefficient: float = SPHERE_DRAG_COEFFICIENT
+
+    def validate(self) -> None:
+        if not (math.isfinite(self.air_density_kg_m3) and 0.0 <= self.air_density_kg_m3 <= 2.0):
+            raise ValueError(f"drag air_density_kg_m3 must be in [0, 2] kg/m^3, got "
+                             f"{self.air_density_kg_m3}")
+        if not (math.isfinite(self.drag_coefficient) and 0.0 <= self.drag_coefficient <= 2.0):
+            raise ValueError(f"drag drag_coefficient must be in [0, 2], got "
+                             f"{self.drag_coefficient}")
+
+    def k(self, mass: float, radius: float) -> float:
+        """1/m: the drag's acceleration per squared speed, rho Cd A / (2 m)."""
+        return self.air_density_kg_m3 * self.drag_coefficient * math.pi * radius ** 2 / (
+            2.0 * mass)
+
+
+def drag_force(v_W, config: DragConfig, radius: float) -> np.ndarray:
+    """N, in W: the drag on a ball of `radius` (m) moving at v_W (m/s) through still air."""
+    v = np.asarray(v_W, dtype=float)
+    rho_cd_a = config.air_density_kg_m3 * config.drag_coefficient * math.pi * radius ** 2
+    return -0.5 * rho_cd_a * float(np.linalg.norm(v)) * v
+
+
+def drag_flight(p0, v0, times, mass: float, radius: float, config: DragConfig,
+                g: float = GRAVITY) -> tuple[np.ndarray, np.ndarray]:
+    """(positions, velocities) (len(times), 3) of the ball's free flight with drag, solved
+    without a time step (scipy's solve_ivp, tolerances 1e-12): the reference."""
+    from scipy.integrate import solve_ivp
+
+    k = config.k(mass, radius)
+    gravity = np.array([0.0, 0.0, -g])
+
+    def rhs(_, y):
+        v = y[3:]
+        return np.concatenate([v, gravity - k * np.linalg.norm(v) * v])
+
+    times = np.asarray(times, dtype=float)
+    y0 = np.concatenate([np.asarray(p0, dtype=float), np.asarray(v0, dtype=float)])
+    sol = solve_ivp(rhs, (0.0, float(times.max())), y0, t_eval=times, rtol=1e-12, atol=1e-12)
+    return sol.y[:3].T, sol.y[3:].T
+
+
+class AirDrag(LeafSystem):
+    """The drag force on the plant's ball.
+
+    Input ``ball_state``: the ball's model-instance state [quaternion (4), position (3),
+    angular velocity (3), velocity (3)] (plant.get_state_output_port(ball)). Output
+    ``spatial_forces``: one ExternallyAppliedSpatialForce on the ball's origin, for
+    plant.get_applied_spatial_force_input_port()."""
+
+    def __init__(self, ball_body, config: DragConfig, radius: float):
+        super().__init__()
+        self._body_index = ball_body.index()
+        self._config, self._radius = config, radius
+        self._state = self.DeclareVectorInputPort("ball_state", 13)
+        self.DeclareAbstractOutputPort(
+            "spatial_forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
+            self._calc)
+
+    def _calc(self, context, output):
+        v_W = self._state.Eval(context)[10:13]
+        force = ExternallyAppliedSpatialForce()
+        force.body_index = self._body_index
+        force.p_BoBq_B = np.zeros(3)
+        force.F_Bq_W = SpatialForce(tau=np.zeros(3),
+                                    f=drag_force(v_W, self._config, self._radius))
+        output.set_value([force])
+
+
+__all__ = ["AirDrag", "DragConfig", "drag_flight", "drag_force"]

@@ -1,0 +1,143 @@
+"""The ball's state from noisy position measurements (what a camera gives): a Kalman filter on
+the ballistic model, and an extended one that knows air drag. Pure functions on numpy; the
+filter is the project's own (a textbook one: Bar-Shalom, Li & Kirubarajan, Estimation with
+Applications to Tracking and Navigation, 2001, ch. 5 and 10), since the point is its model.
+
+State x = [p (3), v (3)] in W (m, m/s); covariance P (6 x 6). The process noise is white
+acceleration of spectral density q (m^2/s^3) per axis: what neither model explains (spin,
+gusts)."""
+
+import dataclasses
+import math
+
+import numpy as np
+
+from catchbot.ballistics import GRAVITY
+
+I3 = np.eye(3)
+H = np.hstack([I3, np.zeros((3, 3))])  # a camera measures the position
+
+
+@dataclasses.dataclass(frozen=True)
+class BallEstimate:
+    """The filter's belief at time t (s): mean x = [p, v] and covariance P."""
+
+    t: float
+    x: np.ndarray
+    P: np.ndarray
+
+    @property
+    def p(self) -> np.ndarray:
+        return self.x[:3]
+
+    @property
+    def v(self) -> np.ndarray:
+        return self.x[3:]
+
+
+@dataclasses.dataclass(frozen=True)
+class FlightModel:
+    """What the filter believes moves the ball: gravity and, if k > 0, quadratic drag
+    a = g - k |v| v with k = rho Cd A / (2 m) (1/m; catchbot.drag.DragConfig.k)."""
+
+    k: float = 0.0
+    g: float = GRAVITY
+    q: float = 1e-4  # m^2/s^3, white-acceleration noise per axis
+
+    def acceleration(self, v: np.ndarray) -> np.ndarray:
+        return np.array([0.0, 0.0, -self.g]) - self.k * float(np.linalg.norm(v)) * v
+
+    def velocity_jacobian(self, v: np.ndarray) -> np.ndarray:
+        """d a / d v."""
+        speed = float(np.linalg.norm(v))
+        if self.k == 0.0 or speed == 0.0:
+            return np.zeros((3, 3))
+        return -self.k * (speed * I3 + np.outer(v, v) / speed)
+
+
+def initial_estimate(t: float, z, sigma_p: float, sigma_v: float = 10.0, v0=None
+                     ) -> BallEstimate:
+    """A belief from one measured position z (m): position to sigma_p, velocity v0 (zero by
+    default) to sigma_v (m/s)."""
+    x = np.concatenate([np.asarray(z, dtype=float),
+                        np.zeros(3) if v0 is None else np.asarray(v0, dtype=float)])
+    return BallEstimate(t, x, np.diag([sigma_p ** 2] * 3 + [sigma_v ** 2] * 3))
+
+
+def predict(est: BallEstimate, t: float, model: FlightModel, substep: float = 2e-3
+            ) -> BallEstimate:
+    """The belief at t >= est.t: the mean through the model (RK4 substeps of at most
+    `substep` s; exact for the ballistic model) and the covariance through its linearisation
+    (the extended Kalman filter's; the Kalman filter's for k = 0)."""
+    dt_total = t - est.t
+    if dt_total < 0.0:
+        raise ValueError(f"cannot predict backwards (from {est.t} s to {t} s)")
+    n = max(1, math.ceil(dt_total / substep))
+    dt = dt_total / n
+    x, P = est.x.copy(), est.P.copy()
+
+    def f(y):
+        return np.concatenate([y[3:], model.acceleration(y[3:])])
+
+    q = model.q
+    Q = q * np.block([[dt ** 3 / 3 * I3, dt ** 2 / 2 * I3], [dt ** 2 / 2 * I3, dt * I3]])
+    for _ in range(n):
+        A = np.block([[np.zeros((3, 3)), I3], [np.zeros((3, 3)), model.velocity_jacobian(x[3:])]])
+        F = np.eye(6) + A * dt + A @ A * (dt ** 2 / 2)
+        k1 = f(x)
+        k2 = f(x + dt / 2 * k1)
+        k3 = f(x + dt / 2 * k2)
+        k4 = f(x + dt * k3)
+        x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        P = F @ P @ F.T + Q
+    return BallEstimate(t, x, 0.5 * (P + P.T))
+
+
+def update(est: BallEstimate, z, sigma: float) -> BallEstimate:
+    """The belief after a position measurement z (m) with noise sigma (m) per axis (Joseph
+    form: the covariance stays symmetric and positive)."""
+    R = sigma ** 2 * I3
+    S = H @ est.P @ H.T + R
+    K = np.linalg.solve(S, H @ est.P).T
+    x = est.x + K @ (np.asarray(z, dtype=float) - H @ est.x)
+    A = np.eye(6) - K @ H
+    P = A @ est.P @ A.T + K @ R @ K.T
+    return BallEstimate(est.t, x, 0.5 * (P + P.T))
+
+
+def track(times, measurements, sigma: float, model: FlightModel) -> list[BallEstimate]:
+    """Filter a sequence of (time, position) measurements: the belief after each. The first
+    two measurements start it (position from the second, velocity from their difference, each
+    with its uncertainty)."""
+    times = np.asarray(times, dtype=float)
+    zs = np.asarray(measurements, dtype=float)
+    if len(times) < 2:
+        raise ValueError("the filter needs at least two measurements to start")
+    dt = times[1] - times[0]
+    v0 = (zs[1] - zs[0]) / dt
+    est = initial_estimate(times[1], zs[1], sigma, sigma_v=2.0 * sigma / dt + 1.0, v0=v0)
+    out = [est]
+    for t, z in zip(times[2:], zs[2:]):
+        est = update(predict(est, t, model), z, sigma)
+        out.append(est)
+    return out
+
+
+def predicted_crossing(est: BallEstimate, model: FlightModel, plane_y: float,
+                       step: float = 1e-3, horizon: float = 3.0) -> tuple[float, np.ndarray]:
+    """(time, position) where the believed path crosses the plane y_W = plane_y going towards
+    -y (linear interpolation between `step`-spaced predictions); ValueError if it does not
+    within `horizon` s."""
+    previous = est
+    t_end = est.t + horizon
+    while previous.t < t_end:
+        nxt = predict(previous, previous.t + step, dataclasses.replace(model, q=0.0), step)
+        if previous.p[1] >= plane_y > nxt.p[1]:
+            a = (previous.p[1] - plane_y) / (previous.p[1] - nxt.p[1])
+            return previous.t + a * step, previous.p + a * (nxt.p - previous.p)
+        previous = nxt
+    raise ValueError(f"the believed path does not cross y = {plane_y} m within {horizon} s")
+
+
+__all__ = ["BallEstimate", "FlightModel", "initial_estimate", "predict", "predicted_crossing",
+           "track", "update"]

@@ -1,0 +1,107 @@
+"""Air drag (catchbot.drag) against closed forms and its reference flight, and in a plant."""
+
+import math
+
+import numpy as np
+import pytest
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+
+from catchbot.ballistics import thesis_throw
+from catchbot.contact import BALL_RADIUS
+from catchbot.diagram import model_path, set_ball
+from catchbot.drag import AirDrag, DragConfig, drag_flight, drag_force
+
+MASS = 0.12  # kg, the thesis's ball
+AIR = DragConfig(enabled=True)
+
+
+def test_the_force_is_the_quadratic_law():
+    v = np.array([0.0, -3.0, 4.0])  # 5 m/s
+    f = drag_force(v, AIR, BALL_RADIUS)
+    area = math.pi * BALL_RADIUS ** 2
+    assert np.linalg.norm(f) == pytest.approx(0.5 * 1.204 * 0.47 * area * 25.0, rel=1e-12)
+    np.testing.assert_allclose(np.cross(f, v), 0.0, atol=1e-15)
+    assert f @ v < 0.0  # against the motion
+    np.testing.assert_array_equal(drag_force(np.zeros(3), AIR, BALL_RADIUS), 0.0)
+
+
+def test_the_reference_flight_is_the_closed_form_without_gravity():
+    """Along a line without gravity, v' = -k v^2: v = v0 / (1 + k v0 t), x = ln(1 + k v0 t) / k."""
+    k = AIR.k(MASS, BALL_RADIUS)
+    t = np.linspace(0.0, 1.0, 11)
+    p, v = drag_flight([0, 0, 0], [6.0, 0, 0], t, MASS, BALL_RADIUS, AIR, g=0.0)
+    np.testing.assert_allclose(v[:, 0], 6.0 / (1 + k * 6.0 * t), rtol=1e-9)
+    np.testing.assert_allclose(p[:, 0], np.log(1 + k * 6.0 * t) / k, rtol=1e-9, atol=1e-12)
+
+
+def test_drag_lowers_and_slows_the_thesis_throw_at_the_catch_plane():
+    """At the thesis's throw (5.2 m/s, 45 deg) the drag costs centimetres by the catch plane:
+    a vacuum predictor would miss by more than a ball's radius (the issue's estimate, with
+    Cd 0.5: 3-4 cm lower, 7 ms later)."""
+    from catchbot.ballistics import plane_crossing
+
+    p0, v0 = thesis_throw(0.2, 0.14)
+    vacuum = plane_crossing(p0, v0)
+    t = np.linspace(0.6, 0.9, 30001)
+    p, _ = drag_flight(p0, v0, np.concatenate([[0.0], t]), MASS, BALL_RADIUS, AIR)
+    p = p[1:]
+    i = int(np.flatnonzero(p[:, 1] <= 0.35)[0])  # the first sample past the plane
+    late = t[i] - vacuum.time
+    low = vacuum.p_WBall[2] - p[i, 2]
+    assert 0.003 < late < 0.010 and 0.015 < low < 0.05, (late, low)  # measured 5.5 ms, 2.8 cm
+
+
+def _ball_in_a_plant(with_drag: bool, time_step=1e-3):
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlantSceneGraph(builder, time_step)
+    ball = Parser(plant).AddModels(model_path("ball.sdf"))[0]
+    plant.Finalize()
+    body = plant.GetBodyByName("ball", ball)
+    if with_drag:
+        drag = builder.AddSystem(AirDrag(body, AIR, BALL_RADIUS))
+        builder.Connect(plant.get_state_output_port(ball), drag.get_input_port())
+        builder.Connect(drag.get_output_port(), plant.get_applied_spatial_force_input_port())
+    diagram = builder.Build()
+    return diagram, plant, ball, body
+
+
+@pytest.mark.parametrize("with_drag", [True, False])
+def test_the_plant_with_air_drag_flies_the_reference_path(with_drag):
+    """The discrete plant (1 ms) with AirDrag follows the drag ODE's flight within 0.5 mm over
+    the thesis's 0.75 s flight (started half a step behind, as the catch starts it); without
+    it (the negative control) the ball is centimetres off."""
+    diagram, plant, ball, body = _ball_in_a_plant(with_drag)
+    assert body.default_mass() == pytest.approx(MASS)
+    context = diagram.CreateDefaultContext()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    p0, v0 = thesis_throw(0.2, 0.14)
+    h = plant.time_step()
+    set_ball(plant, plant_context, ball, p0, v0 - 0.5 * h * np.array([0.0, 0.0, -9.81]))
+    simulator = Simulator(diagram, context)
+    times = np.arange(0.05, 0.76, 0.05)
+    reference, _ = drag_flight(p0, v0, times, MASS, BALL_RADIUS, AIR)
+    errors = []
+    for t, p_ref in zip(times, reference):
+        simulator.AdvanceTo(t - 0.5 * h)  # mid-step: the state after round(t / h) steps
+        p = plant.EvalBodyPoseInWorld(plant_context, body).translation()
+        errors.append(np.linalg.norm(p - p_ref))
+    if with_drag:
+        assert max(errors) < 5e-4, max(errors)
+    else:
+        assert errors[-1] > 0.01
+
+
+def test_the_catch_diagram_applies_drag_only_when_the_scenario_asks():
+    from catchbot.diagram import build_catch_diagram
+    from catchbot.scenario import load_scenario
+
+    def names(scenario):
+        return {s.get_name() for s in build_catch_diagram(scenario).diagram.GetSystems()}
+
+    assert "air_drag" not in names(load_scenario())
+    assert "air_drag" in names(load_scenario(overrides="{drag: {enabled: true}}"))
+    with pytest.raises(ValueError, match="drag_coefficient"):
+        load_scenario(overrides="{drag: {enabled: true, drag_coefficient: 5}}")
