@@ -58,6 +58,15 @@ def _add_scenario_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--ik", choices=["robust", "thesis"],
                    help="IK method: robust (damped least squares, exact Jacobian; default) or "
                         "thesis (Newton-Raphson, forward-difference Jacobian)")
+    s = p.add_argument_group("sensing (any of these turns the camera on; see --scenario Camera)")
+    s.add_argument("--noise-mm", type=_finite("--noise-mm"), metavar="SIGMA",
+                   help="the camera's position noise per axis, mm (Camera: 5)")
+    s.add_argument("--sensor-rate", type=_finite("--sensor-rate"), metavar="HZ",
+                   help="the camera's rate, Hz (Camera: 100)")
+    s.add_argument("--latency", type=_finite("--latency"), metavar="S",
+                   help="the camera's latency, s (Camera: 0.03)")
+    s.add_argument("--drag", action="store_true", help="air drag on the ball")
+    s.add_argument("--seed", type=int, help="the scenario's random_seed (default 0)")
 
 
 def _scenario(args):
@@ -76,6 +85,16 @@ def _scenario(args):
         scenario.plant.time_step = args.time_step
     if args.ik:
         scenario.ik.method = args.ik
+    camera = {"noise_m": None if args.noise_mm is None else 1e-3 * args.noise_mm,
+              "rate_hz": args.sensor_rate, "latency_s": args.latency}
+    for name, value in camera.items():
+        if value is not None:
+            setattr(scenario.sensing, name, value)
+            scenario.sensing.mode = "camera"
+    if args.drag:
+        scenario.drag.enabled = True
+    if args.seed is not None:
+        scenario.random_seed = args.seed
     try:
         scenario.validate()
     except ValueError as e:

@@ -34,11 +34,14 @@ from pydrake.systems.primitives import (
 from catchbot.clearance import ArmClearance
 from catchbot.contact import BALL_RADIUS, MATERIALS
 from catchbot.drag import AirDrag
+from catchbot.estimation import FlightModel
 from catchbot.kinematics import ARM_JOINT_LIMITS, JOINT_NAMES, Q_HOME, R_W_T
 from catchbot.metrics import BinGeometry
 from catchbot.scenario import Scenario
 from catchbot.systems import (
+    BallCamera,
     BallContactMonitor,
+    BallFilter,
     BallPredictor,
     BallSensor,
     CatchTrajectorySource,
@@ -111,7 +114,7 @@ class CatchDiagram:
     arm: object  # ModelInstanceIndex
     ball: object
     digits: list[Digit]
-    predictor: BallPredictor
+    predictor: BallPredictor | BallFilter  # what turns the ball's sensing into the catch
     trajectory_source: CatchTrajectorySource
     grasp: GraspSequencer
     contact_monitor: BallContactMonitor
@@ -283,15 +286,30 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
     builder.Connect(mux.get_output_port(), order.get_input_port())
     builder.Connect(order.get_output_port(), plant.get_desired_state_input_port(arm))
 
-    sensor = builder.AddNamedSystem("ball_sensor", BallSensor(half_step_velocity(plant)))
-    builder.Connect(plant.get_state_output_port(ball), sensor.get_input_port())
-    predictor = builder.AddNamedSystem("ball_predictor", BallPredictor(
-        floor_z=scenario.floor_z))
-    builder.Connect(sensor.get_output_port(), predictor.get_input_port())
+    sensing = scenario.sensing
+    if sensing.mode == "camera":
+        camera = builder.AddNamedSystem("ball_camera", BallCamera(
+            sensing.rate_hz, sensing.latency_s, sensing.noise_m, sensing.dropout,
+            scenario.random_seed))
+        builder.Connect(plant.get_state_output_port(ball), camera.get_input_port())
+        k = scenario.drag.k(plant.GetBodyByName("ball", ball).default_mass(), BALL_RADIUS) \
+            if sensing.filter_drag else 0.0
+        predictor = builder.AddNamedSystem("ball_filter", BallFilter(
+            FlightModel(k=k), sensing.noise_m, scenario.control_period_s,
+            sensing.min_measurements))
+        builder.Connect(camera.get_output_port(), predictor.get_input_port())
+        replan_tolerance = sensing.replan_tolerance_m
+    else:
+        sensor = builder.AddNamedSystem("ball_sensor", BallSensor(half_step_velocity(plant)))
+        builder.Connect(plant.get_state_output_port(ball), sensor.get_input_port())
+        predictor = builder.AddNamedSystem("ball_predictor", BallPredictor(
+            floor_z=scenario.floor_z))
+        builder.Connect(sensor.get_output_port(), predictor.get_input_port())
+        replan_tolerance = 0.0
     clearance = ArmClearance().path_clearance if scenario.plan.roll_choice == "best" else None
     source = builder.AddNamedSystem("trajectory_source", CatchTrajectorySource(
         Q_HOME, scenario.plan, scenario.ik, scenario.control_period_s,
-        scenario.arm_joint_limits(), clearance))
+        scenario.arm_joint_limits(), clearance, replan_tolerance))
     builder.Connect(predictor.GetOutputPort("catch"), source.GetInputPort("catch"))
     builder.Connect(source.GetOutputPort("desired_state"), mux.get_input_port(0))
     grasp = builder.AddNamedSystem("grasp", GraspSequencer(

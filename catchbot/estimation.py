@@ -124,18 +124,34 @@ def track(times, measurements, sigma: float, model: FlightModel) -> list[BallEst
 
 
 def predicted_crossing(est: BallEstimate, model: FlightModel, plane_y: float,
-                       step: float = 1e-3, horizon: float = 3.0) -> tuple[float, np.ndarray]:
-    """(time, position) where the believed path crosses the plane y_W = plane_y going towards
-    -y (linear interpolation between `step`-spaced predictions); ValueError if it does not
-    within `horizon` s."""
-    previous = est
-    t_end = est.t + horizon
-    while previous.t < t_end:
-        nxt = predict(previous, previous.t + step, dataclasses.replace(model, q=0.0), step)
-        if previous.p[1] >= plane_y > nxt.p[1]:
-            a = (previous.p[1] - plane_y) / (previous.p[1] - nxt.p[1])
-            return previous.t + a * step, previous.p + a * (nxt.p - previous.p)
-        previous = nxt
+                       step: float = 1e-2, horizon: float = 3.0
+                       ) -> tuple[float, np.ndarray, np.ndarray]:
+    """(time, position, velocity) where the believed mean path crosses the plane y_W = plane_y
+    going towards -y (RK4 steps of `step` s, then the step that ends on the plane found by
+    bisection on its length); ValueError if it does not within `horizon` s."""
+
+    def f(y):
+        return np.concatenate([y[3:], model.acceleration(y[3:])])
+
+    def rk4(x, h):
+        k1 = f(x)
+        k2 = f(x + h / 2 * k1)
+        k3 = f(x + h / 2 * k2)
+        k4 = f(x + h * k3)
+        return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+    t, x = est.t, est.x.copy()
+    while t < est.t + horizon:
+        nxt = rk4(x, step)
+        if x[1] >= plane_y > nxt[1]:
+            lo, hi = 0.0, step
+            for _ in range(25):  # an RK4 step of the bisected length: the crossing to ~3e-10 s
+                h = 0.5 * (lo + hi)
+                y = rk4(x, h)
+                lo, hi = (h, hi) if y[1] >= plane_y else (lo, h)
+            y = rk4(x, 0.5 * (lo + hi))
+            return t + 0.5 * (lo + hi), y[:3], y[3:]
+        t, x = t + step, nxt
     raise ValueError(f"the believed path does not cross y = {plane_y} m within {horizon} s")
 
 

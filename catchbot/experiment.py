@@ -91,6 +91,7 @@ class CatchResult:
     # was not measured: the "first" roll choice).
     catch_roll_deg: float | None
     catch_clearance_mm: float | None
+    replans: int  # plans made during the flight after the first (a camera's re-measured catch)
     ik_method: str
     ik_iterations_mean: float | None
     contact_model: str
@@ -225,12 +226,23 @@ def _nan_to_none(x):
     return None if x is None or (isinstance(x, float) and not math.isfinite(x)) else x
 
 
+def throw_seed(random_seed: int, throw: Throw) -> int:
+    """The seed of one throw's random draws: from the scenario's random_seed and the throw's
+    start (so the throws of a batch do not share their noise, and a run repeats exactly)."""
+    words = np.frombuffer(np.asarray([*throw.p_WBall, *throw.v_WBall], dtype=np.float64)
+                          .tobytes(), dtype=np.uint32)
+    return int(np.random.SeedSequence([int(random_seed), *words.tolist()]).generate_state(1)[0])
+
+
 def run_catch(scenario: Scenario, throw: Throw, meshcat=None, html: str | None = None
               ) -> CatchRun:
     """Simulate one throw. Raises BallFlightError (a ValueError) for a throw that never
     reaches the catch plane; every other outcome is a verdict."""
     scenario.validate()
     throw.validate(scenario)
+    if scenario.sensing.mode == "camera":  # each throw its own draws, from the scenario's seed
+        scenario = dataclasses.replace(scenario,
+                                       random_seed=throw_seed(scenario.random_seed, throw))
     start = time.perf_counter()
     crossing = plane_crossing(throw.p_WBall, throw.v_WBall, floor_z=scenario.floor_z)
     built = build_catch_diagram(scenario, meshcat=meshcat)
@@ -272,7 +284,11 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw: Throw, dura
     catch = record.catch if plan is not None else None
 
     X_actual = metrics.palm_poses(q)
-    if planned:
+    if planned and record.replans:
+        # Re-planned during the flight: the pose commanded at each time (the plan then being
+        # followed), from the commanded joints.
+        X_desired = metrics.palm_poses(logs["desired_state"].data()[:6].T)
+    elif planned:
         # The task path; where the IK failed on the way to the drop, the arm holds the last
         # solution, and so does the desired pose.
         t_end = plan.joints.times[-1]
@@ -352,7 +368,7 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw: Throw, dura
         catch_orientation_shortfall_deg=_nan_to_none(
             float(np.degrees(plan.orientation_shortfall)) if plan is not None else None),
         first_touch=first_touch, arm_touch_s=arm_touch,
-        catch_roll_deg=plan.roll_deg if plan is not None else None,
+        catch_roll_deg=plan.roll_deg if plan is not None else None, replans=record.replans,
         catch_clearance_mm=_nan_to_none(1e3 * plan.clearance_m) if plan is not None else None,
         ik_method=scenario.ik.method, ik_iterations_mean=iterations,
         contact_model=scenario.contact.model, time_step_s=scenario.plant.time_step,

@@ -406,6 +406,26 @@ def plan_catch(q_start: np.ndarray, t0: float, t_catch: float, p_WCatch, v_WCatc
     return min(candidates, key=lambda plan: _roll_cost(plan, config))
 
 
+def replan_joint_space(plan: CatchPlan, q_now: np.ndarray, t: float, t_catch: float,
+                       p_WCatch, v_WCatch, config: PlanConfig, ik: IkConfig = IkConfig(),
+                       dt: float = 1e-3, limits: JointLimits = ARM_JOINT_LIMITS) -> CatchPlan:
+    """A joint-space plan moved to a new catch (a re-measured ball): from the arm at q_now,
+    moving as `plan` moves at t, to the configuration that puts the palm at the new catch point
+    facing the ball as well as the ranges allow (one fit from plan's catch configuration, the
+    roll free: the palm turns little), then `plan`'s drop. Cheap: one IK fit, no roll search."""
+    q_old = plan.trajectory().value(plan.task.t_catch).ravel()
+    start_velocity, q_drop = plan.continuation(t)
+    p_T = R_W_T.T @ np.asarray(p_WCatch, dtype=float)
+    n_T = catch_rotation(v_WCatch, config.side_T)[:, 2]
+    # (From a near seed a few iterations put the palm on the point; 30 evaluations at most.)
+    q_catch, shortfall = nearest_facing_configuration(p_T, n_T, [q_old], ik, limits,
+                                                      max_nfev=REPLAN_EVALUATIONS)
+    new = _plan_joint_space(q_now, t, t_catch, q_catch, shortfall, q_drop, config, dt,
+                            start_velocity)
+    new.roll_deg = plan.roll_deg
+    return new
+
+
 def _roll_cost(plan: CatchPlan, config: PlanConfig) -> tuple:
     """Order of preference among a throw's rolls: a whole path first, then one whose catch is
     reached; among those, clear of the arm; then the least shortfall (to 0.5 deg), then the
@@ -425,6 +445,7 @@ def _roll_cost(plan: CatchPlan, config: PlanConfig) -> tuple:
 IK_SEEDS = 4
 SCAN_ITERATIONS = 20  # IK iterations per seed in the scan over the rolls
 TRAVEL_WEIGHT = 0.01  # of the joint travel in nearest_facing_configuration's fit
+REPLAN_EVALUATIONS = 30  # of the fit in a re-plan
 
 
 def ik_seeds(limits: JointLimits, n: int = IK_SEEDS) -> list[np.ndarray]:
@@ -459,7 +480,7 @@ def _nearest_configuration(X_TP: np.ndarray, seeds, ik: IkConfig, limits: JointL
 
 def nearest_facing_configuration(p_TP, n_T, seeds, ik: IkConfig = IkConfig(),
                                  limits: JointLimits = ARM_JOINT_LIMITS,
-                                 position_weight: float = 1000.0
+                                 position_weight: float = 1000.0, max_nfev: int = 300
                                  ) -> tuple[np.ndarray | None, float]:
     """Joint angles that put the palm frame's origin at p_TP (m, T) with its normal z_P as near
     to n_T as the limits allow, the roll about the normal free: a bounded least-squares fit
@@ -487,7 +508,7 @@ def nearest_facing_configuration(p_TP, n_T, seeds, ik: IkConfig = IkConfig(),
     for seed in seeds:
         fit = least_squares(residual, limits.clip(np.asarray(seed, dtype=float)), jac=jacobian,
                             bounds=(limits.lower, limits.upper), xtol=1e-9, ftol=1e-9,
-                            gtol=1e-9, max_nfev=300)
+                            gtol=1e-9, max_nfev=max_nfev)
         X = forward_kinematics(fit.x)
         if np.linalg.norm(X[:3, 3] - p_d) <= ik.tolerance:
             angle = math.acos(float(np.clip(X[:3, 2] @ n_d, -1.0, 1.0)))

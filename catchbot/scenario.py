@@ -18,6 +18,7 @@ from catchbot.contact import CONTACT_MODELS, DISCRETE_CONTACT_APPROXIMATION, Con
 from catchbot.drag import DragConfig
 from catchbot.kinematics import JOINT_LIMIT_SETS, IkConfig, JointLimits
 from catchbot.planning import PlanConfig, arm_times
+from catchbot.sensing import SensingConfig
 
 SCENARIOS_FILE = Path(__file__).parent / "scenarios" / "scenarios.yaml"
 
@@ -135,6 +136,11 @@ class Scenario:
     contact: ContactConfig = dataclasses.field(default_factory=ContactConfig)
     # Air drag on the ball (catchbot.drag); off: the thesis's vacuum, which the predictor assumes.
     drag: DragConfig = dataclasses.field(default_factory=DragConfig)
+    # How the ball is seen (catchbot.sensing): exactly once (the thesis's) or by a camera.
+    sensing: SensingConfig = dataclasses.field(default_factory=SensingConfig)
+    # Seeds every random draw of a run (the camera's noise and losses): the same seed, the
+    # same run.
+    random_seed: int = 0
     # Inverse kinematics: "robust" (default) or "thesis".
     ik: IkConfig = dataclasses.field(default_factory=IkConfig)
     # The thesis's catch and drop rules.
@@ -173,6 +179,9 @@ class Scenario:
                              f"{self.joint_limits!r}")
         self.contact.validate()
         self.drag.validate()
+        self.sensing.validate()
+        if not 0 <= self.random_seed < 2 ** 32:
+            raise ValueError(f"random_seed must be in [0, 2^32), got {self.random_seed}")
         self.ik.validate()
         self.plan.validate()
         plant = self.plant

@@ -60,7 +60,7 @@ def test_the_drag_filter_predicts_the_catch_point_to_centimetre_fractions_and_kn
         times, z, truth, v_truth, t_cross, p_cross = _noisy_flight(seed)
         for name, model in (("drag", DRAG), ("vacuum", VACUUM)):
             last = track(times, z, 0.005, model)[-1]
-            _, p = predicted_crossing(last, model, 0.35)
+            _, p, _ = predicted_crossing(last, model, 0.35)
             errors[name].append(np.linalg.norm(p - p_cross))
             if name == "drag":
                 e = last.x - np.concatenate([truth[-1], v_truth[-1]])

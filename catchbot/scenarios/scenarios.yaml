@@ -42,3 +42,14 @@ ThesisIk:
 # The defaults with the motors' torque limits (sdf/actuator_limits.yaml) applied.
 TorqueLimits:
   apply_torque_limits: true
+
+# What a camera would see, in air: air drag on the ball; positions at 100 Hz, 30 ms late, 5 mm
+# of noise per axis (catchbot.sensing); a Kalman filter with drag, re-planning during the flight.
+Camera:
+  drag:
+    enabled: true
+  sensing:
+    mode: camera
+    rate_hz: 100.0
+    latency_s: 0.03
+    noise_m: 0.005

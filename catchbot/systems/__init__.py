@@ -1,9 +1,11 @@
 """The catch's LeafSystems, one concept each."""
 
+from catchbot.systems.ball_filter import BallFilter
 from catchbot.systems.ball_predictor import BallPredictor, BallSensor
+from catchbot.systems.camera import BallCamera
 from catchbot.systems.contact_monitor import BallContactMonitor
 from catchbot.systems.grasp import GraspSequencer
 from catchbot.systems.trajectory_source import CatchTrajectorySource
 
-__all__ = ["BallContactMonitor", "BallPredictor", "BallSensor", "CatchTrajectorySource",
-           "GraspSequencer"]
+__all__ = ["BallCamera", "BallContactMonitor", "BallFilter", "BallPredictor", "BallSensor",
+           "CatchTrajectorySource", "GraspSequencer"]

@@ -8,7 +8,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from catchbot.kinematics import ARM_JOINT_LIMITS, NUM_JOINTS, IkConfig, JointLimits
-from catchbot.planning import CatchPlan, PlanConfig, plan_catch
+from catchbot.planning import CatchPlan, PlanConfig, plan_catch, replan_joint_space
 
 
 @dataclasses.dataclass
@@ -20,6 +20,7 @@ class PlanRecord:
     plan: CatchPlan | None  # the plan followed; a failed one only while none has succeeded
     planned_at: float  # s
     trajectory: object = None  # plan's joint path q(t) (PiecewisePolynomial), if it is followed
+    replans: int = 0  # plans made while one was being followed
 
     def __deepcopy__(self, memo):
         # Never changed once made (a re-plan stores a new record), so a copy may share it:
@@ -47,7 +48,8 @@ class CatchTrajectorySource(LeafSystem):
 
     def __init__(self, q_start, plan_config: PlanConfig = PlanConfig(),
                  ik_config: IkConfig = IkConfig(), period: float = 1e-3,
-                 limits: JointLimits = ARM_JOINT_LIMITS, clearance=None):
+                 limits: JointLimits = ARM_JOINT_LIMITS, clearance=None,
+                 replan_tolerance_m: float = 0.0):
         super().__init__()
         self._q_start = np.asarray(q_start, dtype=float)
         self._plan_config, self._ik, self._period, self._limits = (
@@ -55,6 +57,9 @@ class CatchTrajectorySource(LeafSystem):
         # clearance(q_of_t, t_catch, p_WCatch, v_WCatch) -> m, for the planner's choice of the
         # palm's roll (catchbot.clearance.ArmClearance.path_clearance), or None.
         self.clearance = clearance
+        # m: a moved catch is re-planned for only when its point moved by more than this (0:
+        # any change); a joint-space re-plan is one IK fit (replan_joint_space), not the search.
+        self._replan_tolerance = replan_tolerance_m
         self._catch = self.DeclareVectorInputPort("catch", 8)
         self._record = self.DeclareAbstractState(AbstractValue.Make(
             PlanRecord(seen=np.zeros(8), catch=np.zeros(8), plan=None, planned_at=-math.inf)))
@@ -77,17 +82,25 @@ class CatchTrajectorySource(LeafSystem):
         t = context.get_time()
         if catch[1] <= t + self._period:
             return EventStatus.DidNothing()  # too late to move the catch
-        q0, start_velocity, drop = self._q_start, None, None
+        q0, start_velocity, drop, config = self._q_start, None, None, self._plan_config
         if record.trajectory is not None:
+            if (self._replan_tolerance > 0.0 and np.linalg.norm(catch[2:5] - record.catch[2:5])
+                    <= self._replan_tolerance):
+                return EventStatus.DidNothing()
             # Re-plan from where the current plan is, moving as it moves, to the same drop.
             q0 = record.trajectory.value(t).ravel()
             start_velocity, drop = record.plan.continuation(t)
-        plan = plan_catch(q0, t, catch[1], catch[2:5], catch[5:8], self._plan_config,
-                          self._ik, self._period, self._limits, start_velocity, drop,
-                          self.clearance)
+        if record.trajectory is not None and record.plan.joint_cubic is not None:
+            plan = replan_joint_space(record.plan, q0, t, catch[1], catch[2:5], catch[5:8],
+                                      config, self._ik, self._period, self._limits)
+        else:
+            plan = plan_catch(q0, t, catch[1], catch[2:5], catch[5:8], config, self._ik,
+                              self._period, self._limits, start_velocity, drop,
+                              self.clearance)
         if plan.reaches_catch:
             # (A path that fails on the way to the drop is followed to its last solution.)
-            new = PlanRecord(catch.copy(), catch.copy(), plan, t, plan.trajectory())
+            new = PlanRecord(catch.copy(), catch.copy(), plan, t, plan.trajectory(),
+                             record.replans + (record.trajectory is not None))
         elif record.trajectory is not None:
             new = dataclasses.replace(record, seen=catch.copy())  # keep following the old plan
         else:
