@@ -527,6 +527,7 @@ class ResultsWriter:
 #: Every column a result row can have, in a stable order (a file starts with all of them).
 def result_columns() -> list[str]:
     from catchbot.experiment import CatchResult
+    from catchbot.metrics import PREDICTION_LEADS_S
 
     sample = {"test": 0, "target_x": 0.0, "target_h": 0.0}
     for field in dataclasses.fields(CatchResult):
@@ -535,6 +536,7 @@ def result_columns() -> list[str]:
         if field.name.startswith("peak_torque"):
             n = 6  # the arm's joints
         sample[field.name] = [0.0] * n if n else 0
+    sample["prediction_error_by_lead_mm"] = {f"{lead:g}": 0.0 for lead in PREDICTION_LEADS_S}
     sample["error"] = ""
     sample["traceback"] = ""
     return list(_flatten(sample))
@@ -588,12 +590,16 @@ def invalid_row(item: BatchThrow, scenario) -> dict | None:
 
 
 def _flatten(row: dict) -> dict:
-    """Lists become `name_0, name_1, ...` columns; None becomes an empty cell."""
+    """Lists become `name_0, name_1, ...` columns, dicts `name_<key>` columns; None becomes an
+    empty cell."""
     flat = {}
     for key, value in row.items():
         if isinstance(value, list | tuple):
             for i, v in enumerate(value):
                 flat[f"{key}_{i}"] = v
+        elif isinstance(value, dict):
+            for k, v in value.items():
+                flat[f"{key}_{k}"] = v
         else:
             flat[key] = value
     return flat

@@ -11,7 +11,13 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 
 from catchbot import metrics
-from catchbot.ballistics import BallFlightError, check_state, plane_crossing, thesis_throw
+from catchbot.ballistics import (
+    CATCH_PLANE_Y,
+    BallFlightError,
+    check_state,
+    plane_crossing,
+    thesis_throw,
+)
 from catchbot.contact import BALL_RADIUS
 from catchbot.diagram import (
     CatchDiagram,
@@ -92,6 +98,12 @@ class CatchResult:
     catch_roll_deg: float | None
     catch_clearance_mm: float | None
     replans: int  # plans made during the flight after the first (a camera's re-measured catch)
+    # mm: from the catch point the arm last planned for to the ball's centre at its catch time
+    # (the prediction's miss, whatever the hand then did).
+    catch_prediction_error_mm: float | None
+    # mm, a camera's only: how far from where the ball really crossed the catch plane the filter
+    # predicted the catch point 0.5, 0.3 and 0.1 s before the hand's first touch.
+    prediction_error_by_lead_mm: dict | None
     ik_method: str
     ik_iterations_mean: float | None
     contact_model: str
@@ -312,6 +324,17 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw: Throw, dura
                                 closure)
     first_touch, arm_touch = metrics.first_touches(t, contacts,
                                                    built.contact_monitor.group_names)
+    prediction_error = None
+    if catch is not None and catch[0] > 0.5 and t[0] <= catch[1] <= t[-1]:
+        p_then = np.array([np.interp(catch[1], t, p_ball[:, k]) for k in range(3)])
+        prediction_error = 1e3 * float(np.linalg.norm(p_then - catch[2:5]))
+    by_lead = None
+    history = getattr(built.predictor, "record", None)
+    crossing = metrics.plane_crossing_point(t, p_ball, CATCH_PLANE_Y)
+    if history is not None and hold.impact_time is not None and crossing is not None:
+        by_lead = metrics.prediction_errors(
+            history(built.predictor.GetMyContextFromRoot(context)).history, hold.impact_time,
+            crossing[1])
 
     t_catch = float(catch[1]) if catch is not None and catch[0] > 0.5 else None
     release = scenario.phases(t_catch).release if t_catch is not None else None
@@ -369,6 +392,7 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw: Throw, dura
             float(np.degrees(plan.orientation_shortfall)) if plan is not None else None),
         first_touch=first_touch, arm_touch_s=arm_touch,
         catch_roll_deg=plan.roll_deg if plan is not None else None, replans=record.replans,
+        catch_prediction_error_mm=prediction_error, prediction_error_by_lead_mm=by_lead,
         catch_clearance_mm=_nan_to_none(1e3 * plan.clearance_m) if plan is not None else None,
         ik_method=scenario.ik.method, ik_iterations_mean=iterations,
         contact_model=scenario.contact.model, time_step_s=scenario.plant.time_step,

@@ -142,6 +142,36 @@ def first_touches(t, contacts, names) -> tuple[str | None, float | None]:
     return first, (float(t[arm[0]]) if len(arm) else None)
 
 
+def plane_crossing_point(t, p_ball, plane_y: float) -> tuple[float, np.ndarray] | None:
+    """(time, position) where a logged ball path (t (N,), p_ball (N, 3)) first crosses the
+    plane y_W = plane_y towards -y, linearly interpolated; None if it does not."""
+    y = np.asarray(p_ball)[:, 1]
+    past = np.flatnonzero((y[:-1] >= plane_y) & (y[1:] < plane_y))
+    if not len(past):
+        return None
+    i = int(past[0])
+    a = (y[i] - plane_y) / (y[i] - y[i + 1])
+    return float(t[i] + a * (t[i + 1] - t[i])), p_ball[i] + a * (p_ball[i + 1] - p_ball[i])
+
+
+#: s before the contact at which a camera's catch prediction is scored.
+PREDICTION_LEADS_S = (0.5, 0.3, 0.1)
+
+
+def prediction_errors(history, t_contact: float, crossing_point, leads=PREDICTION_LEADS_S
+                      ) -> dict[str, float | None]:
+    """mm, keyed by lead (s, as text): how far from where the ball really crossed the catch
+    plane (crossing_point, m) the catch point was predicted `lead` s before the contact (the
+    newest prediction made by then; None when there was none yet). history: the predictions,
+    (t made, t_catch, p_WCatch), oldest first."""
+    out = {}
+    for lead in leads:
+        made = [h for h in history if h[0] <= t_contact - lead]
+        out[f"{lead:g}"] = (1e3 * float(np.linalg.norm(made[-1][2] - crossing_point))
+                            if made else None)
+    return out
+
+
 def verdict(planned: bool, hold: HoldAnalysis, release_time: float, in_bin: bool,
             time_step: float, arm_touch_time: float | None = None) -> str:
     """caught / hit_arm / dropped / missed / not_in_bin / unreachable (see the README).

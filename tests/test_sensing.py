@@ -103,6 +103,26 @@ def test_a_camera_catch_in_air_is_caught_with_re_plans():
     # The plan the arm last followed put the palm where the ball in air arrives, not where a
     # vacuum would have it (2.8 cm higher).
     assert abs(r.catch_point_m[2] - (0.14 - 0.028)) < 0.01
+    # Measured: the last plan's catch point 3.7 mm from the ball then (re-plans wait for 5 mm);
+    # the filter's prediction 11.4 / 0.9 / 0.7 mm off 0.5 / 0.3 / 0.1 s before the contact.
+    assert r.catch_prediction_error_mm < 10.0
+    errors = r.prediction_error_by_lead_mm
+    assert set(errors) == {"0.5", "0.3", "0.1"} and errors["0.3"] < 10.0
+    assert errors["0.1"] <= errors["0.5"]
+
+
+def test_the_prediction_errors_are_read_from_the_predictions_and_the_logged_path():
+    from catchbot.metrics import plane_crossing_point, prediction_errors
+
+    t = np.array([0.0, 0.1, 0.2])
+    p = np.array([[0.0, 0.55, 0.0], [0.0, 0.45, 0.1], [0.0, 0.25, 0.2]])
+    time, point = plane_crossing_point(t, p, 0.35)
+    assert time == pytest.approx(0.15) and point == pytest.approx([0.0, 0.35, 0.15])
+    assert plane_crossing_point(t, p, 0.1) is None
+    history = [(0.05, 0.7, np.array([0.0, 0.35, 0.17])), (0.45, 0.7, np.array([0.0, 0.35, 0.152]))]
+    errors = prediction_errors(history, 0.7, point)
+    assert errors["0.5"] == pytest.approx(20.0) and errors["0.1"] == pytest.approx(2.0)
+    assert prediction_errors([], 0.7, point) == {"0.5": None, "0.3": None, "0.1": None}
 
 
 def test_each_throw_draws_its_own_noise_from_the_scenario_seed():

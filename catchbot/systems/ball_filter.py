@@ -30,6 +30,8 @@ class FilterRecord:
     count: int = 0
     first: tuple | None = None
     catch: tuple = tuple(catch_vector(False))
+    # (t of the measurement, t_catch, p_WCatch) of every catch predicted so far, oldest first.
+    history: tuple = ()
 
 
 class BallFilter(LeafSystem):
@@ -73,10 +75,12 @@ class BallFilter(LeafSystem):
                 est = initial_estimate(t, p, self._sigma, sigma_v, (p - p0) / (t - t0))
             else:
                 est = update(predict(record.estimate, t, self._model), p, self._sigma)
-            catch = record.catch
+            catch, history = record.catch, record.history
             if record.count + 1 >= self._min:
                 catch = tuple(self._catch(est))
-            new = FilterRecord(est, t, record.count + 1, record.first, catch)
+                if catch[0] > 0.5:
+                    history = history + ((t, catch[1], np.array(catch[2:5])),)
+            new = FilterRecord(est, t, record.count + 1, record.first, catch, history)
         state.get_mutable_abstract_state(self._record).set_value(new)
         return EventStatus.Succeeded()
 
