@@ -6,6 +6,8 @@ A catch pose whose links come within the ball's path is one at which the ball me
 before the palm (at the thesis's roll, the forearm, for most of the grid); the planner uses
 :meth:`ArmClearance.path_clearance` to choose the palm's roll about its normal."""
 
+import functools
+
 import numpy as np
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import DiagramBuilder
@@ -79,6 +81,13 @@ class ArmClearance:
         return min(self.distance(q, p) for q, p in zip(qs, points))
 
 
+@functools.cache
+def shared_arm_clearance() -> ArmClearance:
+    """One ArmClearance per process (it depends only on the models; building one costs
+    ~0.2 s, once per throw otherwise). Not for concurrent use from several threads."""
+    return ArmClearance()
+
+
 def ballistic_path_before(p_WCatch, v_WCatch, tau) -> np.ndarray:
     """(len(tau), 3) points (m, W) of the free flight that passes p_WCatch with v_WCatch at
     tau = 0, at the times tau (s; negative: before)."""
@@ -88,4 +97,4 @@ def ballistic_path_before(p_WCatch, v_WCatch, tau) -> np.ndarray:
             + 0.5 * g * tau ** 2)
 
 
-__all__ = ["ArmClearance", "ballistic_path_before"]
+__all__ = ["ArmClearance", "ballistic_path_before", "shared_arm_clearance"]

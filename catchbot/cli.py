@@ -304,6 +304,13 @@ def format_result(r) -> str:
     return "\n".join(lines)
 
 
+def _add_batch_options(p: argparse.ArgumentParser, out: str) -> None:
+    """--out, --workers, --resume of a command that runs a batch of throws."""
+    p.add_argument("--out", default=out, help=f"output folder (default {out})")
+    p.add_argument("--workers", type=int, help="processes (default: one per core)")
+    p.add_argument("--resume", action="store_true", help="keep the throws already run")
+
+
 def _listed(values) -> str:
     return " ".join(f"{v:g}" for v in values)
 
@@ -345,10 +352,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_scenario_options(p)
     p.add_argument("--throws", choices=["centre-corners", "grid"], default="centre-corners",
                    help="the thesis grid's centre and four corners (default) or all 30")
-    p.add_argument("--out", default="catchbot_out/convergence",
-                   help="output folder (default catchbot_out/convergence)")
-    p.add_argument("--workers", type=int, help="processes (default: one per core)")
-    p.add_argument("--resume", action="store_true", help="keep the throws already run")
+    _add_batch_options(p, "catchbot_out/convergence")
     p.set_defaults(func=cmd_convergence)
 
     p = sub.add_parser("sweep", help="throws at one catch point over speeds and elevations: "
@@ -363,10 +367,7 @@ def build_parser() -> argparse.ArgumentParser:
                    default=list(DEFAULT_SPEEDS_M_S),
                    help=f"throw speeds in m/s (default {_listed(DEFAULT_SPEEDS_M_S)})")
     _add_scenario_options(p)
-    p.add_argument("--out", default="catchbot_out/sweep",
-                   help="output folder (default catchbot_out/sweep)")
-    p.add_argument("--workers", type=int, help="processes (default: one per core)")
-    p.add_argument("--resume", action="store_true", help="keep the throws already run")
+    _add_batch_options(p, "catchbot_out/sweep")
     p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("bounce", help="the ball's bounce on a rigid surface and on the pads: "

@@ -31,7 +31,7 @@ from pydrake.systems.primitives import (
     VectorLogSink,
 )
 
-from catchbot.clearance import ArmClearance
+from catchbot.clearance import shared_arm_clearance
 from catchbot.contact import BALL_RADIUS, MATERIALS
 from catchbot.drag import AirDrag
 from catchbot.estimation import FlightModel
@@ -292,8 +292,9 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
             sensing.rate_hz, sensing.latency_s, sensing.noise_m, sensing.dropout,
             scenario.random_seed))
         builder.Connect(plant.get_state_output_port(ball), camera.get_input_port())
-        k = scenario.drag.k(plant.GetBodyByName("ball", ball).default_mass(), BALL_RADIUS) \
-            if sensing.filter_drag else 0.0
+        # The filter models the drag the scenario's air has (none without it).
+        k = (scenario.drag.k(plant.GetBodyByName("ball", ball).default_mass(), BALL_RADIUS)
+             if sensing.filter_drag and scenario.drag.enabled else 0.0)
         predictor = builder.AddNamedSystem("ball_filter", BallFilter(
             FlightModel(k=k), sensing.noise_m, scenario.control_period_s,
             sensing.min_measurements))
@@ -306,7 +307,8 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
             floor_z=scenario.floor_z))
         builder.Connect(sensor.get_output_port(), predictor.get_input_port())
         replan_tolerance = 0.0
-    clearance = ArmClearance().path_clearance if scenario.plan.roll_choice == "best" else None
+    clearance = (shared_arm_clearance().path_clearance if scenario.plan.roll_choice == "best"
+                 else None)
     source = builder.AddNamedSystem("trajectory_source", CatchTrajectorySource(
         Q_HOME, scenario.plan, scenario.ik, scenario.control_period_s,
         scenario.arm_joint_limits(), clearance, replan_tolerance))

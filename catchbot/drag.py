@@ -72,6 +72,19 @@ def drag_flight(p0, v0, times, mass: float, radius: float, config: DragConfig,
     return sol.y[:3].T, sol.y[3:].T
 
 
+def drag_plane_crossing(p0, v0, mass: float, radius: float, config: DragConfig,
+                        plane_y: float, resolution_s: float = 1e-5, horizon_s: float = 3.0
+                        ) -> tuple[float, np.ndarray]:
+    """(time, position) where the drag flight first reaches the plane y_W = plane_y going
+    towards -y, to resolution_s (the first sample past it)."""
+    times = np.arange(0.0, horizon_s, resolution_s)
+    p, _ = drag_flight(p0, v0, times, mass, radius, config)
+    past = np.flatnonzero(p[:, 1] <= plane_y)
+    if not len(past):
+        raise ValueError(f"the flight does not reach y = {plane_y} m within {horizon_s} s")
+    return float(times[past[0]]), p[past[0]]
+
+
 class AirDrag(LeafSystem):
     """The drag force on the plant's ball.
 
@@ -99,4 +112,4 @@ class AirDrag(LeafSystem):
         output.set_value([force])
 
 
-__all__ = ["AirDrag", "DragConfig", "drag_flight", "drag_force"]
+__all__ = ["AirDrag", "DragConfig", "drag_flight", "drag_force", "drag_plane_crossing"]

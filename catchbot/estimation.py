@@ -155,5 +155,21 @@ def predicted_crossing(est: BallEstimate, model: FlightModel, plane_y: float,
     raise ValueError(f"the believed path does not cross y = {plane_y} m within {horizon} s")
 
 
-__all__ = ["BallEstimate", "FlightModel", "initial_estimate", "predict", "predicted_crossing",
-           "track", "update"]
+def noisy_flight(p0, v0, mass: float, radius: float, drag, seed: int, sigma: float = 0.005,
+                 rate_hz: float = 100.0, lead_s: float = 0.3, plane_y: float = 0.35):
+    """A recorded noisy flight, to test a filter on: the ball's drag flight (drag: a
+    catchbot.drag.DragConfig) measured at rate_hz with Gaussian noise sigma (m, per axis; a
+    generator seeded with `seed`) until lead_s before it crosses the plane y_W = plane_y.
+    Returns (times, measurements, true positions, true velocities, crossing time, crossing
+    point)."""
+    from catchbot.drag import drag_flight, drag_plane_crossing
+
+    t_cross, p_cross = drag_plane_crossing(p0, v0, mass, radius, drag, plane_y)
+    times = np.arange(0.0, t_cross - lead_s, 1.0 / rate_hz)
+    truth, v_truth = drag_flight(p0, v0, times, mass, radius, drag)
+    rng = np.random.default_rng(seed)
+    return times, truth + rng.normal(0.0, sigma, truth.shape), truth, v_truth, t_cross, p_cross
+
+
+__all__ = ["BallEstimate", "FlightModel", "initial_estimate", "noisy_flight", "predict",
+           "predicted_crossing", "track", "update"]

@@ -28,6 +28,7 @@ from catchbot.diagram import (
 from catchbot.kinematics import JOINT_NAMES, R_W_T
 from catchbot.metrics import finite_or_none
 from catchbot.scenario import Scenario
+from catchbot.systems import BallFilter
 
 
 @dataclasses.dataclass
@@ -329,12 +330,11 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw: Throw, dura
         p_then = np.array([np.interp(catch[1], t, p_ball[:, k]) for k in range(3)])
         prediction_error = 1e3 * float(np.linalg.norm(p_then - catch[2:5]))
     by_lead = None
-    history = getattr(built.predictor, "record", None)
     crossing = metrics.plane_crossing_point(t, p_ball, CATCH_PLANE_Y)
-    if history is not None and hold.impact_time is not None and crossing is not None:
-        by_lead = metrics.prediction_errors(
-            history(built.predictor.GetMyContextFromRoot(context)).history, hold.impact_time,
-            crossing[1])
+    if (isinstance(built.predictor, BallFilter) and hold.impact_time is not None
+            and crossing is not None):
+        predictions = built.predictor.record(built.predictor.GetMyContextFromRoot(context))
+        by_lead = metrics.prediction_errors(predictions.history, hold.impact_time, crossing[1])
 
     t_catch = float(catch[1]) if catch is not None and catch[0] > 0.5 else None
     release = scenario.phases(t_catch).release if t_catch is not None else None

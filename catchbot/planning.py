@@ -6,6 +6,7 @@ Pure math on numpy and Drake's PiecewisePolynomial; no systems. Poses of the pal
 angles of R_TP; inputs about the ball are in the world W."""
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -451,9 +452,14 @@ REPLAN_EVALUATIONS = 30  # of the fit in a re-plan
 def ik_seeds(limits: JointLimits, n: int = IK_SEEDS) -> list[np.ndarray]:
     """n joint configurations spread over the limits' box (uniform, from a generator with a
     fixed seed: the same seeds every run)."""
+    return list(_ik_seeds(limits, n))
+
+
+@functools.cache
+def _ik_seeds(limits: JointLimits, n: int) -> tuple[np.ndarray, ...]:
     lower, upper = np.asarray(limits.lower), np.asarray(limits.upper)
     points = np.random.default_rng(0).uniform(size=(n, 6))
-    return list(lower + points * (upper - lower))
+    return tuple(lower + points * (upper - lower))
 
 
 def _exact_configuration(X_TP: np.ndarray, seeds, ik: IkConfig, limits: JointLimits

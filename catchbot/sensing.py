@@ -12,9 +12,10 @@ class SensingConfig:
     """The ball's sensing. "exact": the thesis's single exact measurement of position and
     velocity at the throw. "camera": positions only, sampled at rate_hz, each with Gaussian
     noise of noise_m per axis, delivered latency_s after it was taken, a fraction dropout of
-    them lost (drawn from the scenario's random_seed and the throw); a Kalman filter (with air
-    drag when filter_drag) turns them into the ball's state and the predicted catch, and the
-    arm re-plans when the predicted catch point moves by more than replan_tolerance_m."""
+    them lost (drawn from the scenario's random_seed and the throw); a Kalman filter (with the
+    scenario's air drag when filter_drag and the drag is on) turns them into the ball's state
+    and the predicted catch, and the arm re-plans when the predicted catch point moves by more
+    than replan_tolerance_m."""
 
     mode: str = "exact"
     rate_hz: float = 100.0

@@ -42,15 +42,12 @@ def test_drag_lowers_and_slows_the_thesis_throw_at_the_catch_plane():
     a vacuum predictor would miss by more than a ball's radius (the issue's estimate, with
     Cd 0.5: 3-4 cm lower, 7 ms later)."""
     from catchbot.ballistics import plane_crossing
+    from catchbot.drag import drag_plane_crossing
 
     p0, v0 = thesis_throw(0.2, 0.14)
     vacuum = plane_crossing(p0, v0)
-    t = np.linspace(0.6, 0.9, 30001)
-    p, _ = drag_flight(p0, v0, np.concatenate([[0.0], t]), MASS, BALL_RADIUS, AIR)
-    p = p[1:]
-    i = int(np.flatnonzero(p[:, 1] <= 0.35)[0])  # the first sample past the plane
-    late = t[i] - vacuum.time
-    low = vacuum.p_WBall[2] - p[i, 2]
+    t, p = drag_plane_crossing(p0, v0, MASS, BALL_RADIUS, AIR, 0.35)
+    late, low = t - vacuum.time, vacuum.p_WBall[2] - p[2]
     assert 0.003 < late < 0.010 and 0.015 < low < 0.05, (late, low)  # measured 5.5 ms, 2.8 cm
 
 

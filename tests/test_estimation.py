@@ -10,6 +10,7 @@ from catchbot.drag import DragConfig, drag_flight
 from catchbot.estimation import (
     BallEstimate,
     FlightModel,
+    noisy_flight,
     predict,
     predicted_crossing,
     track,
@@ -38,14 +39,7 @@ def _noisy_flight(seed, sigma=0.005, rate=100.0, lead=0.3):
     """The drag flight of the thesis's throw, measured at `rate` Hz with Gaussian noise until
     `lead` s before it crosses the catch plane; and the true crossing."""
     p0, v0 = thesis_throw(0.2, 0.14)
-    t_dense = np.linspace(0.0, 1.0, 100001)
-    p_dense, _ = drag_flight(p0, v0, t_dense, MASS, BALL_RADIUS, AIR)
-    i = int(np.flatnonzero(p_dense[:, 1] <= 0.35)[0])
-    t_cross, p_cross = t_dense[i], p_dense[i]
-    times = np.arange(0.0, t_cross - lead, 1.0 / rate)
-    truth, v_truth = drag_flight(p0, v0, times, MASS, BALL_RADIUS, AIR)
-    rng = np.random.default_rng(seed)
-    return times, truth + rng.normal(0.0, sigma, truth.shape), truth, v_truth, t_cross, p_cross
+    return noisy_flight(p0, v0, MASS, BALL_RADIUS, AIR, seed, sigma, rate, lead)
 
 
 def test_the_drag_filter_predicts_the_catch_point_to_centimetre_fractions_and_knows_its_error():

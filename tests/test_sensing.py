@@ -11,7 +11,7 @@ from pydrake.systems.framework import DiagramBuilder
 from catchbot.ballistics import thesis_throw
 from catchbot.contact import BALL_RADIUS
 from catchbot.diagram import model_path, set_ball
-from catchbot.drag import AirDrag, DragConfig, drag_flight
+from catchbot.drag import AirDrag, DragConfig, drag_plane_crossing
 from catchbot.estimation import FlightModel
 from catchbot.systems import BallCamera, BallFilter
 
@@ -82,15 +82,13 @@ def test_the_filter_on_a_camera_predicts_the_catch_of_a_ball_in_air():
     p0, v0 = thesis_throw(0.2, 0.14)
     set_ball(plant, plant.GetMyMutableContextFromRoot(context), ball, p0,
              v0 - 0.5e-3 * np.array([0.0, 0.0, -9.81]))
-    t = np.linspace(0.0, 1.0, 100001)
-    p, _ = drag_flight(p0, v0, t, MASS, BALL_RADIUS, AIR)
-    i = int(np.flatnonzero(p[:, 1] <= 0.35)[0])
+    t_cross, p_cross = drag_plane_crossing(p0, v0, MASS, BALL_RADIUS, AIR, 0.35)
     simulator = Simulator(diagram, context)
-    simulator.AdvanceTo(t[i] - 0.3)
+    simulator.AdvanceTo(t_cross - 0.3)
     catch = ball_filter.get_output_port().Eval(ball_filter.GetMyContextFromRoot(context))
     assert catch[0] == 1.0
-    assert abs(catch[1] - t[i]) < 0.005
-    assert np.linalg.norm(catch[2:5] - p[i]) < 0.010
+    assert abs(catch[1] - t_cross) < 0.005
+    assert np.linalg.norm(catch[2:5] - p_cross) < 0.010
 
 
 def test_a_camera_catch_in_air_is_caught_with_re_plans():

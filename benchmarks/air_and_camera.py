@@ -1,0 +1,39 @@
+"""What air drag does to the thesis's throw, and what the ball filters make of a camera's view
+of it: the drag flight's crossing of the catch plane against the vacuum's, and on 20 seeded
+noisy flights (5 mm, 100 Hz) the error of each filter's predicted crossing 0.3 s before it.
+Prints figures; asserts nothing (tests/test_drag.py and tests/test_estimation.py do).
+
+    python benchmarks/air_and_camera.py
+"""
+
+import numpy as np
+
+from catchbot.ballistics import plane_crossing, thesis_throw
+from catchbot.contact import BALL_RADIUS
+from catchbot.drag import DragConfig, drag_plane_crossing
+from catchbot.estimation import FlightModel, noisy_flight, predicted_crossing, track
+
+MASS = 0.12  # kg, the thesis's ball
+
+
+def main():
+    air = DragConfig(enabled=True)
+    p0, v0 = thesis_throw(0.2, 0.14)
+    vacuum = plane_crossing(p0, v0)
+    t, p = drag_plane_crossing(p0, v0, MASS, BALL_RADIUS, air, 0.35)
+    print(f"the thesis's throw in air crosses the catch plane {1e3 * (t - vacuum.time):.1f} ms "
+          f"later and {1e2 * (vacuum.p_WBall[2] - p[2]):.1f} cm lower than in a vacuum")
+    models = {"with drag": FlightModel(k=air.k(MASS, BALL_RADIUS)), "vacuum": FlightModel()}
+    errors = {name: [] for name in models}
+    for seed in range(20):
+        times, z, _, _, _, p_cross = noisy_flight(p0, v0, MASS, BALL_RADIUS, air, seed)
+        for name, model in models.items():
+            _, p_pred, _ = predicted_crossing(track(times, z, 0.005, model)[-1], model, 0.35)
+            errors[name].append(1e3 * np.linalg.norm(p_pred - p_cross))
+    for name, e in errors.items():
+        print(f"filter {name}: predicted crossing 0.3 s ahead off by median {np.median(e):.1f} "
+              f"mm, 95th percentile {np.percentile(e, 95):.1f} mm (20 seeds)")
+
+
+if __name__ == "__main__":
+    main()
