@@ -51,11 +51,16 @@ def test_the_hand_does_not_count(clearance):
 
 
 def test_the_path_before_the_catch_is_the_ballistic_one():
+    """Thrown from the first point with the velocity it had there, the ball passes the others
+    (catchbot.ballistics, forward in time)."""
+    from catchbot.ballistics import GRAVITY, ballistic_state
+
     p, v = np.array([0.2, 0.35, 0.14]), np.array([0.0, -3.7, -3.6])
     tau = np.array([-0.2, -0.1, 0.0])
     points = ballistic_path_before(p, v, tau)
-    np.testing.assert_allclose(points[-1], p)
-    np.testing.assert_allclose(points[0], p + v * -0.2 + 0.5 * np.array([0, 0, -9.81]) * 0.04)
+    v_then = v + np.array([0.0, 0.0, GRAVITY * 0.2])
+    for dt, point in zip(tau + 0.2, points):
+        np.testing.assert_allclose(ballistic_state(points[0], v_then, dt)[0], point, atol=1e-12)
 
 
 def test_what_touched_first_and_when_the_arm_did():
