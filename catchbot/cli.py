@@ -267,6 +267,39 @@ def cmd_sweep(args) -> int:
     return EXIT_CAUGHT if sweep.caught() == len(sweep.rows) else EXIT_NOT_CAUGHT
 
 
+def cmd_camera_study(args) -> int:
+    from catchbot.batch import BatchError, grid_throws
+    from catchbot.camera_study import run_study, seed_table, study_table
+
+    scenario = _scenario(args)
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers must be >= 1, got {args.workers}")
+    for option, values, low, high in (("--noises-mm", args.noises_mm, 0.0, 100.0),
+                                      ("--rates-hz", args.rates_hz, 1.0, 1000.0)):
+        if values and not all(low <= v <= high for v in values):
+            raise UsageError(f"{option} must be in [{low:g}, {high:g}], got {_listed(values)}")
+    if len(set(args.seeds)) != len(args.seeds):
+        raise UsageError(f"--seeds repeats a seed: {' '.join(map(str, args.seeds))}")
+    out = writable_dir("--out", args.out)
+    try:
+        cells = run_study(scenario, out, args.seeds, args.noises_mm, args.rates_hz,
+                          grid_throws(speed=args.speed, elevation_deg=args.elevation),
+                          workers=args.workers, resume=args.resume,
+                          progress=lambda text: print(text, file=sys.stderr))
+    except (BatchError, ValueError) as e:
+        raise UsageError(str(e)) from None
+    text = study_table(cells, args.seeds)
+    if len(args.seeds) > 1:
+        text += "".join(f"\n\nnoise {c.noise_mm:g} mm, {c.rate_hz:g} Hz, by seed:\n\n"
+                        + seed_table(c) for c in cells)
+    (out / "study.md").write_text(text + "\n")
+    (out / "study.json").write_text(json.dumps([c.summary() for c in cells], indent=1) + "\n")
+    print(text)
+    print(f"\n{args.out}/ (study.md, study.json, a folder per noise, rate and seed)")
+    return (EXIT_CAUGHT if all(c.caught() == len(c.rows) for c in cells)
+            else EXIT_NOT_CAUGHT)
+
+
 def format_result(r) -> str:
     def vec(v):
         return "(" + ", ".join(f"{x:.3f}" for x in v) + ")" if v is not None else "-"
@@ -369,6 +402,22 @@ def build_parser() -> argparse.ArgumentParser:
     _add_scenario_options(p)
     _add_batch_options(p, "catchbot_out/sweep")
     p.set_defaults(func=cmd_sweep)
+
+    p = sub.add_parser("camera-study", help="the grid seen by a camera, for several seeds, "
+                                            "noise levels and rates: catches and the filter's "
+                                            "prediction errors")
+    p.add_argument("--seeds", nargs="+", type=int, default=list(range(10)), metavar="N",
+                   help="random seeds, a grid each (default 0 to 9)")
+    p.add_argument("--noises-mm", nargs="+", type=_finite("--noises-mm"), metavar="SIGMA",
+                   help="camera noise levels per axis, mm (default the scenario's; the "
+                        "issue's table: 0 2 5 10)")
+    p.add_argument("--rates-hz", nargs="+", type=_finite("--rates-hz"), metavar="HZ",
+                   help="camera rates, Hz (default the scenario's; the table: 50 100 200)")
+    _throw_options(p)
+    _add_scenario_options(p)
+    p.set_defaults(scenario="Camera")
+    _add_batch_options(p, "catchbot_out/camera_study")
+    p.set_defaults(func=cmd_camera_study)
 
     p = sub.add_parser("bounce", help="the ball's bounce on a rigid surface and on the pads: "
                                       "simulated at a step, a quarter of it, and without one")

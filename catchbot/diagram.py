@@ -297,7 +297,7 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
              if sensing.filter_drag and scenario.drag.enabled else 0.0)
         predictor = builder.AddNamedSystem("ball_filter", BallFilter(
             FlightModel(k=k), sensing.noise_m, scenario.control_period_s,
-            sensing.min_measurements))
+            sensing.min_measurements, max_sigma_m=sensing.max_catch_sigma_m))
         builder.Connect(camera.get_output_port(), predictor.get_input_port())
         replan_tolerance = sensing.replan_tolerance_m
     else:
@@ -311,16 +311,15 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
                  else None)
     source = builder.AddNamedSystem("trajectory_source", CatchTrajectorySource(
         Q_HOME, scenario.plan, scenario.ik, scenario.control_period_s,
-        scenario.arm_joint_limits(), clearance, replan_tolerance))
+        scenario.arm_joint_limits(), clearance, replan_tolerance, scenario.phases))
     builder.Connect(predictor.GetOutputPort("catch"), source.GetInputPort("catch"))
     builder.Connect(source.GetOutputPort("desired_state"), mux.get_input_port(0))
     grasp = builder.AddNamedSystem("grasp", GraspSequencer(
         [d.open_rad for d in digits],
-        [d.closed_rad + scenario.grasp.squeeze_rad for d in digits],
-        scenario.grasp.close_lead_s, scenario.phases(0.0).release_delay,
-        scenario.grasp.open_duration_s))
-    # The hand closes for the catch the arm is going to, not for one it cannot reach.
-    builder.Connect(source.GetOutputPort("planned_catch"), grasp.GetInputPort("catch"))
+        [d.closed_rad + scenario.grasp.squeeze_rad for d in digits]))
+    # The hand closes for the catch the arm is going to, not for one it cannot reach, at the
+    # times of the scenario's phases (which the plan carries).
+    builder.Connect(source.GetOutputPort("plan"), grasp.GetInputPort("plan"))
     builder.Connect(grasp.GetOutputPort("hand_desired_state"), mux.get_input_port(1))
 
     groups = {"palm": [plant.GetBodyByName("palm", arm)]}

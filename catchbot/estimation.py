@@ -129,18 +129,24 @@ def predicted_crossing(est: BallEstimate, model: FlightModel, plane_y: float,
     """(time, position, velocity) where the believed mean path crosses the plane y_W = plane_y
     going towards -y (RK4 steps of `step` s, then the step that ends on the plane found by
     bisection on its length); ValueError if it does not within `horizon` s."""
+    k, g = model.k, model.g
 
+    # On Python floats, not numpy: a filter predicts at every measurement, and the small-array
+    # overhead made this 19 ms a call (cProfile), a third of a camera catch.
     def f(y):
-        return np.concatenate([y[3:], model.acceleration(y[3:])])
+        vx, vy, vz = y[3], y[4], y[5]
+        s = k * math.sqrt(vx * vx + vy * vy + vz * vz)
+        return (vx, vy, vz, -s * vx, -s * vy, -g - s * vz)
 
     def rk4(x, h):
         k1 = f(x)
-        k2 = f(x + h / 2 * k1)
-        k3 = f(x + h / 2 * k2)
-        k4 = f(x + h * k3)
-        return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        k2 = f([a + h / 2 * b for a, b in zip(x, k1)])
+        k3 = f([a + h / 2 * b for a, b in zip(x, k2)])
+        k4 = f([a + h * b for a, b in zip(x, k3)])
+        return [a + h / 6 * (b1 + 2 * b2 + 2 * b3 + b4)
+                for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4)]
 
-    t, x = est.t, est.x.copy()
+    t, x = est.t, [float(a) for a in est.x]
     while t < est.t + horizon:
         nxt = rk4(x, step)
         if x[1] >= plane_y > nxt[1]:
@@ -149,7 +155,7 @@ def predicted_crossing(est: BallEstimate, model: FlightModel, plane_y: float,
                 h = 0.5 * (lo + hi)
                 y = rk4(x, h)
                 lo, hi = (h, hi) if y[1] >= plane_y else (lo, h)
-            y = rk4(x, 0.5 * (lo + hi))
+            y = np.array(rk4(x, 0.5 * (lo + hi)))
             return t + 0.5 * (lo + hi), y[:3], y[3:]
         t, x = t + step, nxt
     raise ValueError(f"the believed path does not cross y = {plane_y} m within {horizon} s")

@@ -294,7 +294,7 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw: Throw, dura
         built.trajectory_source.GetMyContextFromRoot(context))
     plan = record.plan
     planned = plan is not None and plan.reaches_catch
-    catch = record.catch if plan is not None else None
+    catch = record.catch if plan is not None else None  # PredictedCatch
 
     X_actual = metrics.palm_poses(q)
     if planned and record.replans:
@@ -326,9 +326,9 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw: Throw, dura
     first_touch, arm_touch = metrics.first_touches(t, contacts,
                                                    built.contact_monitor.group_names)
     prediction_error = None
-    if catch is not None and catch[0] > 0.5 and t[0] <= catch[1] <= t[-1]:
-        p_then = np.array([np.interp(catch[1], t, p_ball[:, k]) for k in range(3)])
-        prediction_error = 1e3 * float(np.linalg.norm(p_then - catch[2:5]))
+    if catch is not None and t[0] <= catch.t <= t[-1]:
+        p_then = np.array([np.interp(catch.t, t, p_ball[:, k]) for k in range(3)])
+        prediction_error = 1e3 * float(np.linalg.norm(p_then - catch.p_W))
     by_lead = None
     crossing = metrics.plane_crossing_point(t, p_ball, CATCH_PLANE_Y)
     if (isinstance(built.predictor, BallFilter) and hold.impact_time is not None
@@ -336,7 +336,7 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw: Throw, dura
         predictions = built.predictor.record(built.predictor.GetMyContextFromRoot(context))
         by_lead = metrics.prediction_errors(predictions.history, hold.impact_time, crossing[1])
 
-    t_catch = float(catch[1]) if catch is not None and catch[0] > 0.5 else None
+    t_catch = float(catch.t) if catch is not None else None
     release = scenario.phases(t_catch).release if t_catch is not None else None
     bin_geometry = load_bin_geometry(scenario)
     final_speed = float(np.linalg.norm(v_ball[-1]))
@@ -366,7 +366,7 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw: Throw, dura
     result = CatchResult(
         verdict=verdict, caught=verdict == "caught", in_bin=in_bin,
         catch_time_s=t_catch,
-        catch_point_m=catch[2:5].tolist() if t_catch is not None else None,
+        catch_point_m=catch.p_W.tolist() if t_catch is not None else None,
         impact_time_s=hold.impact_time, release_time_s=release,
         held_from_s=hold.first_held, held_until_s=hold.held_until,
         ball_final_position_m=p_ball[-1].tolist(), ball_final_speed_m_s=final_speed,

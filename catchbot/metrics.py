@@ -162,12 +162,12 @@ def prediction_errors(history, t_contact: float, crossing_point, leads=PREDICTIO
                       ) -> dict[str, float | None]:
     """mm, keyed by lead (s, as text): how far from where the ball really crossed the catch
     plane (crossing_point, m) the catch point was predicted `lead` s before the contact (the
-    newest prediction made by then; None when there was none yet). history: the predictions,
-    (t made, t_catch, p_WCatch), oldest first."""
+    newest prediction made by then; None when there was none yet). history: the predictions
+    (catchbot.prediction.PredictedCatch), oldest first."""
     out = {}
     for lead in leads:
-        made = [h for h in history if h[0] <= t_contact - lead]
-        out[f"{lead:g}"] = (1e3 * float(np.linalg.norm(made[-1][2] - crossing_point))
+        made = [h for h in history if h.made_at <= t_contact - lead + 1e-9]
+        out[f"{lead:g}"] = (1e3 * float(np.linalg.norm(made[-1].p_W - crossing_point))
                             if made else None)
     return out
 

@@ -14,8 +14,9 @@ class SensingConfig:
     noise of noise_m per axis, delivered latency_s after it was taken, a fraction dropout of
     them lost (drawn from the scenario's random_seed and the throw); a Kalman filter (with the
     scenario's air drag when filter_drag and the drag is on) turns them into the ball's state
-    and the predicted catch, and the arm re-plans when the predicted catch point moves by more
-    than replan_tolerance_m."""
+    and the predicted catch, handed on once min_measurements are in and the point's standard
+    deviation in the catch plane is at most max_catch_sigma_m; the arm re-plans when the
+    predicted catch point moves by more than replan_tolerance_m."""
 
     mode: str = "exact"
     rate_hz: float = 100.0
@@ -25,6 +26,7 @@ class SensingConfig:
     filter_drag: bool = True
     replan_tolerance_m: float = 0.005
     min_measurements: int = 5  # before the filter predicts a catch
+    max_catch_sigma_m: float = 0.02
 
     def validate(self) -> None:
         if self.mode not in SENSING_MODES:
@@ -32,7 +34,8 @@ class SensingConfig:
                              f"{self.mode!r}")
         checks = (("rate_hz", self.rate_hz, 1.0, 1000.0), ("latency_s", self.latency_s, 0.0, 0.5),
                   ("noise_m", self.noise_m, 0.0, 0.1), ("dropout", self.dropout, 0.0, 0.9),
-                  ("replan_tolerance_m", self.replan_tolerance_m, 0.0, 0.5))
+                  ("replan_tolerance_m", self.replan_tolerance_m, 0.0, 0.5),
+                  ("max_catch_sigma_m", self.max_catch_sigma_m, 1e-4, 1.0))
         for name, value, low, high in checks:
             if not (math.isfinite(value) and low <= value <= high):
                 raise ValueError(f"sensing {name} is {value}; it must be in [{low:g}, {high:g}]")

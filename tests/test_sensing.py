@@ -86,9 +86,10 @@ def test_the_filter_on_a_camera_predicts_the_catch_of_a_ball_in_air():
     simulator = Simulator(diagram, context)
     simulator.AdvanceTo(t_cross - 0.3)
     catch = ball_filter.get_output_port().Eval(ball_filter.GetMyContextFromRoot(context))
-    assert catch[0] == 1.0
-    assert abs(catch[1] - t_cross) < 0.005
-    assert np.linalg.norm(catch[2:5] - p_cross) < 0.010
+    assert catch is not None
+    assert abs(catch.t - t_cross) < 0.005
+    assert np.linalg.norm(catch.p_W - p_cross) < 0.010
+    assert 0.0 < catch.sigma_m < 0.010 and catch.estimate is not None
 
 
 def test_a_camera_catch_in_air_is_caught_with_re_plans():
@@ -111,13 +112,15 @@ def test_a_camera_catch_in_air_is_caught_with_re_plans():
 
 def test_the_prediction_errors_are_read_from_the_predictions_and_the_logged_path():
     from catchbot.metrics import plane_crossing_point, prediction_errors
+    from catchbot.prediction import PredictedCatch
 
     t = np.array([0.0, 0.1, 0.2])
     p = np.array([[0.0, 0.55, 0.0], [0.0, 0.45, 0.1], [0.0, 0.25, 0.2]])
     time, point = plane_crossing_point(t, p, 0.35)
     assert time == pytest.approx(0.15) and point == pytest.approx([0.0, 0.35, 0.15])
     assert plane_crossing_point(t, p, 0.1) is None
-    history = [(0.05, 0.7, np.array([0.0, 0.35, 0.17])), (0.45, 0.7, np.array([0.0, 0.35, 0.152]))]
+    history = [PredictedCatch(0.7, [0.0, 0.35, 0.17], [0, -4, 0], made_at=0.05),
+               PredictedCatch(0.7, [0.0, 0.35, 0.152], [0, -4, 0], made_at=0.45)]
     errors = prediction_errors(history, 0.7, point)
     assert errors["0.5"] == pytest.approx(20.0) and errors["0.1"] == pytest.approx(2.0)
     assert prediction_errors([], 0.7, point) == {"0.5": None, "0.3": None, "0.1": None}

@@ -14,12 +14,28 @@ from catchbot.kinematics import (
     pose_error,
 )
 from catchbot.planning import PlanConfig, catch_pose, thesis_plan
+from catchbot.prediction import PredictedCatch
+from catchbot.scenario import CatchPhases
 from catchbot.systems import BallPredictor, BallSensor, CatchTrajectorySource, GraspSequencer
-from catchbot.systems.ball_predictor import catch_vector
+from catchbot.systems.trajectory_source import PlanRecord
 
 
 def _fix(system, context, name, value):
-    system.GetInputPort(name).FixValue(context, np.asarray(value, dtype=float))
+    port = system.GetInputPort(name)
+    if port.get_data_type() == port.get_data_type().kAbstractValued:
+        port.FixValue(context, value)  # a typed value (a PredictedCatch, a PlanRecord, None)
+    else:
+        port.FixValue(context, np.asarray(value, dtype=float))
+
+
+def _catch(t, p, v):
+    return PredictedCatch(t, p, v)
+
+
+def _plan_with_phases(close, release, open_):
+    phases = CatchPhases(close=close, catch=close + 0.02, hold_end=close + 0.3,
+                         at_drop=release - 0.2, release=release, open=open_)
+    return PlanRecord(None, None, None, 0.0, trajectory=object(), phases=phases)
 
 
 def test_sensor_reads_position_and_velocity_from_the_plant_state():
@@ -41,11 +57,11 @@ def test_predictor_matches_the_closed_form_parabola():
     predictor.ExecuteInitializationEvents(context)
     catch = predictor.GetOutputPort("catch").Eval(context)
     t = (3.0 - 0.35) / 4.0  # y(t) = 3 - 4 t = 0.35
-    assert catch[0] == 1.0
-    assert catch[1] == pytest.approx(0.5 + t)  # simulation time of the catch
+    assert isinstance(catch, PredictedCatch) and catch.made_at == 0.5
+    assert catch.t == pytest.approx(0.5 + t)  # simulation time of the catch
     expected_p = p0 + v0 * t + 0.5 * np.array([0, 0, -GRAVITY]) * t**2
-    np.testing.assert_allclose(catch[2:5], expected_p, atol=1e-12)
-    np.testing.assert_allclose(catch[5:8], v0 + np.array([0, 0, -GRAVITY * t]), atol=1e-12)
+    np.testing.assert_allclose(catch.p_W, expected_p, atol=1e-12)
+    np.testing.assert_allclose(catch.v_W, v0 + np.array([0, 0, -GRAVITY * t]), atol=1e-12)
 
 
 def test_predictor_flags_a_ball_that_never_reaches_the_plane():
@@ -53,16 +69,15 @@ def test_predictor_flags_a_ball_that_never_reaches_the_plane():
     context = predictor.CreateDefaultContext()
     _fix(predictor, context, "measurement", [0, 3, 0, 0, 1.0, 0])
     predictor.ExecuteInitializationEvents(context)
-    assert predictor.GetOutputPort("catch").Eval(context)[0] == 0.0
+    assert predictor.GetOutputPort("catch").Eval(context) is None
     assert "moves away" in predictor.last_error
 
 
-def test_grasp_closes_at_catch_minus_lead_and_opens_after_the_delay():
+def test_grasp_closes_and_opens_at_the_plans_phases():
     open_q, closed_q = [0.1, 0.2, 0.3, 0.4, 0.5], [1.1, 1.2, 1.3, 1.4, 1.5]
-    grasp = GraspSequencer(open_q, closed_q, close_lead=0.02, open_delay=1.2,
-                           open_duration=0.0)  # Appendix A's steps
+    grasp = GraspSequencer(open_q, closed_q)
     context = grasp.CreateDefaultContext()
-    _fix(grasp, context, "catch", catch_vector(True, 0.75))
+    _fix(grasp, context, "plan", _plan_with_phases(0.73, 1.95, 1.95))  # Appendix A's steps
     for t, closed in ((0.0, False), (0.7299, False), (0.7301, True), (1.0, True),
                       (1.9499, True), (1.9501, False), (3.0, False)):
         context.SetTime(t)
@@ -70,7 +85,7 @@ def test_grasp_closes_at_catch_minus_lead_and_opens_after_the_delay():
         np.testing.assert_array_equal(desired[:5], closed_q if closed else open_q)
         np.testing.assert_array_equal(desired[5:], 0.0)
         assert grasp.GetOutputPort("closed").Eval(context)[0] == float(closed)
-    _fix(grasp, context, "catch", catch_vector(False))
+    _fix(grasp, context, "plan", None)
     context.SetTime(1.0)
     np.testing.assert_array_equal(grasp.GetOutputPort("hand_desired_state").Eval(context)[:5],
                                   open_q)
@@ -78,9 +93,9 @@ def test_grasp_closes_at_catch_minus_lead_and_opens_after_the_delay():
 
 def test_grasp_opens_along_a_cubic_when_asked():
     open_q, closed_q = np.array([0.2] * 5), np.array([1.4] * 5)
-    grasp = GraspSequencer(open_q, closed_q, close_lead=0.02, open_delay=1.2, open_duration=0.2)
+    grasp = GraspSequencer(open_q, closed_q)
     context = grasp.CreateDefaultContext()
-    _fix(grasp, context, "catch", catch_vector(True, 0.75))
+    _fix(grasp, context, "plan", _plan_with_phases(0.73, 1.95, 2.15))
     port = grasp.GetOutputPort("hand_desired_state")
     samples = {}
     for t in (1.9499, 1.9501, 2.05, 2.1499, 2.1501):
@@ -104,7 +119,7 @@ def _source_context(catch):
 
 
 def test_trajectory_source_holds_home_until_it_has_a_catch():
-    source, context = _source_context(catch_vector(False))
+    source, context = _source_context(None)
     context.SetTime(0.3)
     desired = source.GetOutputPort("desired_state").Eval(context)
     np.testing.assert_array_equal(desired, np.r_[Q_HOME, np.zeros(6)])
@@ -112,7 +127,7 @@ def test_trajectory_source_holds_home_until_it_has_a_catch():
 
 def test_trajectory_source_ends_at_the_catch_and_drop_poses_at_rest():
     c = plane_crossing(*thesis_throw(0.2, 0.14))
-    catch = catch_vector(True, c.time, c.p_WBall, c.v_WBall)
+    catch = _catch(c.time, c.p_WBall, c.v_WBall)
     source, context = _source_context(catch)
     simulator_like_update(source, context)
     record = source.record(context)
@@ -152,7 +167,7 @@ def test_trajectory_source_replans_smoothly_when_the_catch_moves():
     """The hook for sensing during the flight: a new catch at t = 0.3 s gives a new plan that
     starts where and as fast as the old one was, and ends at the new catch pose."""
     c = plane_crossing(*thesis_throw(0.2, 0.14))
-    source, context = _source_context(catch_vector(True, c.time, c.p_WBall, c.v_WBall))
+    source, context = _source_context(_catch(c.time, c.p_WBall, c.v_WBall))
     simulator = Simulator(source, context)
     simulator.Initialize()
     simulator.AdvanceTo(0.2995)
@@ -160,7 +175,7 @@ def test_trajectory_source_replans_smoothly_when_the_catch_moves():
     before = desired.Eval(context).copy()
     X_drop_first = source.record(context).plan.task.X_TP_drop
     p_new = c.p_WBall + np.array([0.03, 0.0, -0.02])
-    _fix(source, context, "catch", catch_vector(True, c.time + 0.01, p_new, c.v_WBall))
+    _fix(source, context, "catch", _catch(c.time + 0.01, p_new, c.v_WBall))
     simulator.AdvanceTo(0.3005)
     record = source.record(context)
     assert record.planned_at == pytest.approx(0.3, abs=1e-9) and record.plan.success
@@ -219,7 +234,7 @@ def test_a_joint_space_replan_continues_the_motion_and_reaches_the_new_catch():
     c = plane_crossing(*thesis_throw(0.2, 0.14))
     source = CatchTrajectorySource(Q_HOME, PlanConfig(), limits=HUMAN_JOINT_LIMITS)
     context = source.CreateDefaultContext()
-    _fix(source, context, "catch", catch_vector(True, c.time, c.p_WBall, c.v_WBall))
+    _fix(source, context, "catch", _catch(c.time, c.p_WBall, c.v_WBall))
     simulator = Simulator(source, context)
     simulator.Initialize()
     simulator.AdvanceTo(0.2995)
@@ -228,7 +243,7 @@ def test_a_joint_space_replan_continues_the_motion_and_reaches_the_new_catch():
     first = source.record(context).plan
     q_drop_first = first.trajectory().value(first.task.t_release).ravel()
     p_new = c.p_WBall + np.array([0.03, 0.0, -0.02])
-    _fix(source, context, "catch", catch_vector(True, c.time + 0.01, p_new, c.v_WBall))
+    _fix(source, context, "catch", _catch(c.time + 0.01, p_new, c.v_WBall))
     simulator.AdvanceTo(0.3005)
     record = source.record(context)
     assert record.planned_at == pytest.approx(0.3, abs=1e-9) and record.plan.success
@@ -245,17 +260,18 @@ def test_a_joint_space_replan_continues_the_motion_and_reaches_the_new_catch():
 
 def test_a_failed_replan_keeps_the_plan_being_followed():
     c = plane_crossing(*thesis_throw(0.2, 0.14))
-    source, context = _source_context(catch_vector(True, c.time, c.p_WBall, c.v_WBall))
+    source, context = _source_context(_catch(c.time, c.p_WBall, c.v_WBall))
     simulator = Simulator(source, context)
     simulator.Initialize()
     simulator.AdvanceTo(0.2995)
     first = source.record(context)
     # A re-measured catch 1.5 m away: no path reaches it.
     far = c.p_WBall + np.array([1.5, 0.0, 0.0])
-    _fix(source, context, "catch", catch_vector(True, c.time, far, c.v_WBall))
+    _fix(source, context, "catch", _catch(c.time, far, c.v_WBall))
     simulator.AdvanceTo(0.3005)
     record = source.record(context)
     assert record.plan is first.plan and record.trajectory is first.trajectory
-    np.testing.assert_array_equal(record.seen[2:5], far)  # not tried again at every step
-    np.testing.assert_array_equal(source.GetOutputPort("planned_catch").Eval(context),
-                                  first.catch)  # the grasp keeps the catch the arm goes to
+    np.testing.assert_array_equal(record.seen.p_W, far)  # not tried again at every step
+    followed = source.GetOutputPort("plan").Eval(context)
+    assert followed.catch is first.catch  # the grasp keeps the catch the arm goes to
+    assert followed.phases == first.phases

@@ -7,9 +7,10 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from catchbot import metrics
-from catchbot.ballistics import ballistic_state, plane_crossing
+from catchbot.ballistics import ballistic_state, plane_crossing, thesis_throw
 from catchbot.diagram import build_catch_diagram, load_bin_geometry
 from catchbot.experiment import Throw, run_catch
+from catchbot.prediction import PredictedCatch
 from catchbot.scenario import Scenario, load_scenario
 
 
@@ -34,7 +35,7 @@ def test_free_flight_is_the_predicted_parabola_at_every_step(time_step):
     # The predictor saw the throw's own velocity (the sensor undoes the half-step offset).
     catch = built.predictor.GetOutputPort("catch").Eval(
         built.predictor.GetMyContextFromRoot(context))
-    np.testing.assert_allclose(catch[2:5], crossing.p_WBall, atol=1e-9)
+    np.testing.assert_allclose(catch.p_W, crossing.p_WBall, atol=1e-9)
     # Negative control: started at v0 itself the ball falls g h t / 2 below (3.7 mm at 1 ms).
     built = build_catch_diagram(scenario)
     simulator2 = Simulator(built.diagram)
@@ -160,10 +161,17 @@ def test_the_phases_have_one_owner_and_the_hand_opens_when_the_arm_is_at_the_dro
     assert phases.at_drop == pytest.approx(0.75 + 0.6 + 1.0)
     assert phases.release == phases.at_drop  # no pause by default
     assert phases.open == pytest.approx(phases.release + scenario.grasp.open_duration_s)
+    # The diagram's trajectory source hands the grasp these phases with the plan it follows.
     built = build_catch_diagram(scenario)
-    catch = np.array([1.0, 0.75, 0, 0, 0, 0, 0, 0])
-    assert built.grasp.is_closed(phases.at_drop - 0.01, catch)
-    assert not built.grasp.is_closed(phases.at_drop + 0.01, catch)
+    source = built.trajectory_source
+    context = source.CreateDefaultContext()
+    c = plane_crossing(*thesis_throw(0.2, 0.14))
+    source.get_input_port().FixValue(context, PredictedCatch(0.75, c.p_WBall, c.v_WBall))
+    Simulator(source, context).AdvanceTo(0.0015)
+    plan = source.GetOutputPort("plan").Eval(context)
+    assert plan.phases == phases
+    assert built.grasp.is_closed(phases.at_drop - 0.01, plan)
+    assert not built.grasp.is_closed(phases.at_drop + 0.01, plan)
 
 
 def test_the_replay_camera_looks_at_the_arm_from_a_couple_of_metres():

@@ -16,45 +16,54 @@ from catchbot.estimation import (
     predicted_crossing,
     update,
 )
-from catchbot.systems.ball_predictor import CATCH_SIZE, catch_vector
+from catchbot.prediction import PredictedCatch
 from catchbot.systems.camera import MEASUREMENT_SIZE
 
 
 @dataclasses.dataclass(frozen=True)
 class FilterRecord:
     """What the filter has: its belief (None before two measurements), the last measurement
-    it used (its time), how many it used, the first one (to start from), and its catch."""
+    it used (its time), how many it used, the first one (to start from), its catch (None
+    before one is predicted) and every catch it has predicted, oldest first."""
 
     estimate: BallEstimate | None = None
     last_t: float = -math.inf
     count: int = 0
     first: tuple | None = None
-    catch: tuple = tuple(catch_vector(False))
-    # (t of the measurement, t_catch, p_WCatch) of every catch predicted so far, oldest first.
-    history: tuple = ()
+    catch: PredictedCatch | None = None
+    history: tuple[PredictedCatch, ...] = ()
+
+    def __deepcopy__(self, memo):
+        # Immutable (an update makes a new record): a copy may share it. Drake copies the
+        # state at every update, 1,000 times a second; deep copies of the history cost 8 s
+        # of a 9 s catch (cProfile).
+        return self
 
 
 class BallFilter(LeafSystem):
     """A Kalman filter (catchbot.estimation; extended, with drag, when the model's k > 0) on
     the camera's measurements, and the catch its believed path predicts.
 
-    Input ``measurement``: [valid, t_taken, p_WBall (3)] (systems.camera). Output ``catch``:
-    [valid, t_catch, p_WCatch (3), v_WCatch (3)], as BallPredictor's: where the believed mean
-    path crosses the catch plane, valid once min_measurements have been used. Every `period`
-    s it takes the newest measurement if it is new: the first two start the belief (position,
-    and velocity from their difference), each later one is predicted to and fused."""
+    Input ``measurement``: [valid, t_taken, p_WBall (3)] (systems.camera). Output ``catch``
+    (abstract): the PredictedCatch where the believed mean path crosses the catch plane, with
+    the belief and the point's standard deviation in the plane; None until min_measurements
+    have been used and that deviation is at most max_sigma_m (m). Every `period` s it takes
+    the newest measurement if it is new: the first two start the belief (position, and
+    velocity from their difference), each later one is predicted to and fused, until the
+    believed ball is past the plane."""
 
     def __init__(self, model: FlightModel, noise_m: float, period: float,
-                 min_measurements: int = 5, plane_y: float = CATCH_PLANE_Y):
+                 min_measurements: int = 5, plane_y: float = CATCH_PLANE_Y,
+                 max_sigma_m: float = math.inf):
         super().__init__()
         self._model, self._sigma = model, max(noise_m, 1e-4)  # (an exact camera: 0.1 mm)
-        self._min, self._plane_y = min_measurements, plane_y
+        self._min, self._plane_y, self._max_sigma = min_measurements, plane_y, max_sigma_m
         self._measurement = self.DeclareVectorInputPort("measurement", MEASUREMENT_SIZE)
         self._record = self.DeclareAbstractState(AbstractValue.Make(FilterRecord()))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
-        self.DeclareVectorOutputPort("catch", CATCH_SIZE, self._calc,
-                                     prerequisites_of_calc={
-                                         self.abstract_state_ticket(self._record)})
+        self.DeclareAbstractOutputPort(
+            "catch", lambda: AbstractValue.Make(None), self._calc,
+            prerequisites_of_calc={self.abstract_state_ticket(self._record)})
         self.last_error: str | None = "no measurement yet"
 
     def record(self, context) -> FilterRecord:
@@ -65,6 +74,8 @@ class BallFilter(LeafSystem):
         record = self.record(context)
         if z[0] < 0.5 or z[1] <= record.last_t:
             return EventStatus.DidNothing()
+        if record.estimate is not None and record.estimate.x[1] < self._plane_y:
+            return EventStatus.DidNothing()  # the ball is past the plane: nothing to predict
         t, p = float(z[1]), z[2:5].copy()
         if record.first is None:
             new = FilterRecord(None, t, 1, (t, p))
@@ -77,24 +88,41 @@ class BallFilter(LeafSystem):
                 est = update(predict(record.estimate, t, self._model), p, self._sigma)
             catch, history = record.catch, record.history
             if record.count + 1 >= self._min:
-                catch = tuple(self._catch(est))
-                if catch[0] > 0.5:
-                    history = history + ((t, catch[1], np.array(catch[2:5])),)
+                catch = self._catch(est, context.get_time())
+                if catch is not None:
+                    history = history + (catch,)
             new = FilterRecord(est, t, record.count + 1, record.first, catch, history)
         state.get_mutable_abstract_state(self._record).set_value(new)
         return EventStatus.Succeeded()
 
-    def _catch(self, est: BallEstimate) -> np.ndarray:
+    def _catch(self, est: BallEstimate, now: float) -> PredictedCatch | None:
         try:
             t, p, v = predicted_crossing(est, self._model, self._plane_y)
         except ValueError as e:
             self.last_error = str(e)
-            return catch_vector(False)
+            return None
+        sigma = crossing_sigma(est, self._model, t, v)
+        if sigma > self._max_sigma:
+            self.last_error = (f"the predicted catch point's deviation {1e3 * sigma:.0f} mm is "
+                               f"over {1e3 * self._max_sigma:.0f} mm")
+            return None
         self.last_error = None
-        return catch_vector(True, t, p, v)
+        return PredictedCatch(t, p, v, made_at=now, sigma_m=sigma, estimate=est)
 
     def _calc(self, context, output):
-        output.SetFromVector(np.asarray(self.record(context).catch))
+        output.set_value(self.record(context).catch)
 
 
-__all__ = ["BallFilter", "FilterRecord"]
+def crossing_sigma(est: BallEstimate, model: FlightModel, t_cross: float, v_cross) -> float:
+    """m: the standard deviation (the larger of the plane's two directions') of where the
+    believed path crosses the plane y_W = const at about t_cross moving at v_cross: the position
+    covariance predicted to t_cross (coarse steps: the covariance is smooth), carried along the
+    velocity onto the plane."""
+    P = predict(est, max(t_cross, est.t), model, substep=0.02).P[:3, :3]
+    v = np.asarray(v_cross, dtype=float)
+    M = np.eye(3) - np.outer(v, [0.0, 1.0, 0.0]) / v[1]  # a point's shift along v to the plane
+    C = M @ P @ M.T
+    return math.sqrt(max(float(np.linalg.eigvalsh(C).max()), 0.0))
+
+
+__all__ = ["BallFilter", "FilterRecord", "crossing_sigma"]

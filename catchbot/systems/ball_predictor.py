@@ -3,16 +3,11 @@
 from __future__ import annotations
 
 import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from catchbot.ballistics import CATCH_PLANE_Y, FLOOR_Z, GRAVITY, BallFlightError, plane_crossing
-
-#: Layout of the `catch` vector port: [valid, t_catch, p_WCatch (3), v_WCatch (3)].
-CATCH_SIZE = 8
-
-
-def catch_vector(valid: bool, t: float = 0.0, p=(0.0, 0.0, 0.0), v=(0.0, 0.0, 0.0)):
-    return np.concatenate([[1.0 if valid else 0.0, t], p, v])
+from catchbot.prediction import PredictedCatch
 
 
 class BallSensor(LeafSystem):
@@ -41,39 +36,39 @@ class BallPredictor(LeafSystem):
     """Predicts the catch from a measurement of the ball (thesis section 5.2.2): the ballistic
     path (g, no drag) crossing the catch plane y_W = plane_y.
 
-    Input ``measurement``: [p_WBall, v_WBall] (m, m/s). Output ``catch``: [valid, t_catch (s,
-    simulation time), p_WCatch (3), v_WCatch (3)]; valid = 0 when the ball does not reach the
-    plane. As in the thesis the ball is measured once, at the start (an initialization event);
-    with ``period`` > 0 it is measured again every period seconds and the catch updated (the
-    hook for re-planning during the flight)."""
+    Input ``measurement``: [p_WBall, v_WBall] (m, m/s). Output ``catch`` (abstract): the
+    PredictedCatch (catchbot.prediction; t in simulation time), or None when the ball does not
+    reach the plane. As in the thesis the ball is measured once, at the start (an
+    initialization event); with ``period`` > 0 it is measured again every period seconds and
+    the catch updated."""
 
     def __init__(self, plane_y: float = CATCH_PLANE_Y, gravity: float = GRAVITY,
                  floor_z: float = FLOOR_Z, period: float = 0.0):
         super().__init__()
         self._plane_y, self._g, self._floor_z = plane_y, gravity, floor_z
         self._measurement = self.DeclareVectorInputPort("measurement", 6)
-        self._catch = self.DeclareDiscreteState(CATCH_SIZE)
-        self.DeclareInitializationDiscreteUpdateEvent(self._update)
+        self._catch = self.DeclareAbstractState(AbstractValue.Make(None))
+        self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
         if period > 0.0:
-            self.DeclarePeriodicDiscreteUpdateEvent(period, period, self._update)
+            self.DeclarePeriodicUnrestrictedUpdateEvent(period, period, self._update)
         self.DeclareStateOutputPort("catch", self._catch)
         self.last_error: str | None = None  # why the last prediction was invalid
 
-    def predict(self, t: float, measurement: np.ndarray) -> np.ndarray:
-        """The catch vector for a measurement taken at time t."""
+    def predict(self, t: float, measurement: np.ndarray) -> PredictedCatch | None:
+        """The catch for a measurement taken at time t (None: the ball misses the plane)."""
         try:
             c = plane_crossing(measurement[:3], measurement[3:], self._plane_y, self._g,
                                self._floor_z)
         except BallFlightError as e:
             self.last_error = str(e)
-            return catch_vector(False)
+            return None
         self.last_error = None
-        return catch_vector(True, t + c.time, c.p_WBall, c.v_WBall)
+        return PredictedCatch(t + c.time, c.p_WBall, c.v_WBall, made_at=t)
 
-    def _update(self, context, discrete_state):
-        discrete_state.set_value(
-            self._catch, self.predict(context.get_time(), self._measurement.Eval(context)))
+    def _update(self, context, state):
+        state.get_mutable_abstract_state(self._catch).set_value(
+            self.predict(context.get_time(), self._measurement.Eval(context)))
         return EventStatus.Succeeded()
 
 
-__all__ = ["BallPredictor", "BallSensor", "CATCH_SIZE", "catch_vector"]
+__all__ = ["BallPredictor", "BallSensor"]

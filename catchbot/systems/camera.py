@@ -16,6 +16,9 @@ class Samples:
 
     taken: tuple = ()
 
+    def __deepcopy__(self, memo):
+        return self  # immutable: Drake copies the state at every update, a copy may share it
+
 
 class BallCamera(LeafSystem):
     """The ball's position as a camera reports it.

@@ -9,18 +9,26 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 
 from catchbot.kinematics import ARM_JOINT_LIMITS, NUM_JOINTS, IkConfig, JointLimits
 from catchbot.planning import CatchPlan, PlanConfig, plan_catch, replan_joint_space
+from catchbot.prediction import PredictedCatch
+from catchbot.scenario import CatchPhases, Scenario
 
 
 @dataclasses.dataclass
 class PlanRecord:
-    """The plan the source follows, and the catch inputs it has acted on."""
+    """The plan the source follows, the catch it was made for and the catch's phases."""
 
-    seen: np.ndarray  # the last `catch` input planned for (successfully or not)
-    catch: np.ndarray  # the catch input `plan` was made for
+    seen: PredictedCatch | None  # the last catch input acted on (planned for or not)
+    catch: PredictedCatch | None  # the catch `plan` was made for
     plan: CatchPlan | None  # the plan followed; a failed one only while none has succeeded
     planned_at: float  # s
     trajectory: object = None  # plan's joint path q(t) (PiecewisePolynomial), if it is followed
     replans: int = 0  # plans made while one was being followed
+    phases: CatchPhases | None = None  # of the catch `plan` goes to (scenario.phases)
+
+    @property
+    def following(self) -> bool:
+        """Whether the arm follows the plan (False: it holds its start pose)."""
+        return self.trajectory is not None
 
     def __deepcopy__(self, memo):
         # Never changed once made (a re-plan stores a new record), so a copy may share it:
@@ -30,90 +38,91 @@ class PlanRecord:
 
 
 class CatchTrajectorySource(LeafSystem):
-    """Desired joint positions and velocities of the six arm joints that follow the catch plan
-    (catchbot.planning.plan_catch): cubics in the joint angles, or the thesis's task-space cubics
-    (section 5.2.3) through the IK, one solve per control step.
+    """Plans the catch and the drop (catchbot.planning.plan_catch) and outputs the desired
+    joint positions and velocities of the six arm joints along the plan: cubics in the joint
+    angles, or the thesis's task-space cubics (section 5.2.3) through the IK, one solve per
+    control step. The one owner of the plan being followed.
 
-    Input ``catch``: the BallPredictor's [valid, t_catch, p_WCatch, v_WCatch]. Outputs
-    ``desired_state``: [q_d (6) rad, v_d (6) rad/s]; v_d is the finite-difference derivative of
-    q_d, as Appendix A feeds its PD law; and ``planned_catch``: the catch the current plan goes
-    to, in the same layout (valid = 0 while there is no successful plan), for the grasp. Until
-    a valid catch arrives, and when the plan fails (no IK solution along the path: the catch is
-    out of reach), the arm holds q_start.
+    Input ``catch`` (abstract): the predictor's PredictedCatch, or None. Outputs
+    ``desired_state``: [q_d (6) rad, v_d (6) rad/s], v_d the derivative of the plan's q_d(t),
+    as Appendix A feeds its PD law; and ``plan`` (abstract): the PlanRecord of the plan the
+    arm follows (its catch, and the catch's phases from ``phases(t_catch)``, the scenario's
+    one owner of them), None while there is none, for the grasp. Until a catch arrives, and
+    when the plan fails (no IK solution along the path: the catch is out of reach), the arm
+    holds q_start.
 
     The plan is made in a periodic update every ``period`` seconds, but only when the catch
     input changed: once, for the thesis's single measurement; again whenever a re-measured
-    catch moves, starting from where the current plan is. A re-plan that finds no path leaves
-    the current plan in place."""
+    catch moves by more than replan_tolerance_m, starting from where the current plan is. A
+    re-plan that finds no path leaves the current plan in place."""
 
     def __init__(self, q_start, plan_config: PlanConfig = PlanConfig(),
                  ik_config: IkConfig = IkConfig(), period: float = 1e-3,
                  limits: JointLimits = ARM_JOINT_LIMITS, clearance=None,
-                 replan_tolerance_m: float = 0.0):
+                 replan_tolerance_m: float = 0.0, phases=None):
         super().__init__()
         self._q_start = np.asarray(q_start, dtype=float)
         self._plan_config, self._ik, self._period, self._limits = (
             plan_config, ik_config, period, limits)
+        # phases(t_catch) -> CatchPhases; by default a scenario's with this plan's settings.
+        self._phases = phases or Scenario(plan=plan_config).phases
         # clearance(q_of_t, t_catch, p_WCatch, v_WCatch) -> m, for the planner's choice of the
         # palm's roll (catchbot.clearance.ArmClearance.path_clearance), or None.
         self.clearance = clearance
         # m: a moved catch is re-planned for only when its point moved by more than this (0:
         # any change); a joint-space re-plan is one IK fit (replan_joint_space), not the search.
         self._replan_tolerance = replan_tolerance_m
-        self._catch = self.DeclareVectorInputPort("catch", 8)
+        self._catch = self.DeclareAbstractInputPort("catch", AbstractValue.Make(None))
         self._record = self.DeclareAbstractState(AbstractValue.Make(
-            PlanRecord(seen=np.zeros(8), catch=np.zeros(8), plan=None, planned_at=-math.inf)))
+            PlanRecord(seen=None, catch=None, plan=None, planned_at=-math.inf)))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._maybe_replan)
         self.DeclareVectorOutputPort("desired_state", 2 * NUM_JOINTS, self._calc_desired,
                                      prerequisites_of_calc={self.time_ticket(),
                                                             self.abstract_state_ticket(self._record)})
-        self.DeclareVectorOutputPort("planned_catch", 8, self._calc_planned_catch,
-                                     prerequisites_of_calc={
-                                         self.abstract_state_ticket(self._record)})
+        self.DeclareAbstractOutputPort("plan", lambda: AbstractValue.Make(None), self._calc_plan,
+                                       prerequisites_of_calc={
+                                           self.abstract_state_ticket(self._record)})
 
     def record(self, context) -> PlanRecord:
         return context.get_abstract_state(self._record).get_value()
 
     def _maybe_replan(self, context, state):
-        catch = self._catch.Eval(context)
+        catch: PredictedCatch | None = self._catch.Eval(context)
         record = self.record(context)
-        if np.array_equal(catch, record.seen) or catch[0] < 0.5:
+        if catch is None or catch == record.seen:
             return EventStatus.DidNothing()
         t = context.get_time()
-        if catch[1] <= t + self._period:
+        if catch.t <= t + self._period:
             return EventStatus.DidNothing()  # too late to move the catch
         q0, start_velocity, drop, config = self._q_start, None, None, self._plan_config
-        if record.trajectory is not None:
-            if (self._replan_tolerance > 0.0 and np.linalg.norm(catch[2:5] - record.catch[2:5])
-                    <= self._replan_tolerance):
+        if record.following:
+            if (self._replan_tolerance > 0.0
+                    and catch.moved_from(record.catch) <= self._replan_tolerance):
                 return EventStatus.DidNothing()
             # Re-plan from where the current plan is, moving as it moves, to the same drop.
             q0 = record.trajectory.value(t).ravel()
             start_velocity, drop = record.plan.continuation(t)
-        if record.trajectory is not None and record.plan.joint_cubic is not None:
-            plan = replan_joint_space(record.plan, q0, t, catch[1], catch[2:5], catch[5:8],
+        if record.following and record.plan.joint_cubic is not None:
+            plan = replan_joint_space(record.plan, q0, t, catch.t, catch.p_W, catch.v_W,
                                       config, self._ik, self._period, self._limits)
         else:
-            plan = plan_catch(q0, t, catch[1], catch[2:5], catch[5:8], config, self._ik,
+            plan = plan_catch(q0, t, catch.t, catch.p_W, catch.v_W, config, self._ik,
                               self._period, self._limits, start_velocity, drop,
                               self.clearance)
         if plan.reaches_catch:
             # (A path that fails on the way to the drop is followed to its last solution.)
-            new = PlanRecord(catch.copy(), catch.copy(), plan, t, plan.trajectory(),
-                             record.replans + (record.trajectory is not None))
-        elif record.trajectory is not None:
-            new = dataclasses.replace(record, seen=catch.copy())  # keep following the old plan
+            new = PlanRecord(catch, catch, plan, t, plan.trajectory(),
+                             record.replans + record.following, self._phases(catch.t))
+        elif record.following:
+            new = dataclasses.replace(record, seen=catch)  # keep following the old plan
         else:
-            new = PlanRecord(catch.copy(), catch.copy(), plan, t)  # nothing to follow: hold
+            new = PlanRecord(catch, catch, plan, t)  # nothing to follow: hold
         state.get_mutable_abstract_state(self._record).set_value(new)
         return EventStatus.Succeeded()
 
-    def _calc_planned_catch(self, context, output):
+    def _calc_plan(self, context, output):
         record = self.record(context)
-        catch = record.catch.copy()
-        if record.trajectory is None:
-            catch[0] = 0.0  # no catch the arm will be at
-        output.SetFromVector(catch)
+        output.set_value(record if record.following else None)
 
     def _calc_desired(self, context, output):
         trajectory = self.record(context).trajectory
