@@ -300,6 +300,170 @@ def cmd_camera_study(args) -> int:
             else EXIT_NOT_CAUGHT)
 
 
+GRID_EPILOG = """\
+Exit status: 0 when every throw is caught, 1 when one is not (missed, dropped, an error, or an
+invalid throw), 2 for a usage error (one line on stderr, nothing run).
+Every throw is checked before anything runs: one that cannot be caught on the catch plane (it
+moves away from it, lands first, ...) is not simulated; it gets a row with the verdict
+invalid_throw and the reason in its note, `test N: invalid throw: REASON` on stderr, and the
+batch goes on.
+--resume refuses (exit 2) when OUT's results were made with another scenario or other throws
+(another --speed, --elevation, --set, ... ); it may add throws with new test numbers. Damaged
+rows of OUT/results.csv (a kill can tear the last one) are dropped and their throws run again."""
+
+
+def _grid_throws(args) -> list:
+    """The BatchThrows the command line asks for; ValueError (or OSError) if it asks wrongly."""
+    from catchbot.batch import GRID_H, GRID_X, grid_throws, region_grid, throws_from_file
+
+    if args.throws:
+        return throws_from_file(Path(args.throws), args.speed, args.elevation)
+    if args.nx is not None or args.nh is not None:
+        xs, hs = region_grid(args.x_range, args.h_range,
+                             len(GRID_X) if args.nx is None else args.nx,
+                             len(GRID_H) if args.nh is None else args.nh)
+        return grid_throws(xs, hs, args.speed, args.elevation)
+    return grid_throws(GRID_X, GRID_H, args.speed, args.elevation)
+
+
+def _dask_executor(args):
+    """(executor, client) of --dask (a local cluster of --workers processes, or the cluster at
+    ADDRESS), or (None, None) without it: run_batch's default process pool."""
+    if not args.dask:
+        return None, None
+    import os
+
+    try:
+        from dask.distributed import Client, LocalCluster
+    except ImportError:
+        raise UsageError("--dask needs dask: pip install 'catchbot[dask]'") from None
+    try:
+        if args.dask == "local":
+            client = Client(LocalCluster(n_workers=args.workers or os.cpu_count(),
+                                         threads_per_worker=1, processes=True))
+        else:
+            client = Client(args.dask, timeout="10s")
+    except OSError as e:
+        raise UsageError(f"--dask: cannot reach the cluster at {args.dask} ({e})") from None
+    return client.get_executor(), client
+
+
+def _run_on_cluster(args, throws, scenario, out: Path, stats: dict | None = None):
+    """(rows, wall s) of run_batch on --dask's cluster or the local process pool."""
+    import time
+
+    from catchbot.batch import BatchError, run_batch
+
+    executor, client = _dask_executor(args)
+    start = time.perf_counter()
+    try:
+        rows = run_batch(throws, scenario, out, executor=executor, workers=args.workers,
+                         resume=args.resume, stats=stats)
+    except BatchError as e:
+        raise UsageError(str(e)) from None
+    finally:
+        if client is not None:
+            client.close()
+    return rows, time.perf_counter() - start
+
+
+def cmd_grid(args) -> int:
+
+    from catchbot.batch import INVALID, prepare_out_dir
+    from catchbot.report import write_report
+
+    scenario = _scenario(args)
+    try:
+        throws = _grid_throws(args)
+        if args.workers is not None and args.workers < 1:
+            raise ValueError(f"--workers must be >= 1, got {args.workers}")
+        out = prepare_out_dir(Path(args.out))
+    except (ValueError, OSError) as e:
+        raise UsageError(str(e)) from None
+
+    stats = {}
+    rows, wall = _run_on_cluster(args, throws, scenario, out, stats)
+    summary = write_report(rows, out, scenario, wall_time_s=wall, workers=args.workers,
+                           figures=not args.no_figures, throws_run=stats.get("ran"))
+    print(summary["table_markdown"])
+    print(f"\nresults in {out}/ (results.csv, summary.json, report.md"
+          + ("" if args.no_figures else ", figures") + ")")
+    for r in rows:
+        if r.get("verdict") == INVALID:
+            print(f"test {r['test']}: invalid throw: {r.get('note')}", file=sys.stderr)
+        elif r.get("error"):
+            print(f"test {r['test']}: {r['error']}", file=sys.stderr)
+    by_test = {r["test"]: r for r in rows}
+    all_caught = all(by_test.get(str(t.test), {}).get("caught") == "True" for t in throws)
+    return EXIT_CAUGHT if all_caught else EXIT_NOT_CAUGHT
+
+
+def cmd_region(args) -> int:
+    from catchbot.batch import prepare_out_dir
+    from catchbot.contact import BALL_MASS, BALL_RADIUS
+    from catchbot.region import ThrowDistribution, region_rows, region_throws, write_region
+
+    scenario = _scenario(args)
+    distribution = ThrowDistribution()
+    if args.speed_range:
+        distribution.speed_m_s = tuple(args.speed_range)
+    try:
+        distribution.validate()
+        if not 1 <= args.throws <= 1_000_000:
+            raise ValueError(f"--throws must be in [1, 1000000], got {args.throws}")
+        if args.workers is not None and args.workers < 1:
+            raise ValueError(f"--workers must be >= 1, got {args.workers}")
+        out = prepare_out_dir(Path(args.out))
+    except (ValueError, OSError) as e:
+        raise UsageError(str(e)) from None
+    throws = region_throws(args.throws, scenario.random_seed, distribution)
+    rows, wall = _run_on_cluster(args, throws, scenario, out)
+    k = (scenario.drag.k(BALL_MASS, BALL_RADIUS) if scenario.drag.enabled else 0.0)
+    summary = write_region(region_rows(rows, throws, k), out, wall, figures=not args.no_figures)
+    print(json.dumps({key: summary[key] for key in ("throws", "simulated", "caught",
+                                                    "catch_rate", "area_m2_at_95",
+                                                    "verdicts", "wall_time_s")}, indent=1))
+    print(f"\n{out}/ (region.csv, summary.json, results.csv"
+          + ("" if args.no_figures else ", region_*.png") + ")")
+    errors = [r for r in rows if r.get("error")]
+    for r in errors:
+        print(f"test {r['test']}: {r['error']}", file=sys.stderr)
+    return EXIT_NOT_CAUGHT if errors else EXIT_CAUGHT
+
+
+def _add_region_parser(sub) -> None:
+    p = sub.add_parser("region", help="where can the arm catch? throws drawn from a wide "
+                                      "distribution, simulated in full, and maps of the catch "
+                                      "rate (region.csv, summary.json, figures)")
+    p.add_argument("--throws", type=int, default=1000, help="how many throws (default 1000)")
+    p.add_argument("--speed-range", nargs=2, type=_finite("--speed-range"),
+                   metavar=("MIN", "MAX"), help="launch speeds, m/s (default 3 9; the "
+                                                "thesis's: 5.2 5.2)")
+    _add_scenario_options(p)
+    _add_batch_options(p, "catchbot_out/region", cluster=True)
+    p.set_defaults(func=cmd_region)
+
+
+def _add_grid_parser(sub) -> None:
+    p = sub.add_parser("grid", help="run the thesis's 30-throw grid (or any set of throws) in "
+                                    "parallel, with its table and figures",
+                       epilog=GRID_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    _throw_options(p)
+    g = p.add_argument_group("which throws")
+    g.add_argument("--nx", type=int, help="columns of a finer grid over --x-range")
+    g.add_argument("--nh", type=int, help="rows of a finer grid over --h-range")
+    g.add_argument("--x-range", nargs=2, type=_finite("--x-range"), metavar=("X0", "X1"),
+                   default=[0.0, 0.4], help="lateral extent of the grid (m, default 0 0.4)")
+    g.add_argument("--h-range", nargs=2, type=_finite("--h-range"), metavar=("H0", "H1"),
+                   default=[0.0, 0.35], help="height extent of the grid (m, default 0 0.35)")
+    g.add_argument("--throws", metavar="FILE",
+                   help="throws from a CSV or YAML file: columns (keys) test, x, h or test, px, "
+                        "py, pz, vx, vy, vz; test numbers unique (default: the row number)")
+    _add_scenario_options(p)
+    _add_batch_options(p, "catchbot_out/grid", cluster=True)
+    p.set_defaults(func=cmd_grid)
+
+
 def format_result(r) -> str:
     def vec(v):
         return "(" + ", ".join(f"{x:.3f}" for x in v) + ")" if v is not None else "-"
@@ -337,11 +501,19 @@ def format_result(r) -> str:
     return "\n".join(lines)
 
 
-def _add_batch_options(p: argparse.ArgumentParser, out: str) -> None:
-    """--out, --workers, --resume of a command that runs a batch of throws."""
-    p.add_argument("--out", default=out, help=f"output folder (default {out})")
-    p.add_argument("--workers", type=int, help="processes (default: one per core)")
-    p.add_argument("--resume", action="store_true", help="keep the throws already run")
+def _add_batch_options(p: argparse.ArgumentParser, out: str, cluster: bool = False) -> None:
+    """--out, --workers, --resume of a command that runs a batch of throws; with cluster,
+    --dask and --no-figures too."""
+    r = p.add_argument_group("running")
+    r.add_argument("--out", default=out, help=f"output folder (default {out})")
+    r.add_argument("--workers", type=int, help="processes (default: one per core)")
+    r.add_argument("--resume", action="store_true",
+                   help="keep the throws already in OUT/results.csv, run the rest (refused if "
+                        "OUT was made with another scenario or other throws)")
+    if cluster:
+        r.add_argument("--dask", metavar="ADDRESS", nargs="?", const="local",
+                       help="run on a dask.distributed cluster (ADDRESS, or a local one)")
+        r.add_argument("--no-figures", action="store_true", help="skip the figures")
 
 
 def _listed(values) -> str:
@@ -432,12 +604,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the plant's step in s (default 0.001); a quarter of it is run too")
     p.set_defaults(func=cmd_bounce)
 
-    try:
-        from catchbot.batch import add_grid_parser
-    except ImportError:  # pragma: no cover - the grid is optional while it is being written
-        pass
-    else:
-        add_grid_parser(sub, _add_scenario_options, _throw_options, _finite)
+    _add_grid_parser(sub)
+    _add_region_parser(sub)
     return parser
 
 

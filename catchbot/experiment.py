@@ -142,6 +142,10 @@ class CatchRun:
     p_WPalm: np.ndarray  # m (N, 3), the palm frame's origin
     p_WPalm_desired: np.ndarray  # m (N, 3), on the planned task path
     plan: object  # the CatchPlan (None when no catch was predicted)
+    # A camera's: every catch its filter predicted (PredictedCatch, oldest first), and when
+    # and where the ball really crossed the catch plane ((t s, p_W m), None if it did not).
+    predictions: tuple = ()
+    crossing: tuple | None = None
 
 
 def duration_for(scenario: Scenario, t_catch: float | None) -> float:
@@ -202,11 +206,14 @@ class OutcomeMonitor:
     Not before `earliest` (s: the release, or the thesis's 2.2 s when later). Then decided when
     the ball has been trapped in the bin (inside its walls, with too little energy to climb over
     the rim: the bin is fixed and contact only takes energy away) for `dwell` seconds, or lies on
-    the room's floor, or has been at rest (under `rest_speed`) for `dwell` seconds anywhere."""
+    the room's floor, or has been at rest (under `rest_speed`) for `dwell` seconds anywhere.
+    At any time, decided when `unreachable(root_context, p_WBall)` says the arm will never
+    follow a plan (the catch is unreachable, whatever the ball does next)."""
 
     def __init__(self, plant, ball, bin_geometry, floor_z: float, earliest: float,
-                 dwell: float = 0.1, rest_speed: float = 0.01):
+                 dwell: float = 0.1, rest_speed: float = 0.01, unreachable=None):
         self._plant, self._bin, self._floor_z = plant, bin_geometry, floor_z
+        self._unreachable = unreachable
         self._body = plant.GetBodyByName("ball", ball)
         self._earliest, self._dwell, self._rest_speed = earliest, dwell, rest_speed
         self._trapped_since = self._rest_since = None
@@ -225,6 +232,9 @@ class OutcomeMonitor:
             if trapped else None
         self._rest_since = (self._rest_since if self._rest_since is not None else t) \
             if resting else None
+        if self._unreachable is not None and self._unreachable(root_context, p):
+            self.decided_at = t
+            return EventStatus.ReachedTermination(None, "the catch is unreachable")
         if t < self._earliest:
             return EventStatus.DidNothing()
         on_floor = p[2] - BALL_RADIUS <= self._floor_z + 0.002
@@ -233,6 +243,24 @@ class OutcomeMonitor:
             self.decided_at = t
             return EventStatus.ReachedTermination(None, "the outcome is decided")
         return EventStatus.DidNothing()
+
+
+def _unreachable_test(built: CatchDiagram, scenario: Scenario):
+    """unreachable(root_context, p_WBall) for the OutcomeMonitor: the arm follows no plan and
+    never will. With the thesis's single exact measurement, once its plan has failed; with a
+    camera, which may still predict a reachable catch, once the ball is past the catch plane."""
+    source = built.trajectory_source
+    exact = scenario.sensing.mode == "exact"
+
+    def unreachable(root_context, p_WBall) -> bool:
+        record = source.record(source.GetMyContextFromRoot(root_context))
+        if record.following:
+            return False
+        if exact:
+            return record.plan is not None
+        return p_WBall[1] < CATCH_PLANE_Y - BALL_RADIUS
+
+    return unreachable
 
 
 def _nan_to_none(x):
@@ -265,7 +293,8 @@ def run_catch(scenario: Scenario, throw: Throw, meshcat=None, html: str | None =
     duration = duration_for(scenario, crossing.time)
     monitor = OutcomeMonitor(built.plant, built.ball, load_bin_geometry(scenario),
                              scenario.floor_z, max(scenario.min_duration_s,
-                                                   scenario.phases(crossing.time).open))
+                                                   scenario.phases(crossing.time).open),
+                             unreachable=_unreachable_test(built, scenario))
     simulator.set_monitor(monitor)
     if meshcat is not None:
         frame_camera(meshcat, throw, scenario.bin_position)
@@ -329,12 +358,13 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw: Throw, dura
     if catch is not None and t[0] <= catch.t <= t[-1]:
         p_then = np.array([np.interp(catch.t, t, p_ball[:, k]) for k in range(3)])
         prediction_error = 1e3 * float(np.linalg.norm(p_then - catch.p_W))
-    by_lead = None
+    by_lead, predictions = None, ()
     crossing = metrics.plane_crossing_point(t, p_ball, CATCH_PLANE_Y)
-    if (isinstance(built.predictor, BallFilter) and hold.impact_time is not None
-            and crossing is not None):
-        predictions = built.predictor.record(built.predictor.GetMyContextFromRoot(context))
-        by_lead = metrics.prediction_errors(predictions.history, hold.impact_time, crossing[1])
+    if isinstance(built.predictor, BallFilter):
+        predictions = built.predictor.record(
+            built.predictor.GetMyContextFromRoot(context)).history
+        if hold.impact_time is not None and crossing is not None:
+            by_lead = metrics.prediction_errors(predictions, hold.impact_time, crossing[1])
 
     t_catch = float(catch.t) if catch is not None else None
     release = scenario.phases(t_catch).release if t_catch is not None else None
@@ -404,7 +434,7 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw: Throw, dura
     p_palm_desired = X_desired[:, :3, 3] @ R_W_T.T
     q_desired = logs["desired_state"].data()[:6].T
     return CatchRun(result, t, dp, p_palm - p_palm_desired, de, dg, torque, closed, p_ball, q,
-                    q_desired, p_palm, p_palm_desired, plan)
+                    q_desired, p_palm, p_palm_desired, plan, predictions, crossing)
 
 
 def measure_palm_restitution(scenario: Scenario, speed: float = 5.0,

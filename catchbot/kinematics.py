@@ -60,6 +60,11 @@ DH_TABLE: tuple[DhRow, ...] = (
     DhRow(0.095, _deg(-90), 0.0, 0.0, joint=5),  # q6 Wrist; the last frame is the palm frame
 )
 
+#: m: no palm position is further than this from the shoulder (W's and T's origin): the sum of
+#: the DH rows' offsets (the triangle inequality along the chain). A point beyond it is out of
+#: reach whatever the joints; the planner says so without trying.
+MAX_REACH_M = float(sum(math.hypot(row.a, row.d) for row in DH_TABLE))
+
 JOINT_NAMES: tuple[str, ...] = ("shoulder_1", "shoulder_2", "shoulder_3", "elbow", "forearm",
                                 "wrist")
 NUM_JOINTS = 6

@@ -14,6 +14,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from catchbot.kinematics import (
     ARM_JOINT_LIMITS,
+    MAX_REACH_M,
     R_W_T,
     IkConfig,
     IkStatus,
@@ -334,6 +335,10 @@ def plan_catch(q_start: np.ndarray, t0: float, t_catch: float, p_WCatch, v_WCatc
     A re-plan during the flight passes the velocity the arm has and the first plan's drop (see
     CatchPlan.continuation: task rates and task components, or q' and q); by default both are
     those of a start at rest, the drop pose from the start's (the thesis's rule)."""
+    if float(np.linalg.norm(p_WCatch)) > MAX_REACH_M + ik.tolerance:
+        # Beyond any palm position: out of reach without an IK solve (the search costs seconds).
+        return _plan_joint_space(np.asarray(q_start, dtype=float), t0, t_catch, None,
+                                 math.inf, None, config, dt, start_velocity)
     x_start = pose_to_task(forward_kinematics(q_start))
     poses = [(float(roll), catch_pose(p_WCatch, v_WCatch, config.side_T, math.radians(roll)))
              for roll in config.catch_rolls_deg]

@@ -14,8 +14,36 @@ def _mark_events(ax, r):
             ax.axvline(t, color="k", ls=style, lw=0.8, label=label)
 
 
+def plot_prediction_error(run, path: Path) -> Path | None:
+    """A camera catch's figure: the error of each catch point its filter predicted (to where the
+    ball really crossed the catch plane) against the time left to the hand's first touch, with
+    the filter's own standard deviation of the point. None (nothing written) without a
+    filter's predictions, a crossing or a contact."""
+    r = run.result
+    if not run.predictions or run.crossing is None or r.impact_time_s is None:
+        return None
+    lead = np.array([r.impact_time_s - c.made_at for c in run.predictions])
+    error = np.array([1e3 * np.linalg.norm(c.p_W - run.crossing[1]) for c in run.predictions])
+    sigma = np.array([1e3 * c.sigma_m for c in run.predictions])
+    fig = Figure(figsize=(8, 4))
+    ax = fig.subplots()
+    ax.semilogy(lead, error, "o-", ms=3, lw=1, label="predicted catch point to the crossing")
+    ax.semilogy(lead, sigma, "k--", lw=1, label="the filter's standard deviation in the plane")
+    for t_lead in (0.5, 0.3, 0.1):
+        ax.axvline(t_lead, color="0.6", lw=0.8)
+    ax.axhline(10.0, color="r", lw=0.8, ls=":", label="10 mm")
+    ax.invert_xaxis()  # time runs left to right: the lead shrinks to the contact
+    ax.set(xlabel="time left to the hand's first touch (s)", ylabel="error (mm)",
+           title=f"The filter's predicted catch point, {r.replans} re-plans")
+    ax.legend(loc="upper right", fontsize=8)
+    ax.grid(alpha=0.3, which="both")
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    return Path(path)
+
+
 def plot_catch(run, out_dir: Path) -> list[Path]:
-    """Writes position_error.png, orientation_error.png, torques.png and torques_catch.png."""
+    """Writes position_error.png, orientation_error.png, torques.png and torques_catch.png,
+    and for a camera's catch prediction_error.png."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     r, t = run.result, run.t
@@ -71,4 +99,99 @@ def plot_catch(run, out_dir: Path) -> list[Path]:
                           f"(cf. Figs. {fig_no})")
         written.append(out_dir / f"{name}.png")
         fig.savefig(written[-1], dpi=110, bbox_inches="tight")
+    prediction = plot_prediction_error(run, out_dir / "prediction_error.png")
+    if prediction is not None:
+        written.append(prediction)
     return written
+
+
+def _rate_grid(ax, x, y, caught, x_edges, y_edges, min_throws):
+    """Catch rate in the bins (x_edges x y_edges): cells with fewer than min_throws throws
+    left blank. Returns the image."""
+    n, _, _ = np.histogram2d(x, y, [x_edges, y_edges])
+    c, _, _ = np.histogram2d(x, y, [x_edges, y_edges], weights=caught.astype(float))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        rate = np.where(n >= min_throws, c / n, np.nan)
+    return ax.pcolormesh(x_edges, y_edges, rate.T, cmap="RdYlGn", vmin=0.0, vmax=1.0)
+
+
+def _edges(values, step):
+    low, high = np.floor(values.min() / step) * step, np.ceil(values.max() / step) * step
+    return np.arange(low, high + step / 2, step) if high > low else np.array([low, low + step])
+
+
+def plot_region(region, out_dir: Path) -> list[Path]:
+    """The maps of a catchbot region run (a catchbot.region.RegionMap): region_front.png (the
+    catch rate over where the ball crosses the catch plane, the thesis's window drawn),
+    region_top.png (over the launch point, seen from above), region_speed_elevation.png and
+    region_failures.png (where the throws not caught cross the plane, by verdict)."""
+    out_dir = Path(out_dir)
+    rows = [r for r in region.rows if r.get("cross_x_m") not in (None, "")
+            and r.get("verdict") not in (None, "", "invalid_throw")]
+    if not rows:
+        return []
+
+    def column(name):
+        return np.array([float(r[name]) for r in rows])
+
+    caught = np.array([r.get("caught") == "True" for r in rows])
+    x, h = column("cross_x_m"), column("cross_h_m")
+    written = []
+
+    def rate_figure(name, u, v, steps, size, decorate):
+        fig = Figure(figsize=size)
+        ax = fig.subplots()
+        image = _rate_grid(ax, u, v, caught, _edges(u, steps[0]), _edges(v, steps[1]),
+                           region.min_throws)
+        fig.colorbar(image, ax=ax, label="catch rate")
+        decorate(ax)
+        written.append(out_dir / name)
+        fig.savefig(written[-1], dpi=110, bbox_inches="tight")
+
+    def front(ax):
+        ax.add_patch(matplotlib_rectangle((0.0, 0.0), 0.4, 0.35))
+        ax.plot(0.0, 0.0, "k+", ms=10)
+        ax.set(xlabel="x_W where the ball crosses the catch plane (m)", ylabel="z_W (m)",
+               aspect="equal",
+               title=f"Catch rate on the plane y_W = 0.35 m ({len(rows)} throws; "
+                     f"{region.area_m2():.2f} m$^2$ at >= 95 %)\n"
+                     f"{region.cell_m:g} m cells of {region.min_throws}+ throws; dashed: the "
+                     f"thesis's window; +: below the shoulder")
+
+    def top(ax):
+        ax.plot(0.0, 0.0, "k^", ms=8, label="the shoulder")
+        ax.axhline(0.35, color="k", ls="--", lw=0.8, label="the catch plane")
+        ax.set(xlabel="x_W of the launch point (m)", ylabel="y_W (m)", aspect="equal",
+               title="Catch rate over the launch point, from above (0.25 m cells)")
+        ax.legend(fontsize=8, loc="lower right")
+
+    def speed_elevation(ax):
+        ax.set(xlabel="launch speed (m/s)", ylabel="launch elevation (deg)",
+               title="Catch rate over speed and elevation (0.5 m/s x 5 deg cells)")
+
+    rate_figure("region_front.png", x, h, (region.cell_m, region.cell_m), (7, 6), front)
+    rate_figure("region_top.png", column("launch_x_m"), column("launch_y_m"), (0.25, 0.25),
+                (7, 6), top)
+    rate_figure("region_speed_elevation.png", column("speed_m_s"), column("elevation_deg"),
+                (0.5, 5.0), (7, 5), speed_elevation)
+
+    fig = Figure(figsize=(7, 6))
+    ax = fig.subplots()
+    ax.scatter(x[caught], h[caught], s=4, color="0.8", label=f"caught ({caught.sum()})")
+    verdicts = sorted({r.get("verdict") for r, c in zip(rows, caught) if not c})
+    for verdict in verdicts:
+        sel = np.array([r.get("verdict") == verdict for r in rows]) & ~caught
+        ax.scatter(x[sel], h[sel], s=6, label=f"{verdict} ({sel.sum()})")
+    ax.add_patch(matplotlib_rectangle((0.0, 0.0), 0.4, 0.35))
+    ax.set(xlabel="x_W where the ball crosses the catch plane (m)", ylabel="z_W (m)",
+           aspect="equal", title="Where the throws not caught cross the plane, by verdict")
+    ax.legend(fontsize=8, loc="upper right", markerscale=2)
+    written.append(out_dir / "region_failures.png")
+    fig.savefig(written[-1], dpi=110, bbox_inches="tight")
+    return written
+
+
+def matplotlib_rectangle(corner, width, height):
+    from matplotlib.patches import Rectangle
+
+    return Rectangle(corner, width, height, fill=False, ls="--", lw=1.2, color="k")

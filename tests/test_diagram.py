@@ -98,11 +98,6 @@ def test_the_ball_bounces_off_the_padded_palm_as_the_pads_law_says(model):
     assert abs(e_fine - law) < (0.05 if model == "point" else 0.1), (e_fine, law)
 
 
-@pytest.fixture(scope="module")
-def centre_catch():
-    return run_catch(load_scenario(), Throw.at_target(0.2, 0.14))
-
-
 def test_grid_centre_is_caught_and_dropped_in_the_bin(centre_catch):
     r = centre_catch.result
     assert r.verdict == "caught" and r.caught and r.in_bin
@@ -162,6 +157,18 @@ def test_a_ball_out_of_reach_is_unreachable_and_the_arm_stays_home():
     assert run.result.verdict == "unreachable"
     assert run.result.max_position_error_mm < 5.0  # it held the home pose
     assert "out of the arm's reach" in run.result.note
+    # Decided at the first step: the single exact measurement's plan failed for good.
+    assert run.result.outcome_decided_s <= 0.002 and run.result.sim_time_s <= 0.002
+
+
+def test_a_camera_decides_unreachable_once_the_ball_is_past_the_plane():
+    """A camera may still predict a reachable catch until the ball passes the plane; then the
+    run ends (not 2.4 s later), and a catch out of reach is tried again only when it moves."""
+    run = run_catch(load_scenario("Camera"), Throw.at_target(1.5, 0.0))
+    r = run.result
+    assert r.verdict == "unreachable" and r.first_touch is None
+    crossing_t = run.crossing[0] if run.crossing else None
+    assert crossing_t is not None and crossing_t < r.outcome_decided_s < crossing_t + 0.05
 
 
 def test_hold_check_looks_in_every_direction():

@@ -167,3 +167,15 @@ def test_the_human_joint_ranges_are_the_clinical_angles_they_claim():
     q = np.array(Q_HOME)
     q[5] = WIDE_JOINT_LIMITS.lower[5]
     assert anatomical_angles(q)["wrist_extension"] > 150.0
+
+
+def test_no_palm_position_is_beyond_max_reach():
+    """MAX_REACH_M (the DH offsets' sum) bounds every palm position, and is not loose by much:
+    20,000 configurations over the wide ranges reach within 10 % of it."""
+    from catchbot.kinematics import MAX_REACH_M
+
+    rng = np.random.default_rng(0)
+    lower, upper = np.asarray(WIDE_JOINT_LIMITS.lower), np.asarray(WIDE_JOINT_LIMITS.upper)
+    reach = max(np.linalg.norm(forward_kinematics(lower + rng.uniform(size=6) * (upper - lower))
+                               [:3, 3]) for _ in range(20_000))
+    assert 0.9 * MAX_REACH_M < reach <= MAX_REACH_M

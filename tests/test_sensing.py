@@ -92,18 +92,15 @@ def test_the_filter_on_a_camera_predicts_the_catch_of_a_ball_in_air():
     assert 0.0 < catch.sigma_m < 0.010 and catch.estimate is not None
 
 
-def test_a_camera_catch_in_air_is_caught_with_re_plans():
-    from catchbot.experiment import Throw, run_catch
-    from catchbot.scenario import load_scenario
-
-    r = run_catch(load_scenario("Camera"), Throw.at_target(0.2, 0.14)).result
+def test_a_camera_catch_in_air_is_caught_with_re_plans(camera_catch):
+    r = camera_catch.result
     assert r.verdict == "caught" and r.first_touch == "palm"
     assert r.replans > 0
     # The plan the arm last followed put the palm where the ball in air arrives, not where a
     # vacuum would have it (2.8 cm higher).
     assert abs(r.catch_point_m[2] - (0.14 - 0.028)) < 0.01
     # Measured: the last plan's catch point 3.7 mm from the ball then (re-plans wait for 5 mm);
-    # the filter's prediction 11.4 / 0.9 / 0.7 mm off 0.5 / 0.3 / 0.1 s before the contact.
+    # the filter's prediction 3.9 / 2.2 / 0.9 mm off 0.5 / 0.3 / 0.1 s before the contact.
     assert r.catch_prediction_error_mm < 10.0
     errors = r.prediction_error_by_lead_mm
     assert set(errors) == {"0.5", "0.3", "0.1"} and errors["0.3"] < 10.0
@@ -132,3 +129,30 @@ def test_each_throw_draws_its_own_noise_from_the_scenario_seed():
     centre, side = Throw.at_target(0.2, 0.14), Throw.at_target(0.1, 0.14)
     assert throw_seed(0, centre) == throw_seed(0, Throw.at_target(0.2, 0.14))
     assert len({throw_seed(0, centre), throw_seed(1, centre), throw_seed(0, side)}) == 3
+
+
+def test_the_filter_waits_for_a_sure_catch_and_its_deviation_shrinks(camera_catch):
+    """The first catch handed on has a deviation of at most the scenario's 20 mm; the
+    deviations shrink as measurements come in; and the error 0.1 s before the contact is
+    within three of the filter's deviations then (a filter that believes itself)."""
+    predictions = camera_catch.predictions
+    assert len(predictions) > 20
+    sigma = np.array([c.sigma_m for c in predictions])
+    assert sigma[0] <= 0.020 and sigma[-1] < 0.25 * sigma[0]
+    assert np.all(np.diff(sigma) < 1e-4)  # every fused measurement adds information
+    t_contact, (_, crossing) = camera_catch.result.impact_time_s, camera_catch.crossing
+    late = [c for c in predictions if c.made_at <= t_contact - 0.1][-1]
+    assert np.linalg.norm(late.p_W - crossing) < 3.0 * late.sigma_m
+    assert all(c.estimate is not None and c.made_at >= c.estimate.t for c in predictions)
+
+
+def test_a_camera_catch_has_its_prediction_figure_and_an_exact_one_none(camera_catch,
+                                                                         centre_catch,
+                                                                         tmp_path):
+    from catchbot.plots import plot_catch
+
+    written = {p.name for p in plot_catch(camera_catch, tmp_path / "camera")}
+    assert "prediction_error.png" in written
+    assert (tmp_path / "camera" / "prediction_error.png").stat().st_size > 10_000
+    written = {p.name for p in plot_catch(centre_catch, tmp_path / "exact")}
+    assert "prediction_error.png" not in written and "position_error.png" in written

@@ -51,11 +51,6 @@ def test_free_flight_is_the_predicted_parabola_at_every_step(time_step):
     assert z_expected - z == pytest.approx(9.81 * time_step * context2.get_time() / 2, rel=0.05)
 
 
-@pytest.fixture(scope="module")
-def centre_catch():
-    return run_catch(load_scenario(), Throw.at_target(0.2, 0.14))
-
-
 def test_a_held_ball_lies_well_inside_the_hold_region(centre_catch):
     """The region is not tuned to the edge of what a caught ball does: 10 mm inside it."""
     run, r = centre_catch, centre_catch.result

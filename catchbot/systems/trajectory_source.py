@@ -12,6 +12,10 @@ from catchbot.planning import CatchPlan, PlanConfig, plan_catch, replan_joint_sp
 from catchbot.prediction import PredictedCatch
 from catchbot.scenario import CatchPhases, Scenario
 
+#: After a plan that found no path, a re-measured catch is tried again only once it has moved
+#: by more than this many re-plan tolerances from the failed one.
+RETRY_AFTER_FAILURE = 4.0
+
 
 @dataclasses.dataclass
 class PlanRecord:
@@ -54,7 +58,8 @@ class CatchTrajectorySource(LeafSystem):
     The plan is made in a periodic update every ``period`` seconds, but only when the catch
     input changed: once, for the thesis's single measurement; again whenever a re-measured
     catch moves by more than replan_tolerance_m, starting from where the current plan is. A
-    re-plan that finds no path leaves the current plan in place."""
+    re-plan that finds no path leaves the current plan in place; after a first plan that
+    found none, a catch is tried again once it has moved by RETRY_AFTER_FAILURE tolerances."""
 
     def __init__(self, q_start, plan_config: PlanConfig = PlanConfig(),
                  ik_config: IkConfig = IkConfig(), period: float = 1e-3,
@@ -95,6 +100,11 @@ class CatchTrajectorySource(LeafSystem):
         if catch.t <= t + self._period:
             return EventStatus.DidNothing()  # too late to move the catch
         q0, start_velocity, drop, config = self._q_start, None, None, self._plan_config
+        if (record.plan is not None and not record.following and self._replan_tolerance > 0.0
+                and catch.moved_from(record.catch) <= RETRY_AFTER_FAILURE * self._replan_tolerance):
+            # The last catch was out of reach; one so near it is too (a failing search costs
+            # seconds: retried at every prediction, an unreachable throw cost 113 s).
+            return EventStatus.DidNothing()
         if record.following:
             if (self._replan_tolerance > 0.0
                     and catch.moved_from(record.catch) <= self._replan_tolerance):

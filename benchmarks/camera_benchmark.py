@@ -1,0 +1,49 @@
+"""Benchmark a camera's catch against a perfect-sensing catch of the same throw, in one run: wall
+time of each (best of --repeat, the runs interleaved so that a busy machine slows both alike),
+real-time factors and the ratio. Prints figures; asserts nothing (these machines are shared and
+noisy). The issue's goal: a noisy catch costs at most 1.5 times a perfect-sensing one.
+
+    python benchmarks/camera_benchmark.py [--target 0.2 0.14] [--repeat 3] [--seed 0]
+
+perfect: the Defaults scenario (the thesis's single exact measurement, one plan, no air);
+camera: the Camera scenario (air drag; 100 Hz, 30 ms, 5 mm; the filter, re-plans); and the
+camera without noise, which isolates the cost of the filter and the sensing systems.
+"""
+
+import argparse
+
+from catchbot.experiment import Throw, run_catch
+from catchbot.scenario import load_scenario
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--target", nargs=2, type=float, default=[0.2, 0.14])
+    parser.add_argument("--repeat", type=int, default=3, help="runs of each; the best counts")
+    parser.add_argument("--seed", type=int, default=0, help="the camera scenario's seed")
+    args = parser.parse_args()
+    throw = Throw.at_target(*args.target)
+
+    scenarios = {"perfect": load_scenario(), "camera": load_scenario("Camera"),
+                 "camera, no noise": load_scenario("Camera")}
+    scenarios["camera"].random_seed = scenarios["camera, no noise"].random_seed = args.seed
+    scenarios["camera, no noise"].sensing.noise_m = 0.0
+    best, results = {}, {}
+    run_catch(scenarios["perfect"], throw)  # warm-up: imports, the clearance model, IK seeds
+    for _ in range(args.repeat):
+        for name, scenario in scenarios.items():
+            r = run_catch(scenario, throw).result
+            best[name] = min(best.get(name, float("inf")), r.wall_time_s)
+            results[name] = r
+
+    print(f"throw at target {args.target}; best of {args.repeat} interleaved runs each")
+    print(f"{'sensing':18s} {'sim s':>6s} {'wall s':>7s} {'RTF':>5s} {'ratio':>6s} "
+          f"{'re-plans':>8s}  verdict")
+    for name, r in results.items():
+        print(f"{name:18s} {r.sim_time_s:6.2f} {best[name]:7.2f} "
+              f"{r.sim_time_s / best[name]:5.2f} {best[name] / best['perfect']:6.2f} "
+              f"{r.replans:8d}  {r.verdict}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,200 @@
+"""Where can the arm catch? Throws drawn from a stated distribution, each simulated in full
+(catchbot.batch.run_batch: parallel, resumable, crash-safe, on a process pool or a dask
+cluster), and maps of the catch rate over where the ball crosses the catch plane, over the
+launch point, and over speed and elevation (catchbot region).
+
+The distribution (ThrowDistribution): a launch point 2-4 m in front of the shoulder, up to 1 m
+to either side, from the hip (0.5 m below the shoulder) to above the head (0.5 m above it); a
+speed of 3-9 m/s; aimed (in a vacuum, on the low arc) at a point of the catch plane drawn from
+a window larger than the arm's reach on every side, so that the edge of the region shows.
+Throw i is drawn from numpy's generator seeded with (seed, i): the same seed gives the same
+throws, and a larger map begins with a smaller one's throws."""
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+
+from catchbot.ballistics import CATCH_PLANE_Y, GRAVITY
+
+CELL_M = 0.1  # m: the side of a map cell on the catch plane
+MIN_CELL_THROWS = 5  # a cell's rate is reported from this many throws on
+AREA_RATE = 0.95  # area_m2_at_95: the cells whose rate is at least this
+
+
+@dataclasses.dataclass
+class ThrowDistribution:
+    """Ranges (min, max) of the uniform draws, in W (m, m/s): the launch point, the speed, and
+    the aim point (x, h) on the catch plane y_W = 0.35 m."""
+
+    launch_x_m: tuple[float, float] = (-1.0, 1.0)
+    launch_y_m: tuple[float, float] = (2.0, 4.0)
+    launch_z_m: tuple[float, float] = (-0.5, 0.5)
+    speed_m_s: tuple[float, float] = (3.0, 9.0)
+    aim_x_m: tuple[float, float] = (-0.5, 0.9)
+    aim_h_m: tuple[float, float] = (-0.7, 0.7)
+
+    def validate(self) -> None:
+        for field in dataclasses.fields(self):
+            low, high = getattr(self, field.name)
+            if not (math.isfinite(low) and math.isfinite(high) and low <= high):
+                raise ValueError(f"{field.name} must be a finite range (min <= max), got "
+                                 f"{low}, {high}")
+        if self.speed_m_s[0] <= 0.0:
+            raise ValueError(f"speed_m_s must be positive, got {self.speed_m_s}")
+        if self.launch_y_m[0] <= CATCH_PLANE_Y:
+            raise ValueError(f"launch_y_m must be in front of the catch plane (> "
+                             f"{CATCH_PLANE_Y} m), got {self.launch_y_m}")
+
+    def draw(self, seed: int, i: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Throw i: (p0, v0, aim) with aim = (x, h) on the plane. A draw whose speed cannot
+        reach its aim point is drawn again (from the same generator)."""
+        rng = np.random.default_rng([int(seed), int(i)])
+        for _ in range(1000):
+            p0 = np.array([rng.uniform(*self.launch_x_m), rng.uniform(*self.launch_y_m),
+                           rng.uniform(*self.launch_z_m)])
+            speed = rng.uniform(*self.speed_m_s)
+            aim = np.array([rng.uniform(*self.aim_x_m), rng.uniform(*self.aim_h_m)])
+            v0 = aimed_velocity(p0, np.array([aim[0], CATCH_PLANE_Y, aim[1]]), speed)
+            if v0 is not None:
+                return p0, v0, aim
+        raise ValueError("no throw of the distribution reaches its aim point")  # pragma: no cover
+
+
+def aimed_velocity(p0, target, speed: float, g: float = GRAVITY) -> np.ndarray | None:
+    """The launch velocity of the given speed whose vacuum parabola from p0 passes through
+    target (m, W), on the low arc; None when the speed cannot reach it."""
+    d = np.asarray(target, dtype=float) - np.asarray(p0, dtype=float)
+    horizontal = math.hypot(d[0], d[1])
+    v2 = speed * speed
+    disc = v2 * v2 - g * (g * horizontal * horizontal + 2.0 * d[2] * v2)
+    if disc < 0.0 or horizontal == 0.0:
+        return None
+    elevation = math.atan2(v2 - math.sqrt(disc), g * horizontal)
+    direction = d[:2] / horizontal
+    return speed * np.array([math.cos(elevation) * direction[0],
+                             math.cos(elevation) * direction[1], math.sin(elevation)])
+
+
+def region_throws(n: int, seed: int, distribution: ThrowDistribution = ThrowDistribution()):
+    """n BatchThrows, test i + 1 for throw i of the distribution; their target is the aim."""
+    from catchbot.batch import BatchThrow
+    from catchbot.experiment import Throw
+
+    out = []
+    for i in range(n):
+        p0, v0, aim = distribution.draw(seed, i)
+        out.append(BatchThrow(i + 1, Throw(p0.tolist(), v0.tolist(), aim.tolist())))
+    return out
+
+
+def crossing(p0, v0, k: float) -> tuple[float, np.ndarray] | None:
+    """(t s, p_W m) where the ball's flight (quadratic drag k 1/m, 0: a vacuum) crosses the
+    catch plane, or None when it does not within 3 s."""
+    from catchbot.estimation import BallEstimate, FlightModel, predicted_crossing
+
+    est = BallEstimate(0.0, np.concatenate([p0, v0]).astype(float), np.zeros((6, 6)))
+    try:
+        t, p, _ = predicted_crossing(est, FlightModel(k=k), CATCH_PLANE_Y)
+    except ValueError:
+        return None
+    return t, p
+
+
+def region_rows(rows: list[dict], throws, k: float) -> list[dict]:
+    """results.csv's rows with each throw's launch speed (m/s), elevation and azimuth (deg),
+    and where it crosses the catch plane (the scenario's air: k, 1/m): region.csv's rows."""
+    by_test = {t.test: t.throw for t in throws}
+    out = []
+    for row in rows:
+        throw = by_test.get(int(row["test"]))
+        extra = {}
+        if throw is not None:
+            p0, v0 = np.asarray(throw.p_WBall), np.asarray(throw.v_WBall)
+            speed = float(np.linalg.norm(v0))
+            extra = {"speed_m_s": speed,
+                     "elevation_deg": math.degrees(math.asin(v0[2] / speed)),
+                     "azimuth_deg": math.degrees(math.atan2(v0[0], -v0[1])),
+                     "launch_x_m": p0[0], "launch_y_m": p0[1], "launch_z_m": p0[2]}
+            c = crossing(p0, v0, k)
+            if c is not None:
+                extra.update(cross_t_s=c[0], cross_x_m=c[1][0], cross_h_m=c[1][2])
+        out.append({**row, **{key: f"{value:.6g}" for key, value in extra.items()}})
+    return out
+
+
+@dataclasses.dataclass
+class RegionMap:
+    """The catch rate in CELL_M cells of the catch plane, from region.csv's rows."""
+
+    rows: list[dict]
+    cell_m: float = CELL_M
+    min_throws: int = MIN_CELL_THROWS
+
+    def points(self) -> tuple[np.ndarray, np.ndarray]:
+        """(crossing points (n, 2) x, h; caught (n,) bool) of the rows that cross the plane."""
+        rows = [r for r in self.rows if r.get("cross_x_m") not in (None, "")]
+        xy = np.array([[float(r["cross_x_m"]), float(r["cross_h_m"])] for r in rows])
+        return xy.reshape(-1, 2), np.array([r.get("caught") == "True" for r in rows])
+
+    def cells(self) -> dict[tuple[int, int], tuple[int, int]]:
+        """(i, j) -> (throws, caught), cell (i, j) covering [i, i + 1) x [j, j + 1) cells."""
+        xy, caught = self.points()
+        out: dict[tuple[int, int], list[int]] = {}
+        for (x, h), c in zip(xy, caught):
+            key = (math.floor(x / self.cell_m), math.floor(h / self.cell_m))
+            n = out.setdefault(key, [0, 0])
+            n[0] += 1
+            n[1] += int(c)
+        return {k: (n, c) for k, (n, c) in out.items()}
+
+    def area_m2(self, rate: float = AREA_RATE) -> float:
+        """m^2 of the cells with at least min_throws throws and a catch rate of at least rate."""
+        good = [k for k, (n, c) in self.cells().items()
+                if n >= self.min_throws and c >= rate * n]
+        return len(good) * self.cell_m ** 2
+
+    def summary(self, wall_time_s: float | None = None) -> dict:
+        simulated = [r for r in self.rows if r.get("verdict") not in (None, "", "invalid_throw")]
+        caught = sum(r.get("caught") == "True" for r in simulated)
+        verdicts: dict[str, int] = {}
+        for r in self.rows:
+            verdict = r.get("verdict") or "error"
+            verdicts[verdict] = verdicts.get(verdict, 0) + 1
+        cells = self.cells()
+        return {
+            "throws": len(self.rows), "simulated": len(simulated), "caught": caught,
+            "catch_rate": caught / len(simulated) if simulated else math.nan,
+            "area_m2_at_95": self.area_m2(),
+            "cell_m": self.cell_m, "min_cell_throws": self.min_throws,
+            "cells_reported": sum(n >= self.min_throws for n, _ in cells.values()),
+            "verdicts": dict(sorted(verdicts.items())),
+            "wall_time_s": wall_time_s,
+        }
+
+
+def write_region(rows: list[dict], out_dir: Path, wall_time_s: float | None = None,
+                 figures: bool = True) -> dict:
+    """region.csv, summary.json and (figures) the maps; returns the summary."""
+    import csv
+    import json
+
+    out_dir = Path(out_dir)
+    columns = list(dict.fromkeys(key for row in rows for key in row))
+    with (out_dir / "region.csv").open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=columns)
+        writer.writeheader()
+        writer.writerows(rows)
+    region = RegionMap(rows)
+    summary = region.summary(wall_time_s)
+    (out_dir / "summary.json").write_text(json.dumps(summary, indent=1, allow_nan=True) + "\n")
+    if figures:
+        from catchbot.plots import plot_region
+
+        summary["figures"] = [p.name for p in plot_region(region, out_dir)]
+    return summary
+
+
+__all__ = ["AREA_RATE", "CELL_M", "MIN_CELL_THROWS", "RegionMap", "ThrowDistribution",
+           "aimed_velocity", "crossing", "region_rows", "region_throws", "write_region"]

@@ -1,0 +1,142 @@
+"""The catchable-region map: its throw distribution against the ballistics it aims by, the map's
+arithmetic on rows made by hand, and a small map run on a process pool and on a local dask
+cluster (the same rows)."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from catchbot.ballistics import CATCH_PLANE_Y, plane_crossing
+from catchbot.region import (
+    RegionMap,
+    ThrowDistribution,
+    aimed_velocity,
+    crossing,
+    region_rows,
+    region_throws,
+)
+
+
+def test_an_aimed_throw_crosses_the_plane_at_its_aim_in_a_vacuum():
+    p0 = np.array([0.3, 3.0, -0.2])
+    for target in ([0.1, CATCH_PLANE_Y, 0.2], [-0.4, CATCH_PLANE_Y, -0.5]):
+        v0 = aimed_velocity(p0, target, 6.0)
+        assert np.linalg.norm(v0) == pytest.approx(6.0)
+        c = plane_crossing(p0, v0)  # the closed-form parabola, not the aiming formula
+        np.testing.assert_allclose(c.p_WBall, target, atol=1e-9)
+    assert aimed_velocity(p0, [0.1, CATCH_PLANE_Y, 0.2], 2.0) is None  # 2 m/s cannot get there
+
+
+def test_the_throws_are_drawn_from_the_stated_ranges_and_repeat_with_the_seed():
+    d = ThrowDistribution()
+    throws = region_throws(200, seed=3, distribution=d)
+    p0 = np.array([t.throw.p_WBall for t in throws])
+    v0 = np.array([t.throw.v_WBall for t in throws])
+    aim = np.array([t.throw.target for t in throws])
+    for k, (low, high) in enumerate((d.launch_x_m, d.launch_y_m, d.launch_z_m)):
+        assert low <= p0[:, k].min() and p0[:, k].max() <= high
+        assert p0[:, k].max() - p0[:, k].min() > 0.8 * (high - low)  # spread over the range
+    speed = np.linalg.norm(v0, axis=1)
+    assert d.speed_m_s[0] <= speed.min() and speed.max() <= d.speed_m_s[1]
+    assert d.aim_x_m[0] <= aim[:, 0].min() and aim[:, 1].max() <= d.aim_h_m[1]
+    again = region_throws(50, seed=3, distribution=d)  # a smaller map: the same first throws
+    assert [t.throw.p_WBall for t in again] == [t.throw.p_WBall for t in throws[:50]]
+    other = region_throws(50, seed=4, distribution=d)
+    assert [t.throw.p_WBall for t in other] != [t.throw.p_WBall for t in throws[:50]]
+
+
+def test_a_distribution_that_makes_no_sense_is_refused():
+    with pytest.raises(ValueError, match="speed_m_s"):
+        ThrowDistribution(speed_m_s=(9.0, 3.0)).validate()
+    with pytest.raises(ValueError, match="in front of the catch plane"):
+        ThrowDistribution(launch_y_m=(0.1, 4.0)).validate()
+
+
+def test_the_crossing_with_drag_is_lower_and_later_than_in_a_vacuum():
+    p0, v0 = np.array([0.2, 3.1, 0.14]), np.array([0.0, -3.677, 3.677])
+    t0, p_vacuum = crossing(p0, v0, 0.0)
+    t1, p_air = crossing(p0, v0, 0.0046)
+    c = plane_crossing(p0, v0)
+    assert t0 == pytest.approx(c.time, abs=1e-9)
+    np.testing.assert_allclose(p_vacuum, c.p_WBall, atol=1e-9)
+    assert t1 > t0 and p_air[2] < p_vacuum[2] - 0.01
+    assert crossing(p0, -v0, 0.0) is None  # thrown away from the plane
+
+
+def _rows(cells):
+    """Rows of a map: {(x, h): (throws, caught)} with the throws at the cell's centre."""
+    rows = []
+    for (x, h), (n, c) in cells.items():
+        rows += [{"test": str(len(rows) + k + 1), "verdict": "caught" if k < c else "missed",
+                  "caught": str(k < c), "cross_x_m": str(x), "cross_h_m": str(h)}
+                 for k in range(n)]
+    return rows
+
+
+def test_the_area_counts_the_cells_caught_at_95_percent_from_five_throws_on():
+    rows = _rows({(0.05, 0.05): (5, 5), (0.15, 0.05): (20, 19), (0.25, 0.05): (20, 18),
+                  (0.05, 0.15): (4, 4), (0.15, 0.15): (5, 4)})
+    region = RegionMap(rows)
+    assert region.area_m2() == pytest.approx(2 * 0.01)  # the 5/5 and the 19/20 cells
+    summary = region.summary(wall_time_s=1.0)
+    assert summary["throws"] == 54 and summary["caught"] == 50
+    assert summary["catch_rate"] == pytest.approx(50 / 54)
+    assert summary["cells_reported"] == 4 and summary["verdicts"] == {"caught": 50, "missed": 4}
+
+
+def test_region_rows_add_the_launch_and_the_crossing():
+    throws = region_throws(3, seed=0)
+    rows = [{"test": str(t.test), "verdict": "caught", "caught": "True"} for t in throws]
+    out = region_rows(rows, throws, k=0.0)
+    for row, t in zip(out, throws):
+        c = plane_crossing(t.throw.p_WBall, t.throw.v_WBall)
+        assert float(row["cross_x_m"]) == pytest.approx(c.p_WBall[0], abs=1e-5)
+        assert float(row["cross_h_m"]) == pytest.approx(c.p_WBall[2], abs=1e-5)
+        assert float(row["speed_m_s"]) == pytest.approx(np.linalg.norm(t.throw.v_WBall),
+                                                        rel=1e-5)
+        # The aim is where the vacuum parabola crosses.
+        assert float(row["cross_x_m"]) == pytest.approx(t.throw.target[0], abs=1e-5)
+
+
+@pytest.fixture(scope="module")
+def small_map(tmp_path_factory):
+    """Four throws of the default map on two processes, with its files."""
+    from catchbot.cli import main
+
+    out = tmp_path_factory.mktemp("region")
+    status = main(["region", "--throws", "4", "--workers", "2", "--out", str(out)])
+    return status, out
+
+
+def test_a_small_map_writes_its_table_summary_and_figures(small_map):
+    status, out = small_map
+    assert status == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["throws"] == 4 and summary["simulated"] + summary["verdicts"].get(
+        "invalid_throw", 0) == 4
+    assert 0.0 <= summary["catch_rate"] <= 1.0 and math.isfinite(summary["wall_time_s"])
+    lines = (out / "region.csv").read_text().splitlines()
+    assert len(lines) == 5 and "cross_x_m" in lines[0] and "verdict" in lines[0]
+    for name in ("region_front.png", "region_top.png", "region_speed_elevation.png",
+                 "region_failures.png"):
+        assert (out / name).stat().st_size > 10_000, name
+
+
+def test_a_map_on_a_local_dask_cluster_equals_the_process_pools(small_map, tmp_path):
+    pytest.importorskip("dask.distributed")
+    import csv
+
+    from catchbot.cli import main
+
+    _, pool_out = small_map
+    assert main(["region", "--throws", "4", "--workers", "2", "--dask", "--no-figures",
+                 "--out", str(tmp_path)]) == 0
+
+    def rows(folder):
+        with (folder / "region.csv").open() as f:
+            return {r["test"]: {k: v for k, v in r.items() if k != "wall_time_s"}
+                    for r in csv.DictReader(f)}
+
+    assert rows(tmp_path) == rows(pool_out)
