@@ -48,7 +48,16 @@ from catchbot.systems import (
     GraspSequencer,
 )
 
-MODELS_DIR = Path(__file__).resolve().parents[1] / "sdf"
+
+def _models_dir() -> Path:
+    """The models' folder: the installed package data of catchbot.models (sdf/ of the
+    repository in an editable install)."""
+    from importlib.resources import files
+
+    return Path(str(files("catchbot.models")))
+
+
+MODELS_DIR = _models_dir()
 
 
 def load_bin_geometry(scenario: Scenario) -> BinGeometry:
@@ -70,8 +79,8 @@ def model_path(name: str) -> str:
     """Absolute path of a model in sdf/ (e.g. "catchbot_arm.sdf")."""
     path = MODELS_DIR / name
     if not path.exists():
-        raise FileNotFoundError(f"model {path} not found (is catchbot installed from its "
-                                f"repository, `pip install -e .`?)")
+        raise FileNotFoundError(f"model {path} not found (catchbot's package data "
+                                f"catchbot.models: reinstall with `pip install .`)")
     return str(path)
 
 

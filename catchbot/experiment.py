@@ -333,8 +333,7 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw: Throw, dura
     elif planned:
         # The task path; where the IK failed on the way to the drop, the arm holds the last
         # solution, and so does the desired pose.
-        t_end = plan.joints.times[-1]
-        X_desired = np.array([plan.X_TP(min(ti, t_end)) for ti in t])
+        X_desired = plan.X_TP_at(np.minimum(t, plan.joints.times[-1]))
     else:  # the arm holds its start pose
         X_desired = np.repeat(X_actual[:1], len(t), axis=0)
     dp, de, dg = metrics.tracking_errors(X_actual, X_desired)

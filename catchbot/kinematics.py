@@ -147,6 +147,20 @@ def forward_kinematics(q: np.ndarray) -> np.ndarray:
     return _joint_frames(q)[1]
 
 
+def forward_kinematics_batch(q: np.ndarray) -> np.ndarray:
+    """X_TP (N, 4, 4) for joint positions q (N, 6): forward_kinematics of each row, the products
+    done on all rows at once (a run's metrics take the palm's pose at every sample)."""
+    q = np.asarray(q, dtype=float).reshape(-1, NUM_JOINTS)
+    X = np.repeat(_FACTORS[0][None], len(q), axis=0)
+    for k in range(NUM_JOINTS):
+        c, s = np.cos(q[:, k])[:, None], np.sin(q[:, k])[:, None]
+        Xr = X.copy()
+        Xr[:, :, 0] = c * X[:, :, 0] + s * X[:, :, 1]
+        Xr[:, :, 1] = c * X[:, :, 1] - s * X[:, :, 0]
+        X = Xr @ _FACTORS[k + 1]
+    return X
+
+
 def _jacobian_from_frames(frames: list[np.ndarray], X: np.ndarray) -> np.ndarray:
     # A DH joint turns about the z axis of the frame before its row.
     z = np.array([F[:3, 2] for F in frames])  # (6, 3)

@@ -13,7 +13,7 @@ from catchbot.contact import BALL_RADIUS
 from catchbot.kinematics import (
     R_W_T,
     euler_from_rotation,
-    forward_kinematics,
+    forward_kinematics_batch,
     rotation_angle,
     wrap_angle,
 )
@@ -62,7 +62,7 @@ class BinGeometry:
 
 def palm_poses(q: np.ndarray) -> np.ndarray:
     """X_TP (N, 4, 4) for joint positions q (N, 6)."""
-    return np.array([forward_kinematics(qi) for qi in q])
+    return forward_kinematics_batch(q)
 
 
 def tracking_errors(X_actual: np.ndarray, X_desired: np.ndarray):

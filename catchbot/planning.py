@@ -20,6 +20,7 @@ from catchbot.kinematics import (
     IkStatus,
     JointLimits,
     forward_kinematics,
+    forward_kinematics_batch,
     geometric_jacobian,
     pose_error,
     pose_to_task,
@@ -307,6 +308,15 @@ class CatchPlan:
         cubic = self.joint_cubic
         return forward_kinematics(cubic.value(min(max(t, cubic.start_time()),
                                                   cubic.end_time())).ravel())
+
+    def X_TP_at(self, times) -> np.ndarray:
+        """X_TP(t) (N, 4, 4) at each of the times (s), as X_TP (one FK for all of them on a
+        joint-space plan)."""
+        if self.joint_cubic is None:
+            return np.array([self.task.X_TP(t) for t in times])
+        cubic = self.joint_cubic
+        clipped = np.clip(np.asarray(times, dtype=float), cubic.start_time(), cubic.end_time())
+        return forward_kinematics_batch(cubic.vector_values(clipped).T)
 
     def continuation(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """(start velocity, drop) for a re-plan at t that continues this plan: the task rates

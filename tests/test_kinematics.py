@@ -179,3 +179,13 @@ def test_no_palm_position_is_beyond_max_reach():
     reach = max(np.linalg.norm(forward_kinematics(lower + rng.uniform(size=6) * (upper - lower))
                                [:3, 3]) for _ in range(20_000))
     assert 0.9 * MAX_REACH_M < reach <= MAX_REACH_M
+
+
+def test_batched_forward_kinematics_is_the_single_one_row_by_row():
+    from catchbot.kinematics import forward_kinematics_batch
+
+    rng = np.random.default_rng(1)
+    q = rng.uniform(-math.pi, math.pi, size=(50, 6))
+    np.testing.assert_allclose(forward_kinematics_batch(q),
+                               np.array([forward_kinematics(qi) for qi in q]), atol=1e-14)
+    assert forward_kinematics_batch(q[:0]).shape == (0, 4, 4)

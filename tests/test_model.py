@@ -426,3 +426,19 @@ def test_closed_hand_cages_a_resting_ball(scene):
     assert min(ball_clearances(scene, centre, radius).values()) > -0.005
     escapes = [X_WP.rotation().inverse() @ u for u in escape_directions(scene, centre, radius)]
     assert not escapes, f"straight escape directions (palm frame): {np.round(escapes, 2)}"
+
+
+def test_the_models_are_the_package_data_of_catchbot_models():
+    """A worker that has only `pip install`ed catchbot finds the models: they are the package
+    data of catchbot.models (pyproject.toml maps it to sdf/), and the diagram loads them from
+    there. (A wheel built from the repository holds them as catchbot/models/*.)"""
+    from importlib.resources import files
+
+    from catchbot.diagram import MODELS_DIR, model_path
+
+    packaged = {p.name for p in Path(str(files("catchbot.models"))).iterdir()
+                if p.suffix in (".sdf", ".yaml")}
+    assert packaged == {p.name for p in SDF.iterdir() if p.suffix in (".sdf", ".yaml")}
+    assert Path(model_path("catchbot_arm.sdf")).parent == MODELS_DIR
+    with pytest.raises(FileNotFoundError, match="package data"):
+        model_path("no_such_model.sdf")

@@ -94,7 +94,7 @@ class CatchTrajectorySource(LeafSystem):
     def _maybe_replan(self, context, state):
         catch: PredictedCatch | None = self._catch.Eval(context)
         record = self.record(context)
-        if catch is None or catch == record.seen:
+        if catch is None or catch is record.seen or catch == record.seen:
             return EventStatus.DidNothing()
         t = context.get_time()
         if catch.t <= t + self._period:
