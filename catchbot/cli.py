@@ -55,6 +55,9 @@ def _add_scenario_options(p: argparse.ArgumentParser) -> None:
                    help="contact model (default point)")
     g.add_argument("--time-step", type=_finite("--time-step"),
                    help="plant time step in s (default 0.001)")
+    g.add_argument("--catch-point", choices=["plane", "path"],
+                   help="where the arm catches: where the ball crosses the catch plane (the "
+                        "thesis's; default), or anywhere on its predicted path it can")
     g.add_argument("--ik", choices=["robust", "thesis"],
                    help="IK method: robust (damped least squares, exact Jacobian; default) or "
                         "thesis (Newton-Raphson, forward-difference Jacobian)")
@@ -85,6 +88,8 @@ def _scenario(args):
         scenario.plant.time_step = args.time_step
     if args.ik:
         scenario.ik.method = args.ik
+    if args.catch_point:
+        scenario.plan.catch_point = args.catch_point
     camera = {"noise_m": None if args.noise_mm is None else 1e-3 * args.noise_mm,
               "rate_hz": args.sensor_rate, "latency_s": args.latency}
     for name, value in camera.items():

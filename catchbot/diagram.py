@@ -320,7 +320,8 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
                  else None)
     source = builder.AddNamedSystem("trajectory_source", CatchTrajectorySource(
         Q_HOME, scenario.plan, scenario.ik, scenario.control_period_s,
-        scenario.arm_joint_limits(), clearance, replan_tolerance, scenario.phases))
+        scenario.arm_joint_limits(), clearance, replan_tolerance, scenario.phases,
+        scenario.floor_z))
     builder.Connect(predictor.GetOutputPort("catch"), source.GetInputPort("catch"))
     builder.Connect(source.GetOutputPort("desired_state"), mux.get_input_port(0))
     grasp = builder.AddNamedSystem("grasp", GraspSequencer(

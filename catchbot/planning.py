@@ -59,6 +59,13 @@ class PlanConfig:
     # ties; "first", the first whose path is reachable, in the order given (the thesis's).
     roll_choice: str = "best"
     min_clearance_m: float = 0.01  # m, ball surface to the arm's links (catchbot.clearance)
+    # Where on the ball's path the catch is: "plane", where it crosses the catch plane (the
+    # thesis's rule); "path", that point if the arm can catch there, else the point of the
+    # predicted path nearest a comfortable reach that it can (plan_along_path).
+    catch_point: str = "plane"
+    path_step_s: float = 0.02  # s between the path's candidate points
+    path_min_lead_s: float = 0.35  # s: the least time the arm is given to reach a point
+    path_candidates: int = 6  # how many of the path's points are planned for, at most
 
     def validate(self) -> None:
         for name in ("hold_s", "drop_duration_s"):
@@ -73,7 +80,15 @@ class PlanConfig:
         if not 1 <= len(rolls) <= 12 or not all(math.isfinite(r) and abs(r) <= 180 for r in rolls):
             raise ValueError(f"plan catch_rolls_deg must be 1 to 12 angles in [-180, 180] deg, "
                              f"got {rolls}")
-        for name, allowed in (("path_space", PATH_SPACES), ("roll_choice", ROLL_CHOICES)):
+        for name, low, high in (("path_step_s", 0.005, 0.2), ("path_min_lead_s", 0.05, 2.0)):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and low <= value <= high):
+                raise ValueError(f"plan {name} must be in [{low:g}, {high:g}] s, got {value}")
+        if not 1 <= self.path_candidates <= 50:
+            raise ValueError(f"plan path_candidates must be in [1, 50], got "
+                             f"{self.path_candidates}")
+        for name, allowed in (("path_space", PATH_SPACES), ("roll_choice", ROLL_CHOICES),
+                              ("catch_point", CATCH_POINTS)):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"plan {name} must be one of {list(allowed)}, got "
                                  f"{getattr(self, name)!r}")
@@ -84,6 +99,7 @@ class PlanConfig:
 
 PATH_SPACES = ("joint", "task")
 ROLL_CHOICES = ("best", "first")
+CATCH_POINTS = ("plane", "path")
 def thesis_plan() -> PlanConfig:
     """The thesis's rule and method: the palm's side along side_T (no roll), task-space cubics."""
     return PlanConfig(path_space="task", catch_rolls_deg=[0.0], roll_choice="first")
@@ -420,6 +436,68 @@ def plan_catch(q_start: np.ndarray, t0: float, t_catch: float, p_WCatch, v_WCatc
         roll = math.remainder(roll + float(config.catch_rolls_deg[0]), 360.0)
     candidates.append(joint_plan(q, shortfall, roll))
     return min(candidates, key=lambda plan: _roll_cost(plan, config))
+
+
+#: m from the shoulder: the reach the path's candidate points are ordered by, nearest first
+#: (0.6 of MAX_REACH_M, about the home pose's palm: margin to the workspace's edge on both sides,
+#: the arm neither stretched nor folded).
+COMFORT_REACH_M = 0.6 * MAX_REACH_M
+PATH_MIN_Y_M = 0.1  # m: the path's points in front of the shoulder only (not the body's)
+PATH_HORIZON_S = 2.0  # s after the prediction: how far along the path candidates are looked for
+
+
+def path_candidates(catch, t_now: float, config: PlanConfig, floor_z: float = -1.2) -> list:
+    """The points of catch's predicted path (catchbot.prediction.PredictedCatch with a path)
+    the planner may catch at, in the order it tries them: the catch itself (the plane's point)
+    if the arm has time to get there; then the path's points every config.path_step_s from
+    config.path_min_lead_s after t_now that are within MAX_REACH_M of the shoulder, in front of
+    it (y_W >= PATH_MIN_Y_M) and above the floor, nearest COMFORT_REACH_M first; at most
+    config.path_candidates in all."""
+    out = [catch] if catch.t >= t_now + config.path_min_lead_s else []
+    times = np.arange(t_now + config.path_min_lead_s, t_now + PATH_HORIZON_S, config.path_step_s)
+    p, _ = catch.path.states(times)
+    r = np.linalg.norm(p, axis=1)
+    ok = (r <= MAX_REACH_M) & (p[:, 1] >= PATH_MIN_Y_M) & (p[:, 2] > floor_z + 0.1)
+    ok &= np.abs(times - catch.t) > 0.5 * config.path_step_s  # the plane's point is first
+    order = np.flatnonzero(ok)[np.argsort(np.abs(r[ok] - COMFORT_REACH_M), kind="stable")]
+    out += [catch.at(float(times[i])) for i in order]
+    return out[:config.path_candidates]
+
+
+def plan_along_path(q_start, t0: float, catch, config: PlanConfig, ik: IkConfig = IkConfig(),
+                    dt: float = 1e-3, limits: JointLimits = ARM_JOINT_LIMITS, clearance=None,
+                    floor_z: float = -1.2):
+    """(plan, the catch it goes to): plan_catch for each of path_candidates in turn, the first
+    whose plan reaches its catch with the path clear of the arm; if none does, the catch
+    itself and its plan (unreachable, or the best that was found there). catch.t must be after
+    t0."""
+    first = None
+    seeds = [np.asarray(q_start, dtype=float)] + ik_seeds(limits)[:1]
+    for candidate in path_candidates(catch, t0, config, floor_z):
+        if candidate is not catch and not _position_reachable(candidate.p_W, seeds, ik, limits):
+            continue  # a cheap fit first: a failing plan_catch searches for seconds
+        plan = plan_catch(q_start, t0, candidate.t, candidate.p_W, candidate.v_W, config, ik,
+                          dt, limits, clearance=clearance)
+        if first is None:
+            first = (plan, candidate)
+        if _roll_cost(plan, config)[:3] == (False, False, False):
+            return plan, candidate
+    if first is not None and first[1] is catch:
+        return first
+    return plan_catch(q_start, t0, catch.t, catch.p_W, catch.v_W, config, ik, dt, limits,
+                      clearance=clearance), catch
+
+
+def _position_reachable(p_WCatch, seeds, ik: IkConfig, limits: JointLimits) -> bool:
+    """Whether the palm's origin reaches p_WCatch within the limits, its orientation free (a
+    bounded fit of at most PATH_CHECK_EVALUATIONS evaluations from each seed)."""
+    p_T = R_W_T.T @ np.asarray(p_WCatch, dtype=float)
+    q, _ = nearest_facing_configuration(p_T, -p_T / max(float(np.linalg.norm(p_T)), 1e-9),
+                                        seeds, ik, limits, max_nfev=PATH_CHECK_EVALUATIONS)
+    return q is not None
+
+
+PATH_CHECK_EVALUATIONS = 40
 
 
 def replan_joint_space(plan: CatchPlan, q_now: np.ndarray, t: float, t_catch: float,

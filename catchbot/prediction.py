@@ -4,8 +4,60 @@ plane, from what, and how sure it is."""
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
+
+from catchbot.ballistics import GRAVITY
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class PredictedPath:
+    """The ball's predicted mean path: the state x0 = [p (3) m, v (3) m/s] in W at t0 (s),
+    flying under gravity g and quadratic drag k |v| v (k 1/m; 0: a vacuum), as the filter's
+    model (catchbot.estimation.FlightModel) has it."""
+
+    t0: float
+    x0: np.ndarray
+    k: float = 0.0
+    g: float = GRAVITY
+
+    def __deepcopy__(self, memo):
+        return self
+
+    def states(self, times, step: float = 1e-2) -> tuple[np.ndarray, np.ndarray]:
+        """(positions (N, 3), velocities (N, 3)) at the times (s, each >= t0): the parabola
+        in closed form without drag, RK4 steps of at most `step` s with it."""
+        times = np.asarray(times, dtype=float)
+        x0 = np.asarray(self.x0, dtype=float)
+        if self.k == 0.0:
+            tau = (times - self.t0)[:, None]
+            a = np.array([0.0, 0.0, -self.g])
+            return x0[:3] + x0[3:] * tau + 0.5 * a * tau ** 2, x0[3:] + a * tau
+        k, g = self.k, self.g
+
+        def f(y):
+            vx, vy, vz = y[3], y[4], y[5]
+            s = k * math.sqrt(vx * vx + vy * vy + vz * vz)
+            return (vx, vy, vz, -s * vx, -s * vy, -g - s * vz)
+
+        def rk4(y, h):
+            k1 = f(y)
+            k2 = f([a + h / 2 * b for a, b in zip(y, k1)])
+            k3 = f([a + h / 2 * b for a, b in zip(y, k2)])
+            k4 = f([a + h * b for a, b in zip(y, k3)])
+            return [a + h / 6 * (b1 + 2 * b2 + 2 * b3 + b4)
+                    for a, b1, b2, b3, b4 in zip(y, k1, k2, k3, k4)]
+
+        order = np.argsort(times)
+        out = np.empty((len(times), 6))
+        t, y = self.t0, [float(a) for a in x0]
+        for i in order:
+            while times[i] - t > 1e-12:
+                h = min(step, times[i] - t)
+                y, t = rk4(y, h), t + h
+            out[i] = y
+        return out[:, :3], out[:, 3:]
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -16,7 +68,8 @@ class PredictedCatch:
     the point in the plane (the larger of its two directions'; 0 for an exact measurement).
     estimate: the filter's belief it was predicted from (catchbot.estimation.BallEstimate:
     the ball's mean state and covariance at the time of the last measurement, so the whole
-    predicted path and its uncertainty), None for an exact measurement.
+    predicted path and its uncertainty), None for an exact measurement. path: the mean path the
+    point lies on (PredictedPath), so that a planner may catch elsewhere on it.
 
     On the abstract ``catch`` ports (BallPredictor, BallFilter -> CatchTrajectorySource); None
     there means no catch is predicted."""
@@ -27,6 +80,7 @@ class PredictedCatch:
     made_at: float = 0.0
     sigma_m: float = 0.0
     estimate: object = None
+    path: PredictedPath | None = None  # the mean path the catch lies on
 
     def __post_init__(self):
         object.__setattr__(self, "p_W", np.array(self.p_W, dtype=float).reshape(3))
@@ -49,5 +103,10 @@ class PredictedCatch:
         """m between this catch point and other's."""
         return float(np.linalg.norm(self.p_W - other.p_W))
 
+    def at(self, t: float) -> PredictedCatch:
+        """The same prediction with its catch moved along its path to time t (s)."""
+        p, v = self.path.states([t])
+        return dataclasses.replace(self, t=float(t), p_W=p[0], v_W=v[0])
 
-__all__ = ["PredictedCatch"]
+
+__all__ = ["PredictedCatch", "PredictedPath"]

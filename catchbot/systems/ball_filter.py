@@ -16,7 +16,7 @@ from catchbot.estimation import (
     predicted_crossing,
     update,
 )
-from catchbot.prediction import PredictedCatch
+from catchbot.prediction import PredictedCatch, PredictedPath
 from catchbot.systems.camera import MEASUREMENT_SIZE
 
 
@@ -107,7 +107,8 @@ class BallFilter(LeafSystem):
                                f"over {1e3 * self._max_sigma:.0f} mm")
             return None
         self.last_error = None
-        return PredictedCatch(t, p, v, made_at=now, sigma_m=sigma, estimate=est)
+        return PredictedCatch(t, p, v, made_at=now, sigma_m=sigma, estimate=est,
+                              path=PredictedPath(est.t, est.x, self._model.k, self._model.g))
 
     def _calc(self, context, output):
         output.set_value(self.record(context).catch)

@@ -7,7 +7,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from catchbot.ballistics import CATCH_PLANE_Y, FLOOR_Z, GRAVITY, BallFlightError, plane_crossing
-from catchbot.prediction import PredictedCatch
+from catchbot.prediction import PredictedCatch, PredictedPath
 
 
 class BallSensor(LeafSystem):
@@ -63,7 +63,9 @@ class BallPredictor(LeafSystem):
             self.last_error = str(e)
             return None
         self.last_error = None
-        return PredictedCatch(t + c.time, c.p_WBall, c.v_WBall, made_at=t)
+        return PredictedCatch(t + c.time, c.p_WBall, c.v_WBall, made_at=t,
+                              path=PredictedPath(t, np.asarray(measurement[:6], dtype=float),
+                                                 0.0, self._g))
 
     def _update(self, context, state):
         state.get_mutable_abstract_state(self._catch).set_value(

@@ -8,7 +8,13 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from catchbot.kinematics import ARM_JOINT_LIMITS, NUM_JOINTS, IkConfig, JointLimits
-from catchbot.planning import CatchPlan, PlanConfig, plan_catch, replan_joint_space
+from catchbot.planning import (
+    CatchPlan,
+    PlanConfig,
+    plan_along_path,
+    plan_catch,
+    replan_joint_space,
+)
 from catchbot.prediction import PredictedCatch
 from catchbot.scenario import CatchPhases, Scenario
 
@@ -22,7 +28,7 @@ class PlanRecord:
     """The plan the source follows, the catch it was made for and the catch's phases."""
 
     seen: PredictedCatch | None  # the last catch input acted on (planned for or not)
-    catch: PredictedCatch | None  # the catch `plan` was made for
+    catch: PredictedCatch | None  # the catch `plan` was made for (on `seen`'s path)
     plan: CatchPlan | None  # the plan followed; a failed one only while none has succeeded
     planned_at: float  # s
     trajectory: object = None  # plan's joint path q(t) (PiecewisePolynomial), if it is followed
@@ -57,14 +63,16 @@ class CatchTrajectorySource(LeafSystem):
 
     The plan is made in a periodic update every ``period`` seconds, but only when the catch
     input changed: once, for the thesis's single measurement; again whenever a re-measured
-    catch moves by more than replan_tolerance_m, starting from where the current plan is. A
+    catch moves by more than replan_tolerance_m, starting from where the current plan is. With
+    plan.catch_point "path" the first plan may choose another point of the predicted path
+    (planning.plan_along_path), and a re-plan keeps its time on the newly predicted path. A
     re-plan that finds no path leaves the current plan in place; after a first plan that
     found none, a catch is tried again once it has moved by RETRY_AFTER_FAILURE tolerances."""
 
     def __init__(self, q_start, plan_config: PlanConfig = PlanConfig(),
                  ik_config: IkConfig = IkConfig(), period: float = 1e-3,
                  limits: JointLimits = ARM_JOINT_LIMITS, clearance=None,
-                 replan_tolerance_m: float = 0.0, phases=None):
+                 replan_tolerance_m: float = 0.0, phases=None, floor_z: float = -1.2):
         super().__init__()
         self._q_start = np.asarray(q_start, dtype=float)
         self._plan_config, self._ik, self._period, self._limits = (
@@ -77,6 +85,7 @@ class CatchTrajectorySource(LeafSystem):
         # m: a moved catch is re-planned for only when its point moved by more than this (0:
         # any change); a joint-space re-plan is one IK fit (replan_joint_space), not the search.
         self._replan_tolerance = replan_tolerance_m
+        self._floor_z = floor_z  # m: no catch on the path below it (plan.catch_point "path")
         self._catch = self.DeclareAbstractInputPort("catch", AbstractValue.Make(None))
         self._record = self.DeclareAbstractState(AbstractValue.Make(
             PlanRecord(seen=None, catch=None, plan=None, planned_at=-math.inf)))
@@ -99,7 +108,14 @@ class CatchTrajectorySource(LeafSystem):
         t = context.get_time()
         if catch.t <= t + self._period:
             return EventStatus.DidNothing()  # too late to move the catch
-        q0, start_velocity, drop, config = self._q_start, None, None, self._plan_config
+        seen, config = catch, self._plan_config
+        along_path = config.catch_point == "path" and catch.path is not None
+        if along_path and record.following:
+            # The arm goes on to catch at the time it chose, wherever the new path is then.
+            if record.catch.t <= t + self._period:
+                return EventStatus.DidNothing()
+            catch = catch.at(record.catch.t)
+        q0, start_velocity, drop = self._q_start, None, None
         if (record.plan is not None and not record.following and self._replan_tolerance > 0.0
                 and catch.moved_from(record.catch) <= RETRY_AFTER_FAILURE * self._replan_tolerance):
             # The last catch was out of reach; one so near it is too (a failing search costs
@@ -115,18 +131,21 @@ class CatchTrajectorySource(LeafSystem):
         if record.following and record.plan.joint_cubic is not None:
             plan = replan_joint_space(record.plan, q0, t, catch.t, catch.p_W, catch.v_W,
                                       config, self._ik, self._period, self._limits)
+        elif along_path and not record.following:
+            plan, catch = plan_along_path(q0, t, catch, config, self._ik, self._period,
+                                          self._limits, self.clearance, self._floor_z)
         else:
             plan = plan_catch(q0, t, catch.t, catch.p_W, catch.v_W, config, self._ik,
                               self._period, self._limits, start_velocity, drop,
                               self.clearance)
         if plan.reaches_catch:
             # (A path that fails on the way to the drop is followed to its last solution.)
-            new = PlanRecord(catch, catch, plan, t, plan.trajectory(),
+            new = PlanRecord(seen, catch, plan, t, plan.trajectory(),
                              record.replans + record.following, self._phases(catch.t))
         elif record.following:
-            new = dataclasses.replace(record, seen=catch)  # keep following the old plan
+            new = dataclasses.replace(record, seen=seen)  # keep following the old plan
         else:
-            new = PlanRecord(catch, catch, plan, t)  # nothing to follow: hold
+            new = PlanRecord(seen, catch, plan, t)  # nothing to follow: hold
         state.get_mutable_abstract_state(self._record).set_value(new)
         return EventStatus.Succeeded()
 
