@@ -123,28 +123,33 @@ def track(times, measurements, sigma: float, model: FlightModel) -> list[BallEst
     return out
 
 
+def rk4_step(y, h: float, k: float, g: float = GRAVITY) -> list[float]:
+    """One RK4 step of h s of the state y = [p (3), v (3)] (a sequence of floats) under
+    gravity g and quadratic drag k |v| v. On Python floats, not numpy: a filter predicts at
+    every measurement, and the small-array overhead made its prediction 19 ms a call
+    (cProfile), a third of a camera catch."""
+
+    def f(y):
+        vx, vy, vz = y[3], y[4], y[5]
+        s = k * math.sqrt(vx * vx + vy * vy + vz * vz)
+        return (vx, vy, vz, -s * vx, -s * vy, -g - s * vz)
+
+    k1 = f(y)
+    k2 = f([a + h / 2 * b for a, b in zip(y, k1)])
+    k3 = f([a + h / 2 * b for a, b in zip(y, k2)])
+    k4 = f([a + h * b for a, b in zip(y, k3)])
+    return [a + h / 6 * (b1 + 2 * b2 + 2 * b3 + b4)
+            for a, b1, b2, b3, b4 in zip(y, k1, k2, k3, k4)]
+
+
 def predicted_crossing(est: BallEstimate, model: FlightModel, plane_y: float,
                        step: float = 1e-2, horizon: float = 3.0
                        ) -> tuple[float, np.ndarray, np.ndarray]:
     """(time, position, velocity) where the believed mean path crosses the plane y_W = plane_y
     going towards -y (RK4 steps of `step` s, then the step that ends on the plane found by
     bisection on its length); ValueError if it does not within `horizon` s."""
-    k, g = model.k, model.g
-
-    # On Python floats, not numpy: a filter predicts at every measurement, and the small-array
-    # overhead made this 19 ms a call (cProfile), a third of a camera catch.
-    def f(y):
-        vx, vy, vz = y[3], y[4], y[5]
-        s = k * math.sqrt(vx * vx + vy * vy + vz * vz)
-        return (vx, vy, vz, -s * vx, -s * vy, -g - s * vz)
-
     def rk4(x, h):
-        k1 = f(x)
-        k2 = f([a + h / 2 * b for a, b in zip(x, k1)])
-        k3 = f([a + h / 2 * b for a, b in zip(x, k2)])
-        k4 = f([a + h * b for a, b in zip(x, k3)])
-        return [a + h / 6 * (b1 + 2 * b2 + 2 * b3 + b4)
-                for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4)]
+        return rk4_step(x, h, model.k, model.g)
 
     t, x = est.t, [float(a) for a in est.x]
     while t < est.t + horizon:
@@ -178,4 +183,4 @@ def noisy_flight(p0, v0, mass: float, radius: float, drag, seed: int, sigma: flo
 
 
 __all__ = ["BallEstimate", "FlightModel", "initial_estimate", "noisy_flight", "predict",
-           "predicted_crossing", "track", "update"]
+           "predicted_crossing", "rk4_step", "track", "update"]

@@ -4,7 +4,6 @@ plane, from what, and how sure it is."""
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 
@@ -34,20 +33,7 @@ class PredictedPath:
             tau = (times - self.t0)[:, None]
             a = np.array([0.0, 0.0, -self.g])
             return x0[:3] + x0[3:] * tau + 0.5 * a * tau ** 2, x0[3:] + a * tau
-        k, g = self.k, self.g
-
-        def f(y):
-            vx, vy, vz = y[3], y[4], y[5]
-            s = k * math.sqrt(vx * vx + vy * vy + vz * vz)
-            return (vx, vy, vz, -s * vx, -s * vy, -g - s * vz)
-
-        def rk4(y, h):
-            k1 = f(y)
-            k2 = f([a + h / 2 * b for a, b in zip(y, k1)])
-            k3 = f([a + h / 2 * b for a, b in zip(y, k2)])
-            k4 = f([a + h * b for a, b in zip(y, k3)])
-            return [a + h / 6 * (b1 + 2 * b2 + 2 * b3 + b4)
-                    for a, b1, b2, b3, b4 in zip(y, k1, k2, k3, k4)]
+        from catchbot.estimation import rk4_step
 
         order = np.argsort(times)
         out = np.empty((len(times), 6))
@@ -55,7 +41,7 @@ class PredictedPath:
         for i in order:
             while times[i] - t > 1e-12:
                 h = min(step, times[i] - t)
-                y, t = rk4(y, h), t + h
+                y, t = rk4_step(y, h, self.k, self.g), t + h
             out[i] = y
         return out[:, :3], out[:, 3:]
 
