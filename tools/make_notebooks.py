@@ -911,11 +911,83 @@ def camera_catch() -> list:
     ]
 
 
+def region_map() -> list:
+    return [
+        _md("""
+        # 05 Where can it catch? A map of the catchable region
+
+        `catchbot region` throws thousands of balls from a stated distribution (launched 2-4 m in
+        front of the shoulder, up to 1 m to either side, from the hip to above the head, at
+        3-9 m/s, aimed past the arm's reach on every side) and records each verdict in
+        `region.csv`. This notebook loads such a map and shows it: the catch rate over where
+        the ball crosses the catch plane, over the launch point, over speed and elevation, and
+        where the failures are by verdict.
+
+        It loads `catchbot_out/region/` (made by `catchbot region`, e.g. `catchbot region
+        --scenario Camera --throws 1000`) when it is there, and otherwise runs a small map of
+        its own (40 throws; in quick mode, as the tests run it, 4).
+        """),
+        _setup("05_region"),
+        _code("""
+        import csv
+        import json
+
+        from catchbot.region import RegionMap, region_throws, region_rows, write_region
+
+        made = REPO / "catchbot_out" / "region"
+        if (made / "region.csv").exists() and not QUICK:
+            folder = made
+        else:
+            from catchbot.batch import run_batch
+            from catchbot.scenario import load_scenario
+
+            folder = OUT / "region"
+            throws = region_throws(4 if QUICK else 40, seed=0)
+            rows = run_batch(throws, load_scenario(), folder, workers=1 if QUICK else None,
+                             progress=False)
+            write_region(region_rows(rows, throws, k=0.0), folder)
+        with (folder / "region.csv").open() as f:
+            region = RegionMap(list(csv.DictReader(f)))
+        summary = json.loads((folder / "summary.json").read_text())
+        print(f"map in {folder}")
+        display(Markdown(markdown_table(
+            ["throws", "caught", "catch rate", "area at >= 95 % (m^2)", "verdicts"],
+            [[summary["throws"], summary["caught"], f"{summary['catch_rate']:.2f}",
+              f"{summary['area_m2_at_95']:.2f}", summary["verdicts"]]])))
+        """),
+        _md("""
+        ## The catch rate where the ball crosses the catch plane
+
+        0.1 m cells with 5 or more throws; the dashed box is the thesis's 0.4 x 0.35 m window.
+        """),
+        _code("""
+        from catchbot.plots import plot_region
+
+        for path in plot_region(region, OUT):
+            display(Image(filename=str(path)))
+        """),
+        _md("""
+        ## The cells, as numbers
+
+        The best-covered cells of the plane (x, h at the cell's lower corner), their throws and
+        their catch rate.
+        """),
+        _code("""
+        cells = sorted(region.cells().items(), key=lambda item: -item[1][0])[:12]
+        display(Markdown(markdown_table(
+            ["cell x (m)", "cell h (m)", "throws", "caught", "rate"],
+            [[f"{i * region.cell_m:.1f}", f"{j * region.cell_m:.1f}", n, c, f"{c / n:.2f}"]
+             for (i, j), (n, c) in cells])))
+        """),
+    ]
+
+
 NOTEBOOKS = {
     "01_arm_and_kinematics.ipynb": arm_and_kinematics,
     "02_one_catch.ipynb": one_catch,
     "03_grid.ipynb": grid,
     "04_camera_catch.ipynb": camera_catch,
+    "05_region.ipynb": region_map,
 }
 
 
