@@ -152,11 +152,11 @@ def plot_region(region, out_dir: Path) -> list[Path]:
         ax.add_patch(matplotlib_rectangle((0.0, 0.0), 0.4, 0.35))
         ax.plot(0.0, 0.0, "k+", ms=10)
         ax.set(xlabel="x_W where the ball crosses the catch plane (m)", ylabel="z_W (m)",
-               aspect="equal",
-               title=f"Catch rate on the plane y_W = 0.35 m ({len(rows)} throws; "
+               aspect="equal")
+        ax.set_title(f"Catch rate on the plane y_W = 0.35 m ({len(rows)} throws; "
                      f"{region.area_m2():.2f} m$^2$ at >= 95 %)\n"
                      f"{region.cell_m:g} m cells of {region.min_throws}+ throws; dashed: the "
-                     f"thesis's window; +: below the shoulder")
+                     f"thesis's window; +: below the shoulder", fontsize=9)
 
     def top(ax):
         ax.plot(0.0, 0.0, "k^", ms=8, label="the shoulder")
