@@ -131,6 +131,16 @@ class CatchDiagram:
     actuator_joints: list[str]  # joint of each entry of the actuation log, in order
     arm_q_index: np.ndarray  # where the six arm joints are in the arm's logged positions
     digit_q_index: np.ndarray  # ... and each digit's proximal joint
+    camera: BallCamera | None = None  # a camera scenario's
+
+    def new_context(self, random_seed: int):
+        """A fresh root context for one run (every state, log and parameter at its default),
+        the camera's draws seeded with random_seed; the predictor's diagnostics reset."""
+        context = self.diagram.CreateDefaultContext()
+        if self.camera is not None:
+            self.camera.set_seed(self.camera.GetMyMutableContextFromRoot(context), random_seed)
+        self.predictor.last_error = self.predictor.initial_error
+        return context
 
     def set_initial_state(self, context, p_WBall, v_WBall, q_arm=Q_HOME) -> None:
         """Arm at q_arm (the thesis's home pose), hand open, ball at p_WBall moving at v_WBall
@@ -370,7 +380,8 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
     return CatchDiagram(diagram, plant, scene_graph, arm, ball, digits, predictor, source,
                         grasp, monitor, loggers, names,
                         instance_position_index(plant, arm, JOINT_NAMES),
-                        instance_position_index(plant, arm, [d.joint for d in digits]))
+                        instance_position_index(plant, arm, [d.joint for d in digits]),
+                        camera if sensing.mode == "camera" else None)
 
 
 def instance_position_index(plant, instance, joint_names) -> np.ndarray:

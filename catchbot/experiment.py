@@ -245,6 +245,23 @@ class OutcomeMonitor:
         return EventStatus.DidNothing()
 
 
+_DIAGRAMS: dict[str, CatchDiagram] = {}
+
+
+def cached_catch_diagram(scenario: Scenario) -> CatchDiagram:
+    """The catch diagram of the scenario, built once per process for each scenario (its
+    random_seed aside: a camera's seed is set in each run's context): a batch worker builds its
+    diagram once, not once a throw (0.4 s of a 3 s throw). The last two scenarios are kept."""
+    from pydrake.common.yaml import yaml_dump_typed
+
+    key = yaml_dump_typed(dataclasses.replace(scenario, random_seed=0), schema=Scenario)
+    if key not in _DIAGRAMS:
+        while len(_DIAGRAMS) >= 2:
+            _DIAGRAMS.pop(next(iter(_DIAGRAMS)))
+        _DIAGRAMS[key] = build_catch_diagram(scenario)
+    return _DIAGRAMS[key]
+
+
 def _unreachable_test(built: CatchDiagram, scenario: Scenario):
     """unreachable(root_context, p_WBall) for the OutcomeMonitor: the arm follows no plan and
     never will. With the thesis's single exact measurement, once its plan has failed; with a
@@ -286,9 +303,10 @@ def run_catch(scenario: Scenario, throw: Throw, meshcat=None, html: str | None =
                                        random_seed=throw_seed(scenario.random_seed, throw))
     start = time.perf_counter()
     crossing = plane_crossing(throw.p_WBall, throw.v_WBall, floor_z=scenario.floor_z)
-    built = build_catch_diagram(scenario, meshcat=meshcat)
-    simulator = Simulator(built.diagram)
-    context = simulator.get_mutable_context()
+    built = (cached_catch_diagram(scenario) if meshcat is None
+             else build_catch_diagram(scenario, meshcat=meshcat))
+    context = built.new_context(scenario.random_seed)
+    simulator = Simulator(built.diagram, context)
     built.set_initial_state(context, throw.p_WBall, throw.v_WBall)
     duration = duration_for(scenario, crossing.time)
     monitor = OutcomeMonitor(built.plant, built.ball, load_bin_geometry(scenario),

@@ -1,6 +1,8 @@
 """The catch diagram: the plant's settings, the PD law, holding the home pose (the thesis's
 tuning test), the ball's bounce on the palm, and whole catches with their verdicts."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 from pydrake.multibody.plant import DiscreteContactApproximation
@@ -184,3 +186,26 @@ def test_hold_check_looks_in_every_direction():
     assert hold.first_held == 0.0 and hold.held_until == pytest.approx(t[-1])
     above = np.tile([0.0, 0.0, 0.2], (len(t), 1))
     assert metrics.analyse_hold(t, above, contacts, closed).first_held is None
+
+
+def test_one_diagram_serves_every_throw_as_a_new_one_would(camera_catch):
+    """run_catch builds a scenario's diagram once per process and gives each run a fresh
+    context: a run on the reused diagram equals one on a newly built diagram, and a camera's
+    seed, a parameter of the context, still makes each seed's draws its own."""
+    from catchbot import experiment
+
+    scenario = load_scenario("Camera")
+    reused = experiment.cached_catch_diagram(scenario)
+    assert experiment.cached_catch_diagram(load_scenario("Camera")) is reused
+    again = run_catch(scenario, Throw.at_target(0.2, 0.14)).result.to_dict()
+    experiment._DIAGRAMS.clear()  # a diagram built anew for the next run
+    fresh = run_catch(scenario, Throw.at_target(0.2, 0.14)).result.to_dict()
+    assert experiment.cached_catch_diagram(scenario) is not reused
+    for r in (again, fresh):
+        r.pop("wall_time_s")
+    expected = camera_catch.result.to_dict()
+    expected.pop("wall_time_s")
+    assert again == fresh == expected
+    other = dataclasses.replace(scenario, random_seed=1)
+    r = run_catch(other, Throw.at_target(0.2, 0.14)).result
+    assert r.prediction_error_by_lead_mm != expected["prediction_error_by_lead_mm"]

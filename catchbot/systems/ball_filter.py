@@ -52,6 +52,8 @@ class BallFilter(LeafSystem):
     velocity from their difference), each later one is predicted to and fused, until the
     believed ball is past the plane."""
 
+    initial_error: str | None = "no measurement yet"  # last_error before any prediction
+
     def __init__(self, model: FlightModel, noise_m: float, period: float,
                  min_measurements: int = 5, plane_y: float = CATCH_PLANE_Y,
                  max_sigma_m: float = math.inf):
@@ -64,7 +66,7 @@ class BallFilter(LeafSystem):
         self.DeclareAbstractOutputPort(
             "catch", lambda: AbstractValue.Make(None), self._calc,
             prerequisites_of_calc={self.abstract_state_ticket(self._record)})
-        self.last_error: str | None = "no measurement yet"
+        self.last_error: str | None = self.initial_error  # why the last prediction failed
 
     def record(self, context) -> FilterRecord:
         return context.get_abstract_state(self._record).get_value()

@@ -42,6 +42,8 @@ class BallPredictor(LeafSystem):
     initialization event); with ``period`` > 0 it is measured again every period seconds and
     the catch updated."""
 
+    initial_error: str | None = None  # last_error before any prediction
+
     def __init__(self, plane_y: float = CATCH_PLANE_Y, gravity: float = GRAVITY,
                  floor_z: float = FLOOR_Z, period: float = 0.0):
         super().__init__()
@@ -52,7 +54,7 @@ class BallPredictor(LeafSystem):
         if period > 0.0:
             self.DeclarePeriodicUnrestrictedUpdateEvent(period, period, self._update)
         self.DeclareStateOutputPort("catch", self._catch)
-        self.last_error: str | None = None  # why the last prediction was invalid
+        self.last_error: str | None = self.initial_error  # why the last prediction failed
 
     def predict(self, t: float, measurement: np.ndarray) -> PredictedCatch | None:
         """The catch for a measurement taken at time t (None: the ball misses the plane)."""
