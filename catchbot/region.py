@@ -174,6 +174,25 @@ class RegionMap:
         }
 
 
+def compare_maps(rows_a: list[dict], rows_b: list[dict]) -> dict:
+    """Two maps' verdicts on the throws both have (by test number): how many each caught,
+    the throws only one caught, and the verdict changes ("a -> b": count)."""
+    a = {r["test"]: r for r in rows_a}
+    b = {r["test"]: r for r in rows_b}
+    common = sorted(set(a) & set(b), key=int)
+    changes: dict[str, int] = {}
+    for test in common:
+        va, vb = a[test].get("verdict") or "error", b[test].get("verdict") or "error"
+        if va != vb:
+            changes[f"{va} -> {vb}"] = changes.get(f"{va} -> {vb}", 0) + 1
+    caught_a = [t for t in common if a[t].get("caught") == "True"]
+    caught_b = [t for t in common if b[t].get("caught") == "True"]
+    return {"throws": len(common), "caught_a": len(caught_a), "caught_b": len(caught_b),
+            "only_a": sorted(set(caught_a) - set(caught_b), key=int),
+            "only_b": sorted(set(caught_b) - set(caught_a), key=int),
+            "changes": dict(sorted(changes.items()))}
+
+
 def write_region(rows: list[dict], out_dir: Path, wall_time_s: float | None = None,
                  figures: bool = True) -> dict:
     """region.csv, summary.json and (figures) the maps; returns the summary."""
@@ -197,4 +216,5 @@ def write_region(rows: list[dict], out_dir: Path, wall_time_s: float | None = No
 
 
 __all__ = ["AREA_RATE", "CELL_M", "MIN_CELL_THROWS", "RegionMap", "ThrowDistribution",
-           "aimed_velocity", "crossing", "region_rows", "region_throws", "write_region"]
+           "aimed_velocity", "compare_maps", "crossing", "region_rows", "region_throws",
+           "write_region"]

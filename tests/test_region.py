@@ -140,3 +140,19 @@ def test_a_map_on_a_local_dask_cluster_equals_the_process_pools(small_map, tmp_p
                     for r in csv.DictReader(f)}
 
     assert rows(tmp_path) == rows(pool_out)
+
+
+def test_two_maps_are_compared_throw_by_throw():
+    from catchbot.region import compare_maps
+
+    a = [{"test": "1", "verdict": "caught", "caught": "True"},
+         {"test": "2", "verdict": "unreachable", "caught": "False"},
+         {"test": "3", "verdict": "caught", "caught": "True"},
+         {"test": "9", "verdict": "caught", "caught": "True"}]  # not in b: not compared
+    b = [{"test": "1", "verdict": "caught", "caught": "True"},
+         {"test": "2", "verdict": "caught", "caught": "True"},
+         {"test": "3", "verdict": "dropped", "caught": "False"}]
+    result = compare_maps(a, b)
+    assert result == {"throws": 3, "caught_a": 2, "caught_b": 2, "only_a": ["3"],
+                      "only_b": ["2"], "changes": {"caught -> dropped": 1,
+                                                   "unreachable -> caught": 1}}
