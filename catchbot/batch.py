@@ -526,7 +526,7 @@ class ResultsWriter:
 
 #: Every column a result row can have, in a stable order (a file starts with all of them).
 def result_columns() -> list[str]:
-    from catchbot.experiment import CatchResult
+    from catchbot.measurement import CatchResult
     from catchbot.metrics import PREDICTION_LEADS_S
 
     sample = {"test": 0, "target_x": 0.0, "target_h": 0.0}

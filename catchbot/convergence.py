@@ -89,8 +89,8 @@ class Study:
         """Markdown: per contact model and phase of the catch, the largest peak torque over the
         throws and joints at each step, and the largest change of a joint's peak against the
         finest step (over the throws; peaks under floor_nm are left out of the change)."""
-        from catchbot.experiment import PHASES
         from catchbot.kinematics import JOINT_NAMES
+        from catchbot.measurement import PHASES
 
         steps = " / ".join(f"{1e3 * h:g}" for h in self.steps)
         lines = [f"| contact | phase | largest peak (N m) at {steps} ms | largest change of a "

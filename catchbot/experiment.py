@@ -1,16 +1,13 @@
-"""One catch, end to end: build the diagram, throw the ball, simulate, measure, judge.
-
-:func:`run_catch` returns a :class:`CatchRun`: the :class:`CatchResult` (the numbers that
-``catchbot catch --json`` prints) and the time series behind them, for plots."""
+"""One catch, end to end: the throw, the diagram (built once per scenario), the simulation
+and when it ends. :func:`run_catch` returns a catchbot.measurement.CatchRun: what the run
+measured and the verdict."""
 
 import dataclasses
-import math
 import time
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from catchbot import metrics
 from catchbot.ballistics import (
     CATCH_PLANE_Y,
     BallFlightError,
@@ -21,14 +18,12 @@ from catchbot.ballistics import (
 from catchbot.contact import BALL_RADIUS
 from catchbot.diagram import (
     CatchDiagram,
-    actuator_limits,
     build_catch_diagram,
     load_bin_geometry,
 )
 from catchbot.kinematics import JOINT_NAMES, R_W_T
-from catchbot.metrics import finite_or_none
+from catchbot.measurement import CatchRun, measure
 from catchbot.scenario import Scenario
-from catchbot.systems import BallFilter
 
 
 @dataclasses.dataclass
@@ -51,103 +46,6 @@ class Throw:
         plane_crossing(self.p_WBall, self.v_WBall, floor_z=scenario.floor_z)
 
 
-@dataclasses.dataclass
-class CatchResult:
-    """The measurements of one catch (SI units unless the name says otherwise)."""
-
-    verdict: str
-    caught: bool
-    in_bin: bool
-    catch_time_s: float | None
-    catch_point_m: list[float] | None
-    impact_time_s: float | None
-    release_time_s: float | None
-    held_from_s: float | None
-    held_until_s: float | None
-    ball_final_position_m: list[float]
-    ball_final_speed_m_s: float
-    max_position_error_mm: float
-    mean_position_error_mm: float
-    max_position_error_before_catch_mm: float
-    max_orientation_error_deg: float
-    max_orientation_error_before_catch_deg: float
-    mean_orientation_error_deg: float  # |Euler error| averaged over samples and the 3 angles
-    mean_largest_euler_error_deg: float  # the largest of the 3 at each sample, averaged
-    max_geodesic_error_deg: float
-    mean_geodesic_error_deg: float
-    peak_torque_nm: list[float]
-    # The arm's peak |torque| (N m, joint order) in each phase of the catch: reach (from the
-    # start to the hand's close command), closing (to the first contact), impact (50 ms from
-    # the first contact), carry (to the release), release (to the end). Empty phases: zeros.
-    peak_torque_reach_nm: list[float]
-    peak_torque_closing_nm: list[float]
-    peak_torque_impact_nm: list[float]
-    peak_torque_carry_nm: list[float]
-    peak_torque_release_nm: list[float]
-    # The largest peak over the run as a fraction of each joint's limit (sdf/actuator_limits
-    # .yaml); > 1 only where the limits are not applied (Scenario.apply_torque_limits false).
-    peak_torque_over_limit: list[float]
-    catch_orientation_shortfall_deg: float | None
-    # What touched the ball first (palm, a digit, arm: the arm's other links, other: the bin or
-    # the floor), and when the arm's links first touched it (s): a ball that meets the forearm
-    # before the palm is in the arm's way.
-    first_touch: str | None
-    arm_touch_s: float | None
-    # The palm's roll about its normal the planner chose (deg from the thesis's side vector) and
-    # how near the ball's predicted path came to the arm's links on that plan (mm; None where it
-    # was not measured: the "first" roll choice).
-    catch_roll_deg: float | None
-    catch_clearance_mm: float | None
-    replans: int  # plans made during the flight after the first (a camera's re-measured catch)
-    # mm: from the catch point the arm last planned for to the ball's centre at its catch time
-    # (the prediction's miss, whatever the hand then did).
-    catch_prediction_error_mm: float | None
-    # mm, a camera's only: how far from where the ball really crossed the catch plane the filter
-    # predicted the catch point 0.5, 0.3 and 0.1 s before the hand's first touch.
-    prediction_error_by_lead_mm: dict | None
-    ik_method: str
-    ik_iterations_mean: float | None
-    contact_model: str
-    time_step_s: float
-    sim_time_s: float
-    wall_time_s: float
-    # s, when the run ended because its outcome could no longer change (the ball trapped in the
-    # bin, on the floor or at rest); None when it ran to the scenario's bound instead.
-    outcome_decided_s: float | None
-    p_WBall0: list[float]
-    v_WBall0: list[float]
-    target: list[float] | None = None
-    note: str | None = None
-
-    def to_dict(self) -> dict:
-        """The fields as plain values, NaN and infinities as None (valid JSON)."""
-        return finite_or_none(dataclasses.asdict(self))
-
-
-@dataclasses.dataclass
-class CatchRun:
-    """A result and the time series it was measured from."""
-
-    result: CatchResult
-    t: np.ndarray  # s
-    position_error: np.ndarray  # m, 3-D distance
-    position_error_xyz: np.ndarray  # m (N, 3), actual - desired in W
-    euler_error: np.ndarray  # rad (N, 3)
-    geodesic_error: np.ndarray  # rad
-    torque: np.ndarray  # N m (N, 6), arm joints in joint order
-    hand_closed: np.ndarray
-    p_WBall: np.ndarray  # (N, 3)
-    q: np.ndarray  # rad (N, 6), the arm's joints
-    q_desired: np.ndarray  # rad (N, 6), what the trajectory source asked for
-    p_WPalm: np.ndarray  # m (N, 3), the palm frame's origin
-    p_WPalm_desired: np.ndarray  # m (N, 3), on the planned task path
-    plan: object  # the CatchPlan (None when no catch was predicted)
-    # A camera's: every catch its filter predicted (PredictedCatch, oldest first), and when
-    # and where the ball really crossed the catch plane ((t s, p_W m), None if it did not).
-    predictions: tuple = ()
-    crossing: tuple | None = None
-
-
 def duration_for(scenario: Scenario, t_catch: float | None) -> float:
     """The longest a run may be simulated: the thesis's 2.2 s at least, and settle_time_s after
     the release for the ball to fall and settle in the bin. A run ends earlier once its outcome
@@ -155,36 +53,6 @@ def duration_for(scenario: Scenario, t_catch: float | None) -> float:
     if t_catch is None:
         return scenario.min_duration_s
     return max(scenario.min_duration_s, scenario.phases(t_catch).release + scenario.settle_time_s)
-
-
-#: The phases of a catch, in order, for the torques (see CatchResult).
-PHASES = ("reach", "closing", "impact", "carry", "release")
-IMPACT_PHASE_S = 0.05  # s after the first contact
-
-
-def phase_peaks(t, torque, phases, impact_time) -> dict:
-    """CatchResult's peak_torque_<phase>_nm fields from the torque series (N, 6), the catch's
-    phases (scenario.phases(t_catch), or None without a catch) and the first contact's time."""
-    inf = math.inf
-    close = phases.close if phases is not None else inf
-    release = phases.release if phases is not None else inf
-    impact = impact_time if impact_time is not None else inf
-    bounds = {"reach": (-inf, close), "closing": (close, impact),
-              "impact": (impact, impact + IMPACT_PHASE_S),
-              "carry": (impact + IMPACT_PHASE_S, release), "release": (release, inf)}
-    out = {}
-    for phase in PHASES:
-        lo, hi = bounds[phase]
-        sel = (t >= lo) & (t < hi)
-        out[f"peak_torque_{phase}_nm"] = (np.abs(torque[sel]).max(axis=0).tolist() if sel.any()
-                                          else [0.0] * torque.shape[1])
-    return out
-
-
-def torque_limits() -> np.ndarray:
-    """N m, the arm joints' torque limits (sdf/actuator_limits.yaml) in joint order."""
-    limits = actuator_limits()
-    return np.array([limits[j] for j in JOINT_NAMES])
 
 
 def frame_camera(meshcat, throw: "Throw", bin_position) -> None:
@@ -280,10 +148,6 @@ def _unreachable_test(built: CatchDiagram, scenario: Scenario):
     return unreachable
 
 
-def _nan_to_none(x):
-    return None if x is None or (isinstance(x, float) and not math.isfinite(x)) else x
-
-
 def throw_seed(random_seed: int, throw: Throw) -> int:
     """The seed of one throw's random draws: from the scenario's random_seed and the throw's
     start (so the throws of a batch do not share their noise, and a run repeats exactly)."""
@@ -330,130 +194,6 @@ def run_catch(scenario: Scenario, throw: Throw, meshcat=None, html: str | None =
     return measure(built, context, scenario, throw, duration, wall, monitor.decided_at)
 
 
-def measure(built: CatchDiagram, context, scenario: Scenario, throw: Throw, duration: float,
-            wall: float, outcome_decided_s: float | None = None) -> CatchRun:
-    """The CatchRun of a finished simulation (outcome_decided_s: when an OutcomeMonitor ended
-    it, if one did)."""
-    logs = {name: logger.FindLog(context) for name, logger in built.loggers.items()}
-    t = logs["arm_state"].sample_times()
-    q = logs["arm_state"].data()[built.arm_q_index].T
-    record = built.trajectory_source.record(
-        built.trajectory_source.GetMyContextFromRoot(context))
-    plan = record.plan
-    planned = plan is not None and plan.reaches_catch
-    catch = record.catch if plan is not None else None  # PredictedCatch
-
-    X_actual = metrics.palm_poses(q)
-    if planned and record.replans:
-        # Re-planned during the flight: the pose commanded at each time (the plan then being
-        # followed), from the commanded joints.
-        X_desired = metrics.palm_poses(logs["desired_state"].data()[:6].T)
-    elif planned:
-        # The task path; where the IK failed on the way to the drop, the arm holds the last
-        # solution, and so does the desired pose.
-        X_desired = plan.X_TP_at(np.minimum(t, plan.joints.times[-1]))
-    else:  # the arm holds its start pose
-        X_desired = np.repeat(X_actual[:1], len(t), axis=0)
-    dp, de, dg = metrics.tracking_errors(X_actual, X_desired)
-
-    names = built.actuator_joints
-    actuation = logs["actuation"].data()
-    torque = np.column_stack([actuation[names.index(j)] for j in JOINT_NAMES])
-    ball = logs["ball_state"].data()
-    p_ball = ball[4:7].T
-    v_ball = ball[10:13].T
-    closed = logs["hand_closed"].data()[0]
-    contacts = logs["ball_contacts"].data().T
-    digits = built.digits
-    closure = metrics.digit_closure(logs["arm_state"].data()[built.digit_q_index].T,
-                                    [d.open_rad for d in digits], [d.closed_rad for d in digits])
-    hold = metrics.analyse_hold(t, metrics.ball_in_palm_frame(p_ball, X_actual), contacts,
-                                closure)
-    first_touch, arm_touch = metrics.first_touches(t, contacts,
-                                                   built.contact_monitor.group_names)
-    prediction_error = None
-    if catch is not None and t[0] <= catch.t <= t[-1]:
-        p_then = np.array([np.interp(catch.t, t, p_ball[:, k]) for k in range(3)])
-        prediction_error = 1e3 * float(np.linalg.norm(p_then - catch.p_W))
-    by_lead, predictions = None, ()
-    crossing = metrics.plane_crossing_point(t, p_ball, CATCH_PLANE_Y)
-    if isinstance(built.predictor, BallFilter):
-        predictions = built.predictor.record(
-            built.predictor.GetMyContextFromRoot(context)).history
-        if hold.impact_time is not None and crossing is not None:
-            by_lead = metrics.prediction_errors(predictions, hold.impact_time, crossing[1])
-
-    t_catch = float(catch.t) if catch is not None else None
-    release = scenario.phases(t_catch).release if t_catch is not None else None
-    bin_geometry = load_bin_geometry(scenario)
-    final_speed = float(np.linalg.norm(v_ball[-1]))
-    in_bin = bin_geometry.contains(p_ball[-1], v_ball[-1])
-    verdict = metrics.verdict(planned, hold, release if release else math.inf, in_bin,
-                              scenario.plant.time_step, arm_touch)
-
-    before = t < (min(t_catch, hold.impact_time or math.inf) if t_catch else math.inf)
-    iterations = None
-    if plan is not None and plan.joint_cubic is None and len(plan.joints.iterations) > 1:
-        moving = plan.joints.iterations[plan.joints.iterations > 0]
-        iterations = float(moving.mean()) if len(moving) else 0.0
-    note = None
-    if plan is None:
-        note = built.predictor.last_error or "no catch was predicted"
-    elif not plan.success and plan.task.path is None:  # a joint-space plan: two IK poses
-        note = (f"the {'catch point' if not planned else 'drop pose'} is out of the arm's reach "
-                f"within its joint ranges ({scenario.joint_limits})")
-    elif not plan.success:
-        where = "to the catch" if not planned else "to the drop pose"
-        note = (f"no IK solution along the path {where} (status {plan.joints.status.value} at "
-                f"t = {plan.joints.failed_at:.3f} s)")
-
-    def deg_max(x):
-        return float(np.degrees(np.max(x))) if len(x) else 0.0
-
-    result = CatchResult(
-        verdict=verdict, caught=verdict == "caught", in_bin=in_bin,
-        catch_time_s=t_catch,
-        catch_point_m=catch.p_W.tolist() if t_catch is not None else None,
-        impact_time_s=hold.impact_time, release_time_s=release,
-        held_from_s=hold.first_held, held_until_s=hold.held_until,
-        ball_final_position_m=p_ball[-1].tolist(), ball_final_speed_m_s=final_speed,
-        max_position_error_mm=1e3 * float(dp.max()),
-        mean_position_error_mm=1e3 * float(dp.mean()),
-        max_position_error_before_catch_mm=1e3 * float(dp[before].max()) if before.any()
-        else 0.0,
-        max_orientation_error_deg=deg_max(np.abs(de).max(axis=1)),
-        max_orientation_error_before_catch_deg=deg_max(np.abs(de[before]).max(axis=1))
-        if before.any() else 0.0,
-        # The thesis's mean (6.3, "the averages of the absolute values of the ... orientation
-        # errors"): over the samples and the three Euler angles. And the mean of the error as
-        # the maxima define it, the largest of the three angles at each sample.
-        mean_orientation_error_deg=float(np.degrees(np.abs(de).mean())),
-        mean_largest_euler_error_deg=float(np.degrees(np.abs(de).max(axis=1).mean())),
-        max_geodesic_error_deg=deg_max(dg),
-        mean_geodesic_error_deg=float(np.degrees(dg.mean())),
-        peak_torque_nm=np.abs(torque).max(axis=0).tolist(),
-        **phase_peaks(t, torque, scenario.phases(t_catch) if t_catch is not None else None,
-                      hold.impact_time),
-        peak_torque_over_limit=(np.abs(torque).max(axis=0) / torque_limits()).tolist(),
-        catch_orientation_shortfall_deg=_nan_to_none(
-            float(np.degrees(plan.orientation_shortfall)) if plan is not None else None),
-        first_touch=first_touch, arm_touch_s=arm_touch,
-        catch_roll_deg=plan.roll_deg if plan is not None else None, replans=record.replans,
-        catch_prediction_error_mm=prediction_error, prediction_error_by_lead_mm=by_lead,
-        catch_clearance_mm=_nan_to_none(1e3 * plan.clearance_m) if plan is not None else None,
-        ik_method=scenario.ik.method, ik_iterations_mean=iterations,
-        contact_model=scenario.contact.model, time_step_s=scenario.plant.time_step,
-        sim_time_s=float(duration), wall_time_s=float(wall),
-        outcome_decided_s=outcome_decided_s,
-        p_WBall0=list(map(float, throw.p_WBall)), v_WBall0=list(map(float, throw.v_WBall)),
-        target=throw.target, note=note)
-    p_palm = X_actual[:, :3, 3] @ R_W_T.T
-    p_palm_desired = X_desired[:, :3, 3] @ R_W_T.T
-    q_desired = logs["desired_state"].data()[:6].T
-    return CatchRun(result, t, dp, p_palm - p_palm_desired, de, dg, torque, closed, p_ball, q,
-                    q_desired, p_palm, p_palm_desired, plan, predictions, crossing)
-
-
 def measure_palm_restitution(scenario: Scenario, speed: float = 5.0,
                              duration: float = 0.06) -> float:
     """The ball's coefficient of restitution against the palm: the arm at its home pose (palm
@@ -485,5 +225,4 @@ def measure_palm_restitution(scenario: Scenario, speed: float = 5.0,
     return v_out / speed
 
 
-__all__ = ["BallFlightError", "CatchResult", "CatchRun", "Throw", "measure_palm_restitution",
-           "run_catch"]
+__all__ = ["BallFlightError", "CatchRun", "Throw", "measure_palm_restitution", "run_catch"]

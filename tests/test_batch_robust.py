@@ -21,7 +21,8 @@ from helpers import QUICK, run_cli
 
 from catchbot import batch
 from catchbot.batch import BatchError, BatchThrow, read_results, run_batch, throws_from_file
-from catchbot.experiment import CatchResult, Throw
+from catchbot.experiment import Throw
+from catchbot.measurement import CatchResult
 from catchbot.report import write_report
 from catchbot.scenario import load_scenario
 

@@ -115,7 +115,7 @@ def test_a_missed_ball_ends_on_the_room_floor_and_the_bin_stands_on_it():
 
 
 def test_torques_are_split_by_phase_at_the_catch_times():
-    from catchbot.experiment import PHASES, phase_peaks
+    from catchbot.measurement import PHASES, phase_peaks
 
     t = np.arange(0.0, 3.0, 0.001)
     torque = np.zeros((len(t), 6))
@@ -135,7 +135,7 @@ def test_torques_are_split_by_phase_at_the_catch_times():
 
 
 def test_torque_limits_are_applied_only_when_the_scenario_says_so():
-    from catchbot.experiment import torque_limits
+    from catchbot.measurement import torque_limits
 
     limits = dict(zip(["shoulder_1", "shoulder_2", "shoulder_3", "elbow", "forearm", "wrist"],
                       torque_limits()))

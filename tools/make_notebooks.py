@@ -452,7 +452,8 @@ def one_catch() -> list:
         from catchbot.clearance import ArmClearance
         from catchbot.cli import format_result
         from catchbot.diagram import build_catch_diagram
-        from catchbot.experiment import Throw, duration_for, measure, run_catch
+        from catchbot.experiment import Throw, duration_for, run_catch
+        from catchbot.measurement import measure
         from catchbot.kinematics import JOINT_NAMES, Q_HOME, R_W_T, anatomical_angles, pose_to_task
         from catchbot.metrics import palm_poses
         from catchbot.planning import catch_pose, plan_catch
