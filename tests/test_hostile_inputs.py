@@ -160,7 +160,9 @@ def test_an_output_that_cannot_be_written_is_refused_before_simulating(option, t
 
 
 def test_results_are_valid_json_even_when_a_number_is_not_finite():
-    result = experiment.finite_or_none({"a": math.nan, "b": [1.0, math.inf], "c": "x"})
+    from catchbot.metrics import finite_or_none
+
+    result = finite_or_none({"a": math.nan, "b": [1.0, math.inf], "c": "x"})
     assert result == {"a": None, "b": [1.0, None], "c": "x"}
     json.dumps(result, allow_nan=False)
 
