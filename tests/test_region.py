@@ -156,3 +156,18 @@ def test_two_maps_are_compared_throw_by_throw():
     assert result == {"throws": 3, "caught_a": 2, "caught_b": 2, "only_a": ["3"],
                       "only_b": ["2"], "changes": {"caught -> dropped": 1,
                                                    "unreachable -> caught": 1}}
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--throws", "0"], "--throws must be in"),
+    (["--speed-range", "9", "3"], "speed_m_s must be a finite range"),
+    (["--speed-range", "0", "3"], "speed_m_s must be positive"),
+    (["--workers", "0"], "--workers must be >= 1"),
+])
+def test_the_region_command_refuses_bad_values_before_running(argv, message, capsys, tmp_path):
+    from catchbot.cli import main
+
+    assert main(["region", "--out", str(tmp_path), *argv]) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
+    assert not (tmp_path / "results.csv").exists()
