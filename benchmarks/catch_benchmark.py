@@ -1,6 +1,7 @@
 """Benchmark one catch: wall time, real-time factor, and the ratio to the same plant stepped
-alone (its PD holding the home pose, the same ball thrown) for the same simulated time, measured
-in the same run. Prints figures; asserts nothing (these machines are shared and noisy).
+alone (its PD holding the home pose, the same ball thrown) for the time the catch simulated
+(until its outcome was decided), measured in the same run. Prints figures; asserts nothing
+(these machines are shared and noisy).
 
     python benchmarks/catch_benchmark.py [--contact hydroelastic point] [--repeat 3] [--profile]
 """
@@ -15,9 +16,9 @@ from pydrake.systems.analysis import Simulator
 
 from catchbot.ballistics import plane_crossing
 from catchbot.diagram import build_held_scene
-from catchbot.experiment import Throw, duration_for, run_catch
-from catchbot.kinematics import Q_HOME, IkConfig
-from catchbot.planning import plan_catch
+from catchbot.experiment import Throw, run_catch
+from catchbot.kinematics import Q_HOME, WIDE_JOINT_LIMITS, IkConfig
+from catchbot.planning import plan_catch, thesis_plan
 from catchbot.scenario import load_scenario
 
 
@@ -48,27 +49,28 @@ def main():
     for contact in args.contact:
         scenario = load_scenario()
         scenario.contact.model = contact
-        duration = duration_for(scenario, plane_crossing(throw.p_WBall, throw.v_WBall).time)
-        catch_wall, verdict = [], None
+        catch_wall, verdict, duration = [], None, None
         for _ in range(args.repeat):
             result = run_catch(scenario, throw).result
             catch_wall.append(result.wall_time_s)
             verdict = result.verdict
+            duration = result.sim_time_s  # (a run ends when its outcome is decided)
         alone = min(plant_alone(scenario, throw, duration) for _ in range(args.repeat))
         best = min(catch_wall)
         print(f"{contact:13s} {duration:6.2f} {best:12.2f} {duration / best:5.2f} "
               f"{alone:13.2f} {duration / alone:5.2f} {best / alone:6.2f}  {verdict}")
 
-    scenario = load_scenario()
+    # The thesis's task-space plan: an IK solve at every control step (the defaults' joint-space
+    # plan has none; benchmarks/plan_benchmark.py times both plans).
     c = plane_crossing(throw.p_WBall, throw.v_WBall)
     for method in ("robust", "thesis"):
         start = time.perf_counter()
-        plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, scenario.plan,
-                          IkConfig(method=method))
+        plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, thesis_plan(),
+                          IkConfig(method=method), limits=WIDE_JOINT_LIMITS)
         wall = time.perf_counter() - start
         moving = plan.joints.iterations[plan.joints.iterations > 0]
-        print(f"plan with IK at 1 kHz ({method}): {wall:.2f} s for {len(plan.joints.times)} "
-              f"steps, {moving.mean():.2f} iterations per moving step")
+        print(f"the thesis's task-space plan, IK at 1 kHz ({method}): {wall:.2f} s for "
+              f"{len(plan.joints.times)} steps, {moving.mean():.2f} iterations per moving step")
 
     if args.profile:
         scenario = load_scenario()
