@@ -93,3 +93,19 @@ def test_on_the_grid_the_path_rule_catches_where_the_plane_rule_does():
     catch = _catch(p0, v0)
     plan, chosen = plan_along_path(Q_HOME, 0.0, catch, PlanConfig(catch_point="path"))
     assert chosen is catch and plan.success
+
+
+def test_with_a_camera_a_catch_on_the_plane_is_the_planes_rules(camera_catch):
+    """The path's rule takes the plane's point when the arm can catch there, and its re-plans
+    then follow the plane's crossing as the plane's rule does: the same run, field for field
+    (a catch held at its first time would drift off the plane by v_y times the time's change,
+    and six borderline throws of the map were dropped that way)."""
+    from catchbot.experiment import Throw, run_catch
+    from catchbot.scenario import load_scenario
+
+    scenario = load_scenario("Camera", overrides="{plan: {catch_point: path}}")
+    along = run_catch(scenario, Throw.at_target(0.2, 0.14)).result.to_dict()
+    plane = camera_catch.result.to_dict()
+    for r in (along, plane):
+        r.pop("wall_time_s")
+    assert along == plane and along["replans"] > 0

@@ -34,6 +34,7 @@ class PlanRecord:
     trajectory: object = None  # plan's joint path q(t) (PiecewisePolynomial), if it is followed
     replans: int = 0  # plans made while one was being followed
     phases: CatchPhases | None = None  # of the catch `plan` goes to (scenario.phases)
+    on_plane: bool = True  # the catch is where the ball crosses the plane (else on its path)
 
     @property
     def following(self) -> bool:
@@ -110,12 +111,15 @@ class CatchTrajectorySource(LeafSystem):
             return EventStatus.DidNothing()  # too late to move the catch
         seen, config = catch, self._plan_config
         along_path = config.catch_point == "path" and catch.path is not None
-        if along_path and record.following:
-            # The arm goes on to catch at the time it chose, wherever the new path is then.
+        if along_path and record.following and not record.on_plane:
+            # The arm goes on to catch at the time it chose, wherever the new path is then (a
+            # catch on the plane follows the plane's crossing, as the plane's rule does: held at
+            # its first time, the point drifts off the plane by v_y times the time's change).
             if record.catch.t <= t + self._period:
                 return EventStatus.DidNothing()
             catch = catch.at(record.catch.t)
         q0, start_velocity, drop = self._q_start, None, None
+        on_plane = record.on_plane if record.following else True
         if (record.plan is not None and not record.following and self._replan_tolerance > 0.0
                 and catch.moved_from(record.catch) <= RETRY_AFTER_FAILURE * self._replan_tolerance):
             # The last catch was out of reach; one so near it is too (a failing search costs
@@ -134,6 +138,7 @@ class CatchTrajectorySource(LeafSystem):
         elif along_path and not record.following:
             plan, catch = plan_along_path(q0, t, catch, config, self._ik, self._period,
                                           self._limits, self.clearance, self._floor_z)
+            on_plane = catch is seen
         else:
             plan = plan_catch(q0, t, catch.t, catch.p_W, catch.v_W, config, self._ik,
                               self._period, self._limits, start_velocity, drop,
@@ -141,7 +146,8 @@ class CatchTrajectorySource(LeafSystem):
         if plan.reaches_catch:
             # (A path that fails on the way to the drop is followed to its last solution.)
             new = PlanRecord(seen, catch, plan, t, plan.trajectory(),
-                             record.replans + record.following, self._phases(catch.t))
+                             record.replans + record.following, self._phases(catch.t),
+                             on_plane)
         elif record.following:
             new = dataclasses.replace(record, seen=seen)  # keep following the old plan
         else:
