@@ -425,9 +425,9 @@ def cmd_region(args) -> int:
     rows, wall = _run_on_cluster(args, throws, scenario, out)
     k = (scenario.drag.k(BALL_MASS, BALL_RADIUS) if scenario.drag.enabled else 0.0)
     summary = write_region(region_rows(rows, throws, k), out, wall, figures=not args.no_figures)
-    print(json.dumps({key: summary[key] for key in ("throws", "simulated", "caught",
-                                                    "catch_rate", "area_m2_at_95",
-                                                    "verdicts", "wall_time_s")}, indent=1))
+    print(json.dumps({key: summary[key] for key in (
+        "throws", "simulated", "caught", "catch_rate", "area_m2_at_95", "verdicts",
+        "reached_catch_rate_by_speed_m_s", "wall_time_s")}, indent=1))
     print(f"\n{out}/ (region.csv, summary.json, results.csv"
           + ("" if args.no_figures else ", region_*.png") + ")")
     errors = [r for r in rows if r.get("error")]

@@ -163,6 +163,15 @@ class RegionMap:
             verdict = r.get("verdict") or "error"
             verdicts[verdict] = verdicts.get(verdict, 0) + 1
         cells = self.cells()
+        # Of the throws the arm could reach (planned for), the share caught, by 1 m/s of speed.
+        by_speed: dict[str, list[int]] = {}
+        for r in simulated:
+            if r.get("verdict") == "unreachable" or r.get("speed_m_s") in (None, ""):
+                continue
+            low = math.floor(float(r["speed_m_s"]))
+            n = by_speed.setdefault(f"{low}-{low + 1}", [0, 0])
+            n[0] += 1
+            n[1] += r.get("caught") == "True"
         return {
             "throws": len(self.rows), "simulated": len(simulated), "caught": caught,
             "catch_rate": caught / len(simulated) if simulated else math.nan,
@@ -170,6 +179,10 @@ class RegionMap:
             "cell_m": self.cell_m, "min_cell_throws": self.min_throws,
             "cells_reported": sum(n >= self.min_throws for n, _ in cells.values()),
             "verdicts": dict(sorted(verdicts.items())),
+            "reached_catch_rate_by_speed_m_s": {
+                key: {"throws": n, "catch_rate": c / n}
+                for key, (n, c) in sorted(by_speed.items(), key=lambda kv: int(
+                    kv[0].split("-")[0]))},
             "wall_time_s": wall_time_s,
         }
 

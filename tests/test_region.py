@@ -117,6 +117,9 @@ def test_a_small_map_writes_its_table_summary_and_figures(small_map):
     assert summary["throws"] == 4 and summary["simulated"] + summary["verdicts"].get(
         "invalid_throw", 0) == 4
     assert 0.0 <= summary["catch_rate"] <= 1.0 and math.isfinite(summary["wall_time_s"])
+    reached = summary["reached_catch_rate_by_speed_m_s"]
+    assert sum(b["throws"] for b in reached.values()) == summary["simulated"] - summary[
+        "verdicts"].get("unreachable", 0)
     lines = (out / "region.csv").read_text().splitlines()
     assert len(lines) == 5 and "cross_x_m" in lines[0] and "verdict" in lines[0]
     for name in ("region_front.png", "region_top.png", "region_speed_elevation.png",
