@@ -2,8 +2,13 @@
 trajectory source (the catch plan), PD control (inside the plant) and the grasp, with loggers.
 
     ball state --> BallSensor --> BallPredictor --catch--> CatchTrajectorySource --+
-                                                   \\--> GraspSequencer ----------+--> plant
+       (or --> BallCamera --> BallFilter --catch-->)            |plan                |
+                                                                v                    |
+                                                          GraspSequencer ------------+
     plant (implicit PD actuators, SAP) <-- desired state [arm q_d, v_d; hand q_d, v_d] <-+
+
+``catch`` carries a PredictedCatch (catchbot.prediction) and ``plan`` the PlanRecord the arm
+follows, with its catch's phases (abstract ports); with air, AirDrag pushes on the ball.
 
 PD control: the arm's Table 5.2 gains (and the digits') are the plant's own PD actuators
 (``JointActuator.set_controller_gains``), which SAP integrates implicitly. The thesis ran its
