@@ -12,6 +12,7 @@ import math
 import numpy as np
 from pydrake.trajectories import PiecewisePolynomial
 
+from catchbot.ballistics import FLOOR_Z
 from catchbot.kinematics import (
     ARM_JOINT_LIMITS,
     MAX_REACH_M,
@@ -446,7 +447,8 @@ PATH_MIN_Y_M = 0.1  # m: the path's points in front of the shoulder only (not th
 PATH_HORIZON_S = 2.0  # s after the prediction: how far along the path candidates are looked for
 
 
-def path_candidates(catch, t_now: float, config: PlanConfig, floor_z: float = -1.2) -> list:
+def path_candidates(catch, t_now: float, config: PlanConfig, floor_z: float = FLOOR_Z
+                    ) -> list:
     """The points of catch's predicted path (catchbot.prediction.PredictedCatch with a path)
     the planner may catch at, in the order it tries them: the catch itself (the plane's point)
     if the arm has time to get there; then the path's points every config.path_step_s from
@@ -466,7 +468,7 @@ def path_candidates(catch, t_now: float, config: PlanConfig, floor_z: float = -1
 
 def plan_along_path(q_start, t0: float, catch, config: PlanConfig, ik: IkConfig = IkConfig(),
                     dt: float = 1e-3, limits: JointLimits = ARM_JOINT_LIMITS, clearance=None,
-                    floor_z: float = -1.2):
+                    floor_z: float = FLOOR_Z):
     """(plan, the catch it goes to): plan_catch for each of path_candidates in turn, the first
     whose plan reaches its catch with the path clear of the arm; if none does, the catch
     itself and its plan (unreachable, or the best that was found there). catch.t must be after

@@ -79,9 +79,6 @@ class PredictedCatch:
                 and self.made_at == other.made_at and self.sigma_m == other.sigma_m
                 and np.array_equal(self.p_W, other.p_W) and np.array_equal(self.v_W, other.v_W))
 
-    def __hash__(self):
-        return hash((self.t, self.made_at, self.sigma_m, self.p_W.tobytes()))
-
     def __deepcopy__(self, memo):
         return self  # immutable: Drake's state copies may share it
 

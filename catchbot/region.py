@@ -188,22 +188,43 @@ class RegionMap:
 
 
 def compare_maps(rows_a: list[dict], rows_b: list[dict]) -> dict:
-    """Two maps' verdicts on the throws both have (by test number): how many each caught,
-    the throws only one caught, and the verdict changes ("a -> b": count)."""
+    """Two maps' verdicts on the throws both have (by test number): each map's verdict counts
+    there, the throws only one caught, the verdict changes ("a -> b": count), and for each
+    changed throw where b planned its catch (catch_point_m) and when, against the plane's
+    crossing (s; negative: before it)."""
     a = {r["test"]: r for r in rows_a}
     b = {r["test"]: r for r in rows_b}
     common = sorted(set(a) & set(b), key=int)
+
+    def verdicts(rows):
+        out: dict[str, int] = {}
+        for test in common:
+            v = rows[test].get("verdict") or "error"
+            out[v] = out.get(v, 0) + 1
+        return dict(sorted(out.items()))
+
     changes: dict[str, int] = {}
+    changed = []
     for test in common:
         va, vb = a[test].get("verdict") or "error", b[test].get("verdict") or "error"
-        if va != vb:
-            changes[f"{va} -> {vb}"] = changes.get(f"{va} -> {vb}", 0) + 1
+        if va == vb:
+            continue
+        changes[f"{va} -> {vb}"] = changes.get(f"{va} -> {vb}", 0) + 1
+        row = {"test": test, "a": va, "b": vb}
+        rb = b[test]
+        if rb.get("catch_point_m_1") not in (None, "") and rb.get("cross_t_s") not in (None, ""):
+            row["b_catch_point_m"] = [round(float(rb[f"catch_point_m_{k}"]), 3)
+                                      for k in range(3)]
+            row["b_catch_after_plane_s"] = round(float(rb["catch_time_s"])
+                                                 - float(rb["cross_t_s"]), 3)
+        changed.append(row)
     caught_a = [t for t in common if a[t].get("caught") == "True"]
     caught_b = [t for t in common if b[t].get("caught") == "True"]
     return {"throws": len(common), "caught_a": len(caught_a), "caught_b": len(caught_b),
+            "verdicts_a": verdicts(a), "verdicts_b": verdicts(b),
             "only_a": sorted(set(caught_a) - set(caught_b), key=int),
             "only_b": sorted(set(caught_b) - set(caught_a), key=int),
-            "changes": dict(sorted(changes.items()))}
+            "changes": dict(sorted(changes.items())), "changed": changed}
 
 
 def write_region(rows: list[dict], out_dir: Path, wall_time_s: float | None = None,

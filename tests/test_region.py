@@ -155,10 +155,18 @@ def test_two_maps_are_compared_throw_by_throw():
     b = [{"test": "1", "verdict": "caught", "caught": "True"},
          {"test": "2", "verdict": "caught", "caught": "True"},
          {"test": "3", "verdict": "dropped", "caught": "False"}]
+    b[1].update({"catch_point_m_0": "0.1", "catch_point_m_1": "0.2", "catch_point_m_2": "0.0",
+                 "catch_time_s": "0.75", "cross_t_s": "0.7"})
     result = compare_maps(a, b)
-    assert result == {"throws": 3, "caught_a": 2, "caught_b": 2, "only_a": ["3"],
+    changed = result.pop("changed")
+    assert result == {"throws": 3, "caught_a": 2, "caught_b": 2,
+                      "verdicts_a": {"caught": 2, "unreachable": 1},
+                      "verdicts_b": {"caught": 2, "dropped": 1}, "only_a": ["3"],
                       "only_b": ["2"], "changes": {"caught -> dropped": 1,
                                                    "unreachable -> caught": 1}}
+    assert changed == [{"test": "2", "a": "unreachable", "b": "caught",
+                        "b_catch_point_m": [0.1, 0.2, 0.0], "b_catch_after_plane_s": 0.05},
+                       {"test": "3", "a": "caught", "b": "dropped"}]
 
 
 @pytest.mark.parametrize("argv, message", [

@@ -7,6 +7,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
 
+from catchbot.ballistics import FLOOR_Z
 from catchbot.kinematics import ARM_JOINT_LIMITS, NUM_JOINTS, IkConfig, JointLimits
 from catchbot.planning import (
     CatchPlan,
@@ -73,7 +74,7 @@ class CatchTrajectorySource(LeafSystem):
     def __init__(self, q_start, plan_config: PlanConfig = PlanConfig(),
                  ik_config: IkConfig = IkConfig(), period: float = 1e-3,
                  limits: JointLimits = ARM_JOINT_LIMITS, clearance=None,
-                 replan_tolerance_m: float = 0.0, phases=None, floor_z: float = -1.2):
+                 replan_tolerance_m: float = 0.0, phases=None, floor_z: float = FLOOR_Z):
         super().__init__()
         self._q_start = np.asarray(q_start, dtype=float)
         self._plan_config, self._ik, self._period, self._limits = (
