@@ -143,10 +143,6 @@ def torque_limits() -> np.ndarray:
     return np.array([limits[j] for j in JOINT_NAMES])
 
 
-def _nan_to_none(x):
-    return None if x is None or (isinstance(x, float) and not math.isfinite(x)) else x
-
-
 def measure(built: CatchDiagram, context, scenario: Scenario, throw, duration: float,
             wall: float, outcome_decided_s: float | None = None) -> CatchRun:
     """The CatchRun of a finished simulation of `throw` (catchbot.experiment.Throw;
@@ -252,12 +248,12 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw, duration: f
         **phase_peaks(t, torque, scenario.phases(t_catch) if t_catch is not None else None,
                       hold.impact_time),
         peak_torque_over_limit=(np.abs(torque).max(axis=0) / torque_limits()).tolist(),
-        catch_orientation_shortfall_deg=_nan_to_none(
+        catch_orientation_shortfall_deg=finite_or_none(
             float(np.degrees(plan.orientation_shortfall)) if plan is not None else None),
         first_touch=first_touch, arm_touch_s=arm_touch,
         catch_roll_deg=plan.roll_deg if plan is not None else None, replans=record.replans,
         catch_prediction_error_mm=prediction_error, prediction_error_by_lead_mm=by_lead,
-        catch_clearance_mm=_nan_to_none(1e3 * plan.clearance_m) if plan is not None else None,
+        catch_clearance_mm=finite_or_none(1e3 * plan.clearance_m) if plan is not None else None,
         ik_method=scenario.ik.method, ik_iterations_mean=iterations,
         contact_model=scenario.contact.model, time_step_s=scenario.plant.time_step,
         sim_time_s=float(duration), wall_time_s=float(wall),

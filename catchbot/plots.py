@@ -149,7 +149,7 @@ def plot_region(region, out_dir: Path) -> list[Path]:
         fig.savefig(written[-1], dpi=110, bbox_inches="tight")
 
     def front(ax):
-        ax.add_patch(matplotlib_rectangle((0.0, 0.0), 0.4, 0.35))
+        ax.add_patch(_thesis_window())
         ax.plot(0.0, 0.0, "k+", ms=10)
         ax.set(xlabel="x_W where the ball crosses the catch plane (m)", ylabel="z_W (m)",
                aspect="equal")
@@ -182,7 +182,7 @@ def plot_region(region, out_dir: Path) -> list[Path]:
     for verdict in verdicts:
         sel = np.array([r.get("verdict") == verdict for r in rows]) & ~caught
         ax.scatter(x[sel], h[sel], s=6, label=f"{verdict} ({sel.sum()})")
-    ax.add_patch(matplotlib_rectangle((0.0, 0.0), 0.4, 0.35))
+    ax.add_patch(_thesis_window())
     ax.set(xlabel="x_W where the ball crosses the catch plane (m)", ylabel="z_W (m)",
            aspect="equal", title="Where the throws not caught cross the plane, by verdict")
     ax.legend(fontsize=8, loc="upper right", markerscale=2)
@@ -191,7 +191,8 @@ def plot_region(region, out_dir: Path) -> list[Path]:
     return written
 
 
-def matplotlib_rectangle(corner, width, height):
+def _thesis_window():
+    """The thesis's window on the catch plane (x 0-0.4 m, h 0-0.35 m), dashed."""
     from matplotlib.patches import Rectangle
 
-    return Rectangle(corner, width, height, fill=False, ls="--", lw=1.2, color="k")
+    return Rectangle((0.0, 0.0), 0.4, 0.35, fill=False, ls="--", lw=1.2, color="k")
