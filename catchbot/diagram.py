@@ -140,11 +140,10 @@ class CatchDiagram:
 
     def new_context(self, random_seed: int):
         """A fresh root context for one run (every state, log and parameter at its default),
-        the camera's draws seeded with random_seed; the predictor's diagnostics reset."""
+        the camera's draws seeded with random_seed."""
         context = self.diagram.CreateDefaultContext()
         if self.camera is not None:
             self.camera.set_seed(self.camera.GetMyMutableContextFromRoot(context), random_seed)
-        self.predictor.last_error = self.predictor.initial_error
         return context
 
     def set_initial_state(self, context, p_WBall, v_WBall, q_arm=Q_HOME) -> None:

@@ -211,7 +211,8 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw, duration: f
         iterations = float(moving.mean()) if len(moving) else 0.0
     note = None
     if plan is None:
-        note = built.predictor.last_error or "no catch was predicted"
+        note = (built.predictor.error(built.predictor.GetMyContextFromRoot(context))
+                or "no catch was predicted")
     elif not plan.success and plan.task.path is None:  # a joint-space plan: two IK poses
         note = (f"the {'catch point' if not planned else 'drop pose'} is out of the arm's reach "
                 f"within its joint ranges ({scenario.joint_limits})")

@@ -90,6 +90,7 @@ def test_the_filter_on_a_camera_predicts_the_catch_of_a_ball_in_air():
     assert abs(catch.t - t_cross) < 0.005
     assert np.linalg.norm(catch.p_W - p_cross) < 0.010
     assert 0.0 < catch.sigma_m < 0.010 and catch.estimate is not None
+    assert ball_filter.error(ball_filter.GetMyContextFromRoot(context)) is None
 
 
 def test_a_camera_catch_in_air_is_caught_with_re_plans(camera_catch):

@@ -70,7 +70,7 @@ def test_predictor_flags_a_ball_that_never_reaches_the_plane():
     _fix(predictor, context, "measurement", [0, 3, 0, 0, 1.0, 0])
     predictor.ExecuteInitializationEvents(context)
     assert predictor.GetOutputPort("catch").Eval(context) is None
-    assert "moves away" in predictor.last_error
+    assert "moves away" in predictor.error(context)
 
 
 def test_grasp_closes_and_opens_at_the_plans_phases():

@@ -24,7 +24,8 @@ from catchbot.systems.camera import MEASUREMENT_SIZE
 class FilterRecord:
     """What the filter has: its belief (None before two measurements), the last measurement
     it used (its time), how many it used, the first one (to start from), its catch (None
-    before one is predicted) and every catch it has predicted, oldest first."""
+    before one is predicted), every catch it has predicted, oldest first, and why its last
+    prediction gave none."""
 
     estimate: BallEstimate | None = None
     last_t: float = -math.inf
@@ -32,6 +33,7 @@ class FilterRecord:
     first: tuple | None = None
     catch: PredictedCatch | None = None
     history: tuple[PredictedCatch, ...] = ()
+    error: str | None = "no measurement yet"  # why there is no catch (None when there is)
 
     def __deepcopy__(self, memo):
         # Immutable (an update makes a new record): a copy may share it. Drake copies the
@@ -52,8 +54,6 @@ class BallFilter(LeafSystem):
     velocity from their difference), each later one is predicted to and fused, until the
     believed ball is past the plane."""
 
-    initial_error: str | None = "no measurement yet"  # last_error before any prediction
-
     def __init__(self, model: FlightModel, noise_m: float, period: float,
                  min_measurements: int = 5, plane_y: float = CATCH_PLANE_Y,
                  max_sigma_m: float = math.inf):
@@ -66,10 +66,13 @@ class BallFilter(LeafSystem):
         self.DeclareAbstractOutputPort(
             "catch", lambda: AbstractValue.Make(None), self._calc,
             prerequisites_of_calc={self.abstract_state_ticket(self._record)})
-        self.last_error: str | None = self.initial_error  # why the last prediction failed
 
     def record(self, context) -> FilterRecord:
         return context.get_abstract_state(self._record).get_value()
+
+    def error(self, context) -> str | None:
+        """Why the filter has no catch (None when it has one)."""
+        return self.record(context).error
 
     def _update(self, context, state):
         z = self._measurement.Eval(context)
@@ -80,7 +83,7 @@ class BallFilter(LeafSystem):
             return EventStatus.DidNothing()  # the ball is past the plane: nothing to predict
         t, p = float(z[1]), z[2:5].copy()
         if record.first is None:
-            new = FilterRecord(None, t, 1, (t, p))
+            new = FilterRecord(None, t, 1, (t, p), error="one measurement so far")
         else:
             if record.estimate is None:
                 t0, p0 = record.first
@@ -89,28 +92,27 @@ class BallFilter(LeafSystem):
             else:
                 est = update(predict(record.estimate, t, self._model), p, self._sigma)
             catch, history = record.catch, record.history
+            error = f"fewer than {self._min} measurements"
             if record.count + 1 >= self._min:
-                catch = self._catch(est, context.get_time())
+                catch, error = self._catch(est, context.get_time())
                 if catch is not None:
                     history = history + (catch,)
-            new = FilterRecord(est, t, record.count + 1, record.first, catch, history)
+            new = FilterRecord(est, t, record.count + 1, record.first, catch, history, error)
         state.get_mutable_abstract_state(self._record).set_value(new)
         return EventStatus.Succeeded()
 
-    def _catch(self, est: BallEstimate, now: float) -> PredictedCatch | None:
+    def _catch(self, est: BallEstimate, now: float) -> tuple[PredictedCatch | None, str | None]:
+        """(the catch the belief predicts, None), or (None, why there is none)."""
         try:
             t, p, v = predicted_crossing(est, self._model, self._plane_y)
         except ValueError as e:
-            self.last_error = str(e)
-            return None
+            return None, str(e)
         sigma = crossing_sigma(est, self._model, t, v)
         if sigma > self._max_sigma:
-            self.last_error = (f"the predicted catch point's deviation {1e3 * sigma:.0f} mm is "
-                               f"over {1e3 * self._max_sigma:.0f} mm")
-            return None
-        self.last_error = None
+            return None, (f"the predicted catch point's deviation {1e3 * sigma:.0f} mm is over "
+                          f"{1e3 * self._max_sigma:.0f} mm")
         return PredictedCatch(t, p, v, made_at=now, sigma_m=sigma, estimate=est,
-                              path=PredictedPath(est.t, est.x, self._model.k, self._model.g))
+                              path=PredictedPath(est.t, est.x, self._model.k, self._model.g)), None
 
     def _calc(self, context, output):
         output.set_value(self.record(context).catch)

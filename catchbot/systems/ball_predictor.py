@@ -42,36 +42,38 @@ class BallPredictor(LeafSystem):
     initialization event); with ``period`` > 0 it is measured again every period seconds and
     the catch updated."""
 
-    initial_error: str | None = None  # last_error before any prediction
-
     def __init__(self, plane_y: float = CATCH_PLANE_Y, gravity: float = GRAVITY,
                  floor_z: float = FLOOR_Z, period: float = 0.0):
         super().__init__()
         self._plane_y, self._g, self._floor_z = plane_y, gravity, floor_z
         self._measurement = self.DeclareVectorInputPort("measurement", 6)
         self._catch = self.DeclareAbstractState(AbstractValue.Make(None))
+        self._error = self.DeclareAbstractState(AbstractValue.Make(None))  # why there is none
         self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
         if period > 0.0:
             self.DeclarePeriodicUnrestrictedUpdateEvent(period, period, self._update)
         self.DeclareStateOutputPort("catch", self._catch)
-        self.last_error: str | None = self.initial_error  # why the last prediction failed
 
-    def predict(self, t: float, measurement: np.ndarray) -> PredictedCatch | None:
-        """The catch for a measurement taken at time t (None: the ball misses the plane)."""
+    def error(self, context) -> str | None:
+        """Why the last prediction gave no catch (None when it gave one)."""
+        return context.get_abstract_state(self._error).get_value()
+
+    def predict(self, t: float, measurement: np.ndarray) -> tuple[PredictedCatch | None,
+                                                                   str | None]:
+        """(the catch, None) for a measurement taken at time t, or (None, why not)."""
         try:
             c = plane_crossing(measurement[:3], measurement[3:], self._plane_y, self._g,
                                self._floor_z)
         except BallFlightError as e:
-            self.last_error = str(e)
-            return None
-        self.last_error = None
+            return None, str(e)
         return PredictedCatch(t + c.time, c.p_WBall, c.v_WBall, made_at=t,
                               path=PredictedPath(t, np.asarray(measurement[:6], dtype=float),
-                                                 0.0, self._g))
+                                                 0.0, self._g)), None
 
     def _update(self, context, state):
-        state.get_mutable_abstract_state(self._catch).set_value(
-            self.predict(context.get_time(), self._measurement.Eval(context)))
+        catch, error = self.predict(context.get_time(), self._measurement.Eval(context))
+        state.get_mutable_abstract_state(self._catch).set_value(catch)
+        state.get_mutable_abstract_state(self._error).set_value(error)
         return EventStatus.Succeeded()
 
 
