@@ -485,6 +485,8 @@ def format_result(r) -> str:
         f" in the bin: {'yes' if r.in_bin else 'no'}; first touched by: {r.first_touch or '-'}"
         + (f"; the arm's links touched it at {r.arm_touch_s:.3f} s"
            if r.arm_touch_s is not None else ""),
+        f"  impact: {num(r.impact_speed_m_s, '.2f')} m/s relative to the palm; rebound "
+        f"{num(r.rebound_mm, '.1f')} mm",
         f"  position error: max {r.max_position_error_mm:.2f} mm (before the catch "
         f"{r.max_position_error_before_catch_mm:.2f}), mean {r.mean_position_error_mm:.2f} mm",
         f"  orientation error (Euler): max {r.max_orientation_error_deg:.2f} deg (before the "

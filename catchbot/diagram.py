@@ -338,9 +338,11 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
         scenario.floor_z))
     builder.Connect(predictor.GetOutputPort("catch"), source.GetInputPort("catch"))
     builder.Connect(source.GetOutputPort("desired_state"), mux.get_input_port(0))
+    preshape = scenario.grasp.preshape_fraction
     grasp = builder.AddNamedSystem("grasp", GraspSequencer(
         [d.open_rad for d in digits],
-        [d.closed_rad + scenario.grasp.squeeze_rad for d in digits]))
+        [d.closed_rad + scenario.grasp.squeeze_rad for d in digits],
+        [d.open_rad + preshape * (d.closed_rad - d.open_rad) for d in digits]))
     # The hand closes for the catch the arm is going to, not for one it cannot reach, at the
     # times of the scenario's phases (which the plan carries).
     builder.Connect(source.GetOutputPort("plan"), grasp.GetInputPort("plan"))

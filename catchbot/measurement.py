@@ -53,6 +53,11 @@ class CatchResult:
     # .yaml); > 1 only where the limits are not applied (Scenario.apply_torque_limits false).
     peak_torque_over_limit: list[float]
     catch_orientation_shortfall_deg: float | None
+    # m/s: the ball's speed relative to the palm as it first touched the hand (a cushioning
+    # catch lowers it); mm: how far the ball then rebounded from the palm along its normal
+    # (catchbot.metrics.impact_and_rebound). None without a touch.
+    impact_speed_m_s: float | None
+    rebound_mm: float | None
     # What touched the ball first (palm, a digit, arm: the arm's other links, other: the bin or
     # the floor), and when the arm's links first touched it (s): a ball that meets the forearm
     # before the palm is in the arm's way.
@@ -111,6 +116,8 @@ class CatchRun:
     # and where the ball really crossed the catch plane ((t s, p_W m), None if it did not).
     predictions: tuple = ()
     crossing: tuple | None = None
+    # (N,) the least closed digit's measured closure: 0 open (flat), 1 round the ball.
+    digit_closure: np.ndarray | None = None
 
 
 #: The phases of a catch, in order, for the torques (see CatchResult).
@@ -180,8 +187,9 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw, duration: f
     digits = built.digits
     closure = metrics.digit_closure(logs["arm_state"].data()[built.digit_q_index].T,
                                     [d.open_rad for d in digits], [d.closed_rad for d in digits])
-    hold = metrics.analyse_hold(t, metrics.ball_in_palm_frame(p_ball, X_actual), contacts,
-                                closure)
+    p_ball_P = metrics.ball_in_palm_frame(p_ball, X_actual)
+    hold = metrics.analyse_hold(t, p_ball_P, contacts, closure)
+    impact_speed, rebound = metrics.impact_and_rebound(t, p_ball_P, hold.impact_time)
     first_touch, arm_touch = metrics.first_touches(t, contacts,
                                                    built.contact_monitor.group_names)
     prediction_error = None
@@ -197,7 +205,8 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw, duration: f
             by_lead = metrics.prediction_errors(predictions, hold.impact_time, crossing[1])
 
     t_catch = float(catch.t) if catch is not None else None
-    release = scenario.phases(t_catch).release if t_catch is not None else None
+    # (An unreachable catch has no release: the arm never planned for one.)
+    release = scenario.phases(t_catch).release if planned else None
     bin_geometry = load_bin_geometry(scenario)
     final_speed = float(np.linalg.norm(v_ball[-1]))
     in_bin = bin_geometry.contains(p_ball[-1], v_ball[-1])
@@ -251,6 +260,8 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw, duration: f
         peak_torque_over_limit=(np.abs(torque).max(axis=0) / torque_limits()).tolist(),
         catch_orientation_shortfall_deg=finite_or_none(
             float(np.degrees(plan.orientation_shortfall)) if plan is not None else None),
+        impact_speed_m_s=impact_speed,
+        rebound_mm=1e3 * rebound if rebound is not None else None,
         first_touch=first_touch, arm_touch_s=arm_touch,
         catch_roll_deg=plan.roll_deg if plan is not None else None, replans=record.replans,
         catch_prediction_error_mm=prediction_error, prediction_error_by_lead_mm=by_lead,
@@ -265,7 +276,7 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw, duration: f
     p_palm_desired = X_desired[:, :3, 3] @ R_W_T.T
     q_desired = logs["desired_state"].data()[:6].T
     return CatchRun(result, t, dp, p_palm - p_palm_desired, de, dg, torque, closed, p_ball, q,
-                    q_desired, p_palm, p_palm_desired, plan, predictions, crossing)
+                    q_desired, p_palm, p_palm_desired, plan, predictions, crossing, closure)
 
 
 __all__ = ["PHASES", "CatchResult", "CatchRun", "measure", "phase_peaks", "torque_limits"]

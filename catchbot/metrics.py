@@ -130,6 +130,27 @@ def analyse_hold(t, p_P, contacts, closure) -> HoldAnalysis:
     return HoldAnalysis(impact_time, float(t[i0]), float(t[i_last]))
 
 
+REBOUND_WINDOW_S = 0.1  # s after the first touch in which the rebound is measured
+
+
+def impact_and_rebound(t, p_P, impact_time: float | None) -> tuple[float | None, float | None]:
+    """(m/s, m) the ball's speed relative to the palm frame just before it first touched the
+    hand (from the ball's centre in P, p_P (N, 3), over the two samples before the touch) and
+    its rebound: how far its centre rose along the palm normal z_P above its lowest point in
+    the REBOUND_WINDOW_S after the touch (the bounce the hand has to hold). None without a
+    touch, or one in the first two samples."""
+    if impact_time is None:
+        return None, None
+    t, z = np.asarray(t), np.asarray(p_P)
+    i = int(np.searchsorted(t, impact_time))
+    if i < 2:
+        return None, None
+    speed = float(np.linalg.norm(z[i - 1] - z[i - 2]) / (t[i - 1] - t[i - 2]))
+    window = z[(t >= impact_time) & (t <= impact_time + REBOUND_WINDOW_S), 2]
+    lowest = int(np.argmin(window))
+    return speed, float(window[lowest:].max() - window[lowest])
+
+
 def first_touches(t, contacts, names) -> tuple[str | None, float | None]:
     """What touched the ball first (a name of `names`, the columns of contacts (N, len(names)))
     and when the arm's links ("arm") first touched it, s; None for what never happened."""

@@ -67,6 +67,14 @@ class PlanConfig:
     path_step_s: float = 0.02  # s between the path's candidate points
     path_min_lead_s: float = 0.35  # s: the least time the arm is given to reach a point
     path_candidates: int = 6  # how many of the path's points are planned for, at most
+    # A cushioning catch (joint-space plans only): the palm meets the ball moving along the
+    # ball's velocity at this fraction of its speed (0: at rest, the thesis's), then brakes to
+    # rest at a constant rate over cushion_stroke_m along the ball's path, so the hand takes
+    # the ball at (1 - fraction) of its speed and stops it over the stroke, as a human catcher's
+    # hand "gives" (see cushion_motion).
+    cushion_speed_fraction: float = 0.0
+    cushion_stroke_m: float = 0.1  # m
+    cushion_runup_m: float = 0.04  # m along the ball's path to speed up from rest to the catch
 
     def validate(self) -> None:
         for name in ("hold_s", "drop_duration_s"):
@@ -96,6 +104,18 @@ class PlanConfig:
         if not (math.isfinite(self.min_clearance_m) and 0.0 <= self.min_clearance_m <= 0.2):
             raise ValueError(f"plan min_clearance_m must be in [0, 0.2] m, got "
                              f"{self.min_clearance_m}")
+        if not (math.isfinite(self.cushion_speed_fraction)
+                and 0.0 <= self.cushion_speed_fraction <= 0.9):
+            raise ValueError(f"plan cushion_speed_fraction must be in [0, 0.9], got "
+                             f"{self.cushion_speed_fraction}")
+        for name in ("cushion_stroke_m", "cushion_runup_m"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and 0.01 <= value <= 0.3):
+                raise ValueError(f"plan {name} must be in [0.01, 0.3] m, got {value}")
+        if self.cushion_speed_fraction > 0.0 and self.path_space != "joint":
+            raise ValueError("a cushioning catch (plan cushion_speed_fraction > 0) needs "
+                             "plan path_space 'joint'; the thesis's task-space path stops at "
+                             "the catch pose")
 
 
 PATH_SPACES = ("joint", "task")
@@ -395,7 +415,7 @@ def plan_catch(q_start: np.ndarray, t0: float, t_catch: float, p_WCatch, v_WCatc
 
     def joint_plan(q_catch, shortfall, roll):
         return measured(_plan_joint_space(q_start, t0, t_catch, q_catch, shortfall, q_drop,
-                                          config, dt, start_velocity), roll)
+                                          config, dt, start_velocity, v_WCatch, limits), roll)
 
     # First the rolls whose pose the arm reaches exactly (each IK seeded by the last roll's
     # solution: the rolls are neighbours); the costlier nearest-reachable fits only when none
@@ -517,7 +537,7 @@ def replan_joint_space(plan: CatchPlan, q_now: np.ndarray, t: float, t_catch: fl
     q_catch, shortfall = nearest_facing_configuration(p_T, n_T, [q_old], ik, limits,
                                                       max_nfev=REPLAN_EVALUATIONS)
     new = _plan_joint_space(q_now, t, t_catch, q_catch, shortfall, q_drop, config, dt,
-                            start_velocity)
+                            start_velocity, v_WCatch, limits)
     new.roll_deg = plan.roll_deg
     return new
 
@@ -628,12 +648,102 @@ def _drop_configuration(x_drop: np.ndarray, q_seed: np.ndarray, ik: IkConfig,
     return q if q is not None else _nearest_configuration(X_drop, seeds[:4], ik, limits)[0]
 
 
+#: Weights of the least-squares solve for the joint rates of the palm's cushion velocity: the
+#: palm's turning (rad/s) counts as CUSHION_TURN_WEIGHT m/s of its speed's error (it may turn a
+#: little rather than whip the wrist), and the damping (per rad/s) keeps the rates bounded
+#: near a singular pose.
+CUSHION_TURN_WEIGHT = 0.3  # m/rad
+CUSHION_DAMPING = 0.05  # m/rad
+#: The cushion stops within this fraction of the hold (the hand holds still before the drop).
+CUSHION_MAX_HOLD_FRACTION = 0.8
+#: The run-up may take at most this fraction of the time from the plan's start to the catch.
+CUSHION_MAX_REACH_FRACTION = 0.25
+MIN_CUSHION_PHASE_S = 0.01  # s: a shorter run-up is none (the reach ends moving)
+
+
+@dataclasses.dataclass(frozen=True)
+class Cushion:
+    """How the palm moves with the ball about the catch: from rest at q_run (rad) it speeds up
+    over ``runup`` seconds to joint rates qdot_catch (rad/s) at the catch, then brakes over
+    ``duration`` seconds to rest at q_stop. No cushion: zero rates and durations."""
+
+    q_run: np.ndarray
+    qdot_catch: np.ndarray
+    q_stop: np.ndarray
+    runup: float
+    duration: float
+
+    @staticmethod
+    def none(q_catch) -> "Cushion":
+        q = np.asarray(q_catch, dtype=float)
+        return Cushion(q, np.zeros(6), q, 0.0, 0.0)
+
+
+def _room(q, step, limits: JointLimits) -> float:
+    """The largest fraction (<= 1) of the straight move q -> q + step inside the limits."""
+    room = 1.0
+    lower, upper = np.asarray(limits.lower), np.asarray(limits.upper)
+    for i in range(6):
+        if step[i] > 0.0:
+            room = min(room, max(0.0, (upper[i] - q[i]) / step[i]))
+        elif step[i] < 0.0:
+            room = min(room, max(0.0, (lower[i] - q[i]) / step[i]))
+    return room
+
+
+def cushion_motion(q_catch: np.ndarray, v_WCatch, config: PlanConfig,
+                   limits: JointLimits = ARM_JOINT_LIMITS) -> Cushion:
+    """The cushion of config at the catch configuration q_catch for a ball arriving at
+    v_WCatch (m/s, W).
+
+    The palm meets the ball moving along it at cushion_speed_fraction of its speed (joint
+    rates by a weighted, damped least-squares solve of the Jacobian: the palm's speed matched,
+    its turning kept small). It gets there from rest by a constant acceleration over
+    cushion_runup_m along the ball's path, and brakes from it at a constant rate to rest over
+    cushion_stroke_m, which takes 2 stroke / (fraction |v|). In joint space a constant rate of
+    change of q' is exactly the cubic Hermite between (q, 0) and (q + qdot T / 2, qdot), so
+    the planner's cubics carry it. The run-up and the stroke are shortened where they would
+    leave the joint ranges (the stroke also to most of the hold); no cushion when the fraction
+    is 0 or the ranges leave less than a tenth of the stroke."""
+    q_catch = np.asarray(q_catch, dtype=float)
+    fraction = config.cushion_speed_fraction
+    v_T = R_W_T.T @ np.asarray(v_WCatch, dtype=float)
+    speed = float(np.linalg.norm(v_T))
+    if fraction <= 0.0 or speed <= 0.0:
+        return Cushion.none(q_catch)
+    J = geometric_jacobian(q_catch)
+    A = np.vstack([J[3:], CUSHION_TURN_WEIGHT * J[:3], CUSHION_DAMPING * np.eye(6)])
+    b = np.concatenate([fraction * v_T, np.zeros(9)])
+    qdot = np.linalg.lstsq(A, b, rcond=None)[0]
+    palm_speed = float(np.linalg.norm(J[3:] @ qdot))
+    if palm_speed <= 0.0:
+        return Cushion.none(q_catch)
+    duration = min(2.0 * config.cushion_stroke_m / palm_speed,
+                   CUSHION_MAX_HOLD_FRACTION * config.hold_s)
+    runup = 2.0 * config.cushion_runup_m / palm_speed
+    stroke_room = _room(q_catch, qdot * duration / 2.0, limits)
+    if stroke_room < 0.1:
+        return Cushion.none(q_catch)
+    duration *= stroke_room
+    runup *= _room(q_catch, -qdot * runup / 2.0, limits)
+    if runup < MIN_CUSHION_PHASE_S:
+        runup = 0.0  # no room behind the catch: the palm meets the ball from the reach
+    return Cushion(q_catch - qdot * runup / 2.0, qdot, q_catch + qdot * duration / 2.0, runup,
+                   duration)
+
+
 def _plan_joint_space(q_start, t0, t_catch, q_catch, shortfall, q_drop, config, dt,
-                      qdot0) -> CatchPlan:
+                      qdot0, v_WCatch=None, limits: JointLimits = ARM_JOINT_LIMITS
+                      ) -> CatchPlan:
     """Cubics in the joint angles: from q_start (moving at qdot0) at t0 to q_catch at t_catch,
     a hold of config.hold_s, and to q_drop over config.drop_duration_s, sampled every dt. A
     cubic between two configurations inside the limits, at rest at both ends, stays inside
-    them. q_catch None: the catch is out of reach; q_drop None: the drop is."""
+    them. q_catch None: the catch is out of reach; q_drop None: the drop is.
+
+    With a cushion (config.cushion_speed_fraction > 0 and the ball's velocity v_WCatch given)
+    the arm arrives at q_catch moving with the ball and brakes to rest during the hold
+    (:func:`cushion_motion`); if the reach to that moving catch would leave the joint ranges,
+    the plan is the one without a cushion."""
     if not t_catch > t0:
         raise ValueError(f"the catch time {t_catch:.3f} s is not after the start {t0:.3f} s")
     t_hold_end, t_release = arm_times(t_catch, config)
@@ -642,17 +752,33 @@ def _plan_joint_space(q_start, t0, t_catch, q_catch, shortfall, q_drop, config, 
         return CatchPlan(TaskPlan(t_catch, X, X, None, t_release),
                          JointPath(np.zeros(0), np.zeros((0, 6)), np.zeros(0, dtype=int),
                                    IkStatus.MAX_ITERATIONS, t_catch), math.inf)
-    knots, breaks = [q_start, q_catch, q_catch], [t0, t_catch, t_hold_end]
-    if q_drop is not None:
-        knots.append(np.asarray(q_drop))
-        breaks.append(t_release)
-    samples = np.column_stack(knots)
-    dots = np.zeros_like(samples)
-    if qdot0 is not None:
-        dots[:, 0] = qdot0
-    cubic = PiecewisePolynomial.CubicHermite(breaks, samples, dots)
-    times = t0 + dt * np.arange(int(round((breaks[-1] - t0) / dt)) + 1)
-    q = cubic.vector_values(times).T
+    cushion = (cushion_motion(q_catch, v_WCatch, config, limits) if v_WCatch is not None
+               else Cushion.none(q_catch))
+    if cushion.runup > CUSHION_MAX_REACH_FRACTION * (t_catch - t0):
+        # The run-up would take the reach's time (measured: a fast throw's reach squeezed into
+        # 0.1-0.2 s left the palm 0.1-0.5 m off its path): catch at rest.
+        cushion = Cushion.none(q_catch)
+    while True:
+        rest = np.zeros(6)
+        # (time, q, q') knots: the reach, the run-up, the catch, the braking, the hold, the drop.
+        knots = [(t0, q_start, rest if qdot0 is None else np.asarray(qdot0, dtype=float))]
+        if cushion.runup > 0.0:
+            knots.append((t_catch - cushion.runup, cushion.q_run, rest))
+        knots.append((t_catch, q_catch, cushion.qdot_catch))
+        if cushion.duration > 0.0:
+            knots.append((t_catch + cushion.duration, cushion.q_stop, rest))
+        knots.append((t_hold_end, cushion.q_stop, rest))
+        if q_drop is not None:
+            knots.append((t_release, np.asarray(q_drop), rest))
+        breaks, q_knots, rates = zip(*knots)
+        cubic = PiecewisePolynomial.CubicHermite(list(breaks), np.column_stack(q_knots),
+                                                 np.column_stack(rates))
+        times = t0 + dt * np.arange(int(round((breaks[-1] - t0) / dt)) + 1)
+        q = cubic.vector_values(times).T
+        if cushion.duration == 0.0 or (limits.contains(q.min(axis=0), 1e-9)
+                                       and limits.contains(q.max(axis=0), 1e-9)):
+            break
+        cushion = Cushion.none(q_catch)  # the moves between the knots leave a range: at rest
     status, failed_at = ((IkStatus.CONVERGED, None) if q_drop is not None
                          else (IkStatus.MAX_ITERATIONS, float(t_hold_end)))
     joints = JointPath(times, q, np.zeros(len(times), dtype=int), status, failed_at)

@@ -220,11 +220,40 @@ def compare_maps(rows_a: list[dict], rows_b: list[dict]) -> dict:
         changed.append(row)
     caught_a = [t for t in common if a[t].get("caught") == "True"]
     caught_b = [t for t in common if b[t].get("caught") == "True"]
+    both = sorted(set(caught_a) & set(caught_b), key=int)
     return {"throws": len(common), "caught_a": len(caught_a), "caught_b": len(caught_b),
             "verdicts_a": verdicts(a), "verdicts_b": verdicts(b),
             "only_a": sorted(set(caught_a) - set(caught_b), key=int),
             "only_b": sorted(set(caught_b) - set(caught_a), key=int),
-            "changes": dict(sorted(changes.items())), "changed": changed}
+            "changes": dict(sorted(changes.items())), "changed": changed,
+            "medians_where_both_caught": {name: [_median(rows, both, name) for rows in (a, b)]
+                                          for name in COMPARED_MEDIANS},
+            # How far each verdict's palms were from facing the ball (deg): what drops a ball.
+            "shortfall_deg_by_verdict": [
+                {v: _median(rows, [t for t in common if rows[t].get("verdict") == v],
+                            "catch_orientation_shortfall_deg") for v in verdicts(rows)}
+                for rows in (a, b)]}
+
+
+#: What compare_maps sets side by side (medians over the throws both maps caught): the ball's
+#: speed against the palm at the touch, its rebound, the tracking error and the largest joint's
+#: peak torque in the 50 ms after the touch.
+COMPARED_MEDIANS = ("impact_speed_m_s", "rebound_mm", "max_position_error_mm",
+                    "peak_torque_impact_nm")
+
+
+def _median(rows: dict, tests: list, name: str) -> float | None:
+    """The median over tests of a results column (a per-joint one: its largest joint), None
+    where no row has it."""
+    values = []
+    for test in tests:
+        row = rows[test]
+        cells = ([row[name]] if name in row
+                 else [v for k, v in row.items() if k.startswith(name + "_")])
+        cells = [float(c) for c in cells if c not in (None, "")]
+        if cells:
+            values.append(max(cells))
+    return round(float(np.median(values)), 3) if values else None
 
 
 def write_region(rows: list[dict], out_dir: Path, wall_time_s: float | None = None,

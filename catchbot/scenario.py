@@ -103,6 +103,10 @@ class GraspConfig:
     # rad; the close command goes this far past each digit's closed (wrapped) angle, so that
     # the digits press on the ball (grip force ~ kp * squeeze) instead of just resting on it.
     squeeze_rad: float = 0.3
+    # The hand's shape while it waits for the ball, once the arm has a plan: each digit this
+    # fraction of the way from open (0, a flat hand: Appendix A's) to closed round the ball (1),
+    # a cupped hand that meets a bounce and has less far to close.
+    preshape_fraction: float = 0.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -216,6 +220,7 @@ class Scenario:
         _in_range("grasp.close_lead_s", grasp.close_lead_s, -1.0, 0.5)  # < 0: a late hand
         _in_range("grasp.open_duration_s", grasp.open_duration_s, 0.0, 2.0)
         _in_range("grasp.squeeze_rad", grasp.squeeze_rad, 0.0, 1.0)
+        _in_range("grasp.preshape_fraction", grasp.preshape_fraction, 0.0, 0.8)
         _in_range("grasp.release_pause_s", grasp.release_pause_s, 0.0, MAX_PHASE_S)
         _in_range("plan.hold_s", plan.hold_s, 0.0, MAX_PHASE_S, low_open=True)
         _in_range("plan.drop_duration_s", plan.drop_duration_s, 0.0, MAX_PHASE_S, low_open=True)

@@ -155,10 +155,22 @@ def test_two_maps_are_compared_throw_by_throw():
     b = [{"test": "1", "verdict": "caught", "caught": "True"},
          {"test": "2", "verdict": "caught", "caught": "True"},
          {"test": "3", "verdict": "dropped", "caught": "False"}]
+    # Medians of the impact over the throws both caught (only test 1); a per-joint column
+    # counts by its largest joint; a column neither has is None.
+    b[2]["catch_orientation_shortfall_deg"] = "21.5"
+    a[0].update({"catch_orientation_shortfall_deg": "0.5", "impact_speed_m_s": "5.6", "peak_torque_impact_nm_0": "17.6",
+                 "peak_torque_impact_nm_1": "30.5"})
+    b[0].update({"impact_speed_m_s": "4.0", "peak_torque_impact_nm_0": "40.0",
+                 "peak_torque_impact_nm_1": "2.0"})
     b[1].update({"catch_point_m_0": "0.1", "catch_point_m_1": "0.2", "catch_point_m_2": "0.0",
                  "catch_time_s": "0.75", "cross_t_s": "0.7"})
     result = compare_maps(a, b)
     changed = result.pop("changed")
+    assert result.pop("shortfall_deg_by_verdict") == [
+        {"caught": 0.5, "unreachable": None}, {"caught": None, "dropped": 21.5}]
+    assert result.pop("medians_where_both_caught") == {
+        "impact_speed_m_s": [5.6, 4.0], "rebound_mm": [None, None],
+        "max_position_error_mm": [None, None], "peak_torque_impact_nm": [30.5, 40.0]}
     assert result == {"throws": 3, "caught_a": 2, "caught_b": 2,
                       "verdicts_a": {"caught": 2, "unreachable": 1},
                       "verdicts_b": {"caught": 2, "dropped": 1}, "only_a": ["3"],

@@ -275,3 +275,21 @@ def test_a_failed_replan_keeps_the_plan_being_followed():
     followed = source.GetOutputPort("plan").Eval(context)
     assert followed.catch is first.catch  # the grasp keeps the catch the arm goes to
     assert followed.phases == first.phases
+
+
+def test_grasp_waits_in_its_preshape_once_there_is_a_plan():
+    """A cupped hand: the pre-shape from the plan to the close, then closed, then open (flat)
+    after the release; open while there is no plan (negative control)."""
+    open_q, closed_q, cupped = [0.0] * 5, [1.0] * 5, [0.3] * 5
+    grasp = GraspSequencer(open_q, closed_q, cupped)
+    context = grasp.CreateDefaultContext()
+    port = grasp.GetOutputPort("hand_desired_state")
+    _fix(grasp, context, "plan", None)
+    context.SetTime(0.2)
+    np.testing.assert_array_equal(port.Eval(context)[:5], open_q)
+    _fix(grasp, context, "plan", _plan_with_phases(0.73, 1.95, 1.95))
+    for t, expected in ((0.2, cupped), (0.7299, cupped), (0.7301, closed_q), (2.5, open_q)):
+        context.SetTime(t)
+        np.testing.assert_array_equal(port.Eval(context)[:5], expected)
+    with pytest.raises(ValueError, match="same size"):
+        GraspSequencer(open_q, closed_q, [0.3] * 4)

@@ -53,3 +53,17 @@ Camera:
     rate_hz: 100.0
     latency_s: 0.03
     noise_m: 0.005
+
+# The defaults with a cushioning catch: the palm meets the ball moving along it at 0.35 of its
+# speed, after a 5 cm run-up, and brakes to rest over 10 cm (catchbot.planning.cushion_motion).
+Cushion:
+  plan:
+    cushion_speed_fraction: 0.35
+    cushion_stroke_m: 0.1
+    cushion_runup_m: 0.05
+
+# The defaults with a cupped hand: the digits wait 0.3 of the way closed (GraspConfig.
+# preshape_fraction) instead of flat.
+Cupped:
+  grasp:
+    preshape_fraction: 0.3

@@ -12,7 +12,8 @@ class GraspSequencer(LeafSystem):
     Input ``plan`` (abstract): the PlanRecord the arm follows (CatchTrajectorySource's
     ``plan``; its ``phases``: close, release, open, s), or None. Outputs
     ``hand_desired_state``: [q_d (n), v_d (n)] for the n digit actuators (rad, rad/s): open
-    before the close, closed from the close on (a step, as in Appendix A), then back to open
+    while there is no plan, the pre-shape (preshape_q, open by default) from the plan to the
+    close, closed from the close on (a step, as in Appendix A), then back to open
     along a cubic from the release to the open time (a step when they are equal, as in the
     thesis); and ``closed``: [1] while the hand is commanded closed, until the release
     starts, else [0]. With no plan the hand stays open.
@@ -21,12 +22,15 @@ class GraspSequencer(LeafSystem):
     closed fingers, and fingers snapping open fling it sideways at about 1 m/s, out of the bin
     for some throws; opening over 0.2 s lets it roll off."""
 
-    def __init__(self, open_q, closed_q):
+    def __init__(self, open_q, closed_q, preshape_q=None):
         super().__init__()
         self._open = np.asarray(open_q, dtype=float)
         self._closed = np.asarray(closed_q, dtype=float)
-        if self._open.shape != self._closed.shape:
-            raise ValueError("open and closed digit positions must have the same size")
+        self._preshape = (self._open if preshape_q is None
+                          else np.asarray(preshape_q, dtype=float))
+        if not self._open.shape == self._closed.shape == self._preshape.shape:
+            raise ValueError("open, closed and pre-shape digit positions must have the same "
+                             "size")
         self._plan = self.DeclareAbstractInputPort("plan", AbstractValue.Make(None))
         n = self._open.size
         self.DeclareVectorOutputPort("hand_desired_state", 2 * n, self._calc_desired)
@@ -46,6 +50,8 @@ class GraspSequencer(LeafSystem):
         q, v = self._open, np.zeros_like(self._open)
         if self.is_closed(t, plan):
             q = self._closed
+        elif plan is not None and t < plan.phases.close:
+            q = self._preshape
         elif plan is not None and plan.phases.open > plan.phases.release:
             duration = plan.phases.open - plan.phases.release
             s = (t - plan.phases.release) / duration  # 0..1 over the release
