@@ -700,7 +700,7 @@ def cushion_motion(q_catch: np.ndarray, v_WCatch, config: PlanConfig,
     rates by a weighted, damped least-squares solve of the Jacobian: the palm's speed matched,
     its turning kept small). It gets there from rest by a constant acceleration over
     cushion_runup_m along the ball's path, and brakes from it at a constant rate to rest over
-    cushion_stroke_m, which takes 2 stroke / (fraction |v|). In joint space a constant rate of
+    cushion_stroke_m, which takes 2 stroke / (the palm's speed). In joint space a constant rate of
     change of q' is exactly the cubic Hermite between (q, 0) and (q + qdot T / 2, qdot), so
     the planner's cubics carry it. The run-up and the stroke are shortened where they would
     leave the joint ranges (the stroke also to most of the hold); no cushion when the fraction
@@ -743,6 +743,7 @@ def _plan_joint_space(q_start, t0, t_catch, q_catch, shortfall, q_drop, config, 
     With a cushion (config.cushion_speed_fraction > 0 and the ball's velocity v_WCatch given)
     the arm arrives at q_catch moving with the ball and brakes to rest during the hold
     (:func:`cushion_motion`); if the reach to that moving catch would leave the joint ranges,
+    or its run-up take more than CUSHION_MAX_REACH_FRACTION of the time left (a late re-plan),
     the plan is the one without a cushion."""
     if not t_catch > t0:
         raise ValueError(f"the catch time {t_catch:.3f} s is not after the start {t0:.3f} s")
