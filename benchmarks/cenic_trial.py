@@ -1,0 +1,155 @@
+"""Drake 1.51.1's error-controlled `cenic` integrator on a continuous plant, as a candidate for
+resolving the ball's 3 ms bounce that the discrete 1 ms step cannot (issue 7). Prints:
+
+1. the ball's bounce (catchbot.bounce's set-up: thrown at 5 m/s along the normal, no gravity)
+   under cenic at several accuracies, against the contact law solved without a time step;
+2. the arm's PD holding its home pose for 2 s (the held scene: no planning, no ball in the
+   hand), under cenic and, as the control, on the discrete plant at 1 ms: how far each joint
+   strays from home;
+3. with --catch, the whole catch of the grid's centre throw on a continuous plant under cenic
+   at the first accuracy: the verdict, the steps and wall time, and when the palm first left
+   its planned path by more than 5 cm.
+
+    python benchmarks/cenic_trial.py [--accuracies 1e-4 1e-5 1e-6] [--catch]
+"""
+
+import argparse
+import time
+
+import numpy as np
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
+
+from catchbot.bounce import reference_bounce
+from catchbot.contact import BALL_MASS, BALL_RADIUS, CONTACT_MODELS, MATERIALS
+from catchbot.diagram import build_held_scene
+from catchbot.kinematics import JOINT_NAMES, Q_HOME
+from catchbot.scenario import load_scenario
+
+MAX_STEP_S = 1e-3  # s, cenic's largest step (the catch's control period)
+
+
+def cenic(simulator, accuracy: float) -> None:
+    ApplySimulatorConfig(SimulatorConfig(integration_scheme="cenic", accuracy=accuracy,
+                                         max_step_size=MAX_STEP_S), simulator)
+
+
+def cenic_bounce(surface: str, model: str, speed: float, accuracy: float):
+    """(restitution, steps, wall s) of the ball's bounce on a continuous plant under cenic."""
+    from pydrake.geometry import Box, Sphere
+    from pydrake.math import RigidTransform
+    from pydrake.multibody.math import SpatialVelocity
+    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+    from pydrake.multibody.tree import SpatialInertia, UnitInertia
+    from pydrake.systems.framework import DiagramBuilder
+
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlant(MultibodyPlantConfig(
+        time_step=0.0, contact_model=CONTACT_MODELS[model]), builder)
+    body = plant.AddRigidBody("ball", SpatialInertia(
+        BALL_MASS, np.zeros(3), UnitInertia.SolidSphere(BALL_RADIUS)))
+    plant.RegisterCollisionGeometry(body, RigidTransform(), Sphere(BALL_RADIUS), "ball",
+                                    MATERIALS["rubber_ball"].proximity_properties())
+    material = MATERIALS[surface]
+    thickness = 0.025 if material.hydroelastic_modulus is not None else 0.1
+    plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform([0, 0, -thickness / 2]),
+                                    Box(0.3, 0.3, thickness), surface,
+                                    material.proximity_properties())
+    plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
+    plant.Finalize()
+    simulator = Simulator(builder.Build())
+    cenic(simulator, accuracy)
+    plant_context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    plant.SetFreeBodyPose(plant_context, body, RigidTransform([0.0, 0.0, BALL_RADIUS + 0.002]))
+    plant.SetFreeBodySpatialVelocity(plant_context, body,
+                                     SpatialVelocity(np.zeros(3), [0.0, 0.0, -speed]))
+    simulator.Initialize()
+    start = time.perf_counter()
+    simulator.AdvanceTo(0.02)
+    wall = time.perf_counter() - start
+    return (plant.GetVelocities(plant_context)[5] / speed, simulator.get_num_steps_taken(),
+            wall)
+
+
+def held_arm(accuracy: float | None):
+    """[(t, steps, largest joint deviation from home, rad)] every 0.1 s for 2 s of the arm's
+    PD holding home: under cenic at accuracy, or (None) on the discrete 1 ms plant."""
+    scenario = load_scenario("Defaults", overrides="{contact: {model: point}}")
+    if accuracy is not None:
+        scenario.plant.time_step = 0.0
+    held = build_held_scene(scenario)
+    simulator = Simulator(held.diagram, held.context)
+    if accuracy is not None:
+        cenic(simulator, accuracy)
+    plant, arm = held.scene.plant, held.scene.arm
+    simulator.Initialize()
+    out = []
+    for t in np.arange(0.1, 2.001, 0.1):
+        simulator.AdvanceTo(t)
+        q = np.array([plant.GetJointByName(n, arm).get_angle(held.plant_context)
+                      for n in JOINT_NAMES])
+        out.append((float(t), simulator.get_num_steps_taken(), float(np.abs(q - Q_HOME).max())))
+    return out
+
+
+def cenic_catch(accuracy: float):
+    """(verdict, steps, wall s, first time the palm is 5 cm off its path or None) of the grid's
+    centre catch on a continuous plant under cenic (run_catch's recipe, its simulator cenic)."""
+    from catchbot.ballistics import plane_crossing
+    from catchbot.diagram import build_catch_diagram, load_bin_geometry
+    from catchbot.experiment import OutcomeMonitor, Throw, _unreachable_test, duration_for
+    from catchbot.measurement import measure
+
+    scenario = load_scenario("Defaults", overrides="{contact: {model: point}}")
+    scenario.plant.time_step = 0.0
+    throw = Throw.at_target(0.2, 0.14)
+    start = time.perf_counter()
+    built = build_catch_diagram(scenario, log_period=MAX_STEP_S)
+    context = built.new_context(0)
+    simulator = Simulator(built.diagram, context)
+    cenic(simulator, accuracy)
+    built.set_initial_state(context, throw.p_WBall, throw.v_WBall)
+    crossing = plane_crossing(throw.p_WBall, throw.v_WBall)
+    monitor = OutcomeMonitor(built.plant, built.ball, load_bin_geometry(scenario),
+                             scenario.floor_z, max(scenario.min_duration_s,
+                                                   scenario.phases(crossing.time).open),
+                             unreachable=_unreachable_test(built, scenario))
+    simulator.set_monitor(monitor)
+    simulator.Initialize()
+    simulator.AdvanceTo(duration_for(scenario, crossing.time))
+    wall = time.perf_counter() - start
+    run = measure(built, context, scenario, throw, context.get_time(), wall, monitor.decided_at)
+    off = np.flatnonzero(run.position_error > 0.05)
+    return (run.result.verdict, simulator.get_num_steps_taken(), wall,
+            float(run.t[off[0]]) if len(off) else None)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--accuracies", nargs="+", type=float, default=[1e-4, 1e-5, 1e-6])
+    parser.add_argument("--catch", action="store_true", help="also the whole catch (~15 s)")
+    args = parser.parse_args()
+    print("1. the bounce at 5 m/s: restitution under cenic (steps, wall ms) | without a step")
+    for surface, model in (("rigid", "point"), ("rigid", "hydroelastic"), ("padding", "point")):
+        law = reference_bounce(surface, model, 5.0)
+        cells = []
+        for accuracy in args.accuracies:
+            e, steps, wall = cenic_bounce(surface, model, 5.0, accuracy)
+            cells.append(f"{accuracy:g}: {e:.3f} ({steps}, {1e3 * wall:.0f})")
+        print(f"  {surface:8s} {model:12s} " + "  ".join(cells)
+              + f"  | {law.restitution:.3f}")
+    print("2. the arm's PD holding home for 2 s: the largest joint's deviation (rad) at t")
+    for label, accuracy in (("discrete 1 ms", None), (f"cenic {args.accuracies[0]:g}",
+                                                      args.accuracies[0])):
+        rows = held_arm(accuracy)
+        worst = max(rows, key=lambda row: row[2])
+        print(f"  {label:14s} " + " ".join(f"{t:.1f}:{d:.3f}" for t, _, d in rows[::2])
+              + f"  (largest {worst[2]:.3f} rad at {worst[0]:.1f} s; {rows[-1][1]} steps)")
+    if args.catch:
+        verdict, steps, wall, off = cenic_catch(args.accuracies[0])
+        print(f"3. the centre catch under cenic {args.accuracies[0]:g}: {verdict}, {steps} steps, "
+              f"{wall:.1f} s of wall time; the palm 5 cm off its path from "
+              + (f"{off:.3f} s" if off is not None else "never"))
+
+
+if __name__ == "__main__":
+    main()
