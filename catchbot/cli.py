@@ -497,6 +497,9 @@ def format_result(r) -> str:
                                             getattr(r, f"peak_torque_{phase}_nm"))
           for phase in ("reach", "closing", "impact", "carry", "release")),
         "  peak / limit:      " + ", ".join(f"{x:.2f}" for x in r.peak_torque_over_limit),
+        *([f"  the planned motion needs at most {r.plan_torque_ratio:.2f} of a joint's torque "
+           "limit (inverse dynamics; the impact not included)"]
+          if r.plan_torque_ratio is not None else []),
         f"  ik {r.ik_method} ({num(r.ik_iterations_mean, '.2f')} iterations/step), contact "
         f"{r.contact_model}, step {r.time_step_s:g} s; catch orientation shortfall "
         f"{num(r.catch_orientation_shortfall_deg, '.2f')} deg; palm roll "

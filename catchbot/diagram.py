@@ -332,10 +332,15 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
         replan_tolerance = 0.0
     clearance = (shared_arm_clearance().path_clearance if scenario.plan.roll_choice == "best"
                  else None)
+    # Where the motors' limits apply, the planner prefers a catch whose motion stays within them.
+    torque_limits = None
+    if scenario.apply_torque_limits and scenario.plan.check_torques:
+        limits = actuator_limits()
+        torque_limits = np.array([limits[name] for name in JOINT_NAMES])
     source = builder.AddNamedSystem("trajectory_source", CatchTrajectorySource(
         Q_HOME, scenario.plan, scenario.ik, scenario.control_period_s,
         scenario.arm_joint_limits(), clearance, replan_tolerance, scenario.phases,
-        scenario.floor_z))
+        scenario.floor_z, torque_limits))
     builder.Connect(predictor.GetOutputPort("catch"), source.GetInputPort("catch"))
     builder.Connect(source.GetOutputPort("desired_state"), mux.get_input_port(0))
     preshape = scenario.grasp.preshape_fraction

@@ -68,6 +68,9 @@ class CatchResult:
     # was not measured: the "first" roll choice).
     catch_roll_deg: float | None
     catch_clearance_mm: float | None
+    # The largest |torque| / limit the planned motion needs (inverse dynamics; None where it
+    # was not checked: the limits not applied, or a task-space plan).
+    plan_torque_ratio: float | None
     replans: int  # plans made during the flight after the first (a camera's re-measured catch)
     # mm: from the catch point the arm last planned for to the ball's centre at its catch time
     # (the prediction's miss, whatever the hand then did).
@@ -266,6 +269,7 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw, duration: f
         catch_roll_deg=plan.roll_deg if plan is not None else None, replans=record.replans,
         catch_prediction_error_mm=prediction_error, prediction_error_by_lead_mm=by_lead,
         catch_clearance_mm=finite_or_none(1e3 * plan.clearance_m) if plan is not None else None,
+        plan_torque_ratio=finite_or_none(plan.torque_ratio) if plan is not None else None,
         ik_method=scenario.ik.method, ik_iterations_mean=iterations,
         contact_model=scenario.contact.model, time_step_s=scenario.plant.time_step,
         sim_time_s=float(duration), wall_time_s=float(wall),

@@ -75,6 +75,10 @@ class PlanConfig:
     cushion_speed_fraction: float = 0.0
     cushion_stroke_m: float = 0.1  # m
     cushion_runup_m: float = 0.04  # m along the ball's path to speed up from rest to the catch
+    # Where the scenario applies the motors' torque limits (Scenario.apply_torque_limits): rank
+    # the plans whose motion needs more torque than a limit (inverse dynamics, catchbot.
+    # dynamics) after those within them; false: the limits only clamp the motors.
+    check_torques: bool = True
 
     def validate(self) -> None:
         for name in ("hold_s", "drop_duration_s"):
@@ -321,6 +325,8 @@ class CatchPlan:
     joint_cubic: PiecewisePolynomial | None = None
     roll_deg: float = 0.0  # the palm's roll about its normal from the rule's side vector
     clearance_m: float = math.nan  # the ball's path to the arm's links (nan: not measured)
+    # The largest |torque| / limit the motion needs (catchbot.dynamics; nan: not measured).
+    torque_ratio: float = math.nan
 
     @property
     def success(self) -> bool:
@@ -366,7 +372,8 @@ class CatchPlan:
 def plan_catch(q_start: np.ndarray, t0: float, t_catch: float, p_WCatch, v_WCatch,
                config: PlanConfig, ik: IkConfig = IkConfig(), dt: float = 1e-3,
                limits: JointLimits = ARM_JOINT_LIMITS, start_velocity: np.ndarray | None = None,
-               drop: np.ndarray | None = None, clearance=None) -> CatchPlan:
+               drop: np.ndarray | None = None, clearance=None, torque_limits=None
+               ) -> CatchPlan:
     """Plan the catch and the drop from the arm at q_start at time t0, and sample its joint
     path every dt seconds: in task space (Appendix A's plan, an IK solve at every step) or in
     joint space (config.path_space).
@@ -377,7 +384,9 @@ def plan_catch(q_start: np.ndarray, t0: float, t_catch: float, p_WCatch, v_WCatc
     :func:`nearest_reachable_pose`; the shortfall is reported). config.roll_choice picks the
     roll. clearance(q_of_t, t_catch, p_WCatch, v_WCatch) -> m, if given (an
     catchbot.clearance.ArmClearance's path_clearance), measures how near the ball's path comes to
-    the arm's links; without it every roll counts as clear.
+    the arm's links; without it every roll counts as clear. torque_limits (N m, JOINT_NAMES
+    order), if given, rank a joint-space plan whose motion needs more than them (inverse
+    dynamics, catchbot.dynamics) after every clear plan that does not.
 
     A re-plan during the flight passes the velocity the arm has and the first plan's drop (see
     CatchPlan.continuation: task rates and task components, or q' and q); by default both are
@@ -394,6 +403,12 @@ def plan_catch(q_start: np.ndarray, t0: float, t_catch: float, p_WCatch, v_WCatc
         plan.roll_deg = roll
         if config.roll_choice == "best" and plan.reaches_catch and clearance is not None:
             plan.clearance_m = clearance(plan.trajectory(), t_catch, p_WCatch, v_WCatch)
+        if torque_limits is not None and plan.reaches_catch and plan.joint_cubic is not None:
+            from catchbot.dynamics import plan_torque_ratio
+
+            cubic = plan.joint_cubic
+            plan.torque_ratio = plan_torque_ratio(cubic, cubic.start_time(), cubic.end_time(),
+                                                  torque_limits)
         return plan
 
     if config.path_space == "task":
@@ -434,7 +449,7 @@ def plan_catch(q_start: np.ndarray, t0: float, t_catch: float, p_WCatch, v_WCatc
             candidates.append(plan)
     if candidates and config.roll_choice == "best":
         best = min(candidates, key=lambda plan: _roll_cost(plan, config))
-        if _roll_cost(best, config)[:3] == (False, False, False):
+        if not any(_roll_cost(best, config)[:ROLL_COST_CHECKS]):
             return best
     if config.roll_choice == "first":
         for roll, X_catch in poses:
@@ -488,9 +503,10 @@ def path_candidates(catch, t_now: float, config: PlanConfig, floor_z: float = FL
 
 def plan_along_path(q_start, t0: float, catch, config: PlanConfig, ik: IkConfig = IkConfig(),
                     dt: float = 1e-3, limits: JointLimits = ARM_JOINT_LIMITS, clearance=None,
-                    floor_z: float = FLOOR_Z):
+                    floor_z: float = FLOOR_Z, torque_limits=None):
     """(plan, the catch it goes to): plan_catch for each of path_candidates in turn, the first
-    whose plan reaches its catch with the path clear of the arm; if none does, the catch
+    whose plan reaches its catch with the path clear of the arm (and within torque_limits, if
+    given); if none does, the catch
     itself and its plan (unreachable, or the best that was found there). catch.t must be after
     t0."""
     first = None
@@ -499,15 +515,15 @@ def plan_along_path(q_start, t0: float, catch, config: PlanConfig, ik: IkConfig 
         if candidate is not catch and not _position_reachable(candidate.p_W, seeds, ik, limits):
             continue  # a cheap fit first: a failing plan_catch searches for seconds
         plan = plan_catch(q_start, t0, candidate.t, candidate.p_W, candidate.v_W, config, ik,
-                          dt, limits, clearance=clearance)
+                          dt, limits, clearance=clearance, torque_limits=torque_limits)
         if first is None:
             first = (plan, candidate)
-        if _roll_cost(plan, config)[:3] == (False, False, False):
+        if not any(_roll_cost(plan, config)[:ROLL_COST_CHECKS]):
             return plan, candidate
     if first is not None and first[1] is catch:
         return first
     return plan_catch(q_start, t0, catch.t, catch.p_W, catch.v_W, config, ik, dt, limits,
-                      clearance=clearance), catch
+                      clearance=clearance, torque_limits=torque_limits), catch
 
 
 def _position_reachable(p_WCatch, seeds, ik: IkConfig, limits: JointLimits) -> bool:
@@ -544,16 +560,21 @@ def replan_joint_space(plan: CatchPlan, q_now: np.ndarray, t: float, t_catch: fl
 
 def _roll_cost(plan: CatchPlan, config: PlanConfig) -> tuple:
     """Order of preference among a throw's rolls: a whole path first, then one whose catch is
-    reached; among those, clear of the arm; then the least shortfall (to 0.5 deg), then the
-    least joint travel to the catch (rad, the largest joint's: the slowest reach)."""
+    reached; among those, clear of the arm; then within the torque limits; then the least
+    shortfall (to 0.5 deg), then the least joint travel to the catch (rad, the largest
+    joint's: the slowest reach). Its first ROLL_COST_CHECKS entries are the pass/fail checks."""
     clear = not plan.clearance_m < config.min_clearance_m  # nan (not measured) counts as clear
+    over_torque = plan.torque_ratio > 1.0  # nan (not measured) counts as within
     shortfall = (round(math.degrees(plan.orientation_shortfall) * 2.0) / 2.0
                  if math.isfinite(plan.orientation_shortfall) else math.inf)
     travel = math.inf
     if plan.reaches_catch:
         q = plan.trajectory()
         travel = float(np.abs(q.value(plan.task.t_catch) - q.value(q.start_time())).max())
-    return (not plan.success, not plan.reaches_catch, not clear, shortfall, travel)
+    return (not plan.success, not plan.reaches_catch, not clear, over_torque, shortfall, travel)
+
+
+ROLL_COST_CHECKS = 4
 
 
 #: How many spread-out seeds the joint-space planner's IK tries after the arm's own pose: the

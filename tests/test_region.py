@@ -158,8 +158,8 @@ def test_two_maps_are_compared_throw_by_throw():
     # Medians of the impact over the throws both caught (only test 1); a per-joint column
     # counts by its largest joint; a column neither has is None.
     b[2]["catch_orientation_shortfall_deg"] = "21.5"
-    a[0].update({"catch_orientation_shortfall_deg": "0.5", "impact_speed_m_s": "5.6", "peak_torque_impact_nm_0": "17.6",
-                 "peak_torque_impact_nm_1": "30.5"})
+    a[0].update({"catch_orientation_shortfall_deg": "0.5", "impact_speed_m_s": "5.6",
+                 "peak_torque_impact_nm_0": "17.6", "peak_torque_impact_nm_1": "30.5"})
     b[0].update({"impact_speed_m_s": "4.0", "peak_torque_impact_nm_0": "40.0",
                  "peak_torque_impact_nm_1": "2.0"})
     b[1].update({"catch_point_m_0": "0.1", "catch_point_m_1": "0.2", "catch_point_m_2": "0.0",

@@ -74,7 +74,8 @@ class CatchTrajectorySource(LeafSystem):
     def __init__(self, q_start, plan_config: PlanConfig = PlanConfig(),
                  ik_config: IkConfig = IkConfig(), period: float = 1e-3,
                  limits: JointLimits = ARM_JOINT_LIMITS, clearance=None,
-                 replan_tolerance_m: float = 0.0, phases=None, floor_z: float = FLOOR_Z):
+                 replan_tolerance_m: float = 0.0, phases=None, floor_z: float = FLOOR_Z,
+                 torque_limits=None):
         super().__init__()
         self._q_start = np.asarray(q_start, dtype=float)
         self._plan_config, self._ik, self._period, self._limits = (
@@ -88,6 +89,8 @@ class CatchTrajectorySource(LeafSystem):
         # any change); a joint-space re-plan is one IK fit (replan_joint_space), not the search.
         self._replan_tolerance = replan_tolerance_m
         self._floor_z = floor_z  # m: no catch on the path below it (plan.catch_point "path")
+        # N m (JOINT_NAMES order): plans whose motion needs more rank last (None: no check).
+        self._torque_limits = torque_limits
         self._catch = self.DeclareAbstractInputPort("catch", AbstractValue.Make(None))
         self._record = self.DeclareAbstractState(AbstractValue.Make(
             PlanRecord(seen=None, catch=None, plan=None, planned_at=-math.inf)))
@@ -138,12 +141,13 @@ class CatchTrajectorySource(LeafSystem):
                                       config, self._ik, self._period, self._limits)
         elif along_path and not record.following:
             plan, catch = plan_along_path(q0, t, catch, config, self._ik, self._period,
-                                          self._limits, self.clearance, self._floor_z)
+                                          self._limits, self.clearance, self._floor_z,
+                                          self._torque_limits)
             on_plane = catch is seen
         else:
             plan = plan_catch(q0, t, catch.t, catch.p_W, catch.v_W, config, self._ik,
                               self._period, self._limits, start_velocity, drop,
-                              self.clearance)
+                              self.clearance, self._torque_limits)
         if plan.reaches_catch:
             # (A path that fails on the way to the drop is followed to its last solution.)
             new = PlanRecord(seen, catch, plan, t, plan.trajectory(),

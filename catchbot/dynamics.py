@@ -1,0 +1,82 @@
+"""The joint torques a planned motion needs: inverse dynamics of the arm's model (Drake's
+``MultibodyPlant.CalcInverseDynamics`` with gravity, on sdf/catchbot_arm.sdf welded as the
+catch welds it), along a joint trajectory, against the motors' limits.
+
+Used by the planner to prefer catch plans within the torque limits when the scenario applies
+them (``Scenario.apply_torque_limits``). What the motion alone needs: the ball's impact and its
+weight in the hand (0.12 kg, under 1 N m at any joint) are not in it."""
+
+import functools
+
+import numpy as np
+from pydrake.multibody.tree import MultibodyForces
+
+from catchbot.kinematics import JOINT_NAMES
+
+#: How many instants of a plan the torque check samples (the reach's peak lies between a
+#: cubic's ends; 60 samples over a 2 s plan put one every ~33 ms).
+PLAN_SAMPLES = 60
+
+
+class ArmDynamics:
+    """Inverse dynamics of the arm (its six joints; the digits held open, at rest)."""
+
+    def __init__(self):
+        from pydrake.multibody.parsing import Parser
+        from pydrake.multibody.plant import MultibodyPlant
+
+        from catchbot.diagram import load_hand, model_path, set_hand, weld_arm
+
+        self._plant = MultibodyPlant(0.0)
+        self._arm = Parser(self._plant).AddModels(model_path("catchbot_arm.sdf"))[0]
+        weld_arm(self._plant, self._arm)
+        self._plant.Finalize()
+        self._context = self._plant.CreateDefaultContext()
+        set_hand(self._plant, self._context, self._arm, load_hand(), closed=False)
+        joints = [self._plant.GetJointByName(n, self._arm) for n in JOINT_NAMES]
+        self._q_index = np.array([j.position_start() for j in joints])
+        self._v_index = np.array([j.velocity_start() for j in joints])
+
+    def torques(self, q, qdot, qddot) -> np.ndarray:
+        """(N, 6) N m: the arm joints' torques that give accelerations qddot (N, 6) rad/s^2 at
+        q (N, 6) rad, qdot (N, 6) rad/s, gravity included (JOINT_NAMES order)."""
+        plant, context = self._plant, self._context
+        q, qdot, qddot = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, qdot, qddot))
+        positions = plant.GetPositions(context).copy()
+        out = np.empty((len(q), 6))
+        forces = MultibodyForces(plant)
+        for i in range(len(q)):
+            positions[self._q_index] = q[i]
+            plant.SetPositions(context, positions)
+            v = np.zeros(plant.num_velocities())
+            v[self._v_index] = qdot[i]
+            plant.SetVelocities(context, v)
+            vdot = np.zeros(plant.num_velocities())
+            vdot[self._v_index] = qddot[i]
+            plant.CalcForceElementsContribution(context, forces)  # gravity
+            out[i] = plant.CalcInverseDynamics(context, vdot, forces)[self._v_index]
+        return out
+
+    def trajectory_torques(self, q_of_t, t0: float, t1: float,
+                           samples: int = PLAN_SAMPLES) -> np.ndarray:
+        """(samples, 6) N m along a joint trajectory (a PiecewisePolynomial) from t0 to t1 (s)."""
+        times = np.linspace(t0, t1, samples)
+        return self.torques(q_of_t.vector_values(times).T,
+                            q_of_t.derivative(1).vector_values(times).T,
+                            q_of_t.derivative(2).vector_values(times).T)
+
+
+@functools.cache
+def shared_arm_dynamics() -> ArmDynamics:
+    """One ArmDynamics per process (it depends only on the models)."""
+    return ArmDynamics()
+
+
+def plan_torque_ratio(q_of_t, t0: float, t1: float, limits) -> float:
+    """The largest |torque| / limit (limits: N m, JOINT_NAMES order) a joint trajectory needs
+    between t0 and t1 (s)."""
+    tau = shared_arm_dynamics().trajectory_torques(q_of_t, t0, t1)
+    return float((np.abs(tau) / np.asarray(limits, dtype=float)).max())
+
+
+__all__ = ["ArmDynamics", "plan_torque_ratio", "shared_arm_dynamics"]
