@@ -44,6 +44,7 @@ from catchbot.kinematics import ARM_JOINT_LIMITS, JOINT_NAMES, Q_HOME, R_W_T
 from catchbot.metrics import BinGeometry
 from catchbot.scenario import Scenario
 from catchbot.systems import (
+    ArmFeedforward,
     BallCamera,
     BallContactMonitor,
     BallFilter,
@@ -352,6 +353,11 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
     # times of the scenario's phases (which the plan carries).
     builder.Connect(source.GetOutputPort("plan"), grasp.GetInputPort("plan"))
     builder.Connect(grasp.GetOutputPort("hand_desired_state"), mux.get_input_port(1))
+    if scenario.arm_feedforward:
+        feedforward = builder.AddNamedSystem("arm_feedforward", ArmFeedforward(Q_HOME, names))
+        builder.Connect(source.GetOutputPort("plan"), feedforward.GetInputPort("plan"))
+        builder.Connect(feedforward.GetOutputPort("actuation"),
+                        plant.get_actuation_input_port(arm))
 
     groups = {"palm": [plant.GetBodyByName("palm", arm)]}
     for digit in digits:

@@ -150,6 +150,9 @@ class Scenario:
     # The thesis's catch and drop rules.
     plan: PlanConfig = dataclasses.field(default_factory=PlanConfig)
     arm_gains: ArmGains = dataclasses.field(default_factory=ArmGains)
+    # Add the torques the planned motion needs (its inverse dynamics, gravity included:
+    # catchbot.systems.ArmFeedforward) to the arm's PD; off: the thesis's PD alone (Table 5.2).
+    arm_feedforward: bool = False
     hand_gains: HandGains = dataclasses.field(default_factory=HandGains)
     grasp: GraspConfig = dataclasses.field(default_factory=GraspConfig)
     # s; the IK trajectory source's rate (the thesis solves the IK every step).

@@ -4,8 +4,9 @@ from catchbot.systems.ball_filter import BallFilter
 from catchbot.systems.ball_predictor import BallPredictor, BallSensor
 from catchbot.systems.camera import BallCamera
 from catchbot.systems.contact_monitor import BallContactMonitor
+from catchbot.systems.feedforward import ArmFeedforward
 from catchbot.systems.grasp import GraspSequencer
 from catchbot.systems.trajectory_source import CatchTrajectorySource
 
-__all__ = ["BallCamera", "BallContactMonitor", "BallFilter", "BallPredictor", "BallSensor",
-           "CatchTrajectorySource", "GraspSequencer"]
+__all__ = ["ArmFeedforward", "BallCamera", "BallContactMonitor", "BallFilter", "BallPredictor",
+           "BallSensor", "CatchTrajectorySource", "GraspSequencer"]

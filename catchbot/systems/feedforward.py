@@ -1,0 +1,43 @@
+"""The arm's feedforward torque: the inverse dynamics of the motion the plan asks for."""
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem
+
+from catchbot.dynamics import shared_arm_dynamics
+from catchbot.kinematics import JOINT_NAMES
+
+
+class ArmFeedforward(LeafSystem):
+    """tau_ff = M(q_d) q_d'' + C(q_d, q_d') q_d' - tau_g(q_d): the torques the planned motion
+    needs (catchbot.dynamics, gravity included), added by the plant to its PD actuators' own
+    torques (Drake adds a PD-controlled actuator's actuation input as a feedforward term), so
+    that the PD only corrects errors instead of producing the whole motion from them.
+
+    Input ``plan`` (abstract): the PlanRecord the arm follows (CatchTrajectorySource's), or
+    None: then the gravity torque of q_start. Output ``actuation``: one value per actuator of
+    the arm's model instance, in `actuator_joints` order (the digits' are zero). It depends on
+    time and the plan only (the desired motion, not the measured state: no feedback loop)."""
+
+    def __init__(self, q_start, actuator_joints):
+        super().__init__()
+        self._q_start = np.asarray(q_start, dtype=float)
+        self._index = np.array([list(actuator_joints).index(n) for n in JOINT_NAMES])
+        self._n = len(actuator_joints)
+        self._dynamics = shared_arm_dynamics()
+        self._plan = self.DeclareAbstractInputPort("plan", AbstractValue.Make(None))
+        self.DeclareVectorOutputPort("actuation", self._n, self._calc)
+
+    def _calc(self, context, output):
+        record = self._plan.Eval(context)
+        q, v, a = self._q_start, np.zeros(6), np.zeros(6)
+        if record is not None:
+            trajectory = record.trajectory
+            t = min(max(context.get_time(), trajectory.start_time()), trajectory.end_time())
+            q = trajectory.value(t).ravel()
+            if t < trajectory.end_time():
+                v = trajectory.EvalDerivative(t, 1).ravel()
+                a = trajectory.EvalDerivative(t, 2).ravel()
+        tau = np.zeros(self._n)
+        tau[self._index] = self._dynamics.torques(q, v, a)[0]
+        output.SetFromVector(tau)

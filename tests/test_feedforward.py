@@ -1,0 +1,54 @@
+"""The arm's feedforward (catchbot.systems.ArmFeedforward): the planned motion's inverse
+dynamics added to the PD. Its output against catchbot.dynamics, and its effect end to end."""
+
+import numpy as np
+
+from catchbot.ballistics import plane_crossing, thesis_throw
+from catchbot.dynamics import shared_arm_dynamics
+from catchbot.kinematics import HUMAN_JOINT_LIMITS, JOINT_NAMES, Q_HOME
+from catchbot.planning import PlanConfig, plan_catch
+from catchbot.scenario import load_scenario
+from catchbot.systems import ArmFeedforward
+from catchbot.systems.trajectory_source import PlanRecord
+
+ACTUATORS = ["index_proximal", *reversed(JOINT_NAMES), "thumb_proximal"]  # any order
+
+
+def _output(system, context):
+    return system.GetOutputPort("actuation").Eval(context)
+
+
+def test_feedforward_is_the_plans_inverse_dynamics_in_actuator_order():
+    system = ArmFeedforward(Q_HOME, ACTUATORS)
+    context = system.CreateDefaultContext()
+    dynamics = shared_arm_dynamics()
+    arm = [ACTUATORS.index(n) for n in JOINT_NAMES]
+    # No plan: the gravity torque of the start pose; nothing for the digits.
+    system.GetInputPort("plan").FixValue(context, None)
+    tau = _output(system, context)
+    np.testing.assert_allclose(tau[arm], dynamics.torques(Q_HOME, np.zeros(6), np.zeros(6))[0])
+    assert tau[0] == tau[-1] == 0.0
+    # A plan: its q, q' and q'' at the context's time.
+    c = plane_crossing(*thesis_throw(0.2, 0.14))
+    plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, PlanConfig(),
+                      limits=HUMAN_JOINT_LIMITS)
+    q_of_t = plan.trajectory()
+    system.GetInputPort("plan").FixValue(context, PlanRecord(None, None, plan, 0.0, q_of_t))
+    context.SetTime(0.3)
+    expected = dynamics.torques(q_of_t.value(0.3).ravel(), q_of_t.EvalDerivative(0.3, 1).ravel(),
+                                q_of_t.EvalDerivative(0.3, 2).ravel())[0]
+    np.testing.assert_allclose(_output(system, context)[arm], expected)
+    # The motion's own torques differ from holding still (negative control).
+    assert np.abs(expected - dynamics.torques(q_of_t.value(0.3).ravel(), np.zeros(6),
+                                              np.zeros(6))[0]).max() > 0.5
+
+
+def test_with_feedforward_the_pd_tracks_the_plan_far_closer(centre_catch):
+    from catchbot.experiment import Throw, run_catch
+
+    scenario = load_scenario(overrides="{arm_feedforward: true}")
+    result = run_catch(scenario, Throw.at_target(0.2, 0.14)).result
+    plain = centre_catch.result
+    assert result.verdict == plain.verdict == "caught"
+    assert result.mean_position_error_mm < 0.5 * plain.mean_position_error_mm
+    assert result.max_position_error_mm < plain.max_position_error_mm
