@@ -235,6 +235,30 @@ def compare_maps(rows_a: list[dict], rows_b: list[dict]) -> dict:
                 for rows in (a, b)]}
 
 
+def compare_table(named_rows: dict) -> str:
+    """A markdown table of several batches of the same throws ({name: rows}): each one's
+    verdict counts on the throws all of them have, and the COMPARED_MEDIANS over the throws
+    every one of them caught (so each column's medians are over the same throws)."""
+    tables = {name: {r["test"]: r for r in rows} for name, rows in named_rows.items()}
+    common = sorted(set.intersection(*(set(t) for t in tables.values())), key=int)
+    all_caught = [t for t in common if all(rows[t].get("caught") == "True"
+                                           for rows in tables.values())]
+    verdicts = sorted({rows[t].get("verdict") or "error" for rows in tables.values()
+                       for t in common})
+    names = list(tables)
+    lines = [f"| {len(common)} throws | " + " | ".join(names) + " |",
+             "| --- |" + " --- |" * len(names)]
+    for verdict in verdicts:
+        counts = [sum((rows[t].get("verdict") or "error") == verdict for t in common)
+                  for rows in tables.values()]
+        lines.append(f"| {verdict} | " + " | ".join(map(str, counts)) + " |")
+    for name in COMPARED_MEDIANS:
+        values = [_median(rows, all_caught, name) for rows in tables.values()]
+        lines.append(f"| {name} (median, {len(all_caught)} caught by all) | "
+                     + " | ".join("-" if v is None else f"{v:.3g}" for v in values) + " |")
+    return "\n".join(lines)
+
+
 #: What compare_maps sets side by side (medians over the throws both maps caught): the ball's
 #: speed against the palm at the touch, its rebound, the tracking error and the largest joint's
 #: peak torque in the 50 ms after the touch.

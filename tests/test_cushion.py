@@ -139,3 +139,17 @@ def test_a_cupped_hand_waits_partly_closed(centre_catch):
         close = scenario.phases(run.result.catch_time_s).close
         i = int(np.searchsorted(run.t, close)) - 2
         assert run.digit_closure[i] == pytest.approx(expected, abs=0.05)
+
+
+def test_the_catcher_meets_the_ball_slower_bounces_less_and_tracks_closer(centre_catch):
+    """The Catcher scenario (feedforward, cushion, cupped hand) at the grid's centre, against
+    the defaults' (the thesis's PD, a palm at rest, a flat hand): caught, the ball meeting the
+    palm slower, rebounding less, the palm far nearer its plan."""
+    from catchbot.experiment import Throw, run_catch
+
+    catcher = run_catch(load_scenario("Catcher"), Throw.at_target(0.2, 0.14)).result
+    plain = centre_catch.result
+    assert catcher.verdict == "caught"
+    assert catcher.impact_speed_m_s < 0.8 * plain.impact_speed_m_s
+    assert catcher.rebound_mm < 0.8 * plain.rebound_mm
+    assert catcher.mean_position_error_mm < 0.5 * plain.mean_position_error_mm

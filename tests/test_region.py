@@ -194,3 +194,22 @@ def test_the_region_command_refuses_bad_values_before_running(argv, message, cap
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err
     assert not (tmp_path / "results.csv").exists()
+
+
+def test_several_batches_side_by_side_over_the_same_throws():
+    from catchbot.region import compare_table
+
+    def row(test, verdict, speed):
+        return {"test": test, "verdict": verdict, "caught": str(verdict == "caught"),
+                "impact_speed_m_s": speed}
+
+    table = compare_table({
+        "A": [row("1", "caught", "6.0"), row("2", "caught", "8.0"), row("3", "dropped", "7")],
+        "B": [row("1", "caught", "4.0"), row("2", "dropped", "5.0"), row("3", "caught", "3"),
+              row("4", "caught", "1.0")]})  # test 4: only B has it, not compared
+    lines = table.splitlines()
+    assert lines[0] == "| 3 throws | A | B |"
+    assert "| caught | 2 | 2 |" in lines and "| dropped | 1 | 1 |" in lines
+    # The medians are over the throws both caught: test 1 only.
+    assert "| impact_speed_m_s (median, 1 caught by all) | 6 | 4 |" in lines
+    assert "| rebound_mm (median, 1 caught by all) | - | - |" in lines

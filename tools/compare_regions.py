@@ -1,9 +1,11 @@
 """Compare two `catchbot region` maps (or two `catchbot grid` batches of the same throws)
 throw by throw (the same seed: the same throws, a larger map beginning with a smaller one's):
 how many each caught, the verdicts that changed, and medians of the impact where both caught.
+Given more than two folders (or --table), a markdown table of all of them side by side.
 
     python tools/compare_regions.py catchbot_out/region catchbot_out/region_path
     python tools/compare_regions.py catchbot_out/hard catchbot_out/hard_cupped
+    python tools/compare_regions.py --table catchbot_out/hard catchbot_out/hard_*
 """
 
 import argparse
@@ -12,17 +14,21 @@ import json
 import sys
 from pathlib import Path
 
-from catchbot.region import compare_maps
+from catchbot.region import compare_maps, compare_table
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("a", type=Path,
-                        help="a map's folder (its region.csv) or a grid's (its results.csv)")
-    parser.add_argument("b", type=Path, help="the other's")
+    parser.add_argument("folders", type=Path, nargs="+", metavar="FOLDER",
+                        help="two or more maps' folders (region.csv) or grids' (results.csv)")
+    parser.add_argument("--table", action="store_true",
+                        help="a markdown table of them all (the default for three or more)")
     args = parser.parse_args(argv)
+    if len(args.folders) < 2:
+        print("compare_regions: give at least two folders", file=sys.stderr)
+        return 2
     rows = []
-    for folder in (args.a, args.b):
+    for folder in args.folders:
         path = folder / "region.csv"
         if not path.exists():
             path = folder / "results.csv"
@@ -33,8 +39,12 @@ def main(argv=None) -> int:
             print(f"compare_regions: cannot read {folder}/region.csv or results.csv "
                   f"({e.strerror})", file=sys.stderr)
             return 2
+    if args.table or len(rows) > 2:
+        print(compare_table({folder.name: r for folder, r in zip(args.folders, rows)}))
+        return 0
     result = compare_maps(*rows)
-    print(json.dumps({"a": str(args.a), "b": str(args.b), **result}, indent=1))
+    print(json.dumps({"a": str(args.folders[0]), "b": str(args.folders[1]), **result},
+                     indent=1))
     return 0
 
 

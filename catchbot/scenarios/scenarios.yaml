@@ -67,3 +67,14 @@ Cushion:
 Cupped:
   grasp:
     preshape_fraction: 0.3
+
+# What a good catcher does, all three: the planned motion's torques fed forward to the PD, the
+# palm moving with the ball as it meets it (Cushion's), and the cupped hand (Cupped's).
+Catcher:
+  arm_feedforward: true
+  plan:
+    cushion_speed_fraction: 0.35
+    cushion_stroke_m: 0.1
+    cushion_runup_m: 0.05
+  grasp:
+    preshape_fraction: 0.3
