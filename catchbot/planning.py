@@ -13,6 +13,7 @@ import numpy as np
 from pydrake.trajectories import PiecewisePolynomial
 
 from catchbot.ballistics import FLOOR_Z
+from catchbot.dynamics import plan_torque_ratio
 from catchbot.kinematics import (
     ARM_JOINT_LIMITS,
     MAX_REACH_M,
@@ -404,8 +405,6 @@ def plan_catch(q_start: np.ndarray, t0: float, t_catch: float, p_WCatch, v_WCatc
         if config.roll_choice == "best" and plan.reaches_catch and clearance is not None:
             plan.clearance_m = clearance(plan.trajectory(), t_catch, p_WCatch, v_WCatch)
         if torque_limits is not None and plan.reaches_catch and plan.joint_cubic is not None:
-            from catchbot.dynamics import plan_torque_ratio
-
             cubic = plan.joint_cubic
             plan.torque_ratio = plan_torque_ratio(cubic, cubic.start_time(), cubic.end_time(),
                                                   torque_limits)
