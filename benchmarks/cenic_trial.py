@@ -7,7 +7,7 @@ resolving the ball's 3 ms bounce that the discrete 1 ms step cannot (issue 7). P
    hand), under cenic and, as the control, on the discrete plant at 1 ms: how far each joint
    strays from home;
 3. with --catch, the whole catch of the grid's centre throw on a continuous plant under cenic
-   at the first accuracy: the verdict, the steps and wall time, and when the palm first left
+   at the first accuracy: the verdict, the simulated and wall time, and when the palm first left
    its planned path by more than 5 cm.
 
     python benchmarks/cenic_trial.py [--accuracies 1e-4 1e-5 1e-6] [--catch]
@@ -19,8 +19,7 @@ import time
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
 
-from catchbot.bounce import reference_bounce
-from catchbot.contact import BALL_MASS, BALL_RADIUS, CONTACT_MODELS, MATERIALS
+from catchbot.bounce import bounce_simulator, reference_bounce
 from catchbot.diagram import build_held_scene
 from catchbot.kinematics import JOINT_NAMES, Q_HOME
 from catchbot.scenario import load_scenario
@@ -28,41 +27,15 @@ from catchbot.scenario import load_scenario
 MAX_STEP_S = 1e-3  # s, cenic's largest step (the catch's control period)
 
 
-def cenic(simulator, accuracy: float) -> None:
-    ApplySimulatorConfig(SimulatorConfig(integration_scheme="cenic", accuracy=accuracy,
-                                         max_step_size=MAX_STEP_S), simulator)
+def cenic_config(accuracy: float) -> SimulatorConfig:
+    return SimulatorConfig(integration_scheme="cenic", accuracy=accuracy,
+                           max_step_size=MAX_STEP_S)
 
 
 def cenic_bounce(surface: str, model: str, speed: float, accuracy: float):
     """(restitution, steps, wall s) of the ball's bounce on a continuous plant under cenic."""
-    from pydrake.geometry import Box, Sphere
-    from pydrake.math import RigidTransform
-    from pydrake.multibody.math import SpatialVelocity
-    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
-    from pydrake.multibody.tree import SpatialInertia, UnitInertia
-    from pydrake.systems.framework import DiagramBuilder
-
-    builder = DiagramBuilder()
-    plant, _ = AddMultibodyPlant(MultibodyPlantConfig(
-        time_step=0.0, contact_model=CONTACT_MODELS[model]), builder)
-    body = plant.AddRigidBody("ball", SpatialInertia(
-        BALL_MASS, np.zeros(3), UnitInertia.SolidSphere(BALL_RADIUS)))
-    plant.RegisterCollisionGeometry(body, RigidTransform(), Sphere(BALL_RADIUS), "ball",
-                                    MATERIALS["rubber_ball"].proximity_properties())
-    material = MATERIALS[surface]
-    thickness = 0.025 if material.hydroelastic_modulus is not None else 0.1
-    plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform([0, 0, -thickness / 2]),
-                                    Box(0.3, 0.3, thickness), surface,
-                                    material.proximity_properties())
-    plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
-    plant.Finalize()
-    simulator = Simulator(builder.Build())
-    cenic(simulator, accuracy)
-    plant_context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
-    plant.SetFreeBodyPose(plant_context, body, RigidTransform([0.0, 0.0, BALL_RADIUS + 0.002]))
-    plant.SetFreeBodySpatialVelocity(plant_context, body,
-                                     SpatialVelocity(np.zeros(3), [0.0, 0.0, -speed]))
-    simulator.Initialize()
+    simulator, plant, plant_context, _ = bounce_simulator(
+        surface, model, speed, 0.0, simulator_config=cenic_config(accuracy))
     start = time.perf_counter()
     simulator.AdvanceTo(0.02)
     wall = time.perf_counter() - start
@@ -79,7 +52,7 @@ def held_arm(accuracy: float | None):
     held = build_held_scene(scenario)
     simulator = Simulator(held.diagram, held.context)
     if accuracy is not None:
-        cenic(simulator, accuracy)
+        ApplySimulatorConfig(cenic_config(accuracy), simulator)
     plant, arm = held.scene.plant, held.scene.arm
     simulator.Initialize()
     out = []
@@ -92,34 +65,20 @@ def held_arm(accuracy: float | None):
 
 
 def cenic_catch(accuracy: float):
-    """(verdict, steps, wall s, first time the palm is 5 cm off its path or None) of the grid's
-    centre catch on a continuous plant under cenic (run_catch's recipe, its simulator cenic)."""
-    from catchbot.ballistics import plane_crossing
-    from catchbot.diagram import build_catch_diagram, load_bin_geometry
-    from catchbot.experiment import OutcomeMonitor, Throw, _unreachable_test, duration_for
-    from catchbot.measurement import measure
+    """(verdict, simulated s, wall s, when the palm was first 5 cm off its path or None) of the
+    grid's centre catch on a continuous plant under cenic (experiment.simulate_catch, run_catch's
+    recipe, with its simulator configured)."""
+    from catchbot.diagram import build_catch_diagram
+    from catchbot.experiment import Throw, simulate_catch
 
     scenario = load_scenario("Defaults", overrides="{contact: {model: point}}")
-    scenario.plant.time_step = 0.0
-    throw = Throw.at_target(0.2, 0.14)
+    scenario.plant.time_step = 0.0  # (outside Scenario.validate's range: no run_catch)
     start = time.perf_counter()
     built = build_catch_diagram(scenario, log_period=MAX_STEP_S)
-    context = built.new_context(0)
-    simulator = Simulator(built.diagram, context)
-    cenic(simulator, accuracy)
-    built.set_initial_state(context, throw.p_WBall, throw.v_WBall)
-    crossing = plane_crossing(throw.p_WBall, throw.v_WBall)
-    monitor = OutcomeMonitor(built.plant, built.ball, load_bin_geometry(scenario),
-                             scenario.floor_z, max(scenario.min_duration_s,
-                                                   scenario.phases(crossing.time).open),
-                             unreachable=_unreachable_test(built, scenario))
-    simulator.set_monitor(monitor)
-    simulator.Initialize()
-    simulator.AdvanceTo(duration_for(scenario, crossing.time))
-    wall = time.perf_counter() - start
-    run = measure(built, context, scenario, throw, context.get_time(), wall, monitor.decided_at)
+    run = simulate_catch(built, scenario, Throw.at_target(0.2, 0.14),
+                         simulator_config=cenic_config(accuracy), start=start)
     off = np.flatnonzero(run.position_error > 0.05)
-    return (run.result.verdict, simulator.get_num_steps_taken(), wall,
+    return (run.result.verdict, run.result.sim_time_s, run.result.wall_time_s,
             float(run.t[off[0]]) if len(off) else None)
 
 
@@ -145,9 +104,10 @@ def main():
         print(f"  {label:14s} " + " ".join(f"{t:.1f}:{d:.3f}" for t, _, d in rows[::2])
               + f"  (largest {worst[2]:.3f} rad at {worst[0]:.1f} s; {rows[-1][1]} steps)")
     if args.catch:
-        verdict, steps, wall, off = cenic_catch(args.accuracies[0])
-        print(f"3. the centre catch under cenic {args.accuracies[0]:g}: {verdict}, {steps} steps, "
-              f"{wall:.1f} s of wall time; the palm 5 cm off its path from "
+        verdict, simulated, wall, off = cenic_catch(args.accuracies[0])
+        print(f"3. the centre catch under cenic {args.accuracies[0]:g}: {verdict}, "
+              f"{simulated:.2f} s simulated in {wall:.1f} s of wall time; the palm 5 cm off its "
+              "path from "
               + (f"{off:.3f} s" if off is not None else "never"))
 
 

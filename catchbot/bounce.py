@@ -79,22 +79,23 @@ def reference_bounce(surface: str, model: str, speed: float, ball: str = "rubber
     return None
 
 
-def simulate_bounce(surface: str, model: str, speed: float, time_step: float,
-                    ball: str = "rubber_ball") -> Bounce:
-    """The ball (a name in MATERIALS) thrown at `speed` (m/s) along the normal
-    onto a welded 10 cm box of the material `surface` (its top 25 mm for a pad), gravity off,
-    on a discrete SAP plant at `time_step` (s) with `model` "point" or "hydroelastic"."""
+def bounce_simulator(surface: str, model: str, speed: float, time_step: float,
+                     ball: str = "rubber_ball", simulator_config=None):
+    """(simulator, plant, plant_context, ball body) of the bounce, initialised: the ball (a
+    name in MATERIALS) 2 mm above a welded 10 cm box of the material `surface` (its top 25 mm
+    for a pad), moving at `speed` (m/s) along the normal, gravity off, on a SAP plant at
+    `time_step` (s; 0: a continuous plant, for simulator_config's integrator) with `model`
+    "point" or "hydroelastic"."""
     from pydrake.geometry import Box, Sphere
     from pydrake.math import RigidTransform
     from pydrake.multibody.math import SpatialVelocity
     from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
     from pydrake.multibody.tree import SpatialInertia, UnitInertia
-    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
     from pydrake.systems.framework import DiagramBuilder
 
     from catchbot.contact import CONTACT_MODELS, DISCRETE_CONTACT_APPROXIMATION
 
-    ball = MATERIALS[ball]
     builder = DiagramBuilder()
     plant, _ = AddMultibodyPlant(MultibodyPlantConfig(
         time_step=time_step, contact_model=CONTACT_MODELS[model],
@@ -102,7 +103,7 @@ def simulate_bounce(surface: str, model: str, speed: float, time_step: float,
     body = plant.AddRigidBody("ball", SpatialInertia(
         BALL_MASS, np.zeros(3), UnitInertia.SolidSphere(BALL_RADIUS)))
     plant.RegisterCollisionGeometry(body, RigidTransform(), Sphere(BALL_RADIUS), "ball",
-                                    ball.proximity_properties())
+                                    MATERIALS[ball].proximity_properties())
     material = MATERIALS[surface]
     thickness = 0.025 if material.hydroelastic_modulus is not None else 0.1
     plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform([0, 0, -thickness / 2]),
@@ -110,19 +111,31 @@ def simulate_bounce(surface: str, model: str, speed: float, time_step: float,
                                     material.proximity_properties())
     plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
     plant.Finalize()
-    diagram = builder.Build()
-    simulator = Simulator(diagram)
-    context = simulator.get_mutable_context()
-    plant_context = plant.GetMyMutableContextFromRoot(context)
-    z0 = BALL_RADIUS + 0.002
-    plant.SetFreeBodyPose(plant_context, body, RigidTransform([0.0, 0.0, z0]))
+    simulator = Simulator(builder.Build())
+    if simulator_config is not None:
+        ApplySimulatorConfig(simulator_config, simulator)
+    plant_context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    plant.SetFreeBodyPose(plant_context, body, RigidTransform([0.0, 0.0, BALL_RADIUS + GAP_M]))
     plant.SetFreeBodySpatialVelocity(plant_context, body,
                                      SpatialVelocity(np.zeros(3), [0.0, 0.0, -speed]))
     simulator.Initialize()
-    # The contact time runs from the touch (the ball starts 2 mm above the surface) to the first
-    # step at which the ball is clear of it again, so it is known to a step.
+    return simulator, plant, plant_context, body
+
+
+GAP_M = 0.002  # m between the ball and the surface at the start
+
+
+def simulate_bounce(surface: str, model: str, speed: float, time_step: float,
+                    ball: str = "rubber_ball") -> Bounce:
+    """The ball (a name in MATERIALS) thrown at `speed` (m/s) along the normal onto a welded
+    box of `surface` (see bounce_simulator), on a discrete SAP plant at `time_step` (s) with
+    `model` "point" or "hydroelastic"."""
+    simulator, plant, plant_context, _ = bounce_simulator(surface, model, speed, time_step, ball)
+    # The contact time runs from the touch (the ball starts GAP_M above the surface) to the
+    # first step at which the ball is clear of it again, so it is known to a step.
+    z0 = BALL_RADIUS + GAP_M
     touching, last, lowest, v_out = False, None, z0, -speed
-    t_touch = 0.002 / speed
+    t_touch = GAP_M / speed
     steps = int(math.ceil(0.05 / time_step))
     for k in range(1, steps + 1):
         simulator.AdvanceTo(k * time_step)

@@ -3,8 +3,9 @@
 catch welds it), along a joint trajectory, against the motors' limits.
 
 Used by the planner to prefer catch plans within the torque limits when the scenario applies
-them (``Scenario.apply_torque_limits``). What the motion alone needs: the ball's impact and its
-weight in the hand (0.12 kg, under 1 N m at any joint) are not in it."""
+them (``Scenario.apply_torque_limits``), and by the arm's feedforward (catchbot.systems.
+ArmFeedforward, at every step). What the motion alone needs: the ball's impact and its weight
+in the hand (0.12 kg, under 1 N m at any joint) are not in it."""
 
 import functools
 
@@ -36,25 +37,27 @@ class ArmDynamics:
         joints = [self._plant.GetJointByName(n, self._arm) for n in JOINT_NAMES]
         self._q_index = np.array([j.position_start() for j in joints])
         self._v_index = np.array([j.velocity_start() for j in joints])
+        # Reused by every call (the feedforward calls at every step): the full state's
+        # buffers, the digits' entries staying at their open, resting values.
+        self._positions = self._plant.GetPositions(self._context).copy()
+        self._v = np.zeros(self._plant.num_velocities())
+        self._vdot = np.zeros(self._plant.num_velocities())
+        self._forces = MultibodyForces(self._plant)
 
     def torques(self, q, qdot, qddot) -> np.ndarray:
         """(N, 6) N m: the arm joints' torques that give accelerations qddot (N, 6) rad/s^2 at
         q (N, 6) rad, qdot (N, 6) rad/s, gravity included (JOINT_NAMES order)."""
-        plant, context = self._plant, self._context
+        plant, context, forces = self._plant, self._context, self._forces
         q, qdot, qddot = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, qdot, qddot))
-        positions = plant.GetPositions(context).copy()
         out = np.empty((len(q), 6))
-        forces = MultibodyForces(plant)
         for i in range(len(q)):
-            positions[self._q_index] = q[i]
-            plant.SetPositions(context, positions)
-            v = np.zeros(plant.num_velocities())
-            v[self._v_index] = qdot[i]
-            plant.SetVelocities(context, v)
-            vdot = np.zeros(plant.num_velocities())
-            vdot[self._v_index] = qddot[i]
+            self._positions[self._q_index] = q[i]
+            self._v[self._v_index] = qdot[i]
+            self._vdot[self._v_index] = qddot[i]
+            plant.SetPositions(context, self._positions)
+            plant.SetVelocities(context, self._v)
             plant.CalcForceElementsContribution(context, forces)  # gravity
-            out[i] = plant.CalcInverseDynamics(context, vdot, forces)[self._v_index]
+            out[i] = plant.CalcInverseDynamics(context, self._vdot, forces)[self._v_index]
         return out
 
     def trajectory_torques(self, q_of_t, t0: float, t1: float,

@@ -166,11 +166,26 @@ def run_catch(scenario: Scenario, throw: Throw, meshcat=None, html: str | None =
         scenario = dataclasses.replace(scenario,
                                        random_seed=throw_seed(scenario.random_seed, throw))
     start = time.perf_counter()
-    crossing = plane_crossing(throw.p_WBall, throw.v_WBall, floor_z=scenario.floor_z)
     built = (cached_catch_diagram(scenario) if meshcat is None
              else build_catch_diagram(scenario, meshcat=meshcat))
+    return simulate_catch(built, scenario, throw, meshcat, html, start=start)
+
+
+def simulate_catch(built: CatchDiagram, scenario: Scenario, throw: Throw, meshcat=None,
+                   html: str | None = None, simulator_config=None,
+                   start: float | None = None) -> CatchRun:
+    """Simulate throw on a built catch diagram of scenario (run_catch's recipe, without its
+    checks and its diagram cache): a fresh context, the outcome monitor, the simulation, the
+    measurements. simulator_config: a Drake SimulatorConfig to apply (None: Drake's default
+    for the discrete plant); start: the perf_counter the wall time counts from."""
+    start = time.perf_counter() if start is None else start
+    crossing = plane_crossing(throw.p_WBall, throw.v_WBall, floor_z=scenario.floor_z)
     context = built.new_context(scenario.random_seed)
     simulator = Simulator(built.diagram, context)
+    if simulator_config is not None:
+        from pydrake.systems.analysis import ApplySimulatorConfig
+
+        ApplySimulatorConfig(simulator_config, simulator)
     built.set_initial_state(context, throw.p_WBall, throw.v_WBall)
     duration = duration_for(scenario, crossing.time)
     monitor = OutcomeMonitor(built.plant, built.ball, load_bin_geometry(scenario),

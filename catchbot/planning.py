@@ -779,8 +779,9 @@ def _plan_joint_space(q_start, t0, t_catch, q_catch, shortfall, q_drop, config, 
         # The run-up would take the reach's time (measured: a fast throw's reach squeezed into
         # 0.1-0.2 s left the palm 0.1-0.5 m off its path): catch at rest.
         cushion = Cushion.none(q_catch)
-    while True:
-        rest = np.zeros(6)
+    rest = np.zeros(6)
+
+    def cubic_through(cushion):
         # (time, q, q') knots: the reach, the run-up, the catch, the braking, the hold, the drop.
         knots = [(t0, q_start, rest if qdot0 is None else np.asarray(qdot0, dtype=float))]
         if cushion.runup > 0.0:
@@ -792,14 +793,17 @@ def _plan_joint_space(q_start, t0, t_catch, q_catch, shortfall, q_drop, config, 
         if q_drop is not None:
             knots.append((t_release, np.asarray(q_drop), rest))
         breaks, q_knots, rates = zip(*knots)
-        cubic = PiecewisePolynomial.CubicHermite(list(breaks), np.column_stack(q_knots),
-                                                 np.column_stack(rates))
-        times = t0 + dt * np.arange(int(round((breaks[-1] - t0) / dt)) + 1)
-        q = cubic.vector_values(times).T
-        if cushion.duration == 0.0 or (limits.contains(q.min(axis=0), 1e-9)
+        return PiecewisePolynomial.CubicHermite(list(breaks), np.column_stack(q_knots),
+                                                np.column_stack(rates))
+
+    cubic = cubic_through(cushion)
+    times = t0 + dt * np.arange(int(round((cubic.end_time() - t0) / dt)) + 1)
+    q = cubic.vector_values(times).T
+    if cushion.duration > 0.0 and not (limits.contains(q.min(axis=0), 1e-9)
                                        and limits.contains(q.max(axis=0), 1e-9)):
-            break
-        cushion = Cushion.none(q_catch)  # the moves between the knots leave a range: at rest
+        # Arriving moving, the moves between the knots leave a range: catch at rest.
+        cubic = cubic_through(Cushion.none(q_catch))
+        q = cubic.vector_values(times).T
     status, failed_at = ((IkStatus.CONVERGED, None) if q_drop is not None
                          else (IkStatus.MAX_ITERATIONS, float(t_hold_end)))
     joints = JointPath(times, q, np.zeros(len(times), dtype=int), status, failed_at)

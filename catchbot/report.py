@@ -57,6 +57,8 @@ def summarize(rows: list[dict], wall_time_s: float | None = None, workers: int |
         if ok else np.zeros((0, 6))
     peak = np.array([[_float(r, f"peak_torque_nm_{k}") for k in range(6)] for r in ok]) \
         if ok else np.zeros((0, 6))
+    over = np.array([[_float(r, f"peak_torque_over_limit_{k}") for k in range(6)]
+                     for r in ok]) if ok else np.zeros((0, 6))
     wall = _column(ok, "wall_time_s")
     own = _column(rows, "wall_time_s")
     own = own[np.isfinite(own)]
@@ -92,6 +94,11 @@ def summarize(rows: list[dict], wall_time_s: float | None = None, workers: int |
         "max_peak_torque_nm": dict(zip(JOINT_NAMES, _column_max(peak)))
         if len(peak) else None,
         "max_catch_orientation_shortfall_deg": agg("catch_orientation_shortfall_deg", np.max),
+        # Where the torque limits apply: the most the planned motions needed (a fraction of a
+        # limit), and how many runs held each joint's motor at its limit.
+        "max_plan_torque_ratio": agg("plan_torque_ratio", np.max),
+        "runs_at_torque_limit": {name: count for name, count in zip(
+            JOINT_NAMES, (over >= AT_LIMIT).sum(axis=0).tolist()) if count},
         "mean_wall_time_per_throw_s": float(np.mean(wall)) if len(wall) else None,
         "mean_real_time_factor": float(np.mean(sim[wall > 0] / wall[wall > 0]))
         if np.any(wall > 0) else None,
@@ -103,6 +110,11 @@ def summarize(rows: list[dict], wall_time_s: float | None = None, workers: int |
         "workers": workers or os.cpu_count(),
     }
     return finite_or_none(summary)
+
+
+#: A run whose peak torque is this fraction of a joint's limit held that motor at the limit (the
+#: plant clamps an actuator to its effort limit where the limits apply).
+AT_LIMIT = 0.999
 
 
 def _column_max(values: np.ndarray) -> list:

@@ -509,3 +509,18 @@ def test_summary_json_has_no_nan_or_infinity(tmp_path):
     assert on_disk["max_impact_torque_nm"] == dict.fromkeys(on_disk["max_peak_torque_nm"])
     assert on_disk["total_wall_time_s"] is None and on_disk["run_wall_time_s"] is None
     assert "| max position error (whole run) | 13.6 mm | - |" in summary["table_markdown"]
+
+
+def test_the_summary_counts_the_runs_held_at_a_torque_limit():
+    from catchbot.report import summarize
+
+    def row(test, wrist, elbow, ratio):
+        r = {"test": test, "verdict": "caught", "caught": "True", "plan_torque_ratio": ratio}
+        r.update({f"peak_torque_over_limit_{k}": "0.2" for k in range(6)})
+        r["peak_torque_over_limit_3"], r["peak_torque_over_limit_5"] = elbow, wrist
+        return r
+
+    summary = summarize([row(1, "1.0", "0.5", "0.59"), row(2, "1.0", "1.0", "0.3"),
+                         row(3, "0.98", "0.5", "")])
+    assert summary["runs_at_torque_limit"] == {"elbow": 1, "wrist": 2}
+    assert summary["max_plan_torque_ratio"] == 0.59
