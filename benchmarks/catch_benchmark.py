@@ -3,7 +3,11 @@ alone (its PD holding the home pose, the same ball thrown) for the time the catc
 (until its outcome was decided), measured in the same run. Prints figures; asserts nothing
 (these machines are shared and noisy).
 
-    python benchmarks/catch_benchmark.py [--contact hydroelastic point] [--repeat 3] [--profile]
+    python benchmarks/catch_benchmark.py [--contact hydroelastic point] [--scenarios Defaults
+        Cenic] [--repeat 3] [--profile]
+
+For a continuous plant (`Cenic`) the plant alone runs under the same integrator, and the last
+column is its catch against the first scenario's catch with the same contact model.
 """
 
 import argparse
@@ -12,7 +16,7 @@ import io
 import pstats
 import time
 
-from pydrake.systems.analysis import Simulator
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
 from catchbot.ballistics import plane_crossing
 from catchbot.diagram import build_held_scene
@@ -28,6 +32,8 @@ def plant_alone(scenario, throw, duration):
     held = build_held_scene(scenario)
     held.set_ball(throw.p_WBall, throw.v_WBall)
     simulator = Simulator(held.diagram, held.context)
+    if scenario.continuous:
+        ApplySimulatorConfig(scenario.simulator_config, simulator)
     start = time.perf_counter()
     simulator.Initialize()
     simulator.AdvanceTo(duration)
@@ -37,6 +43,7 @@ def plant_alone(scenario, throw, duration):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--contact", nargs="+", default=["hydroelastic", "point"])
+    parser.add_argument("--scenarios", nargs="+", default=["Defaults", "Cenic"])
     parser.add_argument("--target", nargs=2, type=float, default=[0.2, 0.14])
     parser.add_argument("--repeat", type=int, default=3, help="runs of each; the best counts")
     parser.add_argument("--profile", action="store_true", help="cProfile one catch")
@@ -44,21 +51,25 @@ def main():
     throw = Throw.at_target(*args.target)
 
     print(f"throw at target {args.target}; best of {args.repeat} runs each")
-    print(f"{'contact':13s} {'sim s':>6s} {'catch wall s':>12s} {'RTF':>5s} "
-          f"{'plant alone s':>13s} {'RTF':>5s} {'ratio':>6s}  verdict")
-    for contact in args.contact:
-        scenario = load_scenario()
-        scenario.contact.model = contact
-        catch_wall, verdict, duration = [], None, None
-        for _ in range(args.repeat):
-            result = run_catch(scenario, throw).result
-            catch_wall.append(result.wall_time_s)
-            verdict = result.verdict
-            duration = result.sim_time_s  # (a run ends when its outcome is decided)
-        alone = min(plant_alone(scenario, throw, duration) for _ in range(args.repeat))
-        best = min(catch_wall)
-        print(f"{contact:13s} {duration:6.2f} {best:12.2f} {duration / best:5.2f} "
-              f"{alone:13.2f} {duration / alone:5.2f} {best / alone:6.2f}  {verdict}")
+    print(f"{'scenario':9s} {'contact':13s} {'sim s':>6s} {'catch wall s':>12s} {'RTF':>5s} "
+          f"{'plant alone s':>13s} {'RTF':>5s} {'ratio':>6s} {'vs first':>8s}  verdict")
+    first = {}
+    for name in args.scenarios:
+        for contact in args.contact:
+            scenario = load_scenario(name)
+            scenario.contact.model = contact
+            catch_wall, verdict, duration = [], None, None
+            for _ in range(args.repeat):
+                result = run_catch(scenario, throw).result
+                catch_wall.append(result.wall_time_s)
+                verdict = result.verdict
+                duration = result.sim_time_s  # (a run ends when its outcome is decided)
+            alone = min(plant_alone(scenario, throw, duration) for _ in range(args.repeat))
+            best = min(catch_wall)
+            first.setdefault(contact, best)
+            print(f"{name:9s} {contact:13s} {duration:6.2f} {best:12.2f} {duration / best:5.2f} "
+                  f"{alone:13.2f} {duration / alone:5.2f} {best / alone:6.2f} "
+                  f"{best / first[contact]:8.2f}  {verdict}")
 
     # The thesis's task-space plan: an IK solve at every control step (the defaults' joint-space
     # plan has none; benchmarks/plan_benchmark.py times both plans).

@@ -1,14 +1,15 @@
-"""Drake 1.51.1's error-controlled `cenic` integrator on a continuous plant, as a candidate for
-resolving the ball's 3 ms bounce that the discrete 1 ms step cannot (issue 7). Prints:
+"""Drake 1.51.1's error-controlled `cenic` integrator on a continuous plant, which resolves the
+ball's 3 ms bounce that the discrete 1 ms step cannot (issue 7). Prints:
 
 1. the ball's bounce (catchbot.bounce's set-up: thrown at 5 m/s along the normal, no gravity)
    under cenic at several accuracies, against the contact law solved without a time step;
 2. the arm's PD holding its home pose for 2 s (the held scene: no planning, no ball in the
    hand), under cenic and, as the control, on the discrete plant at 1 ms: how far each joint
    strays from home;
-3. with --catch, the whole catch of the grid's centre throw on a continuous plant under cenic
-   at the first accuracy: the verdict, the simulated and wall time, and when the palm first left
-   its planned path by more than 5 cm.
+3. with --catch, the grid's centre catch with `--scenario Cenic` at the first accuracy: the
+   verdict, the simulated and wall time, and when the palm first left its planned path by more
+   than 5 cm (never, now; it did at 1.0 s before the diagram avoided Drake's two faults:
+   Scenario._validate_continuous, build_catch_diagram).
 
     python benchmarks/cenic_trial.py [--accuracies 1e-4 1e-5 1e-6] [--catch]
 """
@@ -17,19 +18,20 @@ import argparse
 import time
 
 import numpy as np
-from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
 from catchbot.bounce import bounce_simulator, reference_bounce
+from catchbot.bounce import cenic_config as bounce_cenic_config
 from catchbot.diagram import build_held_scene
 from catchbot.kinematics import JOINT_NAMES, Q_HOME
 from catchbot.scenario import load_scenario
 
-MAX_STEP_S = 1e-3  # s, cenic's largest step (the catch's control period)
+SAMPLE_S = 1e-3  # s, how often the held arm is advanced to (and the catch's control period)
+MAX_STEP_S = 2 * SAMPLE_S  # s, cenic's largest step: above the sampling, so no sliver steps
 
 
-def cenic_config(accuracy: float) -> SimulatorConfig:
-    return SimulatorConfig(integration_scheme="cenic", accuracy=accuracy,
-                           max_step_size=MAX_STEP_S)
+def cenic_config(accuracy: float):
+    return bounce_cenic_config(accuracy, SAMPLE_S)
 
 
 def cenic_bounce(surface: str, model: str, speed: float, accuracy: float):
@@ -56,27 +58,27 @@ def held_arm(accuracy: float | None):
     plant, arm = held.scene.plant, held.scene.arm
     simulator.Initialize()
     out = []
-    for t in np.arange(0.1, 2.001, 0.1):
-        simulator.AdvanceTo(t)
+    per_record = int(round(0.1 / SAMPLE_S))
+    for k in range(1, 20 * per_record + 1):
+        # Each AdvanceTo within one step of the last: the step ends on it, no sliver after.
+        simulator.AdvanceTo(k * SAMPLE_S)
+        if k % per_record:
+            continue
         q = np.array([plant.GetJointByName(n, arm).get_angle(held.plant_context)
                       for n in JOINT_NAMES])
-        out.append((float(t), simulator.get_num_steps_taken(), float(np.abs(q - Q_HOME).max())))
+        out.append((k * SAMPLE_S, simulator.get_num_steps_taken(),
+                    float(np.abs(q - Q_HOME).max())))
     return out
 
 
 def cenic_catch(accuracy: float):
     """(verdict, simulated s, wall s, when the palm was first 5 cm off its path or None) of the
-    grid's centre catch on a continuous plant under cenic (experiment.simulate_catch, run_catch's
-    recipe, with its simulator configured)."""
-    from catchbot.diagram import build_catch_diagram
-    from catchbot.experiment import Throw, simulate_catch
+    grid's centre catch with the Cenic scenario at `accuracy`."""
+    from catchbot.experiment import Throw, run_catch
 
-    scenario = load_scenario("Defaults", overrides="{contact: {model: point}}")
-    scenario.plant.time_step = 0.0  # (outside Scenario.validate's range: no run_catch)
-    start = time.perf_counter()
-    built = build_catch_diagram(scenario, log_period=MAX_STEP_S)
-    run = simulate_catch(built, scenario, Throw.at_target(0.2, 0.14),
-                         simulator_config=cenic_config(accuracy), start=start)
+    scenario = load_scenario("Cenic")
+    scenario.simulator_config.accuracy = accuracy
+    run = run_catch(scenario, Throw.at_target(0.2, 0.14))
     off = np.flatnonzero(run.position_error > 0.05)
     return (run.result.verdict, run.result.sim_time_s, run.result.wall_time_s,
             float(run.t[off[0]]) if len(off) else None)

@@ -125,35 +125,68 @@ def bounce_simulator(surface: str, model: str, speed: float, time_step: float,
 GAP_M = 0.002  # m between the ball and the surface at the start
 
 
+#: s; the period of the events that bound a continuous (CENIC) bounce's steps: the catch's
+#: control period, so that the bounce is integrated as a catch's impact is.
+CENIC_SAMPLE_S = 1e-3
+
+
+def cenic_config(accuracy: float, sample_s: float = CENIC_SAMPLE_S):
+    """Drake's SimulatorConfig for CENIC at `accuracy`, its step limit twice the sampling
+    period, so that the samples' times, not the limit, end the steps (no sliver steps:
+    Scenario._validate_continuous)."""
+    from pydrake.systems.analysis import SimulatorConfig
+
+    return SimulatorConfig(integration_scheme="cenic", accuracy=accuracy,
+                           max_step_size=2.0 * sample_s)
+
+
 def simulate_bounce(surface: str, model: str, speed: float, time_step: float,
-                    ball: str = "rubber_ball") -> Bounce:
+                    ball: str = "rubber_ball", accuracy: float | None = None) -> Bounce:
     """The ball (a name in MATERIALS) thrown at `speed` (m/s) along the normal onto a welded
     box of `surface` (see bounce_simulator), on a discrete SAP plant at `time_step` (s) with
-    `model` "point" or "hydroelastic"."""
-    simulator, plant, plant_context, _ = bounce_simulator(surface, model, speed, time_step, ball)
+    `model` "point" or "hydroelastic"; with `accuracy`, on a continuous plant under CENIC at
+    that accuracy instead (time_step is then not used), advanced every CENIC_SAMPLE_S as a
+    catch is and measured at every step the integrator takes."""
+    from pydrake.systems.framework import EventStatus
+
+    config = cenic_config(accuracy) if accuracy is not None else None
+    h = CENIC_SAMPLE_S if config else time_step
+    simulator, plant, plant_context, _ = bounce_simulator(
+        surface, model, speed, 0.0 if config else time_step, ball, simulator_config=config)
     # The contact time runs from the touch (the ball starts GAP_M above the surface) to the
-    # first step at which the ball is clear of it again, so it is known to a step.
-    z0 = BALL_RADIUS + GAP_M
-    touching, last, lowest, v_out = False, None, z0, -speed
-    t_touch = GAP_M / speed
-    steps = int(math.ceil(0.05 / time_step))
-    for k in range(1, steps + 1):
-        simulator.AdvanceTo(k * time_step)
+    # first sample (a discrete step, or an integrator's step) at which the ball is clear of it
+    # again, so it is known to a step.
+    state = {"touching": False, "last": None, "lowest": BALL_RADIUS + GAP_M, "v_out": -speed}
+
+    def sample(t):
         z = plant.GetPositions(plant_context)[6]
-        v = plant.GetVelocities(plant_context)[5]
         in_contact = z < BALL_RADIUS
-        if touching and not in_contact:
-            last = k * time_step
-        touching = in_contact
-        lowest = min(lowest, z)
-        v_out = max(v_out, v)
-    contact_time = (last if last is not None else math.inf) - t_touch
-    return Bounce(v_out / speed, contact_time, BALL_RADIUS - lowest)
+        if state["touching"] and not in_contact:
+            state["last"] = t
+        state["touching"] = in_contact
+        state["lowest"] = min(state["lowest"], z)
+        state["v_out"] = max(state["v_out"], plant.GetVelocities(plant_context)[5])
+
+    def monitor(context):
+        sample(context.get_time())
+        return EventStatus.Succeeded()
+
+    if config:
+        simulator.set_monitor(monitor)
+    for k in range(1, int(math.ceil(0.05 / h)) + 1):
+        simulator.AdvanceTo(k * h)
+        if not config:
+            sample(k * h)
+    last = state["last"]
+    contact_time = (last if last is not None else math.inf) - GAP_M / speed
+    return Bounce(state["v_out"] / speed, contact_time, BALL_RADIUS - state["lowest"])
 
 
-def bounce_table(ball: str, surfaces, speeds, models, time_step: float) -> list[dict]:
+def bounce_table(ball: str, surfaces, speeds, models, time_step: float,
+                 accuracy: float | None = None) -> list[dict]:
     """Rows of the ball's bounce on each surface at each speed and contact model: simulated at
-    `time_step`, at a quarter of it, and the law solved without a time step."""
+    `time_step`, at a quarter of it, under CENIC at `accuracy` (if given), and the law solved
+    without a time step."""
     rows = []
     for surface in surfaces:
         for model in models:
@@ -161,24 +194,33 @@ def bounce_table(ball: str, surfaces, speeds, models, time_step: float) -> list[
                 row = {"surface": surface, "model": model, "speed_m_s": speed}
                 for label, h in (("step", time_step), ("quarter", time_step / 4)):
                     row[label] = simulate_bounce(surface, model, speed, h, ball)
+                if accuracy is not None:
+                    row["cenic"] = simulate_bounce(surface, model, speed, 0.0, ball, accuracy)
                 row["reference"] = reference_bounce(surface, model, speed, ball)
                 rows.append(row)
     return rows
 
 
-def format_bounce_table(rows, ball: str, time_step: float) -> str:
+def format_bounce_table(rows, ball: str, time_step: float, accuracy: float | None = None
+                        ) -> str:
     def cell(b):
         if b is None:
             return "- | - | -"
         return (f"{b.restitution:.3f} | {1e3 * b.contact_time_s:.2f} | "
                 f"{1e3 * b.compression_m:.2f}")
     h = 1e3 * time_step
+    columns = [("step", f"at {h:g} ms"), ("quarter", f"at {h / 4:g} ms")]
+    if accuracy is not None:
+        columns.append(("cenic", f"cenic {accuracy:g}"))
+    columns.append(("reference", "without a step"))
     lines = [f"ball: {ball}; restitution | contact (ms) | compression (mm), at a step of "
-             f"{h:g} ms, of {h / 4:g} ms, and without a time step",
-             f"| surface | contact | speed (m/s) | at {h:g} ms | | | at {h / 4:g} ms | | | "
-             f"without a step | | |",
-             "| --- | --- | --- |" + " --- |" * 9]
+             f"{h:g} ms, of {h / 4:g} ms, "
+             + (f"on a continuous plant under CENIC at accuracy {accuracy:g}, "
+                if accuracy is not None else "") + "and without a time step",
+             "| surface | contact | speed (m/s) | "
+             + " | ".join(f"{title} | |" for _, title in columns) + " |",
+             "| --- | --- | --- |" + " --- |" * (3 * len(columns))]
     for r in rows:
-        lines.append(f"| {r['surface']} | {r['model']} | {r['speed_m_s']:g} | {cell(r['step'])}"
-                     f" | {cell(r['quarter'])} | {cell(r['reference'])} |")
+        lines.append(f"| {r['surface']} | {r['model']} | {r['speed_m_s']:g} | "
+                     + " | ".join(cell(r[key]) for key, _ in columns) + " |")
     return "\n".join(lines)

@@ -212,8 +212,16 @@ def cmd_bounce(args) -> int:
     if not MIN_TIME_STEP_S <= args.time_step <= 0.01:
         raise UsageError(f"--time-step must be in [{MIN_TIME_STEP_S:g}, 0.01] s, got "
                          f"{args.time_step}")
-    rows = bounce_table(args.ball, args.surfaces, args.speeds, args.contact, args.time_step)
-    print(format_bounce_table(rows, args.ball, args.time_step))
+    from catchbot.scenario import ACCURACY_RANGE
+
+    if args.accuracy and not (ACCURACY_RANGE[0] <= args.accuracy
+                                          <= ACCURACY_RANGE[1]):
+        raise UsageError(f"--accuracy must be in [{ACCURACY_RANGE[0]:g}, "
+                         f"{ACCURACY_RANGE[1]:g}], got {args.accuracy}")
+    accuracy = args.accuracy if args.accuracy else None  # 0: no CENIC column
+    rows = bounce_table(args.ball, args.surfaces, args.speeds, args.contact, args.time_step,
+                        accuracy)
+    print(format_bounce_table(rows, args.ball, args.time_step, accuracy))
     return EXIT_CAUGHT
 
 
@@ -229,12 +237,23 @@ def cmd_convergence(args) -> int:
     if args.throws == "centre-corners":
         throws = [t for t in throws if t.test in CENTRE_AND_CORNERS]
     models = [args.contact] if args.contact else ["point", "hydroelastic"]
-    finest = scenario.plant.time_step / 4
-    if finest < MIN_TIME_STEP_S:
-        raise UsageError(f"a quarter of the step is {finest:g} s; the finest allowed is "
-                         f"{MIN_TIME_STEP_S:g} s")
-    print(f"{len(throws)} throws x {len(models)} contact models x 3 steps "
-          f"({scenario.plant.time_step:g} s, half, a quarter) into {args.out}/", file=sys.stderr)
+    if scenario.continuous:
+        from catchbot.scenario import ACCURACY_RANGE
+
+        accuracy = scenario.simulator_config.accuracy
+        if accuracy / 16 < ACCURACY_RANGE[0]:
+            raise UsageError(f"a sixteenth of the accuracy is {accuracy / 16:g}; the finest "
+                             f"allowed is {ACCURACY_RANGE[0]:g}")
+        what = (f"3 accuracies (CENIC at {accuracy:g}, a quarter of it, a sixteenth: about "
+                f"half the steps each time)")
+    else:
+        finest = scenario.plant.time_step / 4
+        if finest < MIN_TIME_STEP_S:
+            raise UsageError(f"a quarter of the step is {finest:g} s; the finest allowed is "
+                             f"{MIN_TIME_STEP_S:g} s")
+        what = f"3 steps ({scenario.plant.time_step:g} s, half, a quarter)"
+    print(f"{len(throws)} throws x {len(models)} contact models x {what} into {args.out}/",
+          file=sys.stderr)
     try:
         study = run_study(scenario, throws, Path(args.out), models, workers=args.workers,
                           resume=args.resume)
@@ -243,8 +262,10 @@ def cmd_convergence(args) -> int:
     print(study.table())
     print()
     print(study.torque_table())
-    print(f"\nconverged: {'yes' if study.converged() else 'no'} (verdicts equal at every step, "
-          f"position errors within {100 * study.tolerance:g} % of the finest step's); "
+    finest = "accuracy" if scenario.continuous else "step"
+    print(f"\nconverged: {'yes' if study.converged() else 'no'} (verdicts equal at every "
+          f"{finest}, position errors within {100 * study.tolerance:g} % of the finest "
+          f"{finest}'s); "
           f"{args.out}/convergence.md, convergence.json")
     return EXIT_CAUGHT if study.converged() else EXIT_NOT_CAUGHT
 
@@ -501,7 +522,9 @@ def format_result(r) -> str:
            "limit (inverse dynamics; the impact not included)"]
           if r.plan_torque_ratio is not None else []),
         f"  ik {r.ik_method} ({num(r.ik_iterations_mean, '.2f')} iterations/step), contact "
-        f"{r.contact_model}, step {r.time_step_s:g} s; catch orientation shortfall "
+        f"{r.contact_model}, "
+        + (f"cenic, accuracy {r.accuracy:g}" if r.accuracy else f"step {r.time_step_s:g} s")
+        + "; catch orientation shortfall "
         f"{num(r.catch_orientation_shortfall_deg, '.2f')} deg; palm roll "
         f"{num(r.catch_roll_deg, '.0f')} deg; the ball's path {num(r.catch_clearance_mm, '.0f')}"
         f" mm from the arm's links",
@@ -612,6 +635,12 @@ def build_parser() -> argparse.ArgumentParser:
                    default=["point", "hydroelastic"], help="contact models (default both)")
     p.add_argument("--time-step", type=_finite("--time-step"), default=1e-3,
                    help="the plant's step in s (default 0.001); a quarter of it is run too")
+    from catchbot.scenario import load_scenario
+
+    cenic_accuracy = load_scenario("Cenic").simulator_config.accuracy
+    p.add_argument("--accuracy", type=_finite("--accuracy"), default=cenic_accuracy,
+                   help="also on a continuous plant under CENIC at this accuracy (default "
+                        f"{cenic_accuracy:g}, the Cenic scenario's; 0: not)")
     p.set_defaults(func=cmd_bounce)
 
     _add_grid_parser(sub)

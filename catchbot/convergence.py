@@ -26,10 +26,20 @@ CENTRE_AND_CORNERS = (15, 1, 6, 25, 30)
 class Study:
     """The rows of each (model, step) batch, keyed by test number."""
 
-    steps: list[float]
+    steps: list[float]  # s, the discrete plant's steps; or CENIC's accuracies
     models: list[str]
     rows: dict[tuple[str, float], dict[int, dict]]
     tolerance: float = 0.05
+    parameter: str = "step"  # or "accuracy"
+
+    def _labels(self) -> str:
+        """'1 / 0.5 / 0.25 ms' or 'accuracy 1e-05 / 2.5e-06 / 6.25e-07'."""
+        if self.parameter == "accuracy":
+            return "accuracy " + " / ".join(f"{a:g}" for a in self.steps)
+        return " / ".join(f"{1e3 * h:g}" for h in self.steps) + " ms"
+
+    def _label(self, h: float) -> str:
+        return f"accuracy {h:g}" if self.parameter == "accuracy" else f"{1e3 * h:g} ms"
 
     def verdicts(self, model: str, test: int) -> list[str]:
         return [self.rows[(model, h)][test]["verdict"] for h in self.steps]
@@ -62,8 +72,7 @@ class Study:
     def table(self) -> str:
         """Markdown: a row per throw and model, the verdict at each step and the largest change
         of the tracking errors against the finest step."""
-        steps = " / ".join(f"{1e3 * h:g}" for h in self.steps)
-        lines = [f"| test | target (x, h) m | contact | verdict at {steps} ms | max position "
+        lines = [f"| test | target (x, h) m | contact | verdict at {self._labels()} | max position "
                  f"error (mm) | its change | mean position error change |",
                  "| --- | --- | --- | --- | --- | --- | --- |"]
         for test in self.tests():
@@ -92,8 +101,8 @@ class Study:
         from catchbot.kinematics import JOINT_NAMES
         from catchbot.measurement import PHASES
 
-        steps = " / ".join(f"{1e3 * h:g}" for h in self.steps)
-        lines = [f"| contact | phase | largest peak (N m) at {steps} ms | largest change of a "
+        lines = [f"| contact | phase | largest peak (N m) at {self._labels()} | largest change "
+                 f"of a "
                  f"joint's peak | where |", "| --- | --- | --- | --- | --- |"]
         for model in self.models:
             for phase in PHASES:
@@ -113,13 +122,14 @@ class Study:
                         if np.isfinite(change).any() and np.nanmax(change) > worst:
                             k = int(np.nanargmax(change))
                             worst = float(change[k])
-                            where = f"test {test}, {JOINT_NAMES[k]}, {1e3 * h:g} ms"
+                            where = f"test {test}, {JOINT_NAMES[k]}, {self._label(h)}"
                 lines.append(f"| {model} | {phase} | {' / '.join(f'{x:.1f}' for x in largest)}"
                              f" | {100 * worst:.0f} % | {where} |")
         return "\n".join(lines)
 
     def summary(self) -> dict:
-        return {"steps_s": self.steps, "models": self.models, "tests": self.tests(),
+        return {("accuracies" if self.parameter == "accuracy" else "steps_s"): self.steps,
+                "models": self.models, "tests": self.tests(),
                 "tolerance": self.tolerance, "converged": self.converged(),
                 "verdicts": {model: {str(t): self.verdicts(model, t) for t in self.tests()}
                              for model in self.models}}
@@ -128,23 +138,31 @@ class Study:
 def run_study(scenario, throws, out_dir: Path, models=("point", "hydroelastic"),
               divisions=(1, 2, 4), workers: int | None = None, resume: bool = False,
               executor=None) -> Study:
-    """Run `throws` at the scenario's step divided by each of `divisions`, for each model."""
+    """Run `throws` at the scenario's step divided by each of `divisions`, for each model (for
+    a continuous plant: its accuracy divided by the divisions' squares)."""
     from catchbot.batch import run_batch
 
     out_dir = Path(out_dir)
-    steps = [scenario.plant.time_step / d for d in divisions]
+    continuous = scenario.continuous
+    steps = ([scenario.simulator_config.accuracy / d ** 2 for d in divisions] if continuous
+             else [scenario.plant.time_step / d for d in divisions])
     rows = {}
     for model in models:
         for h in steps:
             variant = copy.deepcopy(scenario)
             variant.contact.model = model
-            variant.plant.time_step = h
+            if continuous:
+                variant.simulator_config.accuracy = h
+            else:
+                variant.plant.time_step = h
             variant.validate()
-            folder = out_dir / f"{model}_{h * 1e6:g}us"
+            folder = out_dir / (f"{model}_accuracy{h:g}" if continuous
+                                else f"{model}_{h * 1e6:g}us")
             batch = run_batch(throws, variant, folder, executor=executor, workers=workers,
                               resume=resume, progress=False)
             rows[(model, h)] = {int(r["test"]): r for r in batch}
-    study = Study(steps, list(models), rows)
+    study = Study(steps, list(models), rows,
+                  parameter="accuracy" if continuous else "step")
     (out_dir / "convergence.md").write_text(study.table() + "\n\n" + study.torque_table()
                                             + "\n")
     (out_dir / "convergence.json").write_text(json.dumps(study.summary(), indent=2,

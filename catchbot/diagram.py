@@ -29,6 +29,7 @@ from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.multibody.tree import PdControllerGains
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import (
+    Adder,
     ConstantVectorSource,
     LogVectorOutput,
     MatrixGain,
@@ -162,6 +163,11 @@ class CatchDiagram:
         set_hand(self.plant, plant_context, self.arm, self.digits, closed=False)
         set_ball(self.plant, plant_context, self.ball, p_WBall,
                  np.asarray(v_WBall, dtype=float) - half_step_velocity(self.plant))
+
+
+#: Feed a continuous plant's PD vd = 0 and its Kd vd term as actuation (build_catch_diagram
+#: says why); a test turns it off to show the fault it works around is still there.
+CENIC_DESIRED_VELOCITY_WORKAROUND = True
 
 
 def half_step_velocity(plant) -> np.ndarray:
@@ -306,6 +312,22 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
         P[k, src_q] = 1.0
         P[n + k, src_v] = 1.0
     mux = builder.AddNamedSystem("desired_state_mux", Multiplexer([12, 2 * (n - 6)]))
+    # The actuation input's sources (the feedforward, the desired velocities' damping term).
+    actuation_terms = []
+    if scenario.continuous and CENIC_DESIRED_VELOCITY_WORKAROUND:
+        # Drake 1.51.1's CENIC applies a PD actuator's desired velocity with the wrong sign
+        # (icf_external_systems_linearizer.cc: bu += -Kp (q0 - qd) - Kd vd, where its own
+        # derivation has + Kd vd; still so in Drake 1.56). Measured: the forearm's roll lagged
+        # 38 mrad mid-reach, held back by 2 Kd vd = 23 N m. So the plant's PD gets vd = 0 and
+        # the Kd vd term comes in through the actuation input, which Drake adds to the PD's.
+        kd = np.array([a.get_controller_gains().d for a in actuators])
+        to_plant = np.zeros((2 * n, 2 * n))
+        to_plant[:n] = P[:n]
+        damping = builder.AddNamedSystem("desired_velocity_damping",
+                                         MatrixGain(np.diag(kd) @ P[n:]))
+        builder.Connect(mux.get_output_port(), damping.get_input_port())
+        actuation_terms.append(damping.get_output_port())
+        P = to_plant
     order = builder.AddNamedSystem("actuator_order", MatrixGain(P))
     builder.Connect(mux.get_output_port(), order.get_input_port())
     builder.Connect(order.get_output_port(), plant.get_desired_state_input_port(arm))
@@ -356,8 +378,14 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
     if scenario.arm_feedforward:
         feedforward = builder.AddNamedSystem("arm_feedforward", ArmFeedforward(Q_HOME, names))
         builder.Connect(source.GetOutputPort("plan"), feedforward.GetInputPort("plan"))
-        builder.Connect(feedforward.GetOutputPort("actuation"),
-                        plant.get_actuation_input_port(arm))
+        actuation_terms.append(feedforward.GetOutputPort("actuation"))
+    if len(actuation_terms) == 1:
+        builder.Connect(actuation_terms[0], plant.get_actuation_input_port(arm))
+    elif actuation_terms:
+        adder = builder.AddNamedSystem("actuation_sum", Adder(len(actuation_terms), n))
+        for k, term in enumerate(actuation_terms):
+            builder.Connect(term, adder.get_input_port(k))
+        builder.Connect(adder.get_output_port(), plant.get_actuation_input_port(arm))
 
     groups = {"palm": [plant.GetBodyByName("palm", arm)]}
     for digit in digits:
@@ -375,7 +403,7 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
         builder.Connect(plant.get_state_output_port(ball), drag.get_input_port())
         builder.Connect(drag.get_output_port(), plant.get_applied_spatial_force_input_port())
 
-    period = log_period if log_period is not None else scenario.plant.time_step
+    period = log_period if log_period is not None else scenario.sample_period_s
     loggers = {
         "arm_state": LogVectorOutput(plant.get_state_output_port(arm), builder, period),
         "desired_state": LogVectorOutput(source.GetOutputPort("desired_state"), builder, period),

@@ -3,6 +3,7 @@ and when it ends. :func:`run_catch` returns a catchbot.measurement.CatchRun: wha
 measured and the verdict."""
 
 import dataclasses
+import math
 import time
 
 import numpy as np
@@ -182,12 +183,20 @@ def simulate_catch(built: CatchDiagram, scenario: Scenario, throw: Throw, meshca
     crossing = plane_crossing(throw.p_WBall, throw.v_WBall, floor_z=scenario.floor_z)
     context = built.new_context(scenario.random_seed)
     simulator = Simulator(built.diagram, context)
+    if simulator_config is None and scenario.continuous:
+        simulator_config = scenario.simulator_config
     if simulator_config is not None:
         from pydrake.systems.analysis import ApplySimulatorConfig
 
         ApplySimulatorConfig(simulator_config, simulator)
     built.set_initial_state(context, throw.p_WBall, throw.v_WBall)
     duration = duration_for(scenario, crossing.time)
+    if scenario.continuous:
+        # End on a control event's time (Drake computes them as k * period): an end a hair
+        # past one would be a sliver step, which Drake 1.51.1's CENIC fails on
+        # (Scenario._validate_continuous).
+        period = scenario.control_period_s
+        duration = math.ceil(duration / period - 1e-9) * period
     monitor = OutcomeMonitor(built.plant, built.ball, load_bin_geometry(scenario),
                              scenario.floor_z, max(scenario.min_duration_s,
                                                    scenario.phases(crossing.time).open),
@@ -220,6 +229,9 @@ def measure_palm_restitution(scenario: Scenario, speed: float = 5.0,
     from catchbot.diagram import build_held_scene
     from catchbot.kinematics import Q_HOME, forward_kinematics
 
+    if scenario.continuous:  # (Drake 1.51.1's CENIC cannot lock joints)
+        raise ValueError("measure_palm_restitution needs a discrete plant; for a continuous "
+                         "one use catchbot.bounce")
     held = build_held_scene(scenario)
     plant = held.scene.plant
     plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])

@@ -81,7 +81,8 @@ class CatchResult:
     ik_method: str
     ik_iterations_mean: float | None
     contact_model: str
-    time_step_s: float
+    time_step_s: float  # 0: a continuous plant, integrated to `accuracy`
+    accuracy: float | None  # the continuous plant's CENIC accuracy; None for a discrete plant
     sim_time_s: float
     wall_time_s: float
     # s, when the run ended because its outcome could no longer change (the ball trapped in the
@@ -214,7 +215,7 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw, duration: f
     final_speed = float(np.linalg.norm(v_ball[-1]))
     in_bin = bin_geometry.contains(p_ball[-1], v_ball[-1])
     verdict = metrics.verdict(planned, hold, release if release else math.inf, in_bin,
-                              scenario.plant.time_step, arm_touch)
+                              scenario.sample_period_s, arm_touch)
 
     before = t < (min(t_catch, hold.impact_time or math.inf) if t_catch else math.inf)
     iterations = None
@@ -272,6 +273,7 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw, duration: f
         plan_torque_ratio=finite_or_none(plan.torque_ratio) if plan is not None else None,
         ik_method=scenario.ik.method, ik_iterations_mean=iterations,
         contact_model=scenario.contact.model, time_step_s=scenario.plant.time_step,
+        accuracy=scenario.simulator_config.accuracy if scenario.continuous else None,
         sim_time_s=float(duration), wall_time_s=float(wall),
         outcome_decided_s=outcome_decided_s,
         p_WBall0=list(map(float, throw.p_WBall)), v_WBall0=list(map(float, throw.v_WBall)),

@@ -263,13 +263,14 @@ def write_report(rows: list[dict], out_dir: Path, scenario, wall_time_s: float |
     summary = summarize(rows, wall_time_s, workers, throws_run)
     summary["scenario"] = finite_or_none(
         {"contact": scenario.contact.model, "ik": scenario.ik.method,
-         "time_step_s": scenario.plant.time_step})
+         "time_step_s": scenario.plant.time_step,
+         "accuracy": scenario.simulator_config.accuracy if scenario.continuous else None})
     table = comparison_table(summary)
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False))
     written = plot_grid(rows, out_dir) if figures and rows else []
     lines = ["# catchbot grid", "",
-             f"Contact {scenario.contact.model}, IK {scenario.ik.method}, time step "
-             f"{scenario.plant.time_step:g} s; {summary['throws']} throws.", "", table, ""]
+             f"Contact {scenario.contact.model}, IK {scenario.ik.method}, "
+             f"{scenario.integration_label()}; {summary['throws']} throws.", "", table, ""]
     if summary["errors"]:
         lines += ["## Errors", ""] + [f"- test {e['test']}: {e['error']}"
                                       for e in summary["errors"]] + [""]

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
+from pydrake.systems.analysis import SimulatorConfig
 
 from catchbot.contact import CONTACT_MODELS, DISCRETE_CONTACT_APPROXIMATION, ContactConfig
 from catchbot.drag import DragConfig
@@ -28,6 +29,11 @@ SAP_APPROXIMATIONS = ("lagged", "similar", "sap")
 #: run) may be, so that no setting asks for hours of simulation.
 MAX_PHASE_S = 30.0
 MIN_TIME_STEP_S = 1e-5
+#: The integrator a continuous plant (plant.time_step: 0) runs under: Drake's error-controlled
+#: CENIC, the only one that handles the plant's PD actuators, the digits' couplers and stiff
+#: contact. Its accuracy's range: from 1e-8 (a catch then takes minutes) to 1e-2.
+CONTINUOUS_INTEGRATOR = "cenic"
+ACCURACY_RANGE = (1e-8, 1e-2)
 #: m; how far from the shoulder the bin may stand (the room is 8 m across).
 MAX_BIN_DISTANCE_M = 4.0
 
@@ -44,7 +50,7 @@ def _numbers(value, path: str):
     elif dataclasses.is_dataclass(value):
         for field in dataclasses.fields(value):
             yield from _numbers(getattr(value, field.name), f"{path}.{field.name}".lstrip("."))
-    elif isinstance(value, MultibodyPlantConfig):
+    elif isinstance(value, (MultibodyPlantConfig, SimulatorConfig)):
         for name in dir(value):
             if not name.startswith("_") and not callable(getattr(value, name)):
                 yield from _numbers(getattr(value, name), f"{path}.{name}")
@@ -132,10 +138,14 @@ class CatchPhases:
 class Scenario:
     """Everything that defines a catch simulation, except the throw."""
 
-    # Drake's plant settings: discrete, SAP ("lagged"), 1 ms. Its contact_model is set from
+    # Drake's plant settings: discrete, SAP ("lagged"), 1 ms; time_step 0 makes the plant
+    # continuous, run under simulator_config's integrator. Its contact_model is set from
     # `contact.model`.
     plant: MultibodyPlantConfig = dataclasses.field(default_factory=lambda: MultibodyPlantConfig(
         time_step=1e-3, discrete_contact_approximation=DISCRETE_CONTACT_APPROXIMATION))
+    # Drake's simulator settings, used for a continuous plant only (a discrete plant has no
+    # continuous state to integrate): integration_scheme "cenic", its accuracy, max_step_size.
+    simulator_config: SimulatorConfig = dataclasses.field(default_factory=SimulatorConfig)
     # Contact model ("hydroelastic" or "point") and the ball's contact parameters.
     contact: ContactConfig = dataclasses.field(default_factory=ContactConfig)
     # Air drag on the ball (catchbot.drag); off: the thesis's vacuum, which the predictor assumes.
@@ -193,10 +203,17 @@ class Scenario:
         self.plan.validate()
         plant = self.plant
         # From 10 us (a run costs ~0.35 ms of wall time per step: 30 s at 10 us is ~18 min).
-        if not MIN_TIME_STEP_S <= plant.time_step <= 0.01:
-            raise ValueError(f"the time step (plant.time_step) must be in [{MIN_TIME_STEP_S:g}, "
-                             f"0.01] s, got {plant.time_step}")
-        if plant.discrete_contact_approximation not in SAP_APPROXIMATIONS:
+        if plant.time_step == 0.0:
+            self._validate_continuous()
+        elif not MIN_TIME_STEP_S <= plant.time_step <= 0.01:
+            raise ValueError(f"the time step (plant.time_step) must be 0 (a continuous plant) "
+                             f"or in [{MIN_TIME_STEP_S:g}, 0.01] s, got {plant.time_step}")
+        elif self.simulator_config.integration_scheme == CONTINUOUS_INTEGRATOR:
+            raise ValueError(f"simulator_config.integration_scheme {CONTINUOUS_INTEGRATOR!r} "
+                             f"needs a continuous plant (plant.time_step: 0), got a discrete "
+                             f"one at {plant.time_step} s")
+        if plant.time_step > 0.0 and (plant.discrete_contact_approximation
+                                      not in SAP_APPROXIMATIONS):
             raise ValueError(
                 f"plant.discrete_contact_approximation is "
                 f"{plant.discrete_contact_approximation!r}; allowed: "
@@ -212,7 +229,8 @@ class Scenario:
         for name in ("penetration_allowance", "stiction_tolerance"):
             _in_range(f"plant.{name}", getattr(plant, name), 0.0, 1.0, low_open=True)
         _in_range("plant.sap_near_rigid_threshold", plant.sap_near_rigid_threshold, 0.0, 10.0)
-        _in_range("control_period_s", self.control_period_s, plant.time_step, 0.1)
+        _in_range("control_period_s", self.control_period_s, plant.time_step, 0.1,
+                  low_open=plant.time_step == 0.0)
         for name in ("kp", "kd"):
             value = getattr(self.arm_gains, name)
             if len(value) != 6 or not all(v >= 0.0 for v in value):
@@ -235,6 +253,48 @@ class Scenario:
             raise ValueError(f"bin_position {self.bin_position} is more than "
                              f"{MAX_BIN_DISTANCE_M} m from the shoulder")
         _in_range("floor_z", self.floor_z, -MAX_BIN_DISTANCE_M, self.bin_position[2])
+
+    def _validate_continuous(self) -> None:
+        config = self.simulator_config
+        if config.integration_scheme != CONTINUOUS_INTEGRATOR:
+            raise ValueError(f"a continuous plant (a time step of 0) needs "
+                             f"simulator_config.integration_scheme: {CONTINUOUS_INTEGRATOR} "
+                             f"(the plant's PD actuators and the digits' couplers need it), got "
+                             f"{config.integration_scheme!r}")
+        if not config.use_error_control:
+            raise ValueError("simulator_config.use_error_control must be true for a continuous "
+                             "plant: the error control is what resolves the ball's impacts")
+        _in_range("simulator_config.accuracy", config.accuracy, *ACCURACY_RANGE)
+        # Drake 1.51.1's CENIC blows up on a step of ~1e-16 s (its constraints divide by the
+        # step; fixed in Drake 1.55, #24661). A step limit equal to the 1 ms events' period
+        # leaves such a sliver before an event whose time rounds a bit later than t + max_step
+        # (measured: the held arm, then the catch, jumped at t = 1.001 s); a larger limit lets
+        # the events end the steps.
+        if not config.max_step_size > 1.5 * self.control_period_s:
+            raise ValueError(f"simulator_config.max_step_size must be more than 1.5 x "
+                             f"control_period_s ({1.5 * self.control_period_s:g} s), got "
+                             f"{config.max_step_size:g}: the control period's events then end "
+                             f"the steps, with no sliver steps (Drake 1.51.1's CENIC fails on "
+                             f"those)")
+        _in_range("simulator_config.max_step_size", config.max_step_size, 0.0, 0.1)
+
+    @property
+    def continuous(self) -> bool:
+        """Whether the plant is continuous (integrated by simulator_config), not discrete."""
+        return self.plant.time_step == 0.0
+
+    @property
+    def sample_period_s(self) -> float:
+        """s; the period of the logs and of the verdict's timing: the discrete plant's step, or
+        the control period for a continuous plant."""
+        return self.plant.time_step if self.plant.time_step > 0.0 else self.control_period_s
+
+    def integration_label(self) -> str:
+        """How the plant is advanced, for reports: "time step 0.001 s" or "cenic, accuracy
+        1e-05"."""
+        if self.continuous:
+            return f"{CONTINUOUS_INTEGRATOR}, accuracy {self.simulator_config.accuracy:g}"
+        return f"time step {self.plant.time_step:g} s"
 
     def phases(self, t_catch: float) -> "CatchPhases":
         """The times of the catch's phases for a catch at t_catch (s): their one owner."""

@@ -12,6 +12,18 @@ FineStep:
   plant:
     time_step: 0.00025
 
+# The defaults on a continuous plant under Drake's error-controlled CENIC integrator: it puts
+# its steps where the impacts are, so the ball's 3 ms bounce on a rigid part is resolved, which
+# the discrete 1 ms step cannot do (catchbot bounce). max_step_size is above the 1 ms control
+# period so that the control events end the steps (Scenario._validate_continuous says why).
+Cenic:
+  plant:
+    time_step: 0.0
+  simulator_config:
+    integration_scheme: cenic
+    accuracy: 1.0e-5
+    max_step_size: 0.002
+
 # The thesis's own set-up, as the first sessions reproduced it: the soft foam ball on a rigid
 # hand, the palm's roll by the thesis's rule, task-space cubics through the IK at every step, and
 # the wide joint ranges its catch poses need (they fold the wrist back past any human's). Its

@@ -1,0 +1,136 @@
+"""A continuous plant under Drake's error-controlled CENIC integrator (the `Cenic` scenario):
+its configuration's checks, the two Drake 1.51.1 faults the diagram works around (sliver steps,
+the PD's desired velocity), the bounce it resolves and the catch it makes.
+
+Independent truths: the contact law solved without a time step (catchbot.bounce), and the same
+catch on the discrete plant, whose errors are converged to a few per cent at 1 ms
+(docs/convergence_grid.md)."""
+
+import numpy as np
+import pytest
+from helpers import QUICK, run_cli
+
+import catchbot.diagram as diagram_module
+from catchbot.bounce import reference_bounce, simulate_bounce
+from catchbot.convergence import Study
+from catchbot.experiment import Throw, run_catch, simulate_catch
+from catchbot.scenario import load_scenario
+
+
+def test_the_cenic_scenario_is_a_continuous_plant_under_cenic():
+    scenario = load_scenario("Cenic")
+    scenario.validate()
+    assert scenario.continuous and scenario.plant.time_step == 0.0
+    assert scenario.simulator_config.integration_scheme == "cenic"
+    assert scenario.sample_period_s == scenario.control_period_s
+    assert scenario.integration_label() == "cenic, accuracy 1e-05"
+    assert not load_scenario().continuous
+    assert load_scenario().integration_label() == "time step 0.001 s"
+
+
+@pytest.mark.parametrize("overrides, words", [
+    # A continuous plant under an integrator that ignores the PD actuators and couplers.
+    ("{plant: {time_step: 0.0}}", "integration_scheme: cenic"),
+    # CENIC on a discrete plant.
+    ("{simulator_config: {integration_scheme: cenic}}", "needs a continuous plant"),
+    # A step limit equal to the control period: the sliver steps that blow CENIC up.
+    ("{plant: {time_step: 0.0}, simulator_config: {integration_scheme: cenic, "
+     "max_step_size: 0.001}}", "max_step_size"),
+    ("{plant: {time_step: 0.0}, simulator_config: {integration_scheme: cenic, "
+     "max_step_size: 0.002, accuracy: 0.5}}", "accuracy"),
+    ("{plant: {time_step: 0.0}, simulator_config: {integration_scheme: cenic, "
+     "max_step_size: 0.002, use_error_control: false}}", "use_error_control"),
+])
+def test_a_continuous_plant_needs_cenic_with_error_control_and_a_step_limit_above_the_events(
+        overrides, words):
+    with pytest.raises(ValueError, match=words):
+        load_scenario(overrides=overrides).validate()
+
+
+def test_the_command_line_refuses_a_bad_cenic_setting_in_one_line(capsys):
+    code = run_cli(["catch", "--target", "0.2", "0.14", "--scenario", "Cenic",
+                    "--set", "{simulator_config: {max_step_size: 0.001}}"])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert "max_step_size" in err and "Traceback" not in err
+
+
+def test_under_cenic_the_pd_gets_no_desired_velocity_and_its_damping_term_comes_as_actuation():
+    """Drake 1.51.1's CENIC applies a PD actuator's desired velocity with the wrong sign, so the
+    diagram feeds the plant's PD vd = 0 and adds Kd vd to its actuation input."""
+    from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+
+    scenario = load_scenario("Cenic", overrides=QUICK)
+    built = diagram_module.build_catch_diagram(scenario)
+    context = built.new_context(scenario.random_seed)
+    simulator = Simulator(built.diagram, context)
+    ApplySimulatorConfig(scenario.simulator_config, simulator)
+    # The ball 0.1 m before the plane, so that the arm is moving at once.
+    built.set_initial_state(context, [0.2, 0.45, 0.14], [0.0, -3.0, 0.0])
+    simulator.AdvanceTo(0.02)
+    plant, arm = built.plant, built.arm
+    plant_context = plant.GetMyContextFromRoot(context)
+    n = plant.num_actuated_dofs(arm)
+    desired = plant.get_desired_state_input_port(arm).Eval(plant_context)
+    assert np.all(desired[n:] == 0.0)
+    actuators = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices(arm)]
+    kd = np.array([a.get_controller_gains().d for a in actuators])
+    order = built.diagram.GetSubsystemByName("desired_velocity_damping")
+    v_d = order.get_output_port().Eval(order.GetMyContextFromRoot(context)) / np.where(
+        kd > 0, kd, 1.0)
+    assert np.abs(v_d).max() > 0.1  # rad/s: the reach is under way
+    actuation = plant.get_actuation_input_port(arm).Eval(plant_context)
+    np.testing.assert_allclose(actuation, kd * v_d, atol=1e-12)
+
+
+def test_cenic_resolves_the_bounce_that_the_discrete_step_damps():
+    """At 5 m/s, its steps bounded by the catch's 1 ms events: CENIC at 1e-5 is within 0.06 of
+    the law on a rigid surface and 0.02 on the pads, at 1e-6 within 0.03 on rigid; the discrete
+    1 ms step is 0.34 off on rigid (0.36 against 0.70) and 0.10 on the pads."""
+    for surface, accuracy, within in (("rigid", 1e-5, 0.06), ("padding", 1e-5, 0.02),
+                                      ("rigid", 1e-6, 0.03)):
+        law = reference_bounce(surface, "point", 5.0).restitution
+        cenic = simulate_bounce(surface, "point", 5.0, 0.0, accuracy=accuracy).restitution
+        discrete = simulate_bounce(surface, "point", 5.0, 1e-3).restitution
+        assert abs(cenic - law) < within, (surface, cenic, law)
+        assert abs(cenic - law) < abs(discrete - law) - 0.005, (surface, cenic, discrete, law)
+
+
+@pytest.fixture(scope="module")
+def cenic_centre_catch():
+    return run_catch(load_scenario("Cenic"), Throw.at_target(0.2, 0.14))
+
+
+def test_the_cenic_catch_tracks_as_the_discrete_plant_does(cenic_centre_catch, centre_catch):
+    run, discrete = cenic_centre_catch.result, centre_catch.result
+    assert run.verdict == discrete.verdict == "caught"
+    assert run.first_touch == "palm" and run.accuracy == pytest.approx(1e-5)
+    assert run.time_step_s == 0.0 and discrete.accuracy is None
+    assert run.max_position_error_mm == pytest.approx(discrete.max_position_error_mm, rel=0.05)
+    assert run.mean_position_error_mm == pytest.approx(discrete.mean_position_error_mm,
+                                                       rel=0.05)
+
+
+def test_without_the_desired_velocity_workaround_the_forearm_lags(monkeypatch,
+                                                                   cenic_centre_catch):
+    """The negative control of the workaround: with the plant's PD given vd (Drake's sign),
+    the reach lags by far more. (When Drake fixes its sign, this test fails: then drop the
+    workaround.)"""
+    monkeypatch.setattr(diagram_module, "CENIC_DESIRED_VELOCITY_WORKAROUND", False)
+    scenario = load_scenario("Cenic")
+    lagging = simulate_catch(diagram_module.build_catch_diagram(scenario), scenario,
+                             Throw.at_target(0.2, 0.14))
+    assert lagging.result.verdict == "caught"
+    assert (lagging.result.max_position_error_mm
+            > 1.4 * cenic_centre_catch.result.max_position_error_mm)
+
+
+def test_a_study_of_a_continuous_plant_labels_its_accuracies():
+    row = {"target_x": "0.2", "target_h": "0.14", "verdict": "caught",
+           "max_position_error_mm": "6.0", "mean_position_error_mm": "2.0"}
+    study = Study([1e-5, 2.5e-6], ["point"], {("point", 1e-5): {15: row},
+                                             ("point", 2.5e-6): {15: row}},
+                  parameter="accuracy")
+    assert "verdict at accuracy 1e-05 / 2.5e-06 |" in study.table()
+    assert study.summary()["accuracies"] == [1e-5, 2.5e-6]
+    assert study.converged()
