@@ -277,6 +277,23 @@ class Scenario:
                              f"the steps, with no sliver steps (Drake 1.51.1's CENIC fails on "
                              f"those)")
         _in_range("simulator_config.max_step_size", config.max_step_size, 0.0, 0.1)
+        if self.sensing.mode == "camera" and not self._camera_events_on_control_events():
+            raise ValueError(
+                f"a continuous plant needs the camera's period (1 / sensing.rate_hz = "
+                f"{1.0 / self.sensing.rate_hz:g} s) to be a whole number of control periods "
+                f"({self.control_period_s:g} s) whose event times round alike (e.g. 50, 100 or "
+                f"200 Hz with 1 ms): an event a hair from another leaves a sliver step, which "
+                f"Drake 1.51.1's CENIC fails on")
+
+    def _camera_events_on_control_events(self) -> bool:
+        """Whether every camera event time k / rate_hz, over the longest run, is the very
+        number Drake computes for a control event (n k * control_period_s)."""
+        period, control = 1.0 / self.sensing.rate_hz, self.control_period_s
+        n = round(period / control)
+        if n < 1 or n * control != period:
+            return False
+        k = np.arange(1, int(math.ceil(MAX_PHASE_S / period)) + 1, dtype=float)
+        return bool(np.all(k * period == (n * k) * control))
 
     @property
     def continuous(self) -> bool:

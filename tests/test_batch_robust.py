@@ -53,7 +53,8 @@ def fake_row(scenario_yaml, item):
         catch_roll_deg=0.0,
         catch_clearance_mm=20.0, plan_torque_ratio=None, replans=0,
         catch_prediction_error_mm=1.0, prediction_error_by_lead_mm=None, ik_method="robust",
-        ik_iterations_mean=2.0, contact_model="point", time_step_s=0.001, sim_time_s=2.2,
+        ik_iterations_mean=2.0, contact_model="point", time_step_s=0.001, accuracy=None,
+        sim_time_s=2.2,
         wall_time_s=1.0 + item.test / 8, p_WBall0=list(map(float, throw.p_WBall)),
         v_WBall0=list(map(float, throw.v_WBall)), target=throw.target)
     row = {"test": item.test, "target_x": None, "target_h": None}

@@ -47,6 +47,20 @@ def test_a_continuous_plant_needs_cenic_with_error_control_and_a_step_limit_abov
         load_scenario(overrides=overrides).validate()
 
 
+def test_a_continuous_plant_takes_a_camera_only_if_its_events_fall_on_control_events():
+    """Camera events a hair from control events would leave sliver steps: 60 Hz (its 50 ms
+    sample rounds unlike the 50th control event) and 20 Hz are refused, 50-200 Hz taken."""
+    for rate, ok in ((50.0, True), (100.0, True), (200.0, True), (60.0, False), (20.0, False)):
+        overrides = f"{{sensing: {{mode: camera, rate_hz: {rate}}}}}"
+        if ok:
+            load_scenario("Cenic", overrides=overrides).validate()
+        else:
+            with pytest.raises(ValueError, match="camera's period"):
+                load_scenario("Cenic", overrides=overrides).validate()
+    # On the discrete plant any rate goes (its steps are fixed; there is no sliver).
+    load_scenario(overrides="{sensing: {mode: camera, rate_hz: 60.0}}").validate()
+
+
 def test_the_command_line_refuses_a_bad_cenic_setting_in_one_line(capsys):
     code = run_cli(["catch", "--target", "0.2", "0.14", "--scenario", "Cenic",
                     "--set", "{simulator_config: {max_step_size: 0.001}}"])
