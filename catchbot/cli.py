@@ -527,7 +527,8 @@ def format_result(r) -> str:
         + "; catch orientation shortfall "
         f"{num(r.catch_orientation_shortfall_deg, '.2f')} deg; palm roll "
         f"{num(r.catch_roll_deg, '.0f')} deg; the ball's path {num(r.catch_clearance_mm, '.0f')}"
-        f" mm from the arm's links",
+        f" mm from the arm's links; the shoulder {r.shoulder_excess_deg:.1f} deg past its human "
+        "ranges at most",
         f"  simulated {r.sim_time_s:.2f} s in {r.wall_time_s:.2f} s of wall time "
         f"(real-time factor {r.sim_time_s / r.wall_time_s:.2f})",
     ]

@@ -296,6 +296,80 @@ def anatomical_angles(q: np.ndarray) -> dict[str, float]:
             "wrist_extension": math.degrees(extension)}
 
 
+#: The shoulder's ranges (deg), the American Academy of Orthopaedic Surgeons' values (the same
+#: source as HUMAN_RANGES_DEG): flexion and abduction 0-180, extension 0-60, medial (internal)
+#: rotation 0-70, lateral (external) rotation 0-90.
+SHOULDER_RANGES_DEG: dict[str, float] = {"flexion": 180.0, "abduction": 180.0,
+                                         "extension": 60.0, "internal_rotation": 70.0,
+                                         "external_rotation": 90.0}
+
+
+def shoulder_angles(q: np.ndarray) -> dict[str, float]:
+    """The shoulder's clinical angles (deg) at arm joints q, measured on the DH frames' geometry
+    in W (up +z, forward +y, the arm's side +x): `elevation`, the upper arm's angle from hanging
+    down; `plane`, the plane it is raised in (0 sideways: abduction; 90 forward: flexion; -90
+    backward: extension; nan when hanging); `rotation`, the forearm's turn about the upper arm
+    from where it would point had the arm been raised from hanging with the forearm forward,
+    along the great circle (the clinical test's neutral at 90 deg of abduction), internal
+    positive (the hand towards the body); nan with the elbow straight."""
+    p = [R_W_T @ f[:3, 3] for f in dh_frames(q)]
+    return shoulder_angles_of(p[5] - p[4], p[9] - p[8])
+
+
+def shoulder_angles_of(upper: np.ndarray, fore: np.ndarray) -> dict[str, float]:
+    """shoulder_angles for the upper arm's and the forearm's directions in W (any lengths)."""
+    u = upper / np.linalg.norm(upper)
+    down, forward, side = np.array([0.0, 0.0, -1.0]), np.array([0.0, 1.0, 0.0]), np.eye(3)[0]
+    elevation = math.degrees(math.acos(float(np.clip(u @ down, -1.0, 1.0))))
+    plane = (math.degrees(math.atan2(float(u @ forward), float(u @ side)))
+             if elevation > 1e-6 else math.nan)
+    # The great-circle rotation taking the hanging arm to u carries the forward forearm to the
+    # neutral one (Rodrigues' formula about down x u).
+    axis = np.cross(down, u)
+    s, c = np.linalg.norm(axis), float(down @ u)
+    if s > 1e-12:
+        k = axis / s
+        neutral = forward * c + np.cross(k, forward) * s + k * float(k @ forward) * (1 - c)
+    else:
+        neutral = forward if c > 0 else -forward
+    f = fore - u * float(u @ fore)
+    rotation = math.nan
+    if np.linalg.norm(f) > 1e-9:
+        n = neutral - u * float(u @ neutral)
+        # About u, from neutral to the forearm; internal (towards -x at the hanging arm) is a
+        # turn about +z there, i.e. about -u.
+        rotation = -math.degrees(math.atan2(float(np.cross(n, f) @ u), float(n @ f)))
+    return {"elevation": elevation, "plane": plane, "rotation": rotation}
+
+
+def shoulder_excess_deg(q: np.ndarray) -> float:
+    """How far (deg) the shoulder at q is outside SHOULDER_RANGES_DEG (0 within): see
+    shoulder_excess_of."""
+    return shoulder_excess_of(shoulder_angles(q))
+
+
+def shoulder_excess_of(a: dict[str, float]) -> float:
+    """How far (deg) shoulder angles `a` (shoulder_angles') are outside SHOULDER_RANGES_DEG:
+    the upper arm's elevation past the limit of its plane (180 in front of and beside the body,
+    falling linearly to the extension's 60 straight back, 60 behind the body; the table gives
+    no limit across the body) and the rotation past its internal or external limit."""
+    r = SHOULDER_RANGES_DEG
+    excess = 0.0
+    if not math.isnan(a["plane"]):
+        plane = a["plane"]
+        if plane >= 0.0:
+            limit = r["flexion"] if plane >= 90.0 else r["abduction"]
+        elif plane >= -90.0:
+            limit = r["abduction"] + (r["abduction"] - r["extension"]) * plane / 90.0
+        else:
+            limit = r["extension"]
+        excess = max(excess, a["elevation"] - limit)
+    if not math.isnan(a["rotation"]):
+        excess = max(excess, a["rotation"] - r["internal_rotation"],
+                     -a["rotation"] - r["external_rotation"])
+    return excess
+
+
 def _human_limits() -> tuple[tuple[float, ...], tuple[float, ...]]:
     """Joint limits (rad) from HUMAN_RANGES_DEG. With this DH table's offsets (tests check it
     against :func:`anatomical_angles`): q4 = flexion - pi, q5 = supination - pi / 2,

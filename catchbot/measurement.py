@@ -71,6 +71,9 @@ class CatchResult:
     # The largest |torque| / limit the planned motion needs (inverse dynamics; None where it
     # was not checked: the limits not applied, or a task-space plan).
     plan_torque_ratio: float | None
+    # deg: the most the arm's measured motion took the shoulder outside the human shoulder's
+    # ranges (kinematics.shoulder_excess_deg, every SHOULDER_SAMPLE_S), 0 within them.
+    shoulder_excess_deg: float
     replans: int  # plans made during the flight after the first (a camera's re-measured catch)
     # mm: from the catch point the arm last planned for to the ball's centre at its catch time
     # (the prediction's miss, whatever the hand then did).
@@ -122,6 +125,20 @@ class CatchRun:
     crossing: tuple | None = None
     # (N,) the least closed digit's measured closure: 0 open (flat), 1 round the ball.
     digit_closure: np.ndarray | None = None
+
+
+#: s between the samples of the measured motion the shoulder's ranges are checked at.
+SHOULDER_SAMPLE_S = 0.01
+
+
+def _shoulder_excess(t: np.ndarray, q: np.ndarray) -> float:
+    from catchbot.kinematics import shoulder_excess_deg
+
+    if len(t) == 0:
+        return 0.0
+    every = max(1, int(round(SHOULDER_SAMPLE_S / max(float(np.median(np.diff(t))), 1e-9)))
+                if len(t) > 1 else 1)
+    return float(max(shoulder_excess_deg(qk) for qk in q[::every]))
 
 
 #: The phases of a catch, in order, for the torques (see CatchResult).
@@ -271,6 +288,7 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw, duration: f
         catch_prediction_error_mm=prediction_error, prediction_error_by_lead_mm=by_lead,
         catch_clearance_mm=finite_or_none(1e3 * plan.clearance_m) if plan is not None else None,
         plan_torque_ratio=finite_or_none(plan.torque_ratio) if plan is not None else None,
+        shoulder_excess_deg=_shoulder_excess(t, q),
         ik_method=scenario.ik.method, ik_iterations_mean=iterations,
         contact_model=scenario.contact.model, time_step_s=scenario.plant.time_step,
         accuracy=scenario.simulator_config.accuracy if scenario.continuous else None,

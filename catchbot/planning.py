@@ -26,6 +26,7 @@ from catchbot.kinematics import (
     geometric_jacobian,
     pose_error,
     pose_to_task,
+    shoulder_excess_deg,
     solve_ik,
     task_to_pose,
     wrap_angle,
@@ -80,6 +81,10 @@ class PlanConfig:
     # the plans whose motion needs more torque than a limit (inverse dynamics, catchbot.
     # dynamics) after those within them; false: the limits only clamp the motors.
     check_torques: bool = True
+    # Rank the plans whose motion takes the shoulder outside the human shoulder's ranges
+    # (kinematics.SHOULDER_RANGES_DEG, measured by kinematics.shoulder_excess_deg along the
+    # path) after those within them; false: the shoulder keeps only the model's joint ranges.
+    shoulder_ranges: bool = False
 
     def validate(self) -> None:
         for name in ("hold_s", "drop_duration_s"):
@@ -328,6 +333,8 @@ class CatchPlan:
     clearance_m: float = math.nan  # the ball's path to the arm's links (nan: not measured)
     # The largest |torque| / limit the motion needs (catchbot.dynamics; nan: not measured).
     torque_ratio: float = math.nan
+    # deg, the most the path takes the shoulder outside its human ranges (nan: not measured).
+    shoulder_excess_deg: float = math.nan
 
     @property
     def success(self) -> bool:
@@ -404,6 +411,8 @@ def plan_catch(q_start: np.ndarray, t0: float, t_catch: float, p_WCatch, v_WCatc
         plan.roll_deg = roll
         if config.roll_choice == "best" and plan.reaches_catch and clearance is not None:
             plan.clearance_m = clearance(plan.trajectory(), t_catch, p_WCatch, v_WCatch)
+        if config.shoulder_ranges and plan.reaches_catch:
+            plan.shoulder_excess_deg = path_shoulder_excess_deg(plan.trajectory())
         if torque_limits is not None and plan.reaches_catch and plan.joint_cubic is not None:
             cubic = plan.joint_cubic
             plan.torque_ratio = plan_torque_ratio(cubic, cubic.start_time(), cubic.end_time(),
@@ -561,8 +570,10 @@ def _roll_cost(plan: CatchPlan, config: PlanConfig) -> tuple:
     """Order of preference among a throw's rolls: a whole path first, then one whose catch is
     reached; among those, clear of the arm; then within the torque limits; then the least
     shortfall (to 0.5 deg), then the least joint travel to the catch (rad, the largest
-    joint's: the slowest reach). Its first ROLL_COST_CHECKS entries are the pass/fail checks."""
+    joint's: the slowest reach). Its first ROLL_COST_CHECKS entries are the pass/fail checks.
+    (Within the shoulder's human ranges comes after the clearance, where config asks.)"""
     clear = not plan.clearance_m < config.min_clearance_m  # nan (not measured) counts as clear
+    over_shoulder = plan.shoulder_excess_deg > SHOULDER_TOLERANCE_DEG  # nan counts as within
     over_torque = plan.torque_ratio > 1.0  # nan (not measured) counts as within
     shortfall = (round(math.degrees(plan.orientation_shortfall) * 2.0) / 2.0
                  if math.isfinite(plan.orientation_shortfall) else math.inf)
@@ -570,10 +581,22 @@ def _roll_cost(plan: CatchPlan, config: PlanConfig) -> tuple:
     if plan.reaches_catch:
         q = plan.trajectory()
         travel = float(np.abs(q.value(plan.task.t_catch) - q.value(q.start_time())).max())
-    return (not plan.success, not plan.reaches_catch, not clear, over_torque, shortfall, travel)
+    return (not plan.success, not plan.reaches_catch, not clear, over_shoulder, over_torque,
+            shortfall, travel)
 
 
-ROLL_COST_CHECKS = 4
+ROLL_COST_CHECKS = 5
+#: deg a path may pass a shoulder range by and still count as within it (the samples' spacing).
+SHOULDER_TOLERANCE_DEG = 0.5
+#: How many points of a plan's path the shoulder check samples.
+SHOULDER_SAMPLES = 40
+
+
+def path_shoulder_excess_deg(trajectory) -> float:
+    """The most (deg) a joint path (a PiecewisePolynomial q(t)) takes the shoulder outside its
+    human ranges (kinematics.shoulder_excess_deg), over SHOULDER_SAMPLES points."""
+    times = np.linspace(trajectory.start_time(), trajectory.end_time(), SHOULDER_SAMPLES)
+    return max(shoulder_excess_deg(trajectory.value(t).ravel()) for t in times)
 
 
 #: How many spread-out seeds the joint-space planner's IK tries after the arm's own pose: the

@@ -18,6 +18,7 @@ import numpy as np
 
 from catchbot.kinematics import JOINT_NAMES
 from catchbot.metrics import finite_or_none
+from catchbot.planning import SHOULDER_TOLERANCE_DEG
 
 VERDICT_COLOURS = {"caught": "tab:green", "hit_arm": "tab:brown", "dropped": "tab:orange",
                    "missed": "tab:red",
@@ -97,6 +98,11 @@ def summarize(rows: list[dict], wall_time_s: float | None = None, workers: int |
         # Where the torque limits apply: the most the planned motions needed (a fraction of a
         # limit), and how many runs held each joint's motor at its limit.
         "max_plan_torque_ratio": agg("plan_torque_ratio", np.max),
+        # The most a run's measured motion took the shoulder outside its human ranges (deg),
+        # and how many runs did by more than the planner's tolerance.
+        "max_shoulder_excess_deg": agg("shoulder_excess_deg", np.max),
+        "runs_outside_shoulder_ranges": int(np.sum(
+            _column(ok, "shoulder_excess_deg") > SHOULDER_TOLERANCE_DEG)),
         "runs_at_torque_limit": {name: count for name, count in zip(
             JOINT_NAMES, (over >= AT_LIMIT).sum(axis=0).tolist()) if count},
         "mean_wall_time_per_throw_s": float(np.mean(wall)) if len(wall) else None,

@@ -51,7 +51,7 @@ def fake_row(scenario_yaml, item):
         peak_torque_over_limit=[0.5] * 6, catch_orientation_shortfall_deg=0.0,
         impact_speed_m_s=5.0, rebound_mm=2.0, first_touch="palm", arm_touch_s=None,
         catch_roll_deg=0.0,
-        catch_clearance_mm=20.0, plan_torque_ratio=None, replans=0,
+        catch_clearance_mm=20.0, plan_torque_ratio=None, shoulder_excess_deg=0.0, replans=0,
         catch_prediction_error_mm=1.0, prediction_error_by_lead_mm=None, ik_method="robust",
         ik_iterations_mean=2.0, contact_model="point", time_step_s=0.001, accuracy=None,
         sim_time_s=2.2,

@@ -1,0 +1,110 @@
+"""The shoulder's clinical angles (kinematics.shoulder_angles), its human ranges and the
+planner's check of them (plan.shoulder_ranges).
+
+Independent truths: the clinical positions themselves (the arm raised forward, sideways,
+back; the forearm turned in and out at 90 deg of abduction, as the clinical test does), and
+the DH arm's home pose (the upper arm hanging, the forearm forward: all angles 0)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from catchbot.ballistics import plane_crossing
+from catchbot.batch import grid_throws
+from catchbot.clearance import shared_arm_clearance
+from catchbot.kinematics import (
+    HUMAN_JOINT_LIMITS,
+    Q_HOME,
+    SHOULDER_RANGES_DEG,
+    shoulder_angles,
+    shoulder_angles_of,
+    shoulder_excess_deg,
+    shoulder_excess_of,
+)
+from catchbot.planning import (
+    SHOULDER_TOLERANCE_DEG,
+    PlanConfig,
+    _roll_cost,
+    path_shoulder_excess_deg,
+    plan_catch,
+)
+
+X, Y, Z = np.eye(3)
+
+
+@pytest.mark.parametrize("upper, fore, elevation, plane, rotation", [
+    (Y, Z, 90.0, 90.0, 0.0),  # flexed forward 90, the forearm up: neutral
+    (X, Y, 90.0, 0.0, 0.0),  # abducted 90, the forearm forward: the clinical test's neutral
+    (X, Z, 90.0, 0.0, -90.0),  # ... the forearm up: external rotation 90
+    (X, -Z, 90.0, 0.0, 90.0),  # ... the forearm down: internal rotation 90
+    (-Z, -X, 0.0, math.nan, 90.0),  # hanging, the forearm across the belly: internal 90
+    # Raised forwards to 150 deg, the forearm carried along the same great circle: neutral.
+    (0.5 * Y + math.sqrt(0.75) * Z, -math.sqrt(0.75) * Y + 0.5 * Z, 150.0, 90.0, 0.0),
+    (-Y - Z, Y - Z, 45.0, -90.0, 0.0),  # extended back 45
+])
+def test_the_clinical_positions_have_their_clinical_angles(upper, fore, elevation, plane,
+                                                           rotation):
+    a = shoulder_angles_of(3.0 * upper, 0.5 * fore)
+    assert a["elevation"] == pytest.approx(elevation, abs=1e-9)
+    if math.isnan(plane):
+        assert math.isnan(a["plane"])
+    else:
+        assert a["plane"] == pytest.approx(plane, abs=1e-9)
+    assert a["rotation"] == pytest.approx(rotation, abs=1e-9)
+
+
+def test_the_home_pose_is_the_neutral_shoulder():
+    a = shoulder_angles(Q_HOME)
+    assert a["elevation"] == pytest.approx(0.0, abs=1e-6)
+    assert a["rotation"] == pytest.approx(0.0, abs=1e-6)
+    assert shoulder_excess_deg(Q_HOME) == 0.0
+
+
+def test_the_excess_is_how_far_past_a_range():
+    r = SHOULDER_RANGES_DEG
+    assert r["internal_rotation"] == 70.0 and r["external_rotation"] == 90.0
+
+    def excess(upper, fore):
+        return shoulder_excess_of(shoulder_angles_of(upper, fore))
+
+    turned = np.cos(np.radians(80.0)) * Y - np.sin(np.radians(80.0)) * Z  # internal 80
+    assert excess(X, turned) == pytest.approx(10.0, abs=1e-9)
+    assert excess(X, Y) == 0.0
+    back = -np.cos(np.radians(20.0)) * Z - np.sin(np.radians(20.0)) * Y  # extended back 20
+    assert excess(back, Y - Z) == 0.0
+    far_back = -np.cos(np.radians(75.0)) * Z - np.sin(np.radians(75.0)) * Y  # back 75
+    assert excess(far_back, Y) == pytest.approx(15.0, abs=1e-6)
+
+
+def _plan(test, shoulder_ranges):
+    throw = next(t.throw for t in grid_throws() if t.test == test)
+    c = plane_crossing(throw.p_WBall, throw.v_WBall)
+    return plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall,
+                      PlanConfig(shoulder_ranges=shoulder_ranges), limits=HUMAN_JOINT_LIMITS,
+                      clearance=shared_arm_clearance().path_clearance)
+
+
+def test_the_inner_top_corner_needs_the_shoulder_turned_in_past_its_range():
+    """Grid test 6, (0, 0.35): the palm can face the ball only from the free-roll fit, whose
+    path turns the shoulder in about 10 deg past its 70 (README, "within a human arm's
+    ranges"); the check measures it where asked and not otherwise."""
+    free = _plan(6, False)
+    assert math.isnan(free.shoulder_excess_deg)  # not measured unless asked
+    assert 5.0 < path_shoulder_excess_deg(free.trajectory()) < 15.0
+    asked = _plan(6, True)
+    assert asked.shoulder_excess_deg == pytest.approx(
+        path_shoulder_excess_deg(asked.trajectory()))
+    # A roll the arm reaches exactly and that stays within: test 15 (the centre).
+    centre = _plan(15, True)
+    assert centre.shoulder_excess_deg <= SHOULDER_TOLERANCE_DEG
+
+
+def test_a_plan_outside_the_shoulder_ranges_ranks_after_one_within():
+    config = PlanConfig(shoulder_ranges=True)
+    within, outside = _plan(15, True), _plan(15, True)
+    within.orientation_shortfall = math.radians(5.0)  # worse facing, but within
+    outside.shoulder_excess_deg = 2.0
+    assert _roll_cost(within, config) < _roll_cost(outside, config)
+    outside.shoulder_excess_deg = 0.4  # within the samples' tolerance: facing decides
+    assert _roll_cost(outside, config) < _roll_cost(within, config)
