@@ -108,3 +108,27 @@ def test_a_plan_outside_the_shoulder_ranges_ranks_after_one_within():
     assert _roll_cost(within, config) < _roll_cost(outside, config)
     outside.shoulder_excess_deg = 0.4  # within the samples' tolerance: facing decides
     assert _roll_cost(outside, config) < _roll_cost(within, config)
+
+
+def test_the_batch_summary_counts_the_runs_outside_the_shoulder_ranges():
+    from catchbot.report import summarize
+
+    rows = [{"test": k, "verdict": "caught", "caught": "True", "shoulder_excess_deg": excess}
+            for k, excess in ((1, "0.0"), (2, "0.4"), (3, "10.2"), (4, "2.6"), (5, ""))]
+    summary = summarize(rows)
+    assert summary["runs_outside_shoulder_ranges"] == 2  # over the 0.5 deg tolerance
+    assert summary["max_shoulder_excess_deg"] == 10.2
+
+
+def test_a_catch_reports_the_shoulder_excess_of_its_measured_motion():
+    """Grid test 6, (0, 0.35), simulated: its measured motion turns the shoulder in about 10 deg
+    past its range (the planned path's figure, above), the field is the largest over the
+    measured joints every 10 ms, and the catch is made."""
+    from catchbot.experiment import Throw, run_catch
+    from catchbot.scenario import load_scenario
+
+    run = run_catch(load_scenario(), Throw.at_target(0.0, 0.35))
+    r = run.result
+    assert r.verdict == "caught"
+    assert 5.0 < r.shoulder_excess_deg < 15.0
+    assert r.shoulder_excess_deg == max(shoulder_excess_deg(q) for q in run.q[::10])
