@@ -4,6 +4,7 @@ home pose, no planning, no logging) for the same simulated time, measured in the
 Prints figures; asserts nothing.
 
     python benchmarks/grid_benchmark.py [--workers N] [--contact point|hydroelastic]
+        [--scenario Defaults|Cenic|...]
 """
 
 import argparse
@@ -28,8 +29,9 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--workers", type=int, default=os.cpu_count())
     parser.add_argument("--contact", default="point", choices=["point", "hydroelastic"])
+    parser.add_argument("--scenario", default="Defaults", help="a named scenario")
     args = parser.parse_args()
-    scenario = load_scenario()
+    scenario = load_scenario(args.scenario)
     scenario.contact.model = args.contact
 
     with tempfile.TemporaryDirectory() as out:
@@ -45,7 +47,8 @@ def main():
     duration = duration_for(scenario, plane_crossing(throw.p_WBall, throw.v_WBall).time)
     alone = min(plant_alone(scenario, throw, duration) for _ in range(3))
 
-    print(f"grid: 30 throws, {caught} caught, contact {args.contact}, {args.workers} workers")
+    print(f"grid: 30 throws, {caught} caught, scenario {args.scenario}, contact {args.contact}, "
+          f"{args.workers} workers")
     print(f"  wall time of the whole grid      {wall:7.1f} s   (thesis: 22.5 h of CPU)")
     print(f"  wall time per throw (in a worker) mean {statistics.mean(per_throw):.2f} s, "
           f"max {max(per_throw):.2f} s; sum {sum(per_throw):.1f} s")
