@@ -177,8 +177,9 @@ def simulate_catch(built: CatchDiagram, scenario: Scenario, throw: Throw, meshca
                    start: float | None = None) -> CatchRun:
     """Simulate throw on a built catch diagram of scenario (run_catch's recipe, without its
     checks and its diagram cache): a fresh context, the outcome monitor, the simulation, the
-    measurements. simulator_config: a Drake SimulatorConfig to apply (None: Drake's default
-    for the discrete plant); start: the perf_counter the wall time counts from."""
+    measurements. simulator_config: a Drake SimulatorConfig to apply (None: the scenario's
+    for a continuous plant, Drake's default for a discrete one); start: the perf_counter the
+    wall time counts from."""
     start = time.perf_counter() if start is None else start
     crossing = plane_crossing(throw.p_WBall, throw.v_WBall, floor_z=scenario.floor_z)
     context = built.new_context(scenario.random_seed)
