@@ -20,29 +20,20 @@ import time
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
-from catchbot.bounce import bounce_simulator, reference_bounce
-from catchbot.bounce import cenic_config as bounce_cenic_config
+from catchbot.bounce import cenic_config, reference_bounce, simulate_bounce
 from catchbot.diagram import build_held_scene
 from catchbot.kinematics import JOINT_NAMES, Q_HOME
 from catchbot.scenario import load_scenario
 
-SAMPLE_S = 1e-3  # s, how often the held arm is advanced to (and the catch's control period)
-MAX_STEP_S = 2 * SAMPLE_S  # s, cenic's largest step: above the sampling, so no sliver steps
-
-
-def cenic_config(accuracy: float):
-    return bounce_cenic_config(accuracy, SAMPLE_S)
+SAMPLE_S = 1e-3  # s, how often the held arm is advanced to (the catch's control period)
 
 
 def cenic_bounce(surface: str, model: str, speed: float, accuracy: float):
-    """(restitution, steps, wall s) of the ball's bounce on a continuous plant under cenic."""
-    simulator, plant, plant_context, _ = bounce_simulator(
-        surface, model, speed, 0.0, simulator_config=cenic_config(accuracy))
+    """(restitution, wall s) of the ball's bounce under cenic (catchbot bounce's CENIC
+    column: steps bounded by 1 ms events, as in a catch)."""
     start = time.perf_counter()
-    simulator.AdvanceTo(0.02)
-    wall = time.perf_counter() - start
-    return (plant.GetVelocities(plant_context)[5] / speed, simulator.get_num_steps_taken(),
-            wall)
+    bounce = simulate_bounce(surface, model, speed, 0.0, accuracy=accuracy)
+    return bounce.restitution, time.perf_counter() - start
 
 
 def held_arm(accuracy: float | None):
@@ -89,13 +80,13 @@ def main():
     parser.add_argument("--accuracies", nargs="+", type=float, default=[1e-4, 1e-5, 1e-6])
     parser.add_argument("--catch", action="store_true", help="also the whole catch (~15 s)")
     args = parser.parse_args()
-    print("1. the bounce at 5 m/s: restitution under cenic (steps, wall ms) | without a step")
+    print("1. the bounce at 5 m/s: restitution under cenic (wall ms) | without a step")
     for surface, model in (("rigid", "point"), ("rigid", "hydroelastic"), ("padding", "point")):
         law = reference_bounce(surface, model, 5.0)
         cells = []
         for accuracy in args.accuracies:
-            e, steps, wall = cenic_bounce(surface, model, 5.0, accuracy)
-            cells.append(f"{accuracy:g}: {e:.3f} ({steps}, {1e3 * wall:.0f})")
+            e, wall = cenic_bounce(surface, model, 5.0, accuracy)
+            cells.append(f"{accuracy:g}: {e:.3f} ({1e3 * wall:.0f})")
         print(f"  {surface:8s} {model:12s} " + "  ".join(cells)
               + f"  | {law.restitution:.3f}")
     print("2. the arm's PD holding home for 2 s: the largest joint's deviation (rad) at t")

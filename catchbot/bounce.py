@@ -130,14 +130,14 @@ GAP_M = 0.002  # m between the ball and the surface at the start
 CENIC_SAMPLE_S = 1e-3
 
 
-def cenic_config(accuracy: float, sample_s: float = CENIC_SAMPLE_S):
-    """Drake's SimulatorConfig for CENIC at `accuracy`, its step limit twice the sampling
-    period, so that the samples' times, not the limit, end the steps (no sliver steps:
-    Scenario._validate_continuous)."""
-    from pydrake.systems.analysis import SimulatorConfig
+def cenic_config(accuracy: float):
+    """The Cenic scenario's SimulatorConfig (the catch's: its step limit above the sampling,
+    so that the samples' times end the steps) at `accuracy`."""
+    from catchbot.scenario import load_scenario
 
-    return SimulatorConfig(integration_scheme="cenic", accuracy=accuracy,
-                           max_step_size=2.0 * sample_s)
+    config = load_scenario("Cenic").simulator_config
+    config.accuracy = accuracy
+    return config
 
 
 def simulate_bounce(surface: str, model: str, speed: float, time_step: float,

@@ -214,8 +214,7 @@ def cmd_bounce(args) -> int:
                          f"{args.time_step}")
     from catchbot.scenario import ACCURACY_RANGE
 
-    if args.accuracy and not (ACCURACY_RANGE[0] <= args.accuracy
-                                          <= ACCURACY_RANGE[1]):
+    if args.accuracy and not ACCURACY_RANGE[0] <= args.accuracy <= ACCURACY_RANGE[1]:
         raise UsageError(f"--accuracy must be in [{ACCURACY_RANGE[0]:g}, "
                          f"{ACCURACY_RANGE[1]:g}], got {args.accuracy}")
     accuracy = args.accuracy if args.accuracy else None  # 0: no CENIC column

@@ -102,8 +102,7 @@ class Study:
         from catchbot.measurement import PHASES
 
         lines = [f"| contact | phase | largest peak (N m) at {self._labels()} | largest change "
-                 f"of a "
-                 f"joint's peak | where |", "| --- | --- | --- | --- | --- |"]
+                 "of a joint's peak | where |", "| --- | --- | --- | --- | --- |"]
         for model in self.models:
             for phase in PHASES:
                 def peaks(h, test, model=model, phase=phase):

@@ -173,23 +173,19 @@ def run_catch(scenario: Scenario, throw: Throw, meshcat=None, html: str | None =
 
 
 def simulate_catch(built: CatchDiagram, scenario: Scenario, throw: Throw, meshcat=None,
-                   html: str | None = None, simulator_config=None,
-                   start: float | None = None) -> CatchRun:
+                   html: str | None = None, start: float | None = None) -> CatchRun:
     """Simulate throw on a built catch diagram of scenario (run_catch's recipe, without its
-    checks and its diagram cache): a fresh context, the outcome monitor, the simulation, the
-    measurements. simulator_config: a Drake SimulatorConfig to apply (None: the scenario's
-    for a continuous plant, Drake's default for a discrete one); start: the perf_counter the
-    wall time counts from."""
+    checks and its diagram cache): a fresh context, the outcome monitor, the simulation (under
+    the scenario's simulator_config for a continuous plant), the measurements. start: the
+    perf_counter the wall time counts from."""
     start = time.perf_counter() if start is None else start
     crossing = plane_crossing(throw.p_WBall, throw.v_WBall, floor_z=scenario.floor_z)
     context = built.new_context(scenario.random_seed)
     simulator = Simulator(built.diagram, context)
-    if simulator_config is None and scenario.continuous:
-        simulator_config = scenario.simulator_config
-    if simulator_config is not None:
+    if scenario.continuous:
         from pydrake.systems.analysis import ApplySimulatorConfig
 
-        ApplySimulatorConfig(simulator_config, simulator)
+        ApplySimulatorConfig(scenario.simulator_config, simulator)
     built.set_initial_state(context, throw.p_WBall, throw.v_WBall)
     duration = duration_for(scenario, crossing.time)
     if scenario.continuous:

@@ -134,10 +134,9 @@ SHOULDER_SAMPLE_S = 0.01
 def _shoulder_excess(t: np.ndarray, q: np.ndarray) -> float:
     from catchbot.kinematics import shoulder_excess_deg
 
-    if len(t) == 0:
-        return 0.0
-    every = max(1, int(round(SHOULDER_SAMPLE_S / max(float(np.median(np.diff(t))), 1e-9)))
-                if len(t) > 1 else 1)
+    if len(t) < 2:
+        return float(max((shoulder_excess_deg(qk) for qk in q), default=0.0))
+    every = max(1, int(round(SHOULDER_SAMPLE_S / (t[1] - t[0]))))  # (the logs' fixed period)
     return float(max(shoulder_excess_deg(qk) for qk in q[::every]))
 
 

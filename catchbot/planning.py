@@ -568,10 +568,10 @@ def replan_joint_space(plan: CatchPlan, q_now: np.ndarray, t: float, t_catch: fl
 
 def _roll_cost(plan: CatchPlan, config: PlanConfig) -> tuple:
     """Order of preference among a throw's rolls: a whole path first, then one whose catch is
-    reached; among those, clear of the arm; then within the torque limits; then the least
-    shortfall (to 0.5 deg), then the least joint travel to the catch (rad, the largest
-    joint's: the slowest reach). Its first ROLL_COST_CHECKS entries are the pass/fail checks.
-    (Within the shoulder's human ranges comes after the clearance, where config asks.)"""
+    reached; among those, clear of the arm; then within the shoulder's human ranges (where
+    config asks); then within the torque limits; then the least shortfall (to 0.5 deg), then
+    the least joint travel to the catch (rad, the largest joint's: the slowest reach). Its
+    first ROLL_COST_CHECKS entries are the pass/fail checks."""
     clear = not plan.clearance_m < config.min_clearance_m  # nan (not measured) counts as clear
     over_shoulder = plan.shoulder_excess_deg > SHOULDER_TOLERANCE_DEG  # nan counts as within
     over_torque = plan.torque_ratio > 1.0  # nan (not measured) counts as within

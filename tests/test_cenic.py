@@ -14,6 +14,7 @@ import catchbot.diagram as diagram_module
 from catchbot.bounce import reference_bounce, simulate_bounce
 from catchbot.convergence import Study
 from catchbot.experiment import Throw, run_catch, simulate_catch
+from catchbot.kinematics import JOINT_NAMES
 from catchbot.scenario import load_scenario
 
 
@@ -88,13 +89,19 @@ def test_under_cenic_the_pd_gets_no_desired_velocity_and_its_damping_term_comes_
     desired = plant.get_desired_state_input_port(arm).Eval(plant_context)
     assert np.all(desired[n:] == 0.0)
     actuators = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices(arm)]
-    kd = np.array([a.get_controller_gains().d for a in actuators])
-    order = built.diagram.GetSubsystemByName("desired_velocity_damping")
-    v_d = order.get_output_port().Eval(order.GetMyContextFromRoot(context)) / np.where(
-        kd > 0, kd, 1.0)
-    assert np.abs(v_d).max() > 0.1  # rad/s: the reach is under way
+    # The desired velocities as their sources give them: the arm's plan (JOINT_NAMES order),
+    # the hand's sequencer (its digits' order), each actuator's by its joint's name.
+    v_arm = built.diagram.GetSubsystemByName("trajectory_source").GetOutputPort(
+        "desired_state").Eval(built.trajectory_source.GetMyContextFromRoot(context))[6:]
+    grasp = built.diagram.GetSubsystemByName("grasp")
+    hand = grasp.GetOutputPort("hand_desired_state").Eval(grasp.GetMyContextFromRoot(context))
+    v_hand = dict(zip([d.joint for d in built.digits], hand[len(hand) // 2:]))
+    v_arm = dict(zip(JOINT_NAMES, v_arm))
+    expected = np.array([a.get_controller_gains().d * {**v_arm, **v_hand}[a.joint().name()]
+                         for a in actuators])
+    assert np.abs(list(v_arm.values())).max() > 0.1  # rad/s: the reach is under way
     actuation = plant.get_actuation_input_port(arm).Eval(plant_context)
-    np.testing.assert_allclose(actuation, kd * v_d, atol=1e-12)
+    np.testing.assert_allclose(actuation, expected, atol=1e-12)
 
 
 def test_cenic_resolves_the_bounce_that_the_discrete_step_damps():
