@@ -7,8 +7,11 @@ noisy). The issue's goal: a noisy catch costs at most 1.5 times a perfect-sensin
         [--time-step H] [--set YAML]
 
 perfect: the Defaults scenario (the thesis's single exact measurement, one plan, no air);
-camera: the Camera scenario (air drag; 100 Hz, 30 ms, 5 mm; the filter, re-plans); and the
-camera without noise, which isolates the cost of the filter and the sensing systems.
+camera: the Camera scenario (air drag; 100 Hz, 30 ms, 5 mm; the filter, re-plans); the
+camera without noise, which isolates the cost of the filter and the sensing systems; the camera
+in a vacuum (no drag force on the plant, a vacuum filter); and the camera with a drag force of
+zero (Cd 0: the force input wired, nothing pushing), which isolates what the plant's force input
+costs the integrator (and the perfect catch with that zero force).
 """
 
 import argparse
@@ -32,10 +35,19 @@ def main():
     throw = Throw.at_target(*args.target)
 
     scenarios = {"perfect": load_scenario(overrides=args.set),
+                 "perfect, zero drag": load_scenario(overrides=args.set),
                  "camera": load_scenario("Camera", overrides=args.set),
-                 "camera, no noise": load_scenario("Camera", overrides=args.set)}
-    scenarios["camera"].random_seed = scenarios["camera, no noise"].random_seed = args.seed
+                 "camera, no noise": load_scenario("Camera", overrides=args.set),
+                 "camera, vacuum": load_scenario("Camera", overrides=args.set),
+                 "camera, zero drag": load_scenario("Camera", overrides=args.set)}
+    for name, scenario in scenarios.items():
+        if name.startswith("camera"):
+            scenario.random_seed = args.seed
     scenarios["camera, no noise"].sensing.noise_m = 0.0
+    scenarios["camera, vacuum"].drag.enabled = False
+    for name in ("perfect, zero drag", "camera, zero drag"):
+        scenarios[name].drag.enabled = True
+        scenarios[name].drag.drag_coefficient = 0.0
     if args.time_step is not None:
         for scenario in scenarios.values():
             scenario.plant.time_step = args.time_step
