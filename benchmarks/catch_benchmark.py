@@ -8,6 +8,8 @@ alone (its PD holding the home pose, the same ball thrown) for the time the catc
 
 For a continuous plant (the defaults) the plant alone runs under the same integrator, and the
 last column is each scenario's catch against the first scenario's with the same contact model.
+Then the plant alone with and without a zero force wired to its applied-force input (the
+camera's air drag comes in there: benchmarks/camera_benchmark.py), and the thesis's plan.
 """
 
 import argparse
@@ -24,16 +26,17 @@ from catchbot.planning import plan_catch, thesis_plan
 from catchbot.scenario import load_scenario
 
 
-def plant_alone(scenario, throw, duration):
-    """Wall time (s) of the scene's plant stepped alone for `duration` simulated seconds: its
-    PD holding the home pose, the same ball thrown, no planning, no logging."""
-    held = build_held_scene(scenario)
+def plant_alone(scenario, throw, duration, zero_force=False):
+    """(wall time (s), steps) of the scene's plant stepped alone for `duration` simulated
+    seconds: its PD holding the home pose, the same ball thrown, no planning, no logging;
+    zero_force: with its applied-force input wired to a zero force on the ball."""
+    held = build_held_scene(scenario, zero_force=zero_force)
     held.set_ball(throw.p_WBall, throw.v_WBall)
     simulator = new_simulator(held.diagram, scenario, held.context)
     start = time.perf_counter()
     simulator.Initialize()
     simulator.AdvanceTo(duration)
-    return time.perf_counter() - start
+    return time.perf_counter() - start, simulator.get_num_steps_taken()
 
 
 def main():
@@ -60,12 +63,24 @@ def main():
                 catch_wall.append(result.wall_time_s)
                 verdict = result.verdict
                 duration = result.sim_time_s  # (a run ends when its outcome is decided)
-            alone = min(plant_alone(scenario, throw, duration) for _ in range(args.repeat))
+            alone = min(plant_alone(scenario, throw, duration)[0] for _ in range(args.repeat))
             best = min(catch_wall)
             first.setdefault(contact, best)
             print(f"{name:9s} {contact:13s} {duration:6.2f} {best:12.2f} {duration / best:5.2f} "
                   f"{alone:13.2f} {duration / alone:5.2f} {best / alone:6.2f} "
                   f"{best / first[contact]:8.2f}  {verdict}")
+
+    # What a wired applied-force input costs (the camera's air drag is one): the plant alone,
+    # with and without a zero force on the ball, runs interleaved.
+    scenario = load_scenario()
+    runs = {False: [], True: []}
+    for _ in range(args.repeat):
+        for wired in runs:
+            runs[wired].append(plant_alone(scenario, throw, 2.4, zero_force=wired))
+    (bare, steps), (wired, wired_steps) = min(runs[False]), min(runs[True])
+    print(f"the plant alone, 2.4 s (Defaults, point): {bare:.2f} s, {steps} steps; with a zero "
+          f"force wired to its applied-force input {wired:.2f} s, {wired_steps} steps "
+          f"({wired / bare:.2f} times)")
 
     # The thesis's task-space plan: an IK solve at every control step (the defaults' joint-space
     # plan has none; benchmarks/plan_benchmark.py times both plans).

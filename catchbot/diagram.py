@@ -23,14 +23,21 @@ from pathlib import Path
 
 import numpy as np
 import yaml
+from pydrake.common.value import AbstractValue
 from pydrake.geometry import RoleAssign, SceneGraph
 from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
+from pydrake.multibody.plant import (
+    AddMultibodyPlant,
+    ExternallyAppliedSpatialForce,
+    MultibodyPlant,
+)
 from pydrake.multibody.tree import PdControllerGains
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import (
     Adder,
+    ConstantValueSource,
     ConstantVectorSource,
     LogVectorOutput,
     MatrixGain,
@@ -461,12 +468,22 @@ class HeldScene:
 
 
 def build_held_scene(scenario: Scenario, q_arm=Q_HOME, meshcat=None,
-                     renderer: bool = False) -> HeldScene:
+                     renderer: bool = False, zero_force: bool = False) -> HeldScene:
     """The scenario's plant with its PD actuators holding q_arm (and the digits open), for
-    tests, benchmarks and pictures. The ball starts at rest on the bin's floor."""
+    tests, benchmarks and pictures. The ball starts at rest on the bin's floor. zero_force:
+    wire the plant's applied spatial force input to a constant zero force on the ball (what
+    that wiring alone costs an integrator: benchmarks/catch_benchmark.py)."""
     builder = DiagramBuilder()
     scene = add_scene(builder, scenario)
     plant = scene.plant
+    if zero_force:
+        force = ExternallyAppliedSpatialForce()
+        force.body_index = plant.GetBodyByName("ball", scene.ball).index()
+        force.p_BoBq_B = np.zeros(3)
+        force.F_Bq_W = SpatialForce(tau=np.zeros(3), f=np.zeros(3))
+        zero = builder.AddNamedSystem(
+            "zero_force", ConstantValueSource(AbstractValue.Make([force])))
+        builder.Connect(zero.get_output_port(), plant.get_applied_spatial_force_input_port())
     if renderer:
         from pydrake.geometry import MakeRenderEngineVtk, RenderEngineVtkParams
 

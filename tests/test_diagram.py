@@ -215,3 +215,21 @@ def test_one_diagram_serves_every_throw_as_a_new_one_would():
     other = dataclasses.replace(scenario, random_seed=1)
     r = run_catch(other, Throw.at_target(0.2, 0.14)).result
     assert r.prediction_error_by_lead_mm != first["prediction_error_by_lead_mm"]
+
+
+def test_a_held_scene_with_a_zero_force_wired_flies_the_ball_as_without():
+    """build_held_scene(zero_force=True) (what catch_benchmark.py times) wires the plant's
+    applied-force input, and the force it wires is zero: the thrown ball's flight is the same
+    to 1e-12 m. The negative control: a held scene without it has the input unwired."""
+    scenario = load_scenario("Discrete")
+    ends = []
+    for wired in (False, True):
+        held = build_held_scene(scenario, zero_force=wired)
+        port = held.scene.plant.get_applied_spatial_force_input_port()
+        assert port.HasValue(held.plant_context) == wired
+        held.set_ball([0.0, 2.0, 0.3], [0.0, -4.0, 2.0])
+        simulator = Simulator(held.diagram, held.context)
+        simulator.AdvanceTo(0.1)
+        ends.append(held.scene.plant.GetPositions(held.plant_context, held.scene.ball)[4:])
+    assert np.allclose(ends[0], ends[1], atol=1e-12, rtol=0.0)
+    assert np.linalg.norm(ends[0] - [0.0, 1.6, 0.45]) < 0.06  # it flew (0.4 m along -y)
