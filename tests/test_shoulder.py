@@ -179,3 +179,21 @@ def test_only_the_three_shoulder_joints_move_the_shoulders_clinical_angles():
                 assert changed < 1e-9
         u, v = rng.normal(size=3), rng.normal(size=3)
         np.testing.assert_allclose(_cross3(u, v), np.cross(u, v), rtol=0, atol=1e-15)
+
+
+@pytest.mark.xfail(strict=True, reason="known flaw, not yet mended: near a straight elbow the "
+                   "rotation is measured from the forearm's direction, which flips past straight "
+                   "(README, 'An arm out of the ball's way')")
+def test_the_shoulder_rotation_does_not_flip_across_a_straight_elbow():
+    """The humerus's axial rotation is the upper arm's, whatever the elbow does: the pose of
+    hard throw 360's plan (the elbow straight, at its limit) bent 1 deg either way must read
+    the same rotation and the same excess. Today bent 1 deg it reads 25 deg internal, within,
+    and 1 deg past straight 155 deg external, 65 past (a run reported that 66 deg)."""
+    q = np.array([1.8075191547349914, 2.3380835077137032, -2.9964220922851008,
+                  -np.pi, -1.2173412147209560e-11, 0.84963061892858904])
+    bent, past = q.copy(), q.copy()
+    bent[3] += np.radians(1.0)
+    past[3] -= np.radians(1.0)
+    assert shoulder_angles(bent)["rotation"] == pytest.approx(
+        shoulder_angles(past)["rotation"], abs=2.0)
+    assert shoulder_excess_deg(past) == pytest.approx(shoulder_excess_deg(bent), abs=2.0)
