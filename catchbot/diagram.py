@@ -26,13 +26,8 @@ import yaml
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import RoleAssign, SceneGraph
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import (
-    AddMultibodyPlant,
-    ExternallyAppliedSpatialForce,
-    MultibodyPlant,
-)
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.multibody.tree import PdControllerGains
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import (
@@ -47,7 +42,7 @@ from pydrake.systems.primitives import (
 
 from catchbot.clearance import shared_arm_clearance
 from catchbot.contact import BALL_RADIUS, MATERIALS
-from catchbot.drag import AirDrag
+from catchbot.drag import AirDrag, force_at_origin
 from catchbot.estimation import FlightModel
 from catchbot.kinematics import ARM_JOINT_LIMITS, JOINT_NAMES, Q_HOME, R_W_T
 from catchbot.metrics import BinGeometry
@@ -477,10 +472,7 @@ def build_held_scene(scenario: Scenario, q_arm=Q_HOME, meshcat=None,
     scene = add_scene(builder, scenario)
     plant = scene.plant
     if zero_force:
-        force = ExternallyAppliedSpatialForce()
-        force.body_index = plant.GetBodyByName("ball", scene.ball).index()
-        force.p_BoBq_B = np.zeros(3)
-        force.F_Bq_W = SpatialForce(tau=np.zeros(3), f=np.zeros(3))
+        force = force_at_origin(plant.GetBodyByName("ball", scene.ball).index(), np.zeros(3))
         zero = builder.AddNamedSystem(
             "zero_force", ConstantValueSource(AbstractValue.Make([force])))
         builder.Connect(zero.get_output_port(), plant.get_applied_spatial_force_input_port())

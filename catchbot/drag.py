@@ -130,11 +130,18 @@ class AirDrag(LeafSystem):
         discrete_state.set_value(self._held, self._force(context))
 
     def _applied(self, f_W) -> ExternallyAppliedSpatialForce:
-        force = ExternallyAppliedSpatialForce()
-        force.body_index = self._body_index
-        force.p_BoBq_B = np.zeros(3)
-        force.F_Bq_W = SpatialForce(tau=np.zeros(3), f=np.asarray(f_W, dtype=float))
-        return force
+        return force_at_origin(self._body_index, f_W)
 
 
-__all__ = ["AirDrag", "DragConfig", "drag_flight", "drag_force", "drag_plane_crossing"]
+def force_at_origin(body_index, f_W) -> ExternallyAppliedSpatialForce:
+    """The force f_W (N, in W) on a body's origin, no torque, for the plant's applied spatial
+    force input."""
+    force = ExternallyAppliedSpatialForce()
+    force.body_index = body_index
+    force.p_BoBq_B = np.zeros(3)
+    force.F_Bq_W = SpatialForce(tau=np.zeros(3), f=np.asarray(f_W, dtype=float))
+    return force
+
+
+__all__ = ["AirDrag", "DragConfig", "drag_flight", "drag_force", "drag_plane_crossing",
+           "force_at_origin"]
