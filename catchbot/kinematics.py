@@ -311,9 +311,17 @@ def shoulder_angles(q: np.ndarray) -> dict[str, float]:
     backward: extension; nan when hanging); `rotation`, the forearm's turn about the upper arm
     from where it would point had the arm been raised from hanging with the forearm forward,
     along the great circle (the clinical test's neutral at 90 deg of abduction), internal
-    positive (the hand towards the body); nan with the elbow straight."""
-    p = [R_W_T @ f[:3, 3] for f in dh_frames(q)]
-    return shoulder_angles_of(p[5] - p[4], p[9] - p[8])
+    positive (the hand towards the body).
+
+    The rotation is the upper arm's own, so it is measured on the elbow's axis (z of DH frame
+    5, perpendicular to the upper arm), not on the forearm: the forearm's direction about the
+    upper arm is (elbow axis) x (upper arm) wherever the elbow is bent (tests check it), and the
+    axis keeps it with the elbow straight, where the forearm's direction gives none, and past
+    straight, where it flips by 180 deg (a compliant joint limit lets a run go there)."""
+    frames = dh_frames(q)
+    upper = R_W_T @ (frames[5][:3, 3] - frames[4][:3, 3])
+    elbow_axis = R_W_T @ frames[5][:3, 2]
+    return shoulder_angles_of(upper, _cross3(elbow_axis, upper))
 
 
 def _cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:

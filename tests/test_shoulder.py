@@ -18,6 +18,7 @@ from catchbot.kinematics import (
     Q_HOME,
     R_W_T,
     SHOULDER_RANGES_DEG,
+    dh_frames,
     forward_kinematics,
     shoulder_angles,
     shoulder_angles_of,
@@ -159,7 +160,7 @@ def test_a_catch_reports_the_shoulder_excess_of_its_measured_motion():
 def test_only_the_three_shoulder_joints_move_the_shoulders_clinical_angles():
     """What planning._shoulder_gradient relies on: the elbow, forearm and wrist joints leave
     the shoulder's angles as they are, to rounding (the forearm's turn about the upper arm is
-    measured on its direction, which elbow flexion keeps in its plane); the shoulder's joints
+    measured on the elbow's axis, which only the shoulder's joints move); the shoulder's joints
     move them (the negative control). And kinematics._cross3 is np.cross."""
     from catchbot.kinematics import _cross3
     from catchbot.planning import SHOULDER_JOINTS
@@ -181,14 +182,12 @@ def test_only_the_three_shoulder_joints_move_the_shoulders_clinical_angles():
         np.testing.assert_allclose(_cross3(u, v), np.cross(u, v), rtol=0, atol=1e-15)
 
 
-@pytest.mark.xfail(strict=True, reason="known flaw, not yet mended: near a straight elbow the "
-                   "rotation is measured from the forearm's direction, which flips past straight "
-                   "(README, 'An arm out of the ball's way')")
 def test_the_shoulder_rotation_does_not_flip_across_a_straight_elbow():
     """The humerus's axial rotation is the upper arm's, whatever the elbow does: the pose of
     hard throw 360's plan (the elbow straight, at its limit) bent 1 deg either way must read
-    the same rotation and the same excess. Today bent 1 deg it reads 25 deg internal, within,
-    and 1 deg past straight 155 deg external, 65 past (a run reported that 66 deg)."""
+    the same rotation and the same excess. Measured on the forearm's direction (the negative
+    control, the measure before the mend) it read 25 deg internal bent 1 deg, within, and
+    155 deg external 1 deg past straight, 65 past (a run reported that 66 deg)."""
     q = np.array([1.8075191547349914, 2.3380835077137032, -2.9964220922851008,
                   -np.pi, -1.2173412147209560e-11, 0.84963061892858904])
     bent, past = q.copy(), q.copy()
@@ -197,3 +196,36 @@ def test_the_shoulder_rotation_does_not_flip_across_a_straight_elbow():
     assert shoulder_angles(bent)["rotation"] == pytest.approx(
         shoulder_angles(past)["rotation"], abs=2.0)
     assert shoulder_excess_deg(past) == pytest.approx(shoulder_excess_deg(bent), abs=2.0)
+    straight = shoulder_angles(q)["rotation"]
+    assert not math.isnan(straight)
+    assert straight == pytest.approx(shoulder_angles(bent)["rotation"], abs=1e-6)
+
+    def on_the_forearm(q):
+        p = [R_W_T @ f[:3, 3] for f in dh_frames(q)]
+        return shoulder_angles_of(p[5] - p[4], p[9] - p[8])["rotation"]
+
+    assert on_the_forearm(bent) == pytest.approx(shoulder_angles(bent)["rotation"], abs=1e-6)
+    assert abs(on_the_forearm(past) - on_the_forearm(bent)) > 170.0
+    assert math.isnan(on_the_forearm(q))
+
+
+def test_the_rotation_on_the_elbow_axis_is_the_forearms_wherever_the_elbow_is_bent():
+    """shoulder_angles measures the rotation on the elbow's axis; where the elbow is bent (the
+    human range, 1-150 deg) the forearm's own direction about the upper arm must give the same
+    angle, on random poses across the joints' ranges; past straight it must not (the negative
+    control: the forearm's direction flips there)."""
+    rng = np.random.default_rng(11)
+    lower, upper = np.asarray(HUMAN_JOINT_LIMITS.lower), np.asarray(HUMAN_JOINT_LIMITS.upper)
+    for _ in range(200):
+        q = rng.uniform(lower, upper)
+        q[3] = max(q[3], lower[3] + np.radians(1.0))
+        p = [R_W_T @ f[:3, 3] for f in dh_frames(q)]
+        on_forearm = shoulder_angles_of(p[5] - p[4], p[9] - p[8])
+        a = shoulder_angles(q)
+        for k in ("elevation", "rotation"):
+            assert a[k] == pytest.approx(on_forearm[k], abs=1e-6)
+        q[3] = lower[3] - np.radians(5.0)
+        p = [R_W_T @ f[:3, 3] for f in dh_frames(q)]
+        flipped = shoulder_angles_of(p[5] - p[4], p[9] - p[8])["rotation"]
+        turn = (flipped - shoulder_angles(q)["rotation"]) % 360.0
+        assert turn == pytest.approx(180.0, abs=1e-6)
