@@ -168,8 +168,8 @@ class CatchDiagram:
                  np.asarray(v_WBall, dtype=float) - half_step_velocity(self.plant))
 
 
-#: Feed a continuous plant's PD vd = 0 and its Kd vd term as actuation (build_catch_diagram
-#: says why); a test turns it off to show the fault it works around is still there.
+#: Feed a continuous plant's PD vd = 0 and qd + (Kd / Kp) vd (build_catch_diagram says why); a
+#: test turns it off to show the fault it works around is still there.
 CENIC_DESIRED_VELOCITY_WORKAROUND = True
 
 
@@ -315,21 +315,21 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
         P[k, src_q] = 1.0
         P[n + k, src_v] = 1.0
     mux = builder.AddNamedSystem("desired_state_mux", Multiplexer([12, 2 * (n - 6)]))
-    # The actuation input's sources (the feedforward, the desired velocities' damping term).
+    # The actuation input's sources (the feedforward, when the scenario has it).
     actuation_terms = []
     if scenario.continuous and CENIC_DESIRED_VELOCITY_WORKAROUND:
         # Drake 1.51.1's CENIC applies a PD actuator's desired velocity with the wrong sign
         # (icf_external_systems_linearizer.cc: bu += -Kp (q0 - qd) - Kd vd, where its own
         # derivation has + Kd vd; still so in Drake 1.56). Measured: the forearm's roll lagged
         # 38 mrad mid-reach, held back by 2 Kd vd = 23 N m. So the plant's PD gets vd = 0 and
-        # the Kd vd term comes in through the actuation input, which Drake adds to the PD's.
+        # qd + (Kd / Kp) vd, whose torque -Kp (q - qd) - Kd (v - vd) is the PD's own, in
+        # CENIC's linearization and in the plant's. (The first form fed Kd vd to the
+        # actuation input; measured: the same runs to 1e-11, 10-20 % slower, as a connected
+        # actuation input makes CENIC finite-difference it over all 26 velocities each step.)
+        kp = np.array([a.get_controller_gains().p for a in actuators])
         kd = np.array([a.get_controller_gains().d for a in actuators])
         to_plant = np.zeros((2 * n, 2 * n))
-        to_plant[:n] = P[:n]
-        damping = builder.AddNamedSystem("desired_velocity_damping",
-                                         MatrixGain(np.diag(kd) @ P[n:]))
-        builder.Connect(mux.get_output_port(), damping.get_input_port())
-        actuation_terms.append(damping.get_output_port())
+        to_plant[:n] = P[:n] + np.diag(kd / kp) @ P[n:]
         P = to_plant
     order = builder.AddNamedSystem("actuator_order", MatrixGain(P))
     builder.Connect(mux.get_output_port(), order.get_input_port())

@@ -74,9 +74,11 @@ def test_the_command_line_refuses_a_bad_cenic_setting_in_one_line(capsys):
     assert "max_step_size" in err and "Traceback" not in err
 
 
-def test_under_cenic_the_pd_gets_no_desired_velocity_and_its_damping_term_comes_as_actuation():
+def test_under_cenic_the_pd_gets_no_desired_velocity_and_its_torque_is_still_the_pds():
     """Drake 1.51.1's CENIC applies a PD actuator's desired velocity with the wrong sign, so the
-    diagram feeds the plant's PD vd = 0 and adds Kd vd to its actuation input."""
+    diagram feeds the plant's PD vd = 0 and qd + (Kd / Kp) vd: the torque the plant applies is
+    then -Kp (q - qd) - Kd (v - vd) of the sources' own qd and vd, mid-reach, and the
+    actuation input stays unconnected (a connected one CENIC finite-differences every step)."""
     from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
     scenario = load_scenario(overrides=QUICK)
@@ -92,20 +94,30 @@ def test_under_cenic_the_pd_gets_no_desired_velocity_and_its_damping_term_comes_
     n = plant.num_actuated_dofs(arm)
     desired = plant.get_desired_state_input_port(arm).Eval(plant_context)
     assert np.all(desired[n:] == 0.0)
+    assert not plant.get_actuation_input_port(arm).HasValue(plant_context)
     actuators = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices(arm)]
-    # The desired velocities as their sources give them: the arm's plan (JOINT_NAMES order),
-    # the hand's sequencer (its digits' order), each actuator's by its joint's name.
-    v_arm = built.diagram.GetSubsystemByName("trajectory_source").GetOutputPort(
-        "desired_state").Eval(built.trajectory_source.GetMyContextFromRoot(context))[6:]
+    # The desired state as its sources give it: the arm's plan (JOINT_NAMES order), the hand's
+    # sequencer (its digits' order), each actuator's by its joint's name.
+    arm_desired = built.diagram.GetSubsystemByName("trajectory_source").GetOutputPort(
+        "desired_state").Eval(built.trajectory_source.GetMyContextFromRoot(context))
     grasp = built.diagram.GetSubsystemByName("grasp")
     hand = grasp.GetOutputPort("hand_desired_state").Eval(grasp.GetMyContextFromRoot(context))
-    v_hand = dict(zip([d.joint for d in built.digits], hand[len(hand) // 2:]))
-    v_arm = dict(zip(JOINT_NAMES, v_arm))
-    expected = np.array([a.get_controller_gains().d * {**v_arm, **v_hand}[a.joint().name()]
-                         for a in actuators])
-    assert np.abs(list(v_arm.values())).max() > 0.1  # rad/s: the reach is under way
-    actuation = plant.get_actuation_input_port(arm).Eval(plant_context)
-    np.testing.assert_allclose(actuation, expected, atol=1e-12)
+    digits = [d.joint for d in built.digits]
+    qd = {**dict(zip(JOINT_NAMES, arm_desired[:6])), **dict(zip(digits, hand[:len(digits)]))}
+    vd = {**dict(zip(JOINT_NAMES, arm_desired[6:])), **dict(zip(digits, hand[len(digits):]))}
+    assert np.abs(arm_desired[6:]).max() > 0.1  # rad/s: the reach is under way
+    expected = []
+    for a in actuators:
+        joint, gains = a.joint(), a.get_controller_gains()
+        q, v = joint.GetOnePosition(plant_context), joint.GetOneVelocity(plant_context)
+        name = joint.name()
+        expected.append(-gains.p * (q - qd[name]) - gains.d * (v - vd[name]))
+    applied = plant.get_net_actuation_output_port(arm).Eval(plant_context)
+    np.testing.assert_allclose(applied, expected, rtol=1e-9, atol=1e-9)
+    # The negative control: the plant's PD with vd = 0 and the sources' own qd is another torque.
+    without = [e - a.get_controller_gains().d * vd[a.joint().name()]
+               for e, a in zip(expected, actuators)]
+    assert np.abs(np.asarray(applied) - without).max() > 1.0  # N m
 
 
 def test_cenic_resolves_the_bounce_that_the_discrete_step_damps():
