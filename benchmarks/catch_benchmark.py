@@ -8,8 +8,12 @@ alone (its PD holding the home pose, the same ball thrown) for the time the catc
 
 For a continuous plant (the defaults) the plant alone runs under the same integrator, and the
 last column is each scenario's catch against the first scenario's with the same contact model.
-Then the plant alone with and without a zero force wired to its applied-force input (the
-camera's air drag comes in there: benchmarks/camera_benchmark.py), and the thesis's plan.
+Then the same plant replaying the catch: the plant's desired-state input as the catch fed it
+(sampled at each of the catch's steps) played back by a TrajectorySource, the same ball thrown,
+so that it makes the same reach, impact and carry without the planner, the grasp, the monitor
+or the logs: the catch's cost against that is what the diagram's own systems add. Then the
+plant alone with and without a zero force wired to its applied-force input (the camera's air
+drag comes in there: benchmarks/camera_benchmark.py), and the thesis's plan.
 """
 
 import argparse
@@ -18,10 +22,15 @@ import io
 import pstats
 import time
 
+import numpy as np
+from pydrake.systems.framework import DiagramBuilder, EventStatus
+from pydrake.systems.primitives import TrajectorySource, ZeroOrderHold
+from pydrake.trajectories import PiecewisePolynomial
+
 from catchbot.ballistics import plane_crossing
-from catchbot.diagram import build_held_scene
-from catchbot.experiment import Throw, new_simulator, run_catch
-from catchbot.kinematics import Q_HOME, WIDE_JOINT_LIMITS, IkConfig
+from catchbot.diagram import add_scene, build_catch_diagram, build_held_scene, set_ball, set_hand
+from catchbot.experiment import Throw, new_simulator, run_catch, simulate_catch
+from catchbot.kinematics import JOINT_NAMES, Q_HOME, WIDE_JOINT_LIMITS, IkConfig
 from catchbot.planning import plan_catch, thesis_plan
 from catchbot.scenario import load_scenario
 
@@ -37,6 +46,55 @@ def plant_alone(scenario, throw, duration, zero_force=False):
     simulator.Initialize()
     simulator.AdvanceTo(duration)
     return time.perf_counter() - start, simulator.get_num_steps_taken()
+
+
+def recorded_commands(scenario, throw):
+    """(times (s), the arm instance's desired-state input at them) of one catch: the input
+    read at the end of each of its integrator steps."""
+    built = build_catch_diagram(scenario)
+    plant, arm = built.plant, built.arm
+    times, values = [], []
+
+    def record(root_context):
+        plant_context = plant.GetMyContextFromRoot(root_context)
+        times.append(root_context.get_time())
+        values.append(plant.get_desired_state_input_port(arm).Eval(plant_context))
+
+    simulate_catch(built, scenario, throw, after_each_step=record)
+    times, keep = np.unique(np.asarray(times), return_index=True)
+    return times, np.asarray(values)[keep].T
+
+
+def plant_replaying(scenario, throw, times, commands):
+    """(wall time (s), steps, the ball's final position (m, W)) of the scene's plant fed the
+    recorded desired-state commands (interpolated between the samples, held over each control
+    period), the same ball thrown, nothing else in the diagram."""
+    builder = DiagramBuilder()
+    scene = add_scene(builder, scenario)
+    source = builder.AddNamedSystem("replay", TrajectorySource(
+        PiecewisePolynomial.FirstOrderHold(times, commands)))
+    # Held over each control period, as the catch's systems update it: CENIC's steps then end
+    # on the same events (without them, Drake 1.51.1's CENIC failed on this replay).
+    hold = builder.AddNamedSystem("hold", ZeroOrderHold(scenario.control_period_s,
+                                                        commands.shape[0]))
+    builder.Connect(source.get_output_port(), hold.get_input_port())
+    builder.Connect(hold.get_output_port(), scene.plant.get_desired_state_input_port(scene.arm))
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    plant_context = scene.plant.GetMyMutableContextFromRoot(context)
+    for name, q in zip(JOINT_NAMES, Q_HOME):  # the catch's start (CatchDiagram's)
+        scene.plant.GetJointByName(name, scene.arm).set_angle(plant_context, q)
+    set_hand(scene.plant, plant_context, scene.arm, scene.digits, closed=False)
+    set_ball(scene.plant, plant_context, scene.ball, throw.p_WBall, throw.v_WBall)
+    simulator = new_simulator(diagram, scenario, context)
+    simulator.set_monitor(lambda c: EventStatus.Succeeded())  # as the catch has one
+    start = time.perf_counter()
+    simulator.Initialize()
+    simulator.AdvanceTo(times[-1])
+    wall = time.perf_counter() - start
+    ball = scene.plant.GetBodyByName("ball", scene.ball)
+    p_end = scene.plant.EvalBodyPoseInWorld(plant_context, ball).translation()
+    return wall, simulator.get_num_steps_taken(), np.asarray(p_end)
 
 
 def main():
@@ -69,6 +127,21 @@ def main():
             print(f"{name:9s} {contact:13s} {duration:6.2f} {best:12.2f} {duration / best:5.2f} "
                   f"{alone:13.2f} {duration / alone:5.2f} {best / alone:6.2f} "
                   f"{best / first[contact]:8.2f}  {verdict}")
+
+    # The same plant making the same motion: the catch's commands replayed, nothing else.
+    for name in args.scenarios:
+        scenario = load_scenario(name)
+        scenario.contact.model = args.contact[-1]
+        times, commands = recorded_commands(scenario, throw)
+        replays = [plant_replaying(scenario, throw, times, commands) for _ in range(args.repeat)]
+        wall, steps, p_end = min(replays, key=lambda r: r[0])
+        catches = [run_catch(scenario, throw).result for _ in range(args.repeat)]
+        best = min(r.wall_time_s for r in catches)
+        apart = 1e3 * np.linalg.norm(p_end - catches[0].ball_final_position_m)
+        print(f"{name} ({scenario.contact.model}): the plant replaying the catch's commands for "
+              f"{times[-1]:.2f} s: {wall:.2f} s, {steps} steps (the catch's: {len(times) - 1}), "
+              f"the ball ending {apart:.1f} mm from where the catch left it; the catch "
+              f"{best:.2f} s, {best / wall:.2f} times the replay")
 
     # What a wired applied-force input costs (the camera's air drag is one): the plant alone,
     # with and without a zero force on the ball, runs interleaved.

@@ -191,11 +191,13 @@ def run_catch(scenario: Scenario, throw: Throw, meshcat=None, html: str | None =
 
 
 def simulate_catch(built: CatchDiagram, scenario: Scenario, throw: Throw, meshcat=None,
-                   html: str | None = None, start: float | None = None) -> CatchRun:
+                   html: str | None = None, start: float | None = None,
+                   after_each_step=None) -> CatchRun:
     """Simulate throw on a built catch diagram of scenario (run_catch's recipe, without its
     checks and its diagram cache): a fresh context, the outcome monitor, the simulation (under
     the scenario's simulator_config for a continuous plant), the measurements. start: the
-    perf_counter the wall time counts from."""
+    perf_counter the wall time counts from; after_each_step: called with the root context
+    after each integrator step (benchmarks/catch_benchmark.py records the plant's commands)."""
     start = time.perf_counter() if start is None else start
     crossing = plane_crossing(throw.p_WBall, throw.v_WBall, floor_z=scenario.floor_z)
     context = built.new_context(scenario.random_seed)
@@ -211,10 +213,14 @@ def simulate_catch(built: CatchDiagram, scenario: Scenario, throw: Throw, meshca
     torques = StepTorques(built) if scenario.continuous else None
 
     def at_each_step(root_context):
-        torques(root_context)
+        if after_each_step is not None:
+            after_each_step(root_context)
+        if torques is not None:
+            torques(root_context)
         return monitor(root_context)
 
-    simulator.set_monitor(at_each_step if torques is not None else monitor)
+    simulator.set_monitor(at_each_step if torques is not None or after_each_step is not None
+                          else monitor)
     if meshcat is not None:
         frame_camera(meshcat, throw, scenario.bin_position)
     if meshcat is not None and html:
