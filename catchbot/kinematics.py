@@ -273,24 +273,22 @@ HUMAN_RANGES_DEG: dict[str, tuple[float, float]] = {
 def anatomical_angles(q: np.ndarray) -> dict[str, float]:
     """The clinical angles (deg) of the elbow, forearm and wrist at arm joints q, measured on the
     geometry of the DH frames: elbow flexion, the angle between the upper arm and the forearm
-    (0 straight); forearm supination, the palm normal's turn about the forearm from facing the
-    body's midline (thumb up; the thesis's palm-up home is 90; nan with the arm straight); wrist
-    extension, the turn of the
-    hand's long axis (x_P) back from the forearm's line (0 in line, negative: flexion)."""
+    about the elbow's axis (0 straight, negative past straight); forearm supination, the palm
+    normal's turn about the forearm from facing the body's midline (thumb up; the thesis's
+    palm-up home is 90); wrist extension, the turn of the hand's long axis (x_P) back from the
+    forearm's line (0 in line, negative: flexion). The elbow's axis (z of DH frame 5) gives
+    flexion its sign and the midline its way, so both hold with the elbow straight and past
+    it (as shoulder_angles' rotation does)."""
     frames = dh_frames(q)
     p = [f[:3, 3] for f in frames]
     upper, fore = p[5] - p[4], p[9] - p[8]
     fore_axis = fore / np.linalg.norm(fore)
+    elbow_axis = frames[5][:3, 2]  # upper x fore points along it where the elbow is bent
     x_P, z_P = frames[10][:3, 0], frames[10][:3, 2]
-    flexion = math.acos(float(np.clip(upper @ fore / np.linalg.norm(upper) / np.linalg.norm(fore),
-                                      -1.0, 1.0)))
-    flexion_axis = np.cross(upper, fore)
-    supination = math.nan  # undefined with the arm straight: no plane of flexion
-    if np.linalg.norm(flexion_axis) > 1e-9:
-        midline = -flexion_axis / np.linalg.norm(flexion_axis)  # the palm's way at thumb-up
-        normal = z_P - fore_axis * float(fore_axis @ z_P)
-        supination = math.atan2(float(np.cross(midline, normal) @ fore_axis),
-                                float(midline @ normal))
+    flexion = math.atan2(float(_cross3(upper, fore) @ elbow_axis), float(upper @ fore))
+    midline = -elbow_axis  # the palm's way at thumb-up
+    normal = z_P - fore_axis * float(fore_axis @ z_P)
+    supination = math.atan2(float(_cross3(midline, normal) @ fore_axis), float(midline @ normal))
     extension = math.atan2(float(fore_axis @ z_P), float(fore_axis @ x_P))
     return {"elbow_flexion": math.degrees(flexion), "forearm_supination": math.degrees(supination),
             "wrist_extension": math.degrees(extension)}

@@ -169,6 +169,43 @@ def test_the_human_joint_ranges_are_the_clinical_angles_they_claim():
     assert anatomical_angles(q)["wrist_extension"] > 150.0
 
 
+def test_the_elbow_and_forearm_angles_hold_across_a_straight_elbow():
+    """anatomical_angles measures on the elbow's axis: where the elbow is bent it must equal the
+    measure on the upper arm and forearm alone (the angle between them, the plane they span),
+    on random poses; past straight the flexion must turn negative and the supination keep its
+    value, where the plane the two span flips (the negative control: its supination turns by
+    180 deg)."""
+    rng = np.random.default_rng(5)
+    lower, upper = np.asarray(ARM_JOINT_LIMITS.lower), np.asarray(ARM_JOINT_LIMITS.upper)
+
+    def on_the_links(q):
+        frames = dh_frames(q)
+        p = [f[:3, 3] for f in frames]
+        u, f = p[5] - p[4], p[9] - p[8]
+        f_axis = f / np.linalg.norm(f)
+        flexion = math.acos(float(u @ f) / np.linalg.norm(u) / np.linalg.norm(f))
+        midline = -np.cross(u, f) / np.linalg.norm(np.cross(u, f))
+        z_P = frames[10][:3, 2]
+        normal = z_P - f_axis * float(f_axis @ z_P)
+        supination = math.atan2(float(np.cross(midline, normal) @ f_axis), float(midline @ normal))
+        return math.degrees(flexion), math.degrees(supination)
+
+    for _ in range(200):
+        q = rng.uniform(lower, upper)
+        q[3] = max(q[3], lower[3] + math.radians(1.0))
+        a = anatomical_angles(q)
+        flexion, supination = on_the_links(q)
+        assert a["elbow_flexion"] == pytest.approx(flexion, abs=1e-9)
+        assert a["forearm_supination"] == pytest.approx(supination, abs=1e-9)
+        bent = a["forearm_supination"]
+        q[3] = lower[3] - math.radians(3.0)  # 3 deg past straight
+        past = anatomical_angles(q)
+        assert past["elbow_flexion"] == pytest.approx(-3.0, abs=1e-9)
+        assert past["forearm_supination"] == pytest.approx(bent, abs=1e-9)
+        turn = (on_the_links(q)[1] - bent) % 360.0
+        assert turn == pytest.approx(180.0, abs=1e-6)
+
+
 def test_no_palm_position_is_beyond_max_reach():
     """MAX_REACH_M (the DH offsets' sum) bounds every palm position, and is not loose by much:
     20,000 configurations over the wide ranges reach within 10 % of it."""
