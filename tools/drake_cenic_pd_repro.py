@@ -1,0 +1,106 @@
+"""Two minimal reproductions of what catchbot works around in Drake 1.51.1's CENIC integrator,
+for the reports in docs/drake_reports.md. Needs only pydrake; prints figures, asserts nothing.
+
+1. The sign of a PD actuator's desired velocity. One revolute joint (a rod, no gravity) whose
+   PD-controlled actuator tracks a ramp, qd = w t, vd = w. A PD with its vd term settles on the
+   ramp (no lag); one whose Kd vd term has the wrong sign settles 2 Kd w / Kp behind it. The
+   discrete SAP plant and CENIC on a continuous plant are run side by side.
+2. The cost of a connected applied-force input. The same rod and a free ball under CENIC, with
+   and without a constant zero spatial force wired to the plant's applied spatial force input:
+   the number of steps is the same, the wall time is not.
+
+    python tools/drake_cenic_pd_repro.py
+"""
+
+import time
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.plant import (
+    AddMultibodyPlantSceneGraph,
+    ExternallyAppliedSpatialForce,
+    MultibodyPlant,
+)
+from pydrake.multibody.tree import PdControllerGains, RevoluteJoint, SpatialInertia
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantValueSource, TrajectorySource
+from pydrake.trajectories import PiecewisePolynomial
+
+KP, KD, W = 100.0, 10.0, 1.0  # N m / rad, N m s / rad, rad/s
+
+
+def rod_plant(builder, time_step: float) -> tuple[MultibodyPlant, object]:
+    plant, _ = AddMultibodyPlantSceneGraph(builder, time_step)
+    plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
+    rod = plant.AddRigidBody("rod", SpatialInertia.SolidBoxWithMass(1.0, 1.0, 0.05, 0.05))
+    joint = plant.AddJoint(RevoluteJoint("pin", plant.world_frame(), rod.body_frame(),
+                                         [0.0, 0.0, 1.0]))
+    actuator = plant.AddJointActuator("motor", joint)
+    actuator.set_controller_gains(PdControllerGains(p=KP, d=KD))
+    return plant, joint
+
+
+def ramp_lag(time_step: float) -> float:
+    """rad: how far the joint trails qd = W t after 3 s."""
+    builder = DiagramBuilder()
+    plant, joint = rod_plant(builder, time_step)
+    plant.Finalize()
+    t = np.array([0.0, 10.0])
+    ramp = PiecewisePolynomial.FirstOrderHold(t, np.vstack([W * t, [W, W]]))
+    source = builder.AddSystem(TrajectorySource(ramp))
+    builder.Connect(source.get_output_port(), plant.get_desired_state_input_port(
+        plant.GetModelInstanceByName("DefaultModelInstance")))
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    if time_step == 0.0:
+        ApplySimulatorConfig(SimulatorConfig(integration_scheme="cenic", accuracy=1e-5,
+                                             max_step_size=1e-3), simulator)
+    simulator.AdvanceTo(3.0)
+    context = plant.GetMyContextFromRoot(simulator.get_context())
+    return W * 3.0 - joint.get_angle(context)
+
+
+def ball_and_rod_wall(zero_force: bool) -> tuple[float, int]:
+    """(wall time (s), steps) of the rod held still and a ball falling 1 s under CENIC."""
+    builder = DiagramBuilder()
+    plant, joint = rod_plant(builder, 0.0)
+    plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -9.81])
+    ball = plant.AddRigidBody("ball", SpatialInertia.SolidSphereWithMass(0.12, 0.025))
+    plant.Finalize()
+    held = PiecewisePolynomial(np.zeros(2))
+    source = builder.AddSystem(TrajectorySource(held))
+    builder.Connect(source.get_output_port(), plant.get_desired_state_input_port(
+        plant.GetModelInstanceByName("DefaultModelInstance")))
+    if zero_force:
+        force = ExternallyAppliedSpatialForce()
+        force.body_index = ball.index()
+        force.F_Bq_W = SpatialForce(np.zeros(3), np.zeros(3))
+        zero = builder.AddSystem(ConstantValueSource(AbstractValue.Make([force])))
+        builder.Connect(zero.get_output_port(), plant.get_applied_spatial_force_input_port())
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    ApplySimulatorConfig(SimulatorConfig(integration_scheme="cenic", accuracy=1e-5,
+                                         max_step_size=1e-4), simulator)
+    start = time.perf_counter()
+    simulator.AdvanceTo(1.0)
+    return time.perf_counter() - start, simulator.get_num_steps_taken()
+
+
+def main() -> int:
+    print(f"1. A PD (Kp {KP}, Kd {KD}) tracking qd = {W} t rad, vd = {W} rad/s; after 3 s the "
+          f"joint trails by (a correct PD: 0; one with -Kd vd: 2 Kd w / Kp = "
+          f"{2 * KD * W / KP:.3f} rad):")
+    print(f"   discrete SAP, 1 ms: {ramp_lag(1e-3):.4f} rad")
+    print(f"   CENIC, accuracy 1e-5: {ramp_lag(0.0):.4f} rad")
+    print("2. The rod held, a ball falling 1 s, CENIC with 0.1 ms steps at most (best of 3):")
+    for wired in (False, True):
+        wall, steps = min(ball_and_rod_wall(wired) for _ in range(3))
+        label = "a zero force wired to the applied spatial force input" if wired else "nothing"
+        print(f"   {label}: {wall:.3f} s, {steps} steps")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
