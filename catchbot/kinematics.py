@@ -316,10 +316,22 @@ def shoulder_angles(q: np.ndarray) -> dict[str, float]:
     upper arm is (elbow axis) x (upper arm) wherever the elbow is bent (tests check it), and the
     axis keeps it with the elbow straight, where the forearm's direction gives none, and past
     straight, where it flips by 180 deg (a compliant joint limit lets a run go there)."""
-    frames = dh_frames(q)
-    upper = R_W_T @ (frames[5][:3, 3] - frames[4][:3, 3])
-    elbow_axis = R_W_T @ frames[5][:3, 2]
+    upper, elbow_axis = _shoulder_axes(q)
     return shoulder_angles_of(upper, _cross3(elbow_axis, upper))
+
+
+def _shoulder_axes(q) -> tuple[np.ndarray, np.ndarray]:
+    """The upper arm's direction (shoulder 3's axis, towards the elbow) and the elbow's axis,
+    unit vectors in W: the rotations of the constant factors up to the elbow, no positions
+    (the planner's fits evaluate the shoulder's angles tens of thousands of times a throw)."""
+    R = _FACTORS[0][:3, :3]
+    for k in range(3):
+        c, s = math.cos(q[k]), math.sin(q[k])
+        Rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        if k == 2:
+            upper = R[:, 2]
+        R = R @ Rz @ _FACTORS[k + 1][:3, :3]
+    return R_W_T @ upper, R_W_T @ R[:, 2]
 
 
 def _cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -330,29 +342,36 @@ def _cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
                      a[0] * b[1] - a[1] * b[0]])
 
 
-def shoulder_angles_of(upper: np.ndarray, fore: np.ndarray) -> dict[str, float]:
-    """shoulder_angles for the upper arm's and the forearm's directions in W (any lengths)."""
-    u = upper / np.linalg.norm(upper)
-    down, forward, side = np.array([0.0, 0.0, -1.0]), np.array([0.0, 1.0, 0.0]), np.eye(3)[0]
-    elevation = math.degrees(math.acos(float(np.clip(u @ down, -1.0, 1.0))))
-    plane = (math.degrees(math.atan2(float(u @ forward), float(u @ side)))
-             if elevation > 1e-6 else math.nan)
+def shoulder_angles_of(upper, fore) -> dict[str, float]:
+    """shoulder_angles for the upper arm's and the forearm's directions in W (any lengths).
+    Written out on the components, W's down (0, 0, -1), forward (0, 1, 0) and side (1, 0, 0)
+    folded in: numpy's per-call overhead on 3-vectors made it 50 us a call, and the planner's
+    fits call it tens of thousands of times a throw (tests check it against np.cross's
+    geometry)."""
+    ux, uy, uz = (float(v) for v in upper)
+    norm = math.sqrt(ux * ux + uy * uy + uz * uz)
+    ux, uy, uz = ux / norm, uy / norm, uz / norm
+    elevation = math.degrees(math.acos(min(max(-uz, -1.0), 1.0)))
+    plane = math.degrees(math.atan2(uy, ux)) if elevation > 1e-6 else math.nan
     # The great-circle rotation taking the hanging arm to u carries the forward forearm to the
-    # neutral one (Rodrigues' formula about down x u).
-    axis = _cross3(down, u)
-    s, c = np.linalg.norm(axis), float(down @ u)
+    # neutral one (Rodrigues' formula about down x u = (uy, -ux, 0)).
+    s, c = math.hypot(uy, ux), -uz
     if s > 1e-12:
-        k = axis / s
-        neutral = forward * c + _cross3(k, forward) * s + k * float(k @ forward) * (1 - c)
+        kx, ky = uy / s, -ux / s
+        nx, ny, nz = kx * ky * (1 - c), c + ky * ky * (1 - c), kx * s
     else:
-        neutral = forward if c > 0 else -forward
-    f = fore - u * float(u @ fore)
+        nx, ny, nz = 0.0, (1.0 if c > 0 else -1.0), 0.0
+    fx, fy, fz = (float(v) for v in fore)
+    along = ux * fx + uy * fy + uz * fz
+    fx, fy, fz = fx - ux * along, fy - uy * along, fz - uz * along
     rotation = math.nan
-    if np.linalg.norm(f) > 1e-9:
-        n = neutral - u * float(u @ neutral)
+    if math.sqrt(fx * fx + fy * fy + fz * fz) > 1e-9:
+        along = ux * nx + uy * ny + uz * nz
+        nx, ny, nz = nx - ux * along, ny - uy * along, nz - uz * along
         # About u, from neutral to the forearm; internal (towards -x at the hanging arm) is a
         # turn about +z there, i.e. about -u.
-        rotation = -math.degrees(math.atan2(float(_cross3(n, f) @ u), float(n @ f)))
+        sine = (ny * fz - nz * fy) * ux + (nz * fx - nx * fz) * uy + (nx * fy - ny * fx) * uz
+        rotation = -math.degrees(math.atan2(sine, nx * fx + ny * fy + nz * fz))
     return {"elevation": elevation, "plane": plane, "rotation": rotation}
 
 

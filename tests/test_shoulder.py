@@ -229,3 +229,25 @@ def test_the_rotation_on_the_elbow_axis_is_the_forearms_wherever_the_elbow_is_be
         flipped = shoulder_angles_of(p[5] - p[4], p[9] - p[8])["rotation"]
         turn = (flipped - shoulder_angles(q)["rotation"]) % 360.0
         assert turn == pytest.approx(180.0, abs=1e-6)
+
+
+def test_the_written_out_angles_are_the_geometry_of_rotations():
+    """shoulder_angles_of is written out on components for speed; an independent construction
+    with scipy's rotations (the great circle from hanging to the upper arm as a rotation vector,
+    the turn about the upper arm by np.cross) must give the same angles on random directions."""
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(3)
+    down = np.array([0.0, 0.0, -1.0])
+    for _ in range(2000):
+        upper, fore = rng.normal(size=3), rng.normal(size=3)
+        u = upper / np.linalg.norm(upper)
+        axis = np.cross(down, u)
+        turn = math.atan2(np.linalg.norm(axis), down @ u)
+        neutral = Rotation.from_rotvec(axis / np.linalg.norm(axis) * turn).apply(Y)
+        n, f = neutral - u * (u @ neutral), fore - u * (u @ fore)
+        rotation = -math.degrees(math.atan2(np.cross(n, f) @ u, n @ f))
+        a = shoulder_angles_of(upper, fore)
+        assert a["elevation"] == pytest.approx(math.degrees(turn), abs=1e-9)
+        assert a["plane"] == pytest.approx(math.degrees(math.atan2(u[1], u[0])), abs=1e-9)
+        assert a["rotation"] == pytest.approx(rotation, abs=1e-7)
