@@ -45,7 +45,7 @@ def main():
 
     throw = Throw.at_target(0.2, 0.14)
     duration = duration_for(scenario, plane_crossing(throw.p_WBall, throw.v_WBall).time)
-    alone = min(plant_alone(scenario, throw, duration) for _ in range(3))
+    alone = min(plant_alone(scenario, throw, duration)[0] for _ in range(3))
 
     print(f"grid: 30 throws, {caught} caught, scenario {args.scenario}, contact {args.contact}, "
           f"{args.workers} workers")
