@@ -323,7 +323,7 @@ def shoulder_angles(q: np.ndarray) -> dict[str, float]:
 def _shoulder_axes(q) -> tuple[np.ndarray, np.ndarray]:
     """The upper arm's direction (shoulder 3's axis, towards the elbow) and the elbow's axis,
     unit vectors in W: the rotations of the constant factors up to the elbow, no positions
-    (the planner's fits evaluate the shoulder's angles tens of thousands of times a throw)."""
+    (the planner's fits evaluate the shoulder's angles about 2,400 times a grid throw)."""
     R = _FACTORS[0][:3, :3]
     for k in range(3):
         c, s = math.cos(q[k]), math.sin(q[k])
@@ -345,9 +345,9 @@ def _cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def shoulder_angles_of(upper, fore) -> dict[str, float]:
     """shoulder_angles for the upper arm's and the forearm's directions in W (any lengths).
     Written out on the components, W's down (0, 0, -1), forward (0, 1, 0) and side (1, 0, 0)
-    folded in: numpy's per-call overhead on 3-vectors made it 50 us a call, and the planner's
-    fits call it tens of thousands of times a throw (tests check it against np.cross's
-    geometry)."""
+    folded in: numpy's per-call overhead on 3-vectors made it 49 us a call (6 us now, timed
+    once with timeit), and the planner's fits call it about 2,400 times a grid throw (tests
+    check it against scipy's rotations)."""
     ux, uy, uz = (float(v) for v in upper)
     norm = math.sqrt(ux * ux + uy * uy + uz * uz)
     ux, uy, uz = ux / norm, uy / norm, uz / norm

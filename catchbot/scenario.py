@@ -261,6 +261,10 @@ class Scenario:
             value = getattr(self.arm_gains, name)
             if len(value) != 6 or not all(v >= 0.0 for v in value):
                 raise ValueError(f"arm_gains.{name} must be 6 numbers >= 0, got {value}")
+        if self.continuous and not all(v > 0.0 for v in self.arm_gains.kp):
+            # The CENIC workaround (diagram.build_catch_diagram) brings Kd vd in as qd + Kd vd / Kp.
+            raise ValueError(f"arm_gains.kp must be 6 numbers > 0 on a continuous plant "
+                             f"(plant.time_step 0), got {self.arm_gains.kp}")
         _in_range("hand_gains.kp", self.hand_gains.kp, 0.0, 100.0, low_open=True)
         _in_range("hand_gains.kd", self.hand_gains.kd, 0.0, 10.0)
         grasp, plan = self.grasp, self.plan

@@ -176,3 +176,15 @@ def test_the_shipped_scenarios_are_all_valid():
     names = yaml.safe_load(scenario_module.SCENARIOS_FILE.read_text())
     for name in names:
         load_scenario(name)  # validates
+
+
+def test_a_zero_arm_gain_is_refused_on_the_continuous_plant_only():
+    """The continuous plant's PD gets Kd vd as qd + Kd vd / Kp (diagram.py's CENIC workaround),
+    so a joint without a position gain is refused there by name, in one line; the discrete
+    plant, which needs no workaround, takes it."""
+    gains = "{arm_gains: {kp: [0, 100, 100, 100, 10, 10]}}"
+    status, _, err = run(["catch", "--target", "0.2", "0.14", "--set", gains])
+    assert status == 2
+    assert "arm_gains.kp" in err and "> 0" in err and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1
+    load_scenario("Discrete", overrides=gains).validate()
