@@ -110,7 +110,7 @@ def main():
     print(f"throw at target {args.target}; best of {args.repeat} runs each")
     print(f"{'scenario':9s} {'contact':13s} {'sim s':>6s} {'catch wall s':>12s} {'RTF':>5s} "
           f"{'plant alone s':>13s} {'RTF':>5s} {'ratio':>6s} {'vs first':>8s}  verdict")
-    first = {}
+    first, catches = {}, {}
     for name in args.scenarios:
         for contact in args.contact:
             scenario = load_scenario(name)
@@ -121,6 +121,7 @@ def main():
                 catch_wall.append(result.wall_time_s)
                 verdict = result.verdict
                 duration = result.sim_time_s  # (a run ends when its outcome is decided)
+            catches[name, contact] = (min(catch_wall), result.ball_final_position_m)
             alone = min(plant_alone(scenario, throw, duration)[0] for _ in range(args.repeat))
             best = min(catch_wall)
             first.setdefault(contact, best)
@@ -135,9 +136,8 @@ def main():
         times, commands = recorded_commands(scenario, throw)
         replays = [plant_replaying(scenario, throw, times, commands) for _ in range(args.repeat)]
         wall, steps, p_end = min(replays, key=lambda r: r[0])
-        catches = [run_catch(scenario, throw).result for _ in range(args.repeat)]
-        best = min(r.wall_time_s for r in catches)
-        apart = 1e3 * np.linalg.norm(p_end - catches[0].ball_final_position_m)
+        best, p_catch = catches[name, scenario.contact.model]  # the table's runs above
+        apart = 1e3 * np.linalg.norm(p_end - p_catch)
         print(f"{name} ({scenario.contact.model}): the plant replaying the catch's commands for "
               f"{times[-1]:.2f} s: {wall:.2f} s, {steps} steps (the catch's: {len(times) - 1}), "
               f"the ball ending {apart:.1f} mm from where the catch left it; the catch "

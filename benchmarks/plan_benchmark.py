@@ -1,18 +1,22 @@
 """Benchmark the catch planner alone on the thesis's 30 grid throws: the defaults' joint-space
 plan (the search over the palm's rolls, their IK within the human ranges and their clearance
 from the ball's path) against the thesis's task-space plan (an IK solve per 1 ms control step),
-measured in the same run, in one process. Prints figures; asserts nothing.
+measured in the same run, in one process, and the cost of a call of the shoulder's clinical
+angles, which its fits evaluate thousands of times a throw. Prints figures; asserts nothing.
 
     python benchmarks/plan_benchmark.py
 """
 
 import statistics
 import time
+import timeit
+
+import numpy as np
 
 from catchbot.ballistics import plane_crossing
 from catchbot.batch import grid_throws
 from catchbot.clearance import ArmClearance
-from catchbot.kinematics import Q_HOME, WIDE_JOINT_LIMITS
+from catchbot.kinematics import Q_HOME, WIDE_JOINT_LIMITS, shoulder_angles, shoulder_angles_of
 from catchbot.planning import PlanConfig, plan_catch, thesis_plan
 from catchbot.scenario import load_scenario
 
@@ -41,6 +45,15 @@ def main():
               + (f"; facing the ball {statistics.mean(facing):.3f} s ({len(facing)})"
                  if facing else "")
               + (f", turned {statistics.mean(turned):.3f} s ({len(turned)})" if turned else ""))
+
+    # The shoulder's clinical angles, which the defaults' fits evaluate thousands of times a
+    # throw (kinematics.shoulder_angles: the joint frames to the elbow, then shoulder_angles_of).
+    q, n = np.asarray(Q_HOME), 20000
+    whole = min(timeit.repeat(lambda: shoulder_angles(q), number=n, repeat=3)) / n
+    upper, fore = np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
+    angles = min(timeit.repeat(lambda: shoulder_angles_of(upper, fore), number=n, repeat=3)) / n
+    print(f"kinematics.shoulder_angles: {1e6 * whole:.1f} us a call, of which "
+          f"shoulder_angles_of {1e6 * angles:.1f} us")
 
 
 if __name__ == "__main__":

@@ -212,15 +212,14 @@ def simulate_catch(built: CatchDiagram, scenario: Scenario, throw: Throw, meshca
     # plant's steps are its 1 ms log's samples, which measure() reads instead.
     torques = StepTorques(built) if scenario.continuous else None
 
+    per_step = [f for f in (after_each_step, torques) if f is not None]
+
     def at_each_step(root_context):
-        if after_each_step is not None:
-            after_each_step(root_context)
-        if torques is not None:
-            torques(root_context)
+        for f in per_step:
+            f(root_context)
         return monitor(root_context)
 
-    simulator.set_monitor(at_each_step if torques is not None or after_each_step is not None
-                          else monitor)
+    simulator.set_monitor(at_each_step if per_step else monitor)
     if meshcat is not None:
         frame_camera(meshcat, throw, scenario.bin_position)
     if meshcat is not None and html:

@@ -125,11 +125,12 @@ def _rz4(theta: float) -> np.ndarray:
     return X
 
 
-def _joint_frames(q) -> tuple[list[np.ndarray], np.ndarray]:
-    """The frames whose z axes are the six joint axes (before each joint's rotation), and X_TP."""
+def _joint_frames(q, count: int = NUM_JOINTS) -> tuple[list[np.ndarray], np.ndarray]:
+    """The frames whose z axes are the first `count` joint axes (before each joint's rotation),
+    and the frame after the last of them: X_TP for all six."""
     frames = []
     X = _FACTORS[0]
-    for k in range(NUM_JOINTS):
+    for k in range(count):
         frames.append(X)
         c, s = math.cos(q[k]), math.sin(q[k])
         Xr = X.copy()
@@ -322,16 +323,9 @@ def shoulder_angles(q: np.ndarray) -> dict[str, float]:
 
 def _shoulder_axes(q) -> tuple[np.ndarray, np.ndarray]:
     """The upper arm's direction (shoulder 3's axis, towards the elbow) and the elbow's axis,
-    unit vectors in W: the rotations of the constant factors up to the elbow, no positions
-    (the planner's fits evaluate the shoulder's angles about 2,400 times a grid throw)."""
-    R = _FACTORS[0][:3, :3]
-    for k in range(3):
-        c, s = math.cos(q[k]), math.sin(q[k])
-        Rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-        if k == 2:
-            upper = R[:, 2]
-        R = R @ Rz @ _FACTORS[k + 1][:3, :3]
-    return R_W_T @ upper, R_W_T @ R[:, 2]
+    unit vectors in W: the joint frames up to the elbow's."""
+    frames = _joint_frames(q, count=4)[0]
+    return R_W_T @ frames[2][:3, 2], R_W_T @ frames[3][:3, 2]
 
 
 def _cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -345,9 +339,9 @@ def _cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def shoulder_angles_of(upper, fore) -> dict[str, float]:
     """shoulder_angles for the upper arm's and the forearm's directions in W (any lengths).
     Written out on the components, W's down (0, 0, -1), forward (0, 1, 0) and side (1, 0, 0)
-    folded in: numpy's per-call overhead on 3-vectors made it 49 us a call (6 us now, timed
-    once with timeit), and the planner's fits call it about 2,400 times a grid throw (tests
-    check it against scipy's rotations)."""
+    folded in: numpy's per-call overhead on 3-vectors made it 49 us a call, against 6 us
+    written out (`python benchmarks/plan_benchmark.py` prints today's), and the planner's fits
+    call it about 2,400 times a grid throw (tests check it against scipy's rotations)."""
     ux, uy, uz = (float(v) for v in upper)
     norm = math.sqrt(ux * ux + uy * uy + uz * uz)
     ux, uy, uz = ux / norm, uy / norm, uz / norm

@@ -182,6 +182,13 @@ def test_only_the_three_shoulder_joints_move_the_shoulders_clinical_angles():
         np.testing.assert_allclose(_cross3(u, v), np.cross(u, v), rtol=0, atol=1e-15)
 
 
+def on_the_forearm(q) -> dict[str, float]:
+    """The shoulder's angles measured on the forearm's direction (the measure before the mend,
+    which flips past a straight elbow): the negative control of the elbow-axis measure."""
+    p = [R_W_T @ f[:3, 3] for f in dh_frames(q)]
+    return shoulder_angles_of(p[5] - p[4], p[9] - p[8])
+
+
 def test_the_shoulder_rotation_does_not_flip_across_a_straight_elbow():
     """The humerus's axial rotation is the upper arm's, whatever the elbow does: the pose of
     hard throw 360's plan (the elbow straight, at its limit) bent 1 deg either way must read
@@ -193,20 +200,15 @@ def test_the_shoulder_rotation_does_not_flip_across_a_straight_elbow():
     bent, past = q.copy(), q.copy()
     bent[3] += np.radians(1.0)
     past[3] -= np.radians(1.0)
-    assert shoulder_angles(bent)["rotation"] == pytest.approx(
-        shoulder_angles(past)["rotation"], abs=2.0)
-    assert shoulder_excess_deg(past) == pytest.approx(shoulder_excess_deg(bent), abs=2.0)
+    # The elbow's axis does not turn with the elbow: the same angle to rounding, straight too.
     straight = shoulder_angles(q)["rotation"]
     assert not math.isnan(straight)
-    assert straight == pytest.approx(shoulder_angles(bent)["rotation"], abs=1e-6)
-
-    def on_the_forearm(q):
-        p = [R_W_T @ f[:3, 3] for f in dh_frames(q)]
-        return shoulder_angles_of(p[5] - p[4], p[9] - p[8])["rotation"]
-
-    assert on_the_forearm(bent) == pytest.approx(shoulder_angles(bent)["rotation"], abs=1e-6)
-    assert abs(on_the_forearm(past) - on_the_forearm(bent)) > 170.0
-    assert math.isnan(on_the_forearm(q))
+    for pose in (bent, past):
+        assert shoulder_angles(pose)["rotation"] == pytest.approx(straight, abs=1e-9)
+    assert shoulder_excess_deg(past) == pytest.approx(shoulder_excess_deg(bent), abs=1e-9)
+    assert on_the_forearm(bent)["rotation"] == pytest.approx(straight, abs=1e-6)
+    assert abs(on_the_forearm(past)["rotation"] - on_the_forearm(bent)["rotation"]) > 170.0
+    assert math.isnan(on_the_forearm(q)["rotation"])
 
 
 def test_the_rotation_on_the_elbow_axis_is_the_forearms_wherever_the_elbow_is_bent():
@@ -219,15 +221,11 @@ def test_the_rotation_on_the_elbow_axis_is_the_forearms_wherever_the_elbow_is_be
     for _ in range(200):
         q = rng.uniform(lower, upper)
         q[3] = max(q[3], lower[3] + np.radians(1.0))
-        p = [R_W_T @ f[:3, 3] for f in dh_frames(q)]
-        on_forearm = shoulder_angles_of(p[5] - p[4], p[9] - p[8])
-        a = shoulder_angles(q)
+        a, on_forearm = shoulder_angles(q), on_the_forearm(q)
         for k in ("elevation", "rotation"):
             assert a[k] == pytest.approx(on_forearm[k], abs=1e-6)
         q[3] = lower[3] - np.radians(5.0)
-        p = [R_W_T @ f[:3, 3] for f in dh_frames(q)]
-        flipped = shoulder_angles_of(p[5] - p[4], p[9] - p[8])["rotation"]
-        turn = (flipped - shoulder_angles(q)["rotation"]) % 360.0
+        turn = (on_the_forearm(q)["rotation"] - shoulder_angles(q)["rotation"]) % 360.0
         assert turn == pytest.approx(180.0, abs=1e-6)
 
 
