@@ -1,22 +1,26 @@
 """Benchmark a camera's catch against a perfect-sensing catch of the same throw, in one run: wall
-time of each (best of --repeat, the runs interleaved so that a busy machine slows both alike),
-real-time factors and the ratio. Prints figures; asserts nothing (these machines are shared and
-noisy). The issue's goal: a noisy catch costs at most 1.5 times a perfect-sensing one.
+time of each simulation (its diagram built beforehand; best of --repeat, the runs interleaved so
+that a busy machine slows both alike), real-time factors and the ratio. Prints figures; asserts
+nothing (these machines are shared and noisy). The issue's goal: a noisy catch costs at most 1.5
+times a perfect-sensing one.
 
     python benchmarks/camera_benchmark.py [--target 0.2 0.14] [--repeat 3] [--seed 0]
         [--time-step H] [--set YAML]
 
 perfect: the Defaults scenario (the thesis's single exact measurement, one plan, no air);
-camera: the Camera scenario (air drag; 100 Hz, 30 ms, 5 mm; the filter, re-plans); the
-camera without noise, which isolates the cost of the filter and the sensing systems; the camera
-in a vacuum (no drag force on the plant, a vacuum filter); and the camera with a drag force of
-zero (Cd 0: the force input wired, nothing pushing), which isolates what the plant's force input
-costs the integrator (and the perfect catch with that zero force).
+camera: the Camera scenario (air drag, on the continuous plant as the ball joint's damping; 100
+Hz, 30 ms, 5 mm; the filter, re-plans); the camera without noise, which isolates the cost of the
+filter and the sensing systems; the camera in a vacuum (no drag on the plant, a vacuum filter);
+the camera with the drag as a force on the plant's applied-force input (the AirDrag system, as
+a discrete plant gets it), and with that force zero (Cd 0: the input wired, nothing pushing),
+which isolate what the force input costs CENIC (catchbot.drag.JointDampingDrag says why).
 """
 
 import argparse
+import dataclasses
 
-from catchbot.experiment import Throw, run_catch
+from catchbot.diagram import build_catch_diagram
+from catchbot.experiment import Throw, simulate_catch, throw_seed
 from catchbot.scenario import load_scenario
 
 
@@ -35,28 +39,35 @@ def main():
     throw = Throw.at_target(*args.target)
 
     scenarios = {"perfect": load_scenario(overrides=args.set),
-                 "perfect, zero drag": load_scenario(overrides=args.set),
                  "camera": load_scenario("Camera", overrides=args.set),
                  "camera, no noise": load_scenario("Camera", overrides=args.set),
                  "camera, vacuum": load_scenario("Camera", overrides=args.set),
-                 "camera, zero drag": load_scenario("Camera", overrides=args.set)}
+                 "camera, drag force": load_scenario("Camera", overrides=args.set),
+                 "camera, zero force": load_scenario("Camera", overrides=args.set)}
     for name, scenario in scenarios.items():
         if name.startswith("camera"):
             scenario.random_seed = args.seed
     scenarios["camera, no noise"].sensing.noise_m = 0.0
     scenarios["camera, vacuum"].drag.enabled = False
-    for name in ("perfect, zero drag", "camera, zero drag"):
-        scenarios[name].drag.enabled = True
-        scenarios[name].drag.drag_coefficient = 0.0
+    for name in ("camera, drag force", "camera, zero force"):
+        scenarios[name].drag.on_continuous_plant = "applied_force"
+    scenarios["camera, zero force"].drag.drag_coefficient = 0.0
     if args.time_step is not None:
         for scenario in scenarios.values():
             scenario.plant.time_step = args.time_step
             scenario.validate()
+    # Each row's diagram built once, outside the timing (run_catch's cache keeps two).
+    for name, scenario in scenarios.items():
+        scenario.validate()
+        if scenario.sensing.mode == "camera":  # the throw's own draws, as run_catch seeds them
+            scenarios[name] = dataclasses.replace(
+                scenario, random_seed=throw_seed(scenario.random_seed, throw))
+    built = {name: build_catch_diagram(scenario) for name, scenario in scenarios.items()}
     best, results = {}, {}
-    run_catch(scenarios["perfect"], throw)  # warm-up: imports, the clearance model, IK seeds
+    simulate_catch(built["perfect"], scenarios["perfect"], throw)  # warm-up: the IK's seeds
     for _ in range(args.repeat):
         for name, scenario in scenarios.items():
-            r = run_catch(scenario, throw).result
+            r = simulate_catch(built[name], scenario, throw).result
             best[name] = min(best.get(name, float("inf")), r.wall_time_s)
             results[name] = r
 

@@ -42,7 +42,7 @@ from pydrake.systems.primitives import (
 
 from catchbot.clearance import shared_arm_clearance
 from catchbot.contact import BALL_RADIUS, MATERIALS
-from catchbot.drag import AirDrag, force_at_origin
+from catchbot.drag import AirDrag, JointDampingDrag, force_at_origin
 from catchbot.estimation import FlightModel
 from catchbot.kinematics import ARM_JOINT_LIMITS, JOINT_NAMES, Q_HOME, R_W_T
 from catchbot.metrics import BinGeometry
@@ -142,6 +142,9 @@ class CatchDiagram:
     arm_q_index: np.ndarray  # where the six arm joints are in the arm's logged positions
     digit_q_index: np.ndarray  # ... and each digit's proximal joint
     camera: BallCamera | None = None  # a camera scenario's
+    # A continuous plant's drag (JointDampingDrag), which the simulation updates once a control
+    # period; None without air, or with the AirDrag system in the diagram.
+    drag_damping: JointDampingDrag | None = None
 
     def new_context(self, random_seed: int):
         """A fresh root context for one run (every state, log and parameter at its default),
@@ -166,6 +169,8 @@ class CatchDiagram:
         set_hand(self.plant, plant_context, self.arm, self.digits, closed=False)
         set_ball(self.plant, plant_context, self.ball, p_WBall,
                  np.asarray(v_WBall, dtype=float) - half_step_velocity(self.plant))
+        if self.drag_damping is not None:
+            self.drag_damping.update(context)
 
 
 #: Feed a continuous plant's PD vd = 0 and qd + (Kd / Kp) vd (build_catch_diagram says why); a
@@ -400,7 +405,12 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
         plant, plant.GetBodyByName("ball", ball), groups))
     builder.Connect(plant.get_contact_results_output_port(), monitor.get_input_port())
 
-    if scenario.drag.enabled:
+    drag_damping = None
+    if scenario.drag.enabled and scenario.continuous and (
+            scenario.drag.on_continuous_plant == "joint_damping"):
+        drag_damping = JointDampingDrag(plant, plant.GetBodyByName("ball", ball), scenario.drag,
+                                        BALL_RADIUS)
+    elif scenario.drag.enabled:
         # Held over each control period on the continuous plant (AirDrag says why).
         hold = scenario.control_period_s if scenario.continuous else None
         drag = builder.AddNamedSystem("air_drag", AirDrag(plant.GetBodyByName("ball", ball),
@@ -431,7 +441,7 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
                         grasp, monitor, loggers, names,
                         instance_position_index(plant, arm, JOINT_NAMES),
                         instance_position_index(plant, arm, [d.joint for d in digits]),
-                        camera if sensing.mode == "camera" else None)
+                        camera if sensing.mode == "camera" else None, drag_damping)
 
 
 def instance_position_index(plant, instance, joint_names) -> np.ndarray:

@@ -31,14 +31,26 @@ class DragConfig:
     enabled: bool = False
     air_density_kg_m3: float = AIR_DENSITY_KG_M3
     drag_coefficient: float = SPHERE_DRAG_COEFFICIENT
+    # How a continuous plant gets the drag: "joint_damping" (JointDampingDrag: the ball's
+    # floating joint damped by 1/2 rho Cd A |v|, the speed updated once a control period) or
+    # "applied_force" (the AirDrag system on the plant's applied-force input, as a discrete
+    # plant always gets it). JointDampingDrag says why the first is the default.
+    on_continuous_plant: str = "joint_damping"
 
     def validate(self) -> None:
+        if self.on_continuous_plant not in ("joint_damping", "applied_force"):
+            raise ValueError(f"drag on_continuous_plant must be 'joint_damping' or "
+                             f"'applied_force', got {self.on_continuous_plant!r}")
         if not (math.isfinite(self.air_density_kg_m3) and 0.0 <= self.air_density_kg_m3 <= 2.0):
             raise ValueError(f"drag air_density_kg_m3 must be in [0, 2] kg/m^3, got "
                              f"{self.air_density_kg_m3}")
         if not (math.isfinite(self.drag_coefficient) and 0.0 <= self.drag_coefficient <= 2.0):
             raise ValueError(f"drag drag_coefficient must be in [0, 2], got "
                              f"{self.drag_coefficient}")
+
+    def damping(self, radius: float) -> float:
+        """N s^2/m^2: the drag's force per squared speed, rho Cd A / 2."""
+        return 0.5 * self.air_density_kg_m3 * self.drag_coefficient * math.pi * radius ** 2
 
     def k(self, mass: float, radius: float) -> float:
         """1/m: the drag's acceleration per squared speed, rho Cd A / (2 m)."""
@@ -49,8 +61,7 @@ class DragConfig:
 def drag_force(v_W, config: DragConfig, radius: float) -> np.ndarray:
     """N, in W: the drag on a ball of `radius` (m) moving at v_W (m/s) through still air."""
     v = np.asarray(v_W, dtype=float)
-    rho_cd_a = config.air_density_kg_m3 * config.drag_coefficient * math.pi * radius ** 2
-    return -0.5 * rho_cd_a * float(np.linalg.norm(v)) * v
+    return -config.damping(radius) * float(np.linalg.norm(v)) * v
 
 
 def drag_flight(p0, v0, times, mass: float, radius: float, config: DragConfig,
@@ -133,6 +144,41 @@ class AirDrag(LeafSystem):
         return force_at_origin(self._body_index, f_W)
 
 
+class JointDampingDrag:
+    """The drag on a continuous plant's ball as the viscous damping of its floating joint:
+    translational damping c = 1/2 rho Cd A |v| (N s/m), so that the joint's force -c v is the
+    quadratic law at the speed |v| the damping was last set from. update(root_context) sets c
+    from the ball's velocity in that context; the caller calls it once a control period
+    (simulate_catch does, between its AdvanceTo calls: a Simulator monitor may not modify the
+    context) and after setting the ball's state.
+
+    Why not the AirDrag system: Drake 1.51.1's CENIC finite-differences the plant's
+    applied-force input over all the plant's velocities at every step once anything is
+    connected to it, even a constant zero (docs/drake_reports.md, report 2), which cost a
+    camera catch in air a third of its wall time (benchmarks/camera_benchmark.py). The plant's
+    own joint damping is in CENIC's convex problem instead (icf_builder.cc: D0 from
+    EvalJointDampingCache, solved implicitly as M + dt D). Held over a period like the force,
+    and implicit in v within it, the flight is within 0.1 mm of the force's
+    (tests/test_drag.py). The floating joint's velocities are [w_WB; v_WB], both in W, so the
+    isotropic damping on the last three is the drag in W."""
+
+    def __init__(self, plant, ball_body, config: DragConfig, radius: float):
+        joints = [plant.get_joint(i) for i in plant.GetJointIndices(ball_body.model_instance())
+                  if plant.get_joint(i).child_body().index() == ball_body.index()]
+        if [j.type_name() for j in joints] != ["quaternion_floating"]:
+            raise ValueError(f"JointDampingDrag needs the ball on one quaternion floating "
+                             f"joint, got {[j.type_name() for j in joints]}")
+        joint = joints[0]
+        self._plant, self._body, self._joint = plant, ball_body, joint
+        self._c = config.damping(radius)
+
+    def update(self, root_context) -> None:
+        context = self._plant.GetMyMutableContextFromRoot(root_context)
+        v = self._plant.EvalBodySpatialVelocityInWorld(context, self._body).translational()
+        c = self._c * float(np.linalg.norm(v))
+        self._joint.SetDampingVector(context, np.array([0.0, 0.0, 0.0, c, c, c]))
+
+
 def force_at_origin(body_index, f_W) -> ExternallyAppliedSpatialForce:
     """The force f_W (N, in W) on a body's origin, no torque, for the plant's applied spatial
     force input."""
@@ -143,5 +189,5 @@ def force_at_origin(body_index, f_W) -> ExternallyAppliedSpatialForce:
     return force
 
 
-__all__ = ["AirDrag", "DragConfig", "drag_flight", "drag_force", "drag_plane_crossing",
-           "force_at_origin"]
+__all__ = ["AirDrag", "DragConfig", "JointDampingDrag", "drag_flight", "drag_force",
+           "drag_plane_crossing", "force_at_origin"]

@@ -12,7 +12,7 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from catchbot.ballistics import thesis_throw
 from catchbot.contact import BALL_RADIUS
 from catchbot.diagram import model_path, set_ball
-from catchbot.drag import AirDrag, DragConfig, drag_flight, drag_force
+from catchbot.drag import AirDrag, DragConfig, JointDampingDrag, drag_flight, drag_force
 
 MASS = 0.12  # kg, the thesis's ball
 AIR = DragConfig(enabled=True)
@@ -96,35 +96,81 @@ def test_the_plant_with_air_drag_flies_the_reference_path(with_drag):
         assert errors[-1] > 0.01
 
 
-def test_on_the_continuous_plant_the_drag_is_held_over_each_control_period():
-    """Held (the catch's continuous plant: CENIC would linearize a force that follows the
-    state at every step), the force no longer depends on the state directly, and the ball
-    under CENIC flies within 0.1 mm of the same plant with the force following the state, over
-    the thesis's 0.75 s flight; the drag itself moves the ball by centimetres."""
+def _continuous_flight(with_drag, hold=None, damping=False):
+    """The ball's positions every 50 ms over the thesis's 0.75 s flight under CENIC (the
+    scenario's simulator config, 1 ms ticks), with AirDrag (held over `hold`, or following
+    the state) or, with damping, JointDampingDrag updated once a millisecond; and the diagram."""
     from pydrake.systems.analysis import ApplySimulatorConfig
 
     from catchbot.scenario import default_simulator_config
 
-    def flight(with_drag, hold):
-        diagram, plant, ball, body = _ball_in_a_plant(with_drag, 0.0, hold, tick_s=1e-3)
-        context = diagram.CreateDefaultContext()
-        plant_context = plant.GetMyMutableContextFromRoot(context)
-        set_ball(plant, plant_context, ball, *thesis_throw(0.2, 0.14))
-        simulator = Simulator(diagram, context)
-        ApplySimulatorConfig(default_simulator_config(), simulator)
-        out = []
-        for k in range(1, 16):
-            simulator.AdvanceTo(k * 0.05)
+    diagram, plant, ball, body = _ball_in_a_plant(with_drag and not damping, 0.0, hold,
+                                                  tick_s=1e-3)
+    context = diagram.CreateDefaultContext()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    set_ball(plant, plant_context, ball, *thesis_throw(0.2, 0.14))
+    drag = JointDampingDrag(plant, body, AIR, BALL_RADIUS) if damping else None
+    simulator = Simulator(diagram, context)
+    ApplySimulatorConfig(default_simulator_config(), simulator)
+    out = []
+    for k in range(1, 751):
+        if drag is not None:
+            drag.update(context)
+        simulator.AdvanceTo(k * 1e-3)
+        if k % 50 == 0:
             out.append(plant.EvalBodyPoseInWorld(plant_context, body).translation())
-        return np.array(out), diagram
+    return np.array(out), diagram
 
-    held, diagram = flight(True, 1e-3)
+
+def test_on_the_continuous_plant_the_drag_is_held_over_each_control_period():
+    """Held (CENIC would linearize a force that follows the state at every step), the force
+    no longer depends on the state directly, and the ball under CENIC flies within 0.1 mm of
+    the same plant with the force following the state, over the thesis's 0.75 s flight; the
+    drag itself moves the ball by centimetres."""
+    held, diagram = _continuous_flight(True, 1e-3)
     drag = next(s for s in diagram.GetSystems() if isinstance(s, AirDrag))
     assert not drag.HasDirectFeedthrough(0, 0)
-    following, _ = flight(True, None)
-    vacuum, _ = flight(False, None)
+    following, _ = _continuous_flight(True, None)
+    vacuum, _ = _continuous_flight(False)
     assert np.abs(held - following).max() < 1e-4
     assert np.linalg.norm(held[-1] - vacuum[-1]) > 0.01
+
+
+def test_the_drag_as_the_floating_joints_damping_flies_as_the_force_does():
+    """JointDampingDrag (the catch's continuous plant) against AirDrag following the state on
+    the same CENIC plant: within 0.1 mm over the thesis's 0.75 s flight. And what the drag
+    moves the ball (the flight less the same plant's vacuum flight, which takes out CENIC's
+    own first-order drift under gravity, 1.8 mm by 0.75 s) is the drag ODE's (its flight
+    less the parabola) within 0.1 mm, where it is centimetres."""
+    from catchbot.ballistics import ballistic_state
+
+    damped, _ = _continuous_flight(True, damping=True)
+    following, _ = _continuous_flight(True, None)
+    vacuum, _ = _continuous_flight(False)
+    times = np.arange(1, 16) * 0.05
+    p0, v0 = thesis_throw(0.2, 0.14)
+    reference, _ = drag_flight(p0, v0, times, MASS, BALL_RADIUS, AIR)
+    parabola = np.array([ballistic_state(p0, v0, t)[0] for t in times])
+    assert np.abs(damped - following).max() < 1e-4
+    by_drag, by_drag_reference = damped - vacuum, reference - parabola
+    assert np.linalg.norm(by_drag - by_drag_reference, axis=1).max() < 1e-4
+    assert np.linalg.norm(by_drag_reference[-1]) > 0.01
+
+
+def test_the_joint_damping_drag_is_the_quadratic_law_at_the_balls_speed():
+    """After update() the floating joint's damping is 1/2 rho Cd A |v| on the translational
+    velocities and zero on the angular ones, so -c v is drag_force(v)."""
+    diagram, plant, ball, body = _ball_in_a_plant(False, 0.0)
+    context = diagram.CreateDefaultContext()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    v = np.array([0.5, -4.0, 3.0])
+    set_ball(plant, plant_context, ball, [0.0, 1.0, 0.0], v)
+    drag = JointDampingDrag(plant, body, AIR, BALL_RADIUS)
+    drag.update(context)
+    joint = plant.get_joint(plant.GetJointIndices(ball)[0])
+    damping = joint.GetDampingVector(plant_context)
+    np.testing.assert_array_equal(damping[:3], 0.0)
+    np.testing.assert_allclose(-damping[3:] * v, drag_force(v, AIR, BALL_RADIUS), rtol=1e-12)
 
 
 def test_the_catch_diagram_applies_drag_only_when_the_scenario_asks():
@@ -135,6 +181,16 @@ def test_the_catch_diagram_applies_drag_only_when_the_scenario_asks():
         return {s.get_name() for s in build_catch_diagram(scenario).diagram.GetSystems()}
 
     assert "air_drag" not in names(load_scenario())
-    assert "air_drag" in names(load_scenario(overrides="{drag: {enabled: true}}"))
+    assert build_catch_diagram(load_scenario()).drag_damping is None
+    # The continuous plant: the floating joint's damping, no force system (JointDampingDrag).
+    air = load_scenario(overrides="{drag: {enabled: true}}")
+    assert air.continuous and "air_drag" not in names(air)
+    assert build_catch_diagram(air).drag_damping is not None
+    assert "air_drag" in names(load_scenario(
+        overrides="{drag: {enabled: true, on_continuous_plant: applied_force}}"))
+    assert "air_drag" in names(load_scenario(
+        overrides="{drag: {enabled: true}, plant: {time_step: 0.001}}"))
     with pytest.raises(ValueError, match="drag_coefficient"):
         load_scenario(overrides="{drag: {enabled: true, drag_coefficient: 5}}")
+    with pytest.raises(ValueError, match="on_continuous_plant must be"):
+        load_scenario(overrides="{drag: {on_continuous_plant: wind}}")
