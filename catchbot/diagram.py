@@ -8,7 +8,9 @@ trajectory source (the catch plan), PD control (inside the plant) and the grasp,
     plant (implicit PD actuators) <-- desired state [arm q_d, v_d; hand q_d, v_d] <------+
 
 ``catch`` carries a PredictedCatch (catchbot.prediction) and ``plan`` the PlanRecord the arm
-follows, with its catch's phases (abstract ports); with air, AirDrag pushes on the ball.
+follows, with its catch's phases (abstract ports). With air the ball is dragged: by
+its floating joint's damping on a continuous plant (JointDampingDrag, updated by simulate_catch),
+by AirDrag on the plant's applied-force input on a discrete one.
 
 PD control: the arm's Table 5.2 gains (and the digits') are the plant's own PD actuators
 (``JointActuator.set_controller_gains``), which the continuous plant's CENIC and the discrete
@@ -338,7 +340,6 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
         P = to_plant
     order = builder.AddNamedSystem("actuator_order", MatrixGain(P))
     builder.Connect(mux.get_output_port(), order.get_input_port())
-    builder.Connect(order.get_output_port(), plant.get_desired_state_input_port(arm))
 
     sensing = scenario.sensing
     if sensing.mode == "camera":
@@ -383,10 +384,26 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
     # times of the scenario's phases (which the plan carries).
     builder.Connect(source.GetOutputPort("plan"), grasp.GetInputPort("plan"))
     builder.Connect(grasp.GetOutputPort("hand_desired_state"), mux.get_input_port(1))
+    desired_state = order.get_output_port()
     if scenario.arm_feedforward:
         feedforward = builder.AddNamedSystem("arm_feedforward", ArmFeedforward(Q_HOME, names))
         builder.Connect(source.GetOutputPort("plan"), feedforward.GetInputPort("plan"))
-        actuation_terms.append(feedforward.GetOutputPort("actuation"))
+        if scenario.continuous and CENIC_DESIRED_VELOCITY_WORKAROUND:
+            # Folded into the desired position as qd + tau_ff / Kp, the same torque before the
+            # plant's effort clamp, which acts on the sum either way; on the actuation input
+            # CENIC would finite-difference it every step (as above). The digits get none.
+            arm_entries = [names.index(j) for j in JOINT_NAMES]
+            to_position = np.zeros((2 * n, n))
+            to_position[arm_entries, arm_entries] = 1.0 / kp[arm_entries]
+            fold = builder.AddNamedSystem("feedforward_to_position", MatrixGain(to_position))
+            total = builder.AddNamedSystem("desired_state_sum", Adder(2, 2 * n))
+            builder.Connect(feedforward.GetOutputPort("actuation"), fold.get_input_port())
+            builder.Connect(desired_state, total.get_input_port(0))
+            builder.Connect(fold.get_output_port(), total.get_input_port(1))
+            desired_state = total.get_output_port()
+        else:
+            actuation_terms.append(feedforward.GetOutputPort("actuation"))
+    builder.Connect(desired_state, plant.get_desired_state_input_port(arm))
     if len(actuation_terms) == 1:
         builder.Connect(actuation_terms[0], plant.get_actuation_input_port(arm))
     elif actuation_terms:

@@ -1,5 +1,7 @@
 """Air drag on the ball: the quadratic drag law, the flight it gives (solved without a time step,
-the reference), and a LeafSystem that applies it to the plant's ball.
+the reference), and its two ways onto the plant's ball: a LeafSystem on the plant's applied-force
+input (AirDrag; a discrete plant's) and the ball joint's damping (JointDampingDrag; a continuous
+plant's by default).
 
     F = -1/2 rho Cd A |v| v,  A = pi r^2
 

@@ -74,14 +74,18 @@ def test_the_command_line_refuses_a_bad_cenic_setting_in_one_line(capsys):
     assert "max_step_size" in err and "Traceback" not in err
 
 
-def test_under_cenic_the_pd_gets_no_desired_velocity_and_its_torque_is_still_the_pds():
+@pytest.mark.parametrize("feedforward", [False, True])
+def test_under_cenic_the_pd_gets_no_desired_velocity_and_its_torque_is_still_the_pds(feedforward):
     """Drake 1.51.1's CENIC applies a PD actuator's desired velocity with the wrong sign, so the
     diagram feeds the plant's PD vd = 0 and qd + (Kd / Kp) vd: the torque the plant applies is
     then -Kp (q - qd) - Kd (v - vd) of the sources' own qd and vd, mid-reach, and the
-    actuation input stays unconnected (a connected one CENIC finite-differences every step)."""
+    actuation input stays unconnected (a connected one CENIC finite-differences every step).
+    With the arm's feedforward (the Catcher scenario's) it is folded in as qd + tau_ff / Kp, so
+    the torque is the PD's plus ArmFeedforward's output, the input still unconnected."""
     from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
     scenario = load_scenario(overrides=QUICK)
+    scenario.arm_feedforward = feedforward
     built = diagram_module.build_catch_diagram(scenario)
     context = built.new_context(scenario.random_seed)
     simulator = Simulator(built.diagram, context)
@@ -112,12 +116,17 @@ def test_under_cenic_the_pd_gets_no_desired_velocity_and_its_torque_is_still_the
         q, v = joint.GetOnePosition(plant_context), joint.GetOneVelocity(plant_context)
         name = joint.name()
         expected.append(-gains.p * (q - qd[name]) - gains.d * (v - vd[name]))
+    tau_ff = np.zeros(n)
+    if feedforward:
+        system = built.diagram.GetSubsystemByName("arm_feedforward")
+        tau_ff = system.GetOutputPort("actuation").Eval(system.GetMyContextFromRoot(context))
+        assert np.abs(tau_ff).max() > 1.0  # N m: gravity and the reach's
     applied = plant.get_net_actuation_output_port(arm).Eval(plant_context)
-    np.testing.assert_allclose(applied, expected, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(applied, np.asarray(expected) + tau_ff, rtol=1e-9, atol=1e-9)
     # The negative control: the plant's PD with vd = 0 and the sources' own qd is another torque.
     without = [e - a.get_controller_gains().d * vd[a.joint().name()]
                for e, a in zip(expected, actuators)]
-    assert np.abs(np.asarray(applied) - without).max() > 1.0  # N m
+    assert np.abs(np.asarray(applied) - tau_ff - without).max() > 1.0  # N m
 
 
 def test_cenic_resolves_the_bounce_that_the_discrete_step_damps():

@@ -869,9 +869,9 @@ def camera_catch() -> list:
         ## One catch in the diagram
 
         The same kind of throw in the Drake diagram: `BallCamera` -> `BallFilter` ->
-        `CatchTrajectorySource` (re-planning) -> the plant, with `AirDrag` on the ball. The run
-        reports how many re-plans the arm made, and how far the prediction was off 0.5, 0.3
-        and 0.1 s before the contact.
+        `CatchTrajectorySource` (re-planning) -> the plant, with air drag on the ball (its
+        floating joint's damping, `JointDampingDrag`). The run reports how many re-plans the
+        arm made, and how far the prediction was off 0.5, 0.3 and 0.1 s before the contact.
         """),
         _code("""
         from catchbot.experiment import Throw, run_catch

@@ -11,8 +11,10 @@ from catchbot.kinematics import JOINT_NAMES
 class ArmFeedforward(LeafSystem):
     """tau_ff = M(q_d) q_d'' + C(q_d, q_d') q_d' - tau_g(q_d): the torques the planned motion
     needs (catchbot.dynamics, gravity included), added by the plant to its PD actuators' own
-    torques (Drake adds a PD-controlled actuator's actuation input as a feedforward term), so
-    that the PD only corrects errors instead of producing the whole motion from them.
+    torques, so that the PD only corrects errors instead of producing the whole motion from
+    them. On a discrete plant it is the actuation input (Drake adds a PD-controlled actuator's
+    actuation input as a feedforward term); on a continuous one the diagram folds it into the
+    desired position as q_d + tau_ff / Kp, the same torque (build_catch_diagram says why).
 
     Input ``plan`` (abstract): the PlanRecord the arm follows (CatchTrajectorySource's), or
     None: then the gravity torque of q_start. Output ``actuation``: one value per actuator of
