@@ -56,8 +56,7 @@ class DragConfig:
 
     def k(self, mass: float, radius: float) -> float:
         """1/m: the drag's acceleration per squared speed, rho Cd A / (2 m)."""
-        return self.air_density_kg_m3 * self.drag_coefficient * math.pi * radius ** 2 / (
-            2.0 * mass)
+        return self.damping(radius) / mass
 
 
 def drag_force(v_W, config: DragConfig, radius: float) -> np.ndarray:
@@ -156,8 +155,9 @@ class JointDampingDrag:
 
     Why not the AirDrag system: Drake 1.51.1's CENIC finite-differences the plant's
     applied-force input over all the plant's velocities at every step once anything is
-    connected to it, even a constant zero (docs/drake_reports.md, report 2), which cost a
-    camera catch in air a third of its wall time (benchmarks/camera_benchmark.py). The plant's
+    connected to it, even a constant zero (docs/drake_reports.md, report 2). Measured by
+    `python benchmarks/camera_benchmark.py --repeat 5`: a camera's catch in air cost 1.42
+    times a perfect one with the force, 1.29 with this damping (1.16 in a vacuum). The plant's
     own joint damping is in CENIC's convex problem instead (icf_builder.cc: D0 from
     EvalJointDampingCache, solved implicitly as M + dt D). Held over a period like the force,
     and implicit in v within it, the flight is within 0.1 mm of the force's
