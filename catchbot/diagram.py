@@ -144,8 +144,9 @@ class CatchDiagram:
     arm_q_index: np.ndarray  # where the six arm joints are in the arm's logged positions
     digit_q_index: np.ndarray  # ... and each digit's proximal joint
     camera: BallCamera | None = None  # a camera scenario's
-    # A continuous plant's drag (JointDampingDrag), which the simulation updates once a control
-    # period; None without air, or with the AirDrag system in the diagram.
+    # A continuous plant's drag (JointDampingDrag): whoever advances the simulator calls
+    # drag_damping.update(context) once a control period (simulate_catch does; without it the
+    # damping stays at the throw's speed). None without air, or with AirDrag in the diagram.
     drag_damping: JointDampingDrag | None = None
 
     def new_context(self, random_seed: int):
