@@ -55,7 +55,6 @@ def main():
     if args.time_step is not None:
         for scenario in scenarios.values():
             scenario.plant.time_step = args.time_step
-            scenario.validate()
     # Each row's diagram built once, outside the timing (run_catch's cache keeps two).
     for name, scenario in scenarios.items():
         scenario.validate()

@@ -1,5 +1,6 @@
 """Air drag (catchbot.drag) against closed forms and its reference flight, and in a plant."""
 
+import functools
 import math
 
 import numpy as np
@@ -96,6 +97,7 @@ def test_the_plant_with_air_drag_flies_the_reference_path(with_drag):
         assert errors[-1] > 0.01
 
 
+@functools.cache  # the same flights serve two tests
 def _continuous_flight(with_drag, hold=None, damping=False):
     """The ball's positions every 50 ms over the thesis's 0.75 s flight under CENIC (the
     scenario's simulator config, 1 ms ticks), with AirDrag (held over `hold`, or following
@@ -177,19 +179,19 @@ def test_the_catch_diagram_applies_drag_only_when_the_scenario_asks():
     from catchbot.diagram import build_catch_diagram
     from catchbot.scenario import load_scenario
 
-    def names(scenario):
-        return {s.get_name() for s in build_catch_diagram(scenario).diagram.GetSystems()}
+    def names(built):
+        return {s.get_name() for s in built.diagram.GetSystems()}
 
-    assert "air_drag" not in names(load_scenario())
-    assert build_catch_diagram(load_scenario()).drag_damping is None
+    vacuum = build_catch_diagram(load_scenario())
+    assert "air_drag" not in names(vacuum) and vacuum.drag_damping is None
     # The continuous plant: the floating joint's damping, no force system (JointDampingDrag).
     air = load_scenario(overrides="{drag: {enabled: true}}")
-    assert air.continuous and "air_drag" not in names(air)
-    assert build_catch_diagram(air).drag_damping is not None
-    assert "air_drag" in names(load_scenario(
-        overrides="{drag: {enabled: true, on_continuous_plant: applied_force}}"))
-    assert "air_drag" in names(load_scenario(
-        overrides="{drag: {enabled: true}, plant: {time_step: 0.001}}"))
+    built = build_catch_diagram(air)
+    assert air.continuous and "air_drag" not in names(built) and built.drag_damping is not None
+    assert "air_drag" in names(build_catch_diagram(load_scenario(
+        overrides="{drag: {enabled: true, on_continuous_plant: applied_force}}")))
+    assert "air_drag" in names(build_catch_diagram(load_scenario(
+        overrides="{drag: {enabled: true}, plant: {time_step: 0.001}}")))
     with pytest.raises(ValueError, match="drag_coefficient"):
         load_scenario(overrides="{drag: {enabled: true, drag_coefficient: 5}}")
     with pytest.raises(ValueError, match="on_continuous_plant must be"):
