@@ -175,10 +175,11 @@ def throw_seed(random_seed: int, throw: Throw) -> int:
     return int(np.random.SeedSequence([int(random_seed), *words.tolist()]).generate_state(1)[0])
 
 
-def run_catch(scenario: Scenario, throw: Throw, meshcat=None, html: str | None = None
-              ) -> CatchRun:
+def run_catch(scenario: Scenario, throw: Throw, meshcat=None, html: str | None = None,
+              after_each_step=None) -> CatchRun:
     """Simulate one throw. Raises BallFlightError (a ValueError) for a throw that never
-    reaches the catch plane; every other outcome is a verdict."""
+    reaches the catch plane; every other outcome is a verdict. after_each_step: as
+    simulate_catch's."""
     scenario.validate()
     throw.validate(scenario)
     if scenario.sensing.mode == "camera":  # each throw its own draws, from the scenario's seed
@@ -187,7 +188,8 @@ def run_catch(scenario: Scenario, throw: Throw, meshcat=None, html: str | None =
     start = time.perf_counter()
     built = (cached_catch_diagram(scenario) if meshcat is None
              else build_catch_diagram(scenario, meshcat=meshcat))
-    return simulate_catch(built, scenario, throw, meshcat, html, start=start)
+    return simulate_catch(built, scenario, throw, meshcat, html, start=start,
+                          after_each_step=after_each_step)
 
 
 def simulate_catch(built: CatchDiagram, scenario: Scenario, throw: Throw, meshcat=None,

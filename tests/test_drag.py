@@ -14,6 +14,7 @@ from catchbot.ballistics import thesis_throw
 from catchbot.contact import BALL_RADIUS
 from catchbot.diagram import model_path, set_ball
 from catchbot.drag import AirDrag, DragConfig, JointDampingDrag, drag_flight, drag_force
+from catchbot.experiment import Throw
 
 MASS = 0.12  # kg, the thesis's ball
 AIR = DragConfig(enabled=True)
@@ -196,3 +197,32 @@ def test_the_catch_diagram_applies_drag_only_when_the_scenario_asks():
         load_scenario(overrides="{drag: {enabled: true, drag_coefficient: 5}}")
     with pytest.raises(ValueError, match="on_continuous_plant must be"):
         load_scenario(overrides="{drag: {on_continuous_plant: wind}}")
+
+
+def test_a_catch_in_air_sets_the_drag_from_the_balls_speed_to_its_end(camera_catch,
+                                                                      camera_drag_trace):
+    """Through a camera's catch in air (simulate_catch's loop), to its end in the bin, the
+    ball joint's damping over each control period is 1/2 rho Cd A |v| of the ball's speed at
+    the period's start (its steps end on the periods' ticks, so the trace has that speed).
+    Damping set only at the throw would keep the throw's speed: the flight's speed varies by
+    more than 5 %, and the ball's is under half of it at the end."""
+    from catchbot.scenario import load_scenario
+
+    scenario = load_scenario("Camera")
+    period, c = scenario.control_period_s, scenario.drag.damping(BALL_RADIUS)  # N s^2/m^2
+    t, damping, v = camera_drag_trace[:, 0], camera_drag_trace[:, 1:4], camera_drag_trace[:, 4:]
+    speed = np.linalg.norm(v, axis=1)
+    np.testing.assert_array_equal(damping[:, 0], damping[:, 1])
+    np.testing.assert_array_equal(damping[:, 0], damping[:, 2])
+    at_tick = {int(round(x / period)): i for i, x in enumerate(t)
+               if abs(x / period - round(x / period)) < 1e-6}
+    speed_at_tick = {0: np.linalg.norm(Throw.at_target(0.2, 0.14).v_WBall),
+                     **{k: speed[i] for k, i in at_tick.items()}}
+    started = np.ceil(t / period - 1e-6).astype(int) - 1  # the tick each step's period began
+    expected = np.array([speed_at_tick.get(k, np.nan) for k in started])
+    assert np.isfinite(expected).mean() > 0.99 and t[-1] > 1.5  # the whole catch, to the bin
+    known = np.isfinite(expected)
+    np.testing.assert_allclose(damping[known, 0], c * expected[known], rtol=1e-9)
+    flight = t < camera_catch.result.impact_time_s
+    assert np.ptp(speed[flight]) > 0.05 * speed[flight].max()
+    assert camera_catch.result.verdict == "caught" and speed[-1] < 0.5 * speed[0]
