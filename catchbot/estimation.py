@@ -81,9 +81,14 @@ def predict(est: BallEstimate, t: float, model: FlightModel, substep: float = 2e
 
     q = model.q
     Q = q * np.block([[dt ** 3 / 3 * I3, dt ** 2 / 2 * I3], [dt ** 2 / 2 * I3, dt * I3]])
+    # The Jacobian's blocks set in place, and the constants made once: a filter predicts at
+    # every measurement, and np.block at each substep was two thirds of a prediction's time.
+    A = np.zeros((6, 6))
+    A[:3, 3:] = I3
+    identity, half_dt2 = np.eye(6), dt ** 2 / 2
     for _ in range(n):
-        A = np.block([[np.zeros((3, 3)), I3], [np.zeros((3, 3)), model.velocity_jacobian(x[3:])]])
-        F = np.eye(6) + A * dt + A @ A * (dt ** 2 / 2)
+        A[3:, 3:] = model.velocity_jacobian(x[3:])
+        F = identity + A * dt + A @ A * half_dt2
         k1 = f(x)
         k2 = f(x + dt / 2 * k1)
         k3 = f(x + dt / 2 * k2)

@@ -155,10 +155,15 @@ def _unreachable_test(built: CatchDiagram, scenario: Scenario):
     camera, which may still predict a reachable catch, once the ball is past the catch plane."""
     source = built.trajectory_source
     exact = scenario.sensing.mode == "exact"
+    followed = False  # once the arm follows a plan it always will (a failed re-plan keeps it)
 
     def unreachable(root_context, p_WBall) -> bool:
+        nonlocal followed
+        if followed:
+            return False
         record = source.record(source.GetMyContextFromRoot(root_context))
         if record.following:
+            followed = True
             return False
         if exact:
             return record.plan is not None

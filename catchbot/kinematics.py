@@ -541,7 +541,7 @@ def _solve_thesis(X_desired, q0, config: IkConfig, limits: JointLimits) -> IkRes
 
 def _dls_iterate(X_desired, q, config: IkConfig, limits: JointLimits, max_iterations: int):
     """Damped-least-squares iterations from q. Returns (q, FK(q), iterations, stalled)."""
-    lam2 = config.damping**2
+    damping = config.damping**2 * np.eye(6)
     last_cost = math.inf
     stall = 0
     for it in range(max_iterations + 1):
@@ -563,7 +563,7 @@ def _dls_iterate(X_desired, q, config: IkConfig, limits: JointLimits, max_iterat
             # Joints pushed against a limit are held there; the free ones make up for them.
             Jf = J[:, free]
             dq = np.zeros(6)
-            dq[free] = Jf.T @ np.linalg.solve(Jf @ Jf.T + lam2 * np.eye(6), e)
+            dq[free] = Jf.T @ np.linalg.solve(Jf @ Jf.T + damping, e)
             step = float(np.max(np.abs(dq)))
             if step > config.max_step:
                 dq *= config.max_step / step
@@ -580,7 +580,8 @@ def _dls_iterate(X_desired, q, config: IkConfig, limits: JointLimits, max_iterat
     raise AssertionError("unreachable: the loop returns at it == max_iterations")
 
 
-def _solve_robust(X_desired, q0, config: IkConfig, limits: JointLimits) -> IkResult:
+def _solve_robust(X_desired, q0, config: IkConfig, limits: JointLimits,
+                  diagnose: bool = True) -> IkResult:
     q = np.array(q0, dtype=float)
     if config.respect_joint_limits:
         q = limits.clip(q)
@@ -593,7 +594,7 @@ def _solve_robust(X_desired, q0, config: IkConfig, limits: JointLimits) -> IkRes
         # Stuck: against the joint limits if the same target is reached without them, else
         # outside the workspace.
         result.status = IkStatus.UNREACHABLE
-        if config.respect_joint_limits:
+        if config.respect_joint_limits and diagnose:
             free = _solve_robust(X_desired, q, dataclasses.replace(
                 config, respect_joint_limits=False), limits)
             if free.success:
@@ -605,11 +606,17 @@ IK_METHODS = {"thesis": _solve_thesis, "robust": _solve_robust}
 
 
 def solve_ik(X_desired: np.ndarray, q_seed: np.ndarray, config: IkConfig = IkConfig(),
-             limits: JointLimits = ARM_JOINT_LIMITS) -> IkResult:
+             limits: JointLimits = ARM_JOINT_LIMITS, diagnose: bool = True) -> IkResult:
     """Joint positions q (rad) that put the palm frame at X_desired (4x4, in T), from q_seed.
 
-    Never raises for an unreachable target: the result's ``status`` says what happened."""
-    return IK_METHODS[config.method](np.asarray(X_desired, dtype=float), q_seed, config, limits)
+    Never raises for an unreachable target: the result's ``status`` says what happened.
+    diagnose=False: a failed "robust" solve that stalled is reported UNREACHABLE without the
+    second solve (without the joint limits) that tells JOINT_LIMITS from it; q and success
+    are the same (the planner's scans, which read only those: a third of their solves)."""
+    X_desired = np.asarray(X_desired, dtype=float)
+    if config.method == "robust":
+        return _solve_robust(X_desired, q_seed, config, limits, diagnose)
+    return IK_METHODS[config.method](X_desired, q_seed, config, limits)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -649,7 +649,7 @@ def _exact_configuration(X_TP: np.ndarray, seeds, ik: IkConfig, limits: JointLim
     """Joint angles that put the palm exactly at X_TP, from the first seed (then the
     ik_seeds) whose IK converges; None when none does."""
     for seed in list(seeds) + ik_seeds(limits):
-        result = solve_ik(X_TP, seed, ik, limits)
+        result = solve_ik(X_TP, seed, ik, limits, diagnose=False)
         if result.success:
             return result.q
     return None
@@ -736,7 +736,23 @@ def nearest_facing_configuration(p_TP, n_T, seeds, ik: IkConfig = IkConfig(),
 def _drop_configuration(x_drop: np.ndarray, q_seed: np.ndarray, ik: IkConfig,
                         limits: JointLimits) -> np.ndarray | None:
     """The joint angles of the drop pose (or the nearest reachable orientation at its
-    position); None when its position is out of reach."""
+    position); None when its position is out of reach. Kept for the same arguments: every
+    first plan of a batch starts from the same pose, so has the same drop (0.06-0.1 s of
+    IK each)."""
+    key = (np.asarray(x_drop, dtype=float).tobytes(), np.asarray(q_seed, dtype=float).tobytes(),
+           dataclasses.astuple(ik), limits)
+    if key not in _DROPS:
+        if len(_DROPS) >= 64:
+            _DROPS.clear()
+        _DROPS[key] = _solve_drop_configuration(x_drop, q_seed, ik, limits)
+    q = _DROPS[key]
+    return None if q is None else q.copy()
+
+
+_DROPS: dict = {}
+
+
+def _solve_drop_configuration(x_drop, q_seed, ik: IkConfig, limits: JointLimits):
     X_drop = task_to_pose(x_drop)
     seeds = [q_seed] + ik_seeds(limits, 4 * IK_SEEDS)  # once a plan: worth more seeds
     q = _exact_configuration(X_drop, seeds, ik, limits)
