@@ -90,12 +90,14 @@ def frame_camera(meshcat, throw: "Throw", bin_position) -> None:
 class OutcomeMonitor:
     """A Simulator monitor that ends a run once its outcome can no longer change.
 
-    Not before `earliest` (s: the release, or the thesis's 2.2 s when later). Then decided when
-    the ball has been trapped in the bin (inside its walls, with too little energy to climb over
-    the rim: the bin is fixed and contact only takes energy away) for `dwell` seconds, or lies on
-    the room's floor, or has been at rest (under `rest_speed`) for `dwell` seconds anywhere.
-    At any time, decided when `unreachable(root_context, p_WBall)` says the arm will never
-    follow a plan (the catch is unreachable, whatever the ball does next)."""
+    Not before `earliest` (s: the release, or the thesis's 2.2 s when later), decided when the
+    ball has been trapped in the bin (inside its walls, with too little energy to climb over
+    the rim: the bin is fixed and contact only takes energy away) for `dwell` seconds, or has
+    been at rest (under `rest_speed`) for `dwell` seconds anywhere. At any time, decided when
+    the ball lies on the room's floor (below the bin's floor and out of the arm's reach: it
+    was not held to the release, or it missed the bin, and no later motion can change that)
+    or when `unreachable(root_context, p_WBall)` says the arm will never follow a plan (the
+    catch is unreachable, whatever the ball does next)."""
 
     def __init__(self, plant, ball, bin_geometry, floor_z: float, earliest: float,
                  dwell: float = 0.1, rest_speed: float = 0.01, unreachable=None):
@@ -122,11 +124,15 @@ class OutcomeMonitor:
         if self._unreachable is not None and self._unreachable(root_context, p):
             self.decided_at = t
             return EventStatus.ReachedTermination(None, "the catch is unreachable")
+        if p[2] - BALL_RADIUS <= self._floor_z + 0.002:
+            # (Before the thesis's 2.2 s too: a missed or dropped ball reaches the floor at
+            # about 1 s, and ran on to 2.2 s, a third of a map's missed and dropped throws.)
+            self.decided_at = t
+            return EventStatus.ReachedTermination(None, "the ball is on the floor")
         if t < self._earliest:
             return EventStatus.DidNothing()
-        on_floor = p[2] - BALL_RADIUS <= self._floor_z + 0.002
-        if (on_floor or any(since is not None and t - since >= self._dwell
-                            for since in (self._trapped_since, self._rest_since))):
+        if any(since is not None and t - since >= self._dwell
+               for since in (self._trapped_since, self._rest_since)):
             self.decided_at = t
             return EventStatus.ReachedTermination(None, "the outcome is decided")
         return EventStatus.DidNothing()
