@@ -140,6 +140,12 @@ def _joint_frames(q, count: int = NUM_JOINTS) -> tuple[list[np.ndarray], np.ndar
     return frames, X
 
 
+def joint_frames(q: np.ndarray) -> tuple[list[np.ndarray], np.ndarray]:
+    """(the frames whose z axes are the six joint axes, X_TP): what forward_kinematics and
+    geometric_jacobian_of_frames are computed from, for a caller that needs both at one q."""
+    return _joint_frames(np.asarray(q, dtype=float))
+
+
 def forward_kinematics(q: np.ndarray) -> np.ndarray:
     """X_TP: the 4x4 pose of the palm frame P in the thesis frame T for joint positions q (rad).
 
@@ -177,6 +183,11 @@ def geometric_jacobian(q: np.ndarray) -> np.ndarray:
 
     Rows 0-2 angular, rows 3-5 translational (Drake's spatial-velocity order)."""
     return _jacobian_from_frames(*_joint_frames(np.asarray(q, dtype=float)))
+
+
+def geometric_jacobian_of_frames(frames: list[np.ndarray], X_TP: np.ndarray) -> np.ndarray:
+    """geometric_jacobian(q) from joint_frames(q)."""
+    return _jacobian_from_frames(frames, X_TP)
 
 
 _FACTORS = _constant_factors()
@@ -321,10 +332,11 @@ def shoulder_angles(q: np.ndarray) -> dict[str, float]:
     return shoulder_angles_of(upper, _cross3(elbow_axis, upper))
 
 
-def _shoulder_axes(q) -> tuple[np.ndarray, np.ndarray]:
+def _shoulder_axes(q, frames=None) -> tuple[np.ndarray, np.ndarray]:
     """The upper arm's direction (shoulder 3's axis, towards the elbow) and the elbow's axis,
-    unit vectors in W: the joint frames up to the elbow's."""
-    frames = _joint_frames(q, count=4)[0]
+    unit vectors in W: the joint frames up to the elbow's (those of joint_frames(q), if
+    given: the same numbers)."""
+    frames = _joint_frames(q, count=4)[0] if frames is None else frames
     return R_W_T @ frames[2][:3, 2], R_W_T @ frames[3][:3, 2]
 
 
@@ -369,10 +381,13 @@ def shoulder_angles_of(upper, fore) -> dict[str, float]:
     return {"elevation": elevation, "plane": plane, "rotation": rotation}
 
 
-def shoulder_excess_deg(q: np.ndarray) -> float:
+def shoulder_excess_deg(q: np.ndarray, frames=None) -> float:
     """How far (deg) the shoulder at q is outside SHOULDER_RANGES_DEG (0 within): see
-    shoulder_excess_of."""
-    return shoulder_excess_of(shoulder_angles(q))
+    shoulder_excess_of. frames: joint_frames(q)[0], if the caller has them."""
+    if frames is None:
+        return shoulder_excess_of(shoulder_angles(q))
+    upper, elbow_axis = _shoulder_axes(q, frames)
+    return shoulder_excess_of(shoulder_angles_of(upper, _cross3(elbow_axis, upper)))
 
 
 def shoulder_excess_of(a: dict[str, float]) -> float:

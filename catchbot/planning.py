@@ -24,6 +24,8 @@ from catchbot.kinematics import (
     forward_kinematics,
     forward_kinematics_batch,
     geometric_jacobian,
+    geometric_jacobian_of_frames,
+    joint_frames,
     pose_error,
     pose_to_task,
     shoulder_excess_deg,
@@ -170,6 +172,22 @@ def catch_pose(p_WCatch, v_WBall, side_T=(-1.0, 0.0, 0.0), roll: float = 0.0) ->
     return X
 
 
+def _last_frames():
+    """frames_at(q) -> joint_frames(q), kept for the last q: a least-squares fit evaluates its
+    Jacobian where it has just evaluated its residual, so both come from one forward
+    kinematics (the same numbers; the fits were most of an unreachable throw's time)."""
+    last: dict = {}
+
+    def frames_at(q):
+        key = np.asarray(q, dtype=float).tobytes()
+        if key not in last:
+            last.clear()
+            last[key] = joint_frames(q)
+        return last[key]
+
+    return frames_at
+
+
 def nearest_reachable_pose(X_TP: np.ndarray, seeds, ik: IkConfig = IkConfig(),
                            limits: JointLimits = ARM_JOINT_LIMITS,
                            position_weight: float = 1000.0) -> tuple[np.ndarray | None, float]:
@@ -186,19 +204,22 @@ def nearest_reachable_pose(X_TP: np.ndarray, seeds, ik: IkConfig = IkConfig(),
     best: tuple[np.ndarray | None, float] = (None, math.inf)
     p_d, R_d = X_TP[:3, 3], X_TP[:3, :3]
 
+    frames_at = _last_frames()
+
     def residual(q):
-        X = forward_kinematics(q)
+        X = frames_at(q)[1]
         return np.concatenate([position_weight * (X[:3, 3] - p_d),
                                (X[:3, :3] - R_d).ravel() / math.sqrt(2.0)])
 
     def jacobian(q):  # analytic: d p / dq = J_v, d R / dq_i = [w_i]x R
-        X, J = forward_kinematics(q), geometric_jacobian(q)
+        frames, X = frames_at(q)
+        J = geometric_jacobian_of_frames(frames, X)
         R = X[:3, :3]
         dR = np.stack([np.cross(J[:3, i], R, axis=0) for i in range(6)], axis=-1)
         return np.vstack([position_weight * J[3:], dR.reshape(9, 6) / math.sqrt(2.0)])
 
     for seed in seeds:
-        result = solve_ik(X_TP, seed, robust, limits)
+        result = solve_ik(X_TP, seed, robust, limits, diagnose=False)
         if result.success:
             return X_TP, 0.0
         q0 = limits.clip(np.asarray(seed, dtype=float))
@@ -666,10 +687,11 @@ def _nearest_configuration(X_TP: np.ndarray, seeds, ik: IkConfig, limits: JointL
     return (q, shortfall) if q is not None else (None, math.inf)
 
 
-def _shoulder_residual(q: np.ndarray) -> float:
+def _shoulder_residual(q: np.ndarray, frames=None) -> float:
     """SHOULDER_WEIGHT times how far (rad) the shoulder at q is past its human ranges less
-    SHOULDER_MARGIN_DEG (0 within that margin): a residual of the fits that keep it within."""
-    excess = shoulder_excess_deg(q) + SHOULDER_MARGIN_DEG
+    SHOULDER_MARGIN_DEG (0 within that margin): a residual of the fits that keep it within.
+    frames: joint_frames(q)[0], if the caller has them."""
+    excess = shoulder_excess_deg(q, frames) + SHOULDER_MARGIN_DEG
     return SHOULDER_WEIGHT * math.radians(max(excess, 0.0))
 
 
@@ -706,15 +728,18 @@ def nearest_facing_configuration(p_TP, n_T, seeds, ik: IkConfig = IkConfig(),
     # ball equally well, the one with the least travel (it costs ~1e-3 rad of facing).
     q_ref = np.asarray(seeds[0], dtype=float)
 
+    frames_at = _last_frames()
+
     def residual(q):
-        X = forward_kinematics(q)
+        frames, X = frames_at(q)
         parts = [position_weight * (X[:3, 3] - p_d), X[:3, 2] - n_d, TRAVEL_WEIGHT * (q - q_ref)]
         if shoulder_ranges:
-            parts.append([_shoulder_residual(q)])
+            parts.append([_shoulder_residual(q, frames)])
         return np.concatenate(parts)
 
     def jacobian(q):
-        X, J = forward_kinematics(q), geometric_jacobian(q)
+        frames, X = frames_at(q)
+        J = geometric_jacobian_of_frames(frames, X)
         rows = [position_weight * J[3:], np.cross(J[:3].T, X[:3, 2]).T, TRAVEL_WEIGHT * np.eye(6)]
         if shoulder_ranges:
             rows.append(_shoulder_gradient(q)[None, :])
