@@ -102,7 +102,10 @@ def test_a_missed_ball_ends_on_the_room_floor_and_the_bin_stands_on_it():
     run = run_catch(scenario, Throw.at_target(0.2, 0.14))
     r = run.result
     assert r.verdict == "missed"
-    assert r.outcome_decided_s is not None
+    # Decided once the ball is on the floor, before the thesis's 2.2 s: nothing after it can
+    # bring the ball to the bin.
+    assert r.outcome_decided_s == pytest.approx(r.sim_time_s)
+    assert r.outcome_decided_s < scenario.min_duration_s - 0.5
     # On the floor, not below it: the floor's collision box reaches far past the room drawn.
     assert r.ball_final_position_m[2] == pytest.approx(scenario.floor_z + 0.025, abs=3e-3)
     # The bin's stand reaches from the underside of the bin's floor down to the room's floor.
