@@ -226,3 +226,51 @@ def test_batched_forward_kinematics_is_the_single_one_row_by_row():
     np.testing.assert_allclose(forward_kinematics_batch(q),
                                np.array([forward_kinematics(qi) for qi in q]), atol=1e-14)
     assert forward_kinematics_batch(q[:0]).shape == (0, 4, 4)
+
+
+def test_an_ik_solve_without_the_diagnosis_finds_the_same_q_and_only_names_less():
+    """A pose the arm reaches only past a joint limit: the robust solve stalls against the
+    limit. diagnose=True (the default) solves again without the limits and names it
+    JOINT_LIMITS; diagnose=False (the planner's scans) skips that solve and says UNREACHABLE,
+    with the same q and the same failure. A pose beyond the reach is UNREACHABLE either way."""
+    from catchbot.kinematics import ARM_JOINT_LIMITS, IkConfig, IkStatus, solve_ik
+
+    limits = ARM_JOINT_LIMITS
+    for j in range(1, 6):
+        q_past = np.array(Q_HOME, dtype=float)
+        q_past[j] = limits.upper[j] + 0.4
+        X = forward_kinematics(q_past)
+        told = solve_ik(X, Q_HOME, IkConfig(), limits)
+        quick = solve_ik(X, Q_HOME, IkConfig(), limits, diagnose=False)
+        assert told.status is IkStatus.JOINT_LIMITS and quick.status is IkStatus.UNREACHABLE
+        np.testing.assert_array_equal(told.q, quick.q)
+        assert not told.success and not quick.success
+    far = forward_kinematics(np.array(Q_HOME, dtype=float))
+    far[:3, 3] = [2.0, 0.0, 0.0]
+    assert solve_ik(far, Q_HOME, IkConfig(), limits).status is IkStatus.UNREACHABLE
+    # Where the solve converges, it is the same solve.
+    X = forward_kinematics(np.array(Q_HOME) + 0.1)
+    np.testing.assert_array_equal(solve_ik(X, Q_HOME).q, solve_ik(X, Q_HOME, diagnose=False).q)
+
+
+def test_the_fits_shared_frames_give_the_same_numbers_as_each_function_alone():
+    """planning's fits take FK, the Jacobian and the shoulder's excess from one joint_frames(q):
+    the same numbers, to the bit, as forward_kinematics, geometric_jacobian and
+    shoulder_excess_deg computed alone."""
+    from catchbot.kinematics import (
+        geometric_jacobian,
+        geometric_jacobian_of_frames,
+        joint_frames,
+        shoulder_excess_deg,
+    )
+
+    rng = np.random.default_rng(3)
+    excesses = []
+    for q in rng.uniform(-3.0, 3.0, size=(20, 6)):
+        frames, X = joint_frames(q)
+        np.testing.assert_array_equal(X, forward_kinematics(q))
+        np.testing.assert_array_equal(geometric_jacobian_of_frames(frames, X),
+                                      geometric_jacobian(q))
+        excesses.append(shoulder_excess_deg(q))
+        assert shoulder_excess_deg(q, frames) == excesses[-1]
+    assert max(excesses) > 1.0  # some of the poses are past the ranges (the check has teeth)
