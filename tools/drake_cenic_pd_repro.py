@@ -1,4 +1,4 @@
-"""Two minimal reproductions of what catchbot works around in Drake 1.51.1's CENIC integrator,
+"""Three minimal reproductions of what catchbot works around in Drake 1.51.1's CENIC integrator,
 for the reports in docs/drake_reports.md. Needs only pydrake; prints figures, asserts nothing.
 
 1. The sign of a PD actuator's desired velocity. One revolute joint (a rod, no gravity) whose
@@ -8,6 +8,10 @@ for the reports in docs/drake_reports.md. Needs only pydrake; prints figures, as
 2. The cost of a connected applied-force input. The same rod and a free ball under CENIC, with
    and without a constant zero spatial force wired to the plant's applied spatial force input:
    the number of steps is the same, the wall time is not.
+3. The free flight's first-order drift. A free ball thrown under gravity alone for 0.75 s
+   (the thesis's flight) under CENIC at two step bounds and two accuracies, against the
+   parabola: CENIC propagates its two half steps, first-order, so the ball trails the
+   parabola by g (h/2) t / 2 whatever the accuracy (the error control accepts every step).
 
     python tools/drake_cenic_pd_repro.py
 """
@@ -88,6 +92,30 @@ def ball_and_rod_wall(zero_force: bool) -> tuple[float, int]:
     return time.perf_counter() - start, simulator.get_num_steps_taken()
 
 
+def free_flight_drift(max_step: float, accuracy: float) -> tuple[float, int]:
+    """(m, steps): the ball's height less the parabola's after 0.75 s of free flight."""
+    from pydrake.math import RigidTransform
+    from pydrake.multibody.math import SpatialVelocity
+
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlantSceneGraph(builder, 0.0)
+    ball = plant.AddRigidBody("ball", SpatialInertia.SolidSphereWithMass(0.12, 0.025))
+    plant.Finalize()
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    p0, v0, t = np.array([0.0, 3.0, 0.0]), np.array([0.0, -3.7, 3.7]), 0.75
+    plant.SetFreeBodyPose(plant_context, ball, RigidTransform(p0))
+    plant.SetFreeBodySpatialVelocity(plant_context, ball, SpatialVelocity(np.zeros(3), v0))
+    simulator = Simulator(diagram, context)
+    ApplySimulatorConfig(SimulatorConfig(integration_scheme="cenic", accuracy=accuracy,
+                                         max_step_size=max_step), simulator)
+    simulator.AdvanceTo(t)
+    z = plant.EvalBodyPoseInWorld(plant_context, ball).translation()[2]
+    g = -plant.gravity_field().gravity_vector()[2]
+    return z - (p0[2] + v0[2] * t - 0.5 * g * t * t), simulator.get_num_steps_taken()
+
+
 def main() -> int:
     print(f"1. A PD (Kp {KP}, Kd {KD}) tracking qd = {W} t rad, vd = {W} rad/s; after 3 s the "
           f"joint trails by (a correct PD: 0; one with -Kd vd: 2 Kd w / Kp = "
@@ -99,6 +127,14 @@ def main() -> int:
         wall, steps = min(ball_and_rod_wall(wired) for _ in range(3))
         label = "a zero force wired to the applied spatial force input" if wired else "nothing"
         print(f"   {label}: {wall:.3f} s, {steps} steps")
+    print("3. A free ball thrown at (0, -3.7, 3.7) m/s, after 0.75 s under CENIC, against the "
+          "parabola (first-order half steps: g (h/2) t / 2 below it):")
+    for max_step in (1e-3, 1e-4):
+        for accuracy in (1e-3, 1e-5):
+            drift, steps = free_flight_drift(max_step, accuracy)
+            print(f"   steps of {1e3 * max_step:g} ms at most, accuracy {accuracy:g}: "
+                  f"{1e3 * drift:+.3f} mm ({steps} steps; g (h/2) t / 2 = "
+                  f"{-1e3 * 9.81 * max_step / 2 * 0.75 / 2:.3f} mm)")
     return 0
 
 
