@@ -126,7 +126,8 @@ class OutcomeMonitor:
             return EventStatus.ReachedTermination(None, "the catch is unreachable")
         if p[2] - BALL_RADIUS <= self._floor_z + 0.002:
             # (Before the thesis's 2.2 s too: a missed or dropped ball reaches the floor at
-            # about 1 s, and ran on to 2.2 s, a third of a map's missed and dropped throws.)
+            # about 1 s; run on to 2.2 s, a map's missed and dropped throws took about twice
+            # the time.)
             self.decided_at = t
             return EventStatus.ReachedTermination(None, "the ball is on the floor")
         if t < self._earliest:

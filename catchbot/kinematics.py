@@ -314,7 +314,7 @@ SHOULDER_RANGES_DEG: dict[str, float] = {"flexion": 180.0, "abduction": 180.0,
                                          "external_rotation": 90.0}
 
 
-def shoulder_angles(q: np.ndarray) -> dict[str, float]:
+def shoulder_angles(q: np.ndarray, frames=None) -> dict[str, float]:
     """The shoulder's clinical angles (deg) at arm joints q, measured on the DH frames' geometry
     in W (up +z, forward +y, the arm's side +x): `elevation`, the upper arm's angle from hanging
     down; `plane`, the plane it is raised in (0 sideways: abduction; 90 forward: flexion; -90
@@ -327,8 +327,9 @@ def shoulder_angles(q: np.ndarray) -> dict[str, float]:
     5, perpendicular to the upper arm), not on the forearm: the forearm's direction about the
     upper arm is (elbow axis) x (upper arm) wherever the elbow is bent (tests check it), and the
     axis keeps it with the elbow straight, where the forearm's direction gives none, and past
-    straight, where it flips by 180 deg (a compliant joint limit lets a run go there)."""
-    upper, elbow_axis = _shoulder_axes(q)
+    straight, where it flips by 180 deg (a compliant joint limit lets a run go there).
+    frames: joint_frames(q)[0], if the caller has them (the same numbers)."""
+    upper, elbow_axis = _shoulder_axes(q, frames)
     return shoulder_angles_of(upper, _cross3(elbow_axis, upper))
 
 
@@ -384,10 +385,7 @@ def shoulder_angles_of(upper, fore) -> dict[str, float]:
 def shoulder_excess_deg(q: np.ndarray, frames=None) -> float:
     """How far (deg) the shoulder at q is outside SHOULDER_RANGES_DEG (0 within): see
     shoulder_excess_of. frames: joint_frames(q)[0], if the caller has them."""
-    if frames is None:
-        return shoulder_excess_of(shoulder_angles(q))
-    upper, elbow_axis = _shoulder_axes(q, frames)
-    return shoulder_excess_of(shoulder_angles_of(upper, _cross3(elbow_axis, upper)))
+    return shoulder_excess_of(shoulder_angles(q, frames))
 
 
 def shoulder_excess_of(a: dict[str, float]) -> float:

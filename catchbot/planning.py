@@ -764,17 +764,15 @@ def _drop_configuration(x_drop: np.ndarray, q_seed: np.ndarray, ik: IkConfig,
     position); None when its position is out of reach. Kept for the same arguments: every
     first plan of a batch starts from the same pose, so has the same drop (0.06-0.1 s of
     IK each)."""
-    key = (np.asarray(x_drop, dtype=float).tobytes(), np.asarray(q_seed, dtype=float).tobytes(),
-           dataclasses.astuple(ik), limits)
-    if key not in _DROPS:
-        if len(_DROPS) >= 64:
-            _DROPS.clear()
-        _DROPS[key] = _solve_drop_configuration(x_drop, q_seed, ik, limits)
-    q = _DROPS[key]
+    q = _cached_drop_configuration(tuple(np.asarray(x_drop, dtype=float).tolist()),
+                                   tuple(np.asarray(q_seed, dtype=float).tolist()),
+                                   dataclasses.astuple(ik), limits)
     return None if q is None else q.copy()
 
 
-_DROPS: dict = {}
+@functools.lru_cache(maxsize=64)
+def _cached_drop_configuration(x_drop: tuple, q_seed: tuple, ik: tuple, limits: JointLimits):
+    return _solve_drop_configuration(np.array(x_drop), np.array(q_seed), IkConfig(*ik), limits)
 
 
 def _solve_drop_configuration(x_drop, q_seed, ik: IkConfig, limits: JointLimits):

@@ -218,8 +218,8 @@ def compare_maps(rows_a: list[dict], rows_b: list[dict]) -> dict:
             row["b_catch_after_plane_s"] = round(float(rb["catch_time_s"])
                                                  - float(rb["cross_t_s"]), 3)
         changed.append(row)
-    caught_a = [t for t in common if a[t].get("caught") == "True"]
-    caught_b = [t for t in common if b[t].get("caught") == "True"]
+    caught_a = [t for t in common if a[t].get("verdict") == "caught"]
+    caught_b = [t for t in common if b[t].get("verdict") == "caught"]
     both = sorted(set(caught_a) & set(caught_b), key=int)
     return {"throws": len(common), "caught_a": len(caught_a), "caught_b": len(caught_b),
             "verdicts_a": verdicts(a), "verdicts_b": verdicts(b),

@@ -4,6 +4,7 @@ how many each caught, the verdicts that changed, and medians of the impact where
 Given more than two folders (or --table), a markdown table of all of them side by side.
 
     python tools/compare_regions.py catchbot_out/region catchbot_out/region_path
+    python tools/compare_regions.py docs/region docs/region_path
     python tools/compare_regions.py catchbot_out/hard catchbot_out/hard_cupped
     python tools/compare_regions.py --table catchbot_out/hard catchbot_out/hard_*
 """
@@ -20,7 +21,8 @@ from catchbot.region import compare_maps, compare_table
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("folders", type=Path, nargs="+", metavar="FOLDER",
-                        help="two or more maps' folders (region.csv) or grids' (results.csv)")
+                        help="two or more maps' folders (region.csv), grids' (results.csv) or "
+                             "docs/region*'s (verdicts.csv)")
     parser.add_argument("--table", action="store_true",
                         help="a markdown table of them all (the default for three or more)")
     args = parser.parse_args(argv)
@@ -29,15 +31,15 @@ def main(argv=None) -> int:
         return 2
     rows = []
     for folder in args.folders:
-        path = folder / "region.csv"
-        if not path.exists():
-            path = folder / "results.csv"
+        # A map's own table, a grid's, or the per-throw verdicts kept in docs/region*/.
+        names = ("region.csv", "results.csv", "verdicts.csv")
+        path = next((folder / n for n in names if (folder / n).exists()), folder / names[0])
         try:
             with path.open() as f:
                 rows.append(list(csv.DictReader(f)))
         except OSError as e:
-            print(f"compare_regions: cannot read {folder}/region.csv or results.csv "
-                  f"({e.strerror})", file=sys.stderr)
+            print(f"compare_regions: cannot read {folder}/region.csv, results.csv or "
+                  f"verdicts.csv ({e.strerror})", file=sys.stderr)
             return 2
     if args.table or len(rows) > 2:
         print(compare_table({folder.name: r for folder, r in zip(args.folders, rows)}))
