@@ -450,7 +450,8 @@ def cmd_region(args) -> int:
     k = (scenario.drag.k(BALL_MASS, BALL_RADIUS) if scenario.drag.enabled else 0.0)
     summary = write_region(region_rows(rows, throws, k), out, wall, figures=not args.no_figures)
     print(json.dumps({key: summary[key] for key in (
-        "throws", "simulated", "caught", "catch_rate", "area_m2_at_95", "verdicts",
+        "throws", "simulated", "caught", "catch_rate", "area_m2_at_95",
+        "area_m2_at_95_too_few_throws", "verdicts",
         "reached_catch_rate_by_speed_m_s", "wall_time_s")}, indent=1))
     print(f"\n{out}/ (region.csv, summary.json, results.csv"
           + ("" if args.no_figures else ", region_*.png") + ")")

@@ -106,12 +106,14 @@ def plot_catch(run, out_dir: Path) -> list[Path]:
 
 
 def _rate_grid(ax, x, y, caught, x_edges, y_edges, min_throws):
-    """Catch rate in the bins (x_edges x y_edges): cells with fewer than min_throws throws
-    left blank. Returns the image."""
+    """Catch rate in the bins (x_edges x y_edges); cells with fewer than min_throws throws
+    faded (their rate is not reported), cells without throws blank. Returns the image."""
     n, _, _ = np.histogram2d(x, y, [x_edges, y_edges])
     c, _, _ = np.histogram2d(x, y, [x_edges, y_edges], weights=caught.astype(float))
     with np.errstate(invalid="ignore", divide="ignore"):
         rate = np.where(n >= min_throws, c / n, np.nan)
+        sparse = np.where((n > 0) & (n < min_throws), c / n, np.nan)
+    ax.pcolormesh(x_edges, y_edges, sparse.T, cmap="RdYlGn", vmin=0.0, vmax=1.0, alpha=0.3)
     return ax.pcolormesh(x_edges, y_edges, rate.T, cmap="RdYlGn", vmin=0.0, vmax=1.0)
 
 
@@ -155,8 +157,9 @@ def plot_region(region, out_dir: Path) -> list[Path]:
                aspect="equal")
         ax.set_title(f"Catch rate on the plane y_W = 0.35 m ({len(rows)} throws; "
                      f"{region.area_m2():.2f} m$^2$ at >= 95 %)\n"
-                     f"{region.cell_m:g} m cells of {region.min_throws}+ throws; dashed: the "
-                     f"thesis's window; +: below the shoulder", fontsize=9)
+                     f"{region.cell_m:g} m cells of {region.min_throws}+ throws (faded: fewer, "
+                     f"{region.area_m2(too_few=True):.2f} m$^2$ of them at >= 95 %)\n"
+                     "dashed: the thesis's window; +: below the shoulder", fontsize=9)
 
     def top(ax):
         ax.plot(0.0, 0.0, "k^", ms=8, label="the shoulder")

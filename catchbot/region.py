@@ -8,7 +8,11 @@ to either side, from the hip (0.5 m below the shoulder) to above the head (0.5 m
 speed of 3-9 m/s; aimed (in a vacuum, on the low arc) at a point of the catch plane drawn from
 a window larger than the arm's reach on every side, so that the edge of the region shows.
 Throw i is drawn from numpy's generator seeded with (seed, i): the same seed gives the same
-throws, and a larger map begins with a smaller one's throws."""
+throws, and a larger map begins with a smaller one's throws. A draw whose speed cannot reach
+its aim is drawn again, whole, so the aims thin out where few launch points reach them: at the
+thesis's 5.2 m/s the aims 0.5-0.7 m above the shoulder are drawn about a fifth as often as
+those 0.5-0.7 m below it (over 3-9 m/s, about 0.7 as often; tests/test_region.py), and a
+1,000-throw map at that speed has many upper cells of under MIN_CELL_THROWS throws."""
 
 import dataclasses
 import math
@@ -136,7 +140,7 @@ class RegionMap:
         """(crossing points (n, 2) x, h; caught (n,) bool) of the rows that cross the plane."""
         rows = [r for r in self.rows if r.get("cross_x_m") not in (None, "")]
         xy = np.array([[float(r["cross_x_m"]), float(r["cross_h_m"])] for r in rows])
-        return xy.reshape(-1, 2), np.array([r.get("caught") == "True" for r in rows])
+        return xy.reshape(-1, 2), np.array([r.get("verdict") == "caught" for r in rows])
 
     def cells(self) -> dict[tuple[int, int], tuple[int, int]]:
         """(i, j) -> (throws, caught), cell (i, j) covering [i, i + 1) x [j, j + 1) cells."""
@@ -149,11 +153,15 @@ class RegionMap:
             n[1] += int(c)
         return {k: (n, c) for k, (n, c) in out.items()}
 
-    def area_m2(self, rate: float = AREA_RATE) -> float:
-        """m^2 of the cells with at least min_throws throws and a catch rate of at least rate."""
+    def area_m2(self, rate: float = AREA_RATE, too_few: bool = False) -> float:
+        """m^2 of the cells with at least min_throws throws and a catch rate of at least rate;
+        with too_few, of the cells with 1 to min_throws - 1 throws at that rate instead: how
+        much more a denser map could add (a map is sparse where its throws cannot reach: at one
+        speed, far from the launch and high)."""
         good = [k for k, (n, c) in self.cells().items()
-                if n >= self.min_throws and c >= rate * n]
-        return len(good) * self.cell_m ** 2
+                if (0 < n < self.min_throws if too_few else n >= self.min_throws)
+                and c >= rate * n]
+        return round(len(good) * self.cell_m ** 2, 9)
 
     def summary(self, wall_time_s: float | None = None) -> dict:
         simulated = [r for r in self.rows if r.get("verdict") not in (None, "", "invalid_throw")]
@@ -176,6 +184,7 @@ class RegionMap:
             "throws": len(self.rows), "simulated": len(simulated), "caught": caught,
             "catch_rate": caught / len(simulated) if simulated else math.nan,
             "area_m2_at_95": self.area_m2(),
+            "area_m2_at_95_too_few_throws": self.area_m2(too_few=True),
             "cell_m": self.cell_m, "min_cell_throws": self.min_throws,
             "cells_reported": sum(n >= self.min_throws for n, _ in cells.values()),
             "verdicts": dict(sorted(verdicts.items())),
@@ -189,9 +198,9 @@ class RegionMap:
 
 def compare_maps(rows_a: list[dict], rows_b: list[dict]) -> dict:
     """Two maps' verdicts on the throws both have (by test number): each map's verdict counts
-    there, the throws only one caught, the verdict changes ("a -> b": count), and for each
-    changed throw where b planned its catch (catch_point_m) and when, against the plane's
-    crossing (s; negative: before it)."""
+    and areas (RegionMap.area_m2, [a, b]) there, the throws only one caught, the verdict
+    changes ("a -> b": count), and for each changed throw where b planned its catch
+    (catch_point_m) and when, against the plane's crossing (s; negative: before it)."""
     a = {r["test"]: r for r in rows_a}
     b = {r["test"]: r for r in rows_b}
     common = sorted(set(a) & set(b), key=int)
@@ -221,8 +230,13 @@ def compare_maps(rows_a: list[dict], rows_b: list[dict]) -> dict:
     caught_a = [t for t in common if a[t].get("verdict") == "caught"]
     caught_b = [t for t in common if b[t].get("verdict") == "caught"]
     both = sorted(set(caught_a) & set(caught_b), key=int)
+    maps = [RegionMap([rows[t] for t in common]) for rows in (a, b)]
     return {"throws": len(common), "caught_a": len(caught_a), "caught_b": len(caught_b),
             "verdicts_a": verdicts(a), "verdicts_b": verdicts(b),
+            # None for rows without the crossing (a batch's results.csv, not a map's region.csv)
+            "area_m2_at_95": [m.area_m2() if len(m.points()[0]) else None for m in maps],
+            "area_m2_at_95_too_few_throws": [m.area_m2(too_few=True) if len(m.points()[0])
+                                             else None for m in maps],
             "only_a": sorted(set(caught_a) - set(caught_b), key=int),
             "only_b": sorted(set(caught_b) - set(caught_a), key=int),
             "changes": dict(sorted(changes.items())), "changed": changed,

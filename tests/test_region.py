@@ -47,6 +47,20 @@ def test_the_throws_are_drawn_from_the_stated_ranges_and_repeat_with_the_seed():
     assert [t.throw.p_WBall for t in other] != [t.throw.p_WBall for t in throws[:50]]
 
 
+def test_at_one_speed_the_redraw_thins_the_high_aims():
+    # A draw that cannot reach its aim is drawn again, whole, so the aims are uniform only
+    # where every launch point reaches them. At the thesis's 5.2 m/s (range v^2 / g = 2.76 m)
+    # the high aims are reached from the near launch points only: the maps' upper cells are
+    # sparse (RegionMap.area_m2(too_few=True)). Over all speeds the thinning is mild.
+    def band_ratio(speed):
+        d = ThrowDistribution(speed_m_s=speed)
+        h = np.array([d.draw(7, i)[2][1] for i in range(20_000)])
+        return np.mean(h >= 0.5) / np.mean(h < -0.5)
+
+    assert 0.1 < band_ratio((5.2, 5.2)) < 0.3
+    assert 0.6 < band_ratio((3.0, 9.0)) < 0.85
+
+
 def test_a_distribution_that_makes_no_sense_is_refused():
     with pytest.raises(ValueError, match="speed_m_s"):
         ThrowDistribution(speed_m_s=(9.0, 3.0)).validate()
@@ -80,9 +94,11 @@ def test_the_area_counts_the_cells_caught_at_95_percent_from_five_throws_on():
                   (0.05, 0.15): (4, 4), (0.15, 0.15): (5, 4)})
     region = RegionMap(rows)
     assert region.area_m2() == pytest.approx(2 * 0.01)  # the 5/5 and the 19/20 cells
+    assert region.area_m2(too_few=True) == pytest.approx(0.01)  # the 4/4 cell
     summary = region.summary(wall_time_s=1.0)
     assert summary["throws"] == 54 and summary["caught"] == 50
     assert summary["catch_rate"] == pytest.approx(50 / 54)
+    assert summary["area_m2_at_95_too_few_throws"] == pytest.approx(0.01)
     assert summary["cells_reported"] == 4 and summary["verdicts"] == {"caught": 50, "missed": 4}
 
 
@@ -173,6 +189,8 @@ def test_two_maps_are_compared_throw_by_throw():
     assert result.pop("medians_where_both_caught") == {
         "impact_speed_m_s": [5.6, 4.0], "rebound_mm": [None, None],
         "max_position_error_mm": [None, None], "peak_torque_impact_nm": [30.5, 40.0]}
+    assert result.pop("area_m2_at_95") == [None, None]  # no row has its crossing
+    assert result.pop("area_m2_at_95_too_few_throws") == [None, None]
     assert result == {"throws": 3, "caught_a": 2, "caught_b": 2,
                       "verdicts_a": {"caught": 2, "unreachable": 1},
                       "verdicts_b": {"caught": 2, "dropped": 1}, "only_a": ["3"],
@@ -181,6 +199,18 @@ def test_two_maps_are_compared_throw_by_throw():
     assert changed == [{"test": "2", "a": "unreachable", "b": "caught",
                         "b_catch_point_m": [0.1, 0.2, 0.0], "b_catch_after_plane_s": 0.05},
                        {"test": "3", "a": "caught", "b": "dropped"}]
+
+
+def test_a_comparison_gives_each_maps_areas_on_the_throws_both_have():
+    from catchbot.region import compare_maps
+
+    a = _rows({(0.05, 0.05): (5, 5), (0.15, 0.05): (3, 3)})
+    b = [dict(r) for r in a[:-1]]  # the last throw only in a: not compared
+    b[0].update(verdict="dropped", caught="False")  # the full cell at 4 / 5 in b
+    result = compare_maps(a, b)
+    assert result["area_m2_at_95"] == pytest.approx([0.01, 0.0])
+    # The 3-throw cell (2 / 2 on the common throws) is too sparse to count, in either map.
+    assert result["area_m2_at_95_too_few_throws"] == pytest.approx([0.01, 0.01])
 
 
 @pytest.mark.parametrize("argv, message", [
