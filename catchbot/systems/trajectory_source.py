@@ -119,6 +119,10 @@ class CatchTrajectorySource(LeafSystem):
             # The arm goes on to catch at the time it chose, wherever the new path is then (a
             # catch on the plane follows the plane's crossing, as the plane's rule does: held at
             # its first time, the point drifts off the plane by v_y times the time's change).
+            # Tried and rejected (2026-12-20): keeping the point's y instead of its time (net
+            # +1 on 42 throws), and re-planning to the plane's new crossing first when it plans
+            # (on 190 of the 5.2 m/s map's off-plane catches: 12 won, 17 lost, the plane's
+            # drops given back).
             if record.catch.t <= t + self._period:
                 return EventStatus.DidNothing()
             catch = catch.at(record.catch.t)
