@@ -952,14 +952,17 @@ def region_map() -> list:
         summary = json.loads((folder / "summary.json").read_text())
         print(f"map in {folder}")
         display(Markdown(markdown_table(
-            ["throws", "caught", "catch rate", "area at >= 95 % (m^2)", "verdicts"],
+            ["throws", "caught", "catch rate", "area at >= 95 % (m^2)",
+             "+ cells of < 5 throws at >= 95 % (m^2)", "verdicts"],
             [[summary["throws"], summary["caught"], f"{summary['catch_rate']:.2f}",
-              f"{summary['area_m2_at_95']:.2f}", summary["verdicts"]]])))
+              f"{summary['area_m2_at_95']:.2f}",
+              f"{region.area_m2(too_few=True):.2f}", summary["verdicts"]]])))
         """),
         _md("""
         ## The catch rate where the ball crosses the catch plane
 
-        0.1 m cells with 5 or more throws; the dashed box is the thesis's 0.4 x 0.35 m window.
+        0.1 m cells with 5 or more throws (faded: fewer, whose rate the area does not count); the
+        dashed box is the thesis's 0.4 x 0.35 m window.
         """),
         _code("""
         from catchbot.plots import plot_region
