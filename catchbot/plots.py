@@ -136,7 +136,9 @@ def plot_region(region, out_dir: Path) -> list[Path]:
     def column(name):
         return np.array([float(r[name]) for r in rows])
 
-    caught = np.array([r.get("caught") == "True" for r in rows])
+    from catchbot.region import is_caught
+
+    caught = np.array([is_caught(r) for r in rows])
     x, h = column("cross_x_m"), column("cross_h_m")
     written = []
 

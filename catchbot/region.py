@@ -128,6 +128,12 @@ def region_rows(rows: list[dict], throws, k: float) -> list[dict]:
     return out
 
 
+def is_caught(row: dict) -> bool:
+    """Whether a row (region.csv, results.csv or docs/region*'s verdicts.csv) is a catch: by its
+    verdict, which every one of those tables has."""
+    return row.get("verdict") == "caught"
+
+
 @dataclasses.dataclass
 class RegionMap:
     """The catch rate in CELL_M cells of the catch plane, from region.csv's rows."""
@@ -140,7 +146,7 @@ class RegionMap:
         """(crossing points (n, 2) x, h; caught (n,) bool) of the rows that cross the plane."""
         rows = [r for r in self.rows if r.get("cross_x_m") not in (None, "")]
         xy = np.array([[float(r["cross_x_m"]), float(r["cross_h_m"])] for r in rows])
-        return xy.reshape(-1, 2), np.array([r.get("verdict") == "caught" for r in rows])
+        return xy.reshape(-1, 2), np.array([is_caught(r) for r in rows])
 
     def cells(self) -> dict[tuple[int, int], tuple[int, int]]:
         """(i, j) -> (throws, caught), cell (i, j) covering [i, i + 1) x [j, j + 1) cells."""
@@ -165,7 +171,7 @@ class RegionMap:
 
     def summary(self, wall_time_s: float | None = None) -> dict:
         simulated = [r for r in self.rows if r.get("verdict") not in (None, "", "invalid_throw")]
-        caught = sum(r.get("caught") == "True" for r in simulated)
+        caught = sum(is_caught(r) for r in simulated)
         verdicts: dict[str, int] = {}
         for r in self.rows:
             verdict = r.get("verdict") or "error"
@@ -179,7 +185,7 @@ class RegionMap:
             low = math.floor(float(r["speed_m_s"]))
             n = by_speed.setdefault(f"{low}-{low + 1}", [0, 0])
             n[0] += 1
-            n[1] += r.get("caught") == "True"
+            n[1] += is_caught(r)
         return {
             "throws": len(self.rows), "simulated": len(simulated), "caught": caught,
             "catch_rate": caught / len(simulated) if simulated else math.nan,
@@ -227,16 +233,16 @@ def compare_maps(rows_a: list[dict], rows_b: list[dict]) -> dict:
             row["b_catch_after_plane_s"] = round(float(rb["catch_time_s"])
                                                  - float(rb["cross_t_s"]), 3)
         changed.append(row)
-    caught_a = [t for t in common if a[t].get("verdict") == "caught"]
-    caught_b = [t for t in common if b[t].get("verdict") == "caught"]
+    caught_a = [t for t in common if is_caught(a[t])]
+    caught_b = [t for t in common if is_caught(b[t])]
     both = sorted(set(caught_a) & set(caught_b), key=int)
+    # No area for rows without the crossing (a batch's results.csv, not a map's region.csv).
     maps = [RegionMap([rows[t] for t in common]) for rows in (a, b)]
+    maps = [m if len(m.points()[0]) else None for m in maps]
     return {"throws": len(common), "caught_a": len(caught_a), "caught_b": len(caught_b),
             "verdicts_a": verdicts(a), "verdicts_b": verdicts(b),
-            # None for rows without the crossing (a batch's results.csv, not a map's region.csv)
-            "area_m2_at_95": [m.area_m2() if len(m.points()[0]) else None for m in maps],
-            "area_m2_at_95_too_few_throws": [m.area_m2(too_few=True) if len(m.points()[0])
-                                             else None for m in maps],
+            "area_m2_at_95": [m and m.area_m2() for m in maps],
+            "area_m2_at_95_too_few_throws": [m and m.area_m2(too_few=True) for m in maps],
             "only_a": sorted(set(caught_a) - set(caught_b), key=int),
             "only_b": sorted(set(caught_b) - set(caught_a), key=int),
             "changes": dict(sorted(changes.items())), "changed": changed,
@@ -255,7 +261,7 @@ def compare_table(named_rows: dict) -> str:
     every one of them caught (so each column's medians are over the same throws)."""
     tables = {name: {r["test"]: r for r in rows} for name, rows in named_rows.items()}
     common = sorted(set.intersection(*(set(t) for t in tables.values())), key=int)
-    all_caught = [t for t in common if all(rows[t].get("caught") == "True"
+    all_caught = [t for t in common if all(is_caught(rows[t])
                                            for rows in tables.values())]
     verdicts = sorted({rows[t].get("verdict") or "error" for rows in tables.values()
                        for t in common})
