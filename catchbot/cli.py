@@ -229,16 +229,25 @@ def cmd_bounce(args) -> int:
 
 
 def cmd_convergence(args) -> int:
-    from catchbot.batch import BatchError, grid_throws
+    from catchbot.batch import BatchError, grid_throws, throws_from_file
     from catchbot.convergence import CENTRE_AND_CORNERS, run_study
     from catchbot.scenario import MIN_TIME_STEP_S
 
     scenario = _scenario(args)
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers must be >= 1, got {args.workers}")
-    throws = grid_throws(speed=args.speed, elevation_deg=args.elevation)
-    if args.throws == "centre-corners":
-        throws = [t for t in throws if t.test in CENTRE_AND_CORNERS]
+    if args.throws in ("centre-corners", "grid"):
+        throws = grid_throws(speed=args.speed, elevation_deg=args.elevation)
+        if args.throws == "centre-corners":
+            throws = [t for t in throws if t.test in CENTRE_AND_CORNERS]
+    elif Path(args.throws).suffix.lower() not in (".csv", ".yaml", ".yml"):
+        raise UsageError(f"--throws must be centre-corners, grid or a throws file (.csv or "
+                         f".yaml, as grid's --throws), got {args.throws!r}")
+    else:
+        try:
+            throws = throws_from_file(Path(args.throws), args.speed, args.elevation)
+        except ValueError as e:  # the file and the row named
+            raise UsageError(str(e)) from None
     models = [args.contact] if args.contact else ["point", "hydroelastic"]
     if scenario.continuous:
         from catchbot.scenario import ACCURACY_RANGE
@@ -593,8 +602,10 @@ def build_parser() -> argparse.ArgumentParser:
                                            "change?")
     _throw_options(p)
     _add_scenario_options(p)
-    p.add_argument("--throws", choices=["centre-corners", "grid"], default="centre-corners",
-                   help="the thesis grid's centre and four corners (default) or all 30")
+    p.add_argument("--throws", default="centre-corners", metavar="centre-corners|grid|FILE",
+                   help="the thesis grid's centre and four corners (default), all 30, or the "
+                        "throws of a CSV or YAML file, as grid's --throws (a map's throws: "
+                        "columns test, px, py, pz, vx, vy, vz)")
     _add_batch_options(p, "catchbot_out/convergence")
     p.set_defaults(func=cmd_convergence)
 

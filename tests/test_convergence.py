@@ -86,3 +86,20 @@ def test_the_defaults_verdicts_do_not_change_when_the_step_is_halved(tmp_path):
     for model in study.models:
         for test in study.tests():
             assert study.verdicts(model, test) == ["caught", "caught"], (model, test)
+
+
+def test_the_command_takes_its_throws_from_a_file_and_refuses_a_bad_name(tmp_path, capsys):
+    """A map's throws (test, px..vz) as grid's --throws reads them; a name that is neither a
+    study's nor a throws file is a usage error, not a traceback."""
+    throws = tmp_path / "throws.csv"
+    throws.write_text("test,px,py,pz,vx,vy,vz\n7,0.2,0.45,0.14,0.0,-3.0,0.0\n")
+    out = tmp_path / "study"
+    assert main(["convergence", "--scenario", "Discrete", "--contact", "point", "--set", QUICK,
+                 "--throws", str(throws), "--out", str(out), "--workers", "1"]) in (0, 1)
+    summary = json.loads((out / "convergence.json").read_text())
+    assert summary["tests"] == [7] and summary["models"] == ["point"]
+    capsys.readouterr()
+    assert main(["convergence", "--throws", "gird"]) == 2
+    assert "centre-corners, grid or a throws file" in capsys.readouterr().err
+    assert main(["convergence", "--throws", str(tmp_path / "missing.csv")]) == 2
+    assert "missing.csv" in capsys.readouterr().err
