@@ -277,7 +277,8 @@ def cmd_convergence(args) -> int:
     finest = "accuracy" if scenario.continuous else "step"
     print(f"\nconverged: {'yes' if study.converged() else 'no'} (verdicts equal at every "
           f"{finest}, position errors within {100 * study.tolerance:g} % of the finest "
-          f"{finest}'s); "
+          f"{finest}'s); caught or not at every {finest}: "
+          f"{'the same' if study.outcome_converged() else 'differs'}; "
           f"{args.out}/convergence.md, convergence.json")
     return EXIT_CAUGHT if study.converged() else EXIT_NOT_CAUGHT
 

@@ -66,6 +66,12 @@ class Study:
                         return False
         return True
 
+    def outcome_converged(self) -> bool:
+        """Whether, for every model, each throw is caught at every step or at none: what a map
+        counts, whatever the kind of a failure (a miss that becomes a drop keeps it)."""
+        return all(len({v == "caught" for v in self.verdicts(model, test)}) == 1
+                   for model in self.models for test in self.tests())
+
     def tests(self) -> list[int]:
         return sorted(next(iter(self.rows.values())))
 
@@ -130,6 +136,7 @@ class Study:
         return {("accuracies" if self.parameter == "accuracy" else "steps_s"): self.steps,
                 "models": self.models, "tests": self.tests(),
                 "tolerance": self.tolerance, "converged": self.converged(),
+                "outcome_converged": self.outcome_converged(),
                 "verdicts": {model: {str(t): self.verdicts(model, t) for t in self.tests()}
                              for model in self.models}}
 

@@ -37,6 +37,7 @@ def test_a_study_runs_every_step_and_model_and_compares_against_the_finest(tmp_p
     assert (tmp_path / "point_250us" / "results.csv").exists()
     summary = json.loads((tmp_path / "convergence.json").read_text())
     assert summary["converged"] == study.converged()
+    assert summary["outcome_converged"] == study.outcome_converged()
     assert "| 1 |" in (tmp_path / "convergence.md").read_text()
 
 
@@ -53,8 +54,12 @@ def test_the_study_judges_verdicts_and_errors():
     assert _study("caught", 6.2).converged()  # 3 % apart
     assert not _study("caught", 6.5).converged()  # 8 % apart
     study = _study("dropped", 6.0)
-    assert not study.converged()
+    assert not study.converged() and not study.outcome_converged()
     assert "**differ**" in study.table()
+    kind = _study("dropped", 6.0)  # a drop that becomes a miss: not converged, still not caught
+    kind.rows[("point", 1e-3)][15]["verdict"] = "missed"
+    assert not kind.converged() and kind.outcome_converged()
+    assert _study("caught", 6.2).outcome_converged()
     assert study.relative_change("point", 15, "max_position_error_mm", 1e-3) == 0.0
 
 

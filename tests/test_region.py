@@ -245,3 +245,45 @@ def test_several_batches_side_by_side_over_the_same_throws():
     # The medians are over the throws both caught: test 1 only.
     assert "| impact_speed_m_s (median, 1 caught by all) | 6 | 4 |" in lines
     assert "| rebound_mm (median, 1 caught by all) | - | - |" in lines
+
+
+def test_map_throws_writes_a_maps_sampled_throws_and_refuses_another_maps_seed(tmp_path):
+    """tools/map_throws.py: the throws drawn again from the map's seed and speeds, checked
+    against the map's launch points, a seeded sample of each verdict's (fewer: all of them)."""
+    import csv
+    import importlib.util
+    from pathlib import Path
+
+    from catchbot.batch import throws_from_file
+
+    spec = importlib.util.spec_from_file_location(
+        "map_throws", Path(__file__).parents[1] / "tools" / "map_throws.py")
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    throws = region_throws(12, seed=4, distribution=ThrowDistribution(speed_m_s=(5.0, 6.0)))
+    verdicts = ["caught", "dropped"] * 5 + ["missed", "unreachable"]
+    rows = region_rows([{"test": t.test, "verdict": v} for t, v in zip(throws, verdicts)],
+                       throws, 0.0)
+    folder = tmp_path / "map"
+    folder.mkdir()
+    with (folder / "verdicts.csv").open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    out = tmp_path / "sample.csv"
+    args = [str(folder), "--speed-range", "5", "6", "--map-seed", "4", "--per-verdict", "3",
+            "--out", str(out)]
+    assert tool.main(args) == 0
+    sampled = throws_from_file(out)
+    by_test = {t.test: t.throw for t in throws}
+    picked = {v: [t.test for t in sampled if verdicts[t.test - 1] == v]
+              for v in ("caught", "dropped", "missed")}
+    assert [len(picked[v]) for v in ("caught", "dropped", "missed")] == [3, 3, 1]
+    for t in sampled:  # the map's own throws, to the bit
+        assert t.throw.p_WBall == by_test[t.test].p_WBall
+        assert t.throw.v_WBall == by_test[t.test].v_WBall
+    again = tmp_path / "again.csv"
+    assert tool.main([*args[:-1], str(again)]) == 0
+    assert again.read_text() == out.read_text()  # the same draw, run after run
+    assert tool.main([*args[:5], "5", *args[6:]]) == 2  # another seed: not this map's throws
+    assert tool.main([str(folder), "--map-seed", "4", "--out", str(out)]) == 2  # other speeds
