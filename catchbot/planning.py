@@ -70,6 +70,10 @@ class PlanConfig:
     catch_point: str = "plane"
     path_step_s: float = 0.02  # s between the path's candidate points
     path_min_lead_s: float = 0.35  # s: the least time the arm is given to reach a point
+    # s: the least time left to the plane's own crossing for it to be the path's first
+    # candidate; sooner, only the path's points from path_min_lead_s on are tried (0: the
+    # plane's crossing first whenever it is ahead, as the plane's rule plans it).
+    plane_min_lead_s: float = 0.35
     path_candidates: int = 6  # how many of the path's points are planned for, at most
     # A cushioning catch (joint-space plans only): the palm meets the ball moving along the
     # ball's velocity at this fraction of its speed (0: at rest, the thesis's), then brakes to
@@ -102,7 +106,8 @@ class PlanConfig:
         if not 1 <= len(rolls) <= 12 or not all(math.isfinite(r) and abs(r) <= 180 for r in rolls):
             raise ValueError(f"plan catch_rolls_deg must be 1 to 12 angles in [-180, 180] deg, "
                              f"got {rolls}")
-        for name, low, high in (("path_step_s", 0.005, 0.2), ("path_min_lead_s", 0.05, 2.0)):
+        for name, low, high in (("path_step_s", 0.005, 0.2), ("path_min_lead_s", 0.05, 2.0),
+                                ("plane_min_lead_s", 0.0, 2.0)):
             value = getattr(self, name)
             if not (math.isfinite(value) and low <= value <= high):
                 raise ValueError(f"plan {name} must be in [{low:g}, {high:g}] s, got {value}")
@@ -518,11 +523,12 @@ def path_candidates(catch, t_now: float, config: PlanConfig, floor_z: float = FL
                     ) -> list:
     """The points of catch's predicted path (catchbot.prediction.PredictedCatch with a path)
     the planner may catch at, in the order it tries them: the catch itself (the plane's point)
-    if the arm has time to get there; then the path's points every config.path_step_s from
-    config.path_min_lead_s after t_now that are within MAX_REACH_M of the shoulder, in front of
-    it (y_W >= PATH_MIN_Y_M) and above the floor, nearest COMFORT_REACH_M first; at most
+    if it is at least config.plane_min_lead_s ahead; then the path's points every
+    config.path_step_s from config.path_min_lead_s after t_now that are within MAX_REACH_M of
+    the shoulder, in front of it (y_W >= PATH_MIN_Y_M) and above the floor, nearest
+    COMFORT_REACH_M first; at most
     config.path_candidates in all."""
-    out = [catch] if catch.t >= t_now + config.path_min_lead_s else []
+    out = [catch] if catch.t >= t_now + config.plane_min_lead_s else []
     times = np.arange(t_now + config.path_min_lead_s, t_now + PATH_HORIZON_S, config.path_step_s)
     p, _ = catch.path.states(times)
     r = np.linalg.norm(p, axis=1)
