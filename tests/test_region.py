@@ -262,8 +262,9 @@ def test_map_throws_writes_a_maps_sampled_throws_and_refuses_another_maps_seed(t
     spec.loader.exec_module(tool)
     throws = region_throws(12, seed=4, distribution=ThrowDistribution(speed_m_s=(5.0, 6.0)))
     verdicts = ["caught", "dropped"] * 5 + ["missed", "unreachable"]
-    rows = region_rows([{"test": t.test, "verdict": v} for t, v in zip(throws, verdicts)],
-                       throws, 0.0)
+    planes = [0.35, 0.2, 0.35, 0.1] * 3  # where each throw's catch ended (y_W, m)
+    rows = region_rows([{"test": t.test, "verdict": v, "catch_point_m_1": y}
+                        for t, v, y in zip(throws, verdicts, planes)], throws, 0.0)
     folder = tmp_path / "map"
     folder.mkdir()
     with (folder / "verdicts.csv").open("w", newline="") as f:
@@ -287,3 +288,7 @@ def test_map_throws_writes_a_maps_sampled_throws_and_refuses_another_maps_seed(t
     assert again.read_text() == out.read_text()  # the same draw, run after run
     assert tool.main([*args[:5], "5", *args[6:]]) == 2  # another seed: not this map's throws
     assert tool.main([str(folder), "--map-seed", "4", "--out", str(out)]) == 2  # other speeds
+    # Every caught or dropped throw of the first 8 whose catch ended off the plane.
+    assert tool.main([*args[:6], "--verdicts", "caught", "dropped", "--all", "--off-plane",
+                      "--first", "8", "--out", str(out)]) == 0
+    assert [t.test for t in throws_from_file(out)] == [2, 4, 6, 8]

@@ -7,6 +7,9 @@ wrong --seed or --speed-range is an error, not another map's throws.
 
     python tools/map_throws.py docs/region_path_thesis_speed --speed-range 5.2 5.2 \\
         --verdicts caught dropped missed --per-verdict 10 --out map_sample.csv
+
+--all takes every throw of those verdicts instead of a draw; --off-plane only those whose
+catch ended off the catch plane (a path map's); --first N only the map's first N throws.
 """
 
 import argparse
@@ -16,10 +19,12 @@ from pathlib import Path
 
 import numpy as np
 
+from catchbot.ballistics import CATCH_PLANE_Y
 from catchbot.region import ThrowDistribution, region_throws
 
 LAUNCH_TOLERANCE_M = 1e-5  # the tables keep the launch point to 6 significant digits
 SPEED_TOLERANCE_M_S = 1e-4  # and the speed to 4 decimals
+OFF_PLANE_M = 1e-3  # m: a catch point this far from the plane is off it
 
 
 def sample(rows: list[dict], verdicts, per_verdict: int, seed: int) -> list[int]:
@@ -43,6 +48,10 @@ def main(argv=None) -> int:
     parser.add_argument("--verdicts", nargs="+", default=["caught", "dropped", "missed"])
     parser.add_argument("--per-verdict", type=int, default=10)
     parser.add_argument("--seed", type=int, default=0, help="of the draw (default 0)")
+    parser.add_argument("--all", action="store_true", help="every throw of the verdicts")
+    parser.add_argument("--off-plane", action="store_true",
+                        help="only throws whose catch point is off the catch plane")
+    parser.add_argument("--first", type=int, help="only the map's first N throws")
     parser.add_argument("--out", type=Path, required=True)
     args = parser.parse_args(argv)
 
@@ -55,6 +64,14 @@ def main(argv=None) -> int:
         rows = list(csv.DictReader(f))
     if args.per_verdict < 1:
         print(f"map_throws: --per-verdict must be >= 1, got {args.per_verdict}", file=sys.stderr)
+        return 2
+    if args.first is not None:
+        rows = [r for r in rows if int(r["test"]) <= args.first]
+    if args.off_plane:
+        rows = [r for r in rows if r.get("catch_point_m_1") not in (None, "")
+                and abs(float(r["catch_point_m_1"]) - CATCH_PLANE_Y) > OFF_PLANE_M]
+    if not rows:
+        print("map_throws: no throw of the map is left to choose from", file=sys.stderr)
         return 2
     by_test = {int(r["test"]): r for r in rows}
     throws = region_throws(max(by_test), args.map_seed,
@@ -71,7 +88,8 @@ def main(argv=None) -> int:
                   f"as seed {args.map_seed} and speeds {args.speed_range} put it: not this "
                   "map's --seed or --speed-range", file=sys.stderr)
             return 2
-    chosen = sample(rows, args.verdicts, args.per_verdict, args.seed)
+    chosen = (sorted(int(r["test"]) for r in rows if r["verdict"] in args.verdicts) if args.all
+              else sample(rows, args.verdicts, args.per_verdict, args.seed))
     with args.out.open("w", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(["test", "px", "py", "pz", "vx", "vy", "vz"])
