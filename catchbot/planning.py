@@ -526,8 +526,7 @@ def path_candidates(catch, t_now: float, config: PlanConfig, floor_z: float = FL
     if it is at least config.plane_min_lead_s ahead; then the path's points every
     config.path_step_s from config.path_min_lead_s after t_now that are within MAX_REACH_M of
     the shoulder, in front of it (y_W >= PATH_MIN_Y_M) and above the floor, nearest
-    COMFORT_REACH_M first; at most
-    config.path_candidates in all."""
+    COMFORT_REACH_M first; at most config.path_candidates in all."""
     out = [catch] if catch.t >= t_now + config.plane_min_lead_s else []
     times = np.arange(t_now + config.path_min_lead_s, t_now + PATH_HORIZON_S, config.path_step_s)
     p, _ = catch.path.states(times)
