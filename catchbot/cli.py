@@ -240,14 +240,12 @@ def cmd_convergence(args) -> int:
         throws = grid_throws(speed=args.speed, elevation_deg=args.elevation)
         if args.throws == "centre-corners":
             throws = [t for t in throws if t.test in CENTRE_AND_CORNERS]
-    elif Path(args.throws).suffix.lower() not in (".csv", ".yaml", ".yml"):
-        raise UsageError(f"--throws must be centre-corners, grid or a throws file (.csv or "
-                         f".yaml, as grid's --throws), got {args.throws!r}")
     else:
         try:
             throws = throws_from_file(Path(args.throws), args.speed, args.elevation)
-        except ValueError as e:  # the file and the row named
-            raise UsageError(str(e)) from None
+        except ValueError as e:  # the file and the row named (a wrong suffix too)
+            raise UsageError(f"--throws must be centre-corners, grid or a throws file, as "
+                             f"grid's --throws: {e}") from None
     models = [args.contact] if args.contact else ["point", "hydroelastic"]
     if scenario.continuous:
         from catchbot.scenario import ACCURACY_RANGE
