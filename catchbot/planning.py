@@ -71,9 +71,11 @@ class PlanConfig:
     path_step_s: float = 0.02  # s between the path's candidate points
     path_min_lead_s: float = 0.35  # s: the least time the arm is given to reach a point
     # s: the least time left to the plane's own crossing for it to be the path's first
-    # candidate; sooner, only the path's points from path_min_lead_s on are tried (0: the
-    # plane's crossing first whenever it is ahead, as the plane's rule plans it).
-    plane_min_lead_s: float = 0.35
+    # candidate; sooner, only the path's points from path_min_lead_s on are tried. 0 (the
+    # plane's crossing first whenever it is ahead, as the plane's rule plans it) keeps every
+    # catch of the plane's rule on the maps' off-plane throws, where 0.35 (before 2026-12-21)
+    # lost 20 of the 5.2 m/s map's 2,000 (README, "At the thesis's speed alone").
+    plane_min_lead_s: float = 0.0
     path_candidates: int = 6  # how many of the path's points are planned for, at most
     # A cushioning catch (joint-space plans only): the palm meets the ball moving along the
     # ball's velocity at this fraction of its speed (0: at rest, the thesis's), then brakes to

@@ -50,7 +50,7 @@ def test_moving_a_catch_along_its_path_keeps_it_on_the_path():
 def test_the_candidates_are_the_plane_point_then_points_in_reach_nearest_a_comfortable_reach():
     p0, v0 = thesis_throw(0.2, 0.14)
     catch = _catch(p0, v0)
-    config = PlanConfig(catch_point="path", path_candidates=50)
+    config = PlanConfig(catch_point="path", path_candidates=50, plane_min_lead_s=0.35)
     candidates = path_candidates(catch, 0.0, config)
     assert candidates[0] is catch
     rest = candidates[1:]
@@ -59,17 +59,18 @@ def test_the_candidates_are_the_plane_point_then_points_in_reach_nearest_a_comfo
     assert np.all(r <= MAX_REACH_M) and all(c.p_W[1] >= PATH_MIN_Y_M for c in rest)
     assert np.all(np.diff(np.abs(r - COMFORT_REACH_M)) >= 0.0)  # nearest the comfort first
     assert all(c.t >= config.path_min_lead_s for c in rest)
-    # Too late for the plane's point: it is not a candidate.
+    # Less than plane_min_lead_s ahead, the plane's point is not a candidate.
     late = path_candidates(catch, catch.t - 0.1, config)
     assert catch not in late and all(c.t >= catch.t - 0.1 + config.path_min_lead_s
                                      for c in late)
-    # With plane_min_lead_s 0 the plane's point comes first while it is ahead at all, the
-    # path's points after it as before.
+    # With plane_min_lead_s 0 (the default) the plane's point comes first while it is ahead
+    # at all, the path's points after it as before.
     eager = path_candidates(catch, catch.t - 0.1, dataclasses.replace(config,
                                                                       plane_min_lead_s=0.0))
     assert eager[0] is catch and eager[1:] == late[:len(eager) - 1]
     assert catch not in path_candidates(catch, catch.t + 0.01,
                                         dataclasses.replace(config, plane_min_lead_s=0.0))
+    assert PlanConfig().plane_min_lead_s == 0.0
     assert len(path_candidates(catch, 0.0, PlanConfig(path_candidates=2))) == 2
 
 
