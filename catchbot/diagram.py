@@ -21,6 +21,7 @@ the same law: tau = -kp (q - q_d) - kd (v - v_d).
 """
 
 import dataclasses
+import math
 from pathlib import Path
 
 import numpy as np
@@ -144,10 +145,30 @@ class CatchDiagram:
     arm_q_index: np.ndarray  # where the six arm joints are in the arm's logged positions
     digit_q_index: np.ndarray  # ... and each digit's proximal joint
     camera: BallCamera | None = None  # a camera scenario's
-    # A continuous plant's drag (JointDampingDrag): whoever advances the simulator calls
-    # drag_damping.update(context) once a control period (simulate_catch does; without it the
-    # damping stays at the throw's speed). None without air, or with AirDrag in the diagram.
+    # A continuous plant's drag (JointDampingDrag), updated once every drag_period_s by
+    # advance_to (a plain simulator.AdvanceTo would keep the damping at the throw's speed).
+    # None without air, or with AirDrag in the diagram.
     drag_damping: JointDampingDrag | None = None
+    drag_period_s: float = 1e-3  # s: the scenario's control period
+
+    def advance_to(self, simulator, t_final: float):
+        """simulator.AdvanceTo(t_final) on this diagram's context, with the drag's damping set
+        from the ball's speed once every drag_period_s where the plant has it (a Simulator
+        monitor may not modify the context, so the loop does); stops at a termination
+        condition. The damping is left set from the speed at the end, so that a later call
+        goes on as one call would. Returns the last AdvanceTo's SimulatorStatus."""
+        if self.drag_damping is None:
+            return simulator.AdvanceTo(t_final)
+        context = simulator.get_mutable_context()
+        k = int(math.floor(context.get_time() / self.drag_period_s + 1e-9))
+        while True:
+            k += 1
+            status = simulator.AdvanceTo(min(k * self.drag_period_s, t_final))
+            if status.reason() == status.ReturnReason.kReachedTerminationCondition:
+                return status
+            self.drag_damping.update(context)
+            if context.get_time() >= t_final:
+                return status
 
     def new_context(self, random_seed: int):
         """A fresh root context for one run (every state, log and parameter at its default),
@@ -459,7 +480,8 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
                         grasp, monitor, loggers, names,
                         instance_position_index(plant, arm, JOINT_NAMES),
                         instance_position_index(plant, arm, [d.joint for d in digits]),
-                        camera if sensing.mode == "camera" else None, drag_damping)
+                        camera if sensing.mode == "camera" else None, drag_damping,
+                        scenario.control_period_s)
 
 
 def instance_position_index(plant, instance, joint_names) -> np.ndarray:

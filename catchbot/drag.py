@@ -150,8 +150,8 @@ class JointDampingDrag:
     translational damping c = 1/2 rho Cd A |v| (N s/m), so that the joint's force -c v is the
     quadratic law at the speed |v| the damping was last set from. update(root_context) sets c
     from the ball's velocity in that context; the caller calls it once a control period
-    (simulate_catch does, between its AdvanceTo calls: a Simulator monitor may not modify the
-    context) and after setting the ball's state.
+    (CatchDiagram.advance_to does, between its AdvanceTo calls: a Simulator monitor may not
+    modify the context) and after setting the ball's state.
 
     Why not the AirDrag system: Drake 1.51.1's CENIC finite-differences the plant's
     applied-force input over all the plant's velocities at every step once anything is

@@ -239,15 +239,7 @@ def simulate_catch(built: CatchDiagram, scenario: Scenario, throw: Throw, meshca
     if meshcat is not None and html:
         meshcat.StartRecording(set_visualizations_while_recording=False)
     simulator.Initialize()
-    if built.drag_damping is None:
-        simulator.AdvanceTo(duration)
-    else:  # the drag's damping from the ball's speed, once a control period
-        period = scenario.control_period_s
-        for k in range(1, int(math.ceil(duration / period - 1e-9)) + 1):
-            status = simulator.AdvanceTo(min(k * period, duration))
-            if status.reason() == status.ReturnReason.kReachedTerminationCondition:
-                break
-            built.drag_damping.update(context)
+    built.advance_to(simulator, duration)  # (and the drag's damping, once a control period)
     duration = context.get_time()  # earlier than the bound when the outcome was decided
     if meshcat is not None and html:
         meshcat.StopRecording()

@@ -226,3 +226,37 @@ def test_a_catch_in_air_sets_the_drag_from_the_balls_speed_to_its_end(camera_cat
     flight = t < camera_catch.result.impact_time_s
     assert np.ptp(speed[flight]) > 0.05 * speed[flight].max()
     assert camera_catch.result.verdict == "caught" and speed[-1] < 0.5 * speed[0]
+
+
+def test_advance_to_sets_the_drag_from_the_balls_speed_where_a_plain_advance_does_not():
+    """CatchDiagram.advance_to, from any start time, leaves the ball joint's damping at
+    1/2 rho Cd A |v| of the ball's speed at the last control tick; a plain AdvanceTo (the
+    negative control) leaves it at the throw's speed, which by 0.3 s is more than 5 % off."""
+    from catchbot.experiment import cached_catch_diagram, new_simulator
+    from catchbot.scenario import load_scenario
+
+    scenario = load_scenario("Camera")
+    built = cached_catch_diagram(scenario)
+    throw = Throw.at_target(0.2, 0.14)
+    c = scenario.drag.damping(BALL_RADIUS)
+
+    def damping_and_speed(advance):
+        context = built.new_context(scenario.random_seed)
+        simulator = new_simulator(built.diagram, scenario, context)
+        built.set_initial_state(context, throw.p_WBall, throw.v_WBall)
+        simulator.Initialize()
+        advance(simulator, 0.1)
+        advance(simulator, 0.3)  # resumed where the last call stopped
+        plant_context = built.plant.GetMyContextFromRoot(context)
+        joint = built.plant.get_joint(built.plant.GetJointIndices(built.ball)[0])
+        v = built.plant.EvalBodySpatialVelocityInWorld(
+            plant_context, built.plant.GetBodyByName("ball", built.ball)).translational()
+        assert context.get_time() == pytest.approx(0.3, abs=1e-12)
+        return joint.GetDampingVector(plant_context)[3:], float(np.linalg.norm(v))
+
+    damping, speed = damping_and_speed(built.advance_to)
+    np.testing.assert_allclose(damping, c * speed, rtol=1e-9)
+    plain, speed = damping_and_speed(lambda simulator, t: simulator.AdvanceTo(t))
+    speed0 = float(np.linalg.norm(throw.v_WBall))
+    np.testing.assert_allclose(plain, c * speed0, rtol=1e-9)
+    assert abs(speed - speed0) > 0.05 * speed0

@@ -592,7 +592,7 @@ def one_catch() -> list:
         duration = duration_for(scenario, crossing.time)
         start = time.perf_counter()
         simulator.Initialize()
-        simulator.AdvanceTo(duration)
+        built.advance_to(simulator, duration)  # AdvanceTo, and the drag's damping in air
         wall = time.perf_counter() - start
         print(f"simulated {duration:.2f} s in {wall:.2f} s of wall time")
 
