@@ -137,6 +137,9 @@ class MaterialOverride:
     dissipation: float | None = None  # s/m
     friction: float | None = None
     hydroelastic_modulus: float | None = None  # Pa (a compliant material only)
+    # m: the edge length Drake's hydroelastic meshes aim at (a curved shape's facets), in
+    # [RESOLUTION_HINT_RANGE_M]; point contact does not use it.
+    resolution_hint: float | None = None
 
     def is_empty(self) -> bool:
         return all(getattr(self, f) is None for f in self.__dataclass_fields__)
@@ -190,6 +193,12 @@ class ContactConfig:
                 if not (isinstance(value, (int, float)) and math.isfinite(value)):
                     raise ValueError(f"contact.{name}.{f} is {value!r}; it must be a finite "
                                      f"number")
+                if f == "resolution_hint":
+                    low, high = RESOLUTION_HINT_RANGE_M
+                    if not low <= value <= high:
+                        raise ValueError(f"contact.{name}.resolution_hint is {value!r} m; it "
+                                         f"must be in [{low:g}, {high:g}] m")
+                    continue
                 low_ok = value >= 0 if f in ("dissipation", "friction") else value > 0
                 if not low_ok or value > 1e12:
                     raise ValueError(f"contact.{name}.{f} is {value!r}; it must be "
@@ -211,6 +220,10 @@ class ContactConfig:
         self.validate()
         return CONTACT_MODELS[self.model]
 
+
+#: m: the resolution hints a scenario may set (finer than 1 mm, a ball's mesh has tens of
+#: thousands of tetrahedra).
+RESOLUTION_HINT_RANGE_M = (0.001, 0.05)
 
 #: The material of each part as the SDFs carry it (tools/make_models.py writes them so).
 MODEL_MATERIALS = {"ball": "rubber_ball", "hand": "padding", "arm": "rigid", "bin": "rigid",

@@ -72,3 +72,40 @@ def test_loads_from_yaml_and_rejects_typos():
     assert config.model == "point" and config.ball.point_stiffness == 8000.0
     with pytest.raises(RuntimeError, match="unknown"):
         yaml_load_typed(schema=ContactConfig, data="{modle: point}")
+
+
+def test_a_scenario_sets_the_hydroelastic_meshes_resolution_and_only_within_its_range():
+    """contact.hand.resolution_hint remeshes the hand's pads: at the models' 10 mm a digit's
+    9 mm capsule is a pentagonal prism (docs/convergence_map.md), at 2.5 mm it has 22 sides;
+    the ball keeps its mesh. Out of range is an error that names the range."""
+    import numpy as np
+    from pydrake.geometry import Role
+
+    from catchbot.diagram import build_catch_diagram
+    from catchbot.scenario import load_scenario
+
+    def meshes(overrides):
+        built = build_catch_diagram(load_scenario(overrides=overrides))
+        inspector = built.scene_graph.model_inspector()
+        out = {}
+        for g in inspector.GetAllGeometryIds(Role.kProximity):
+            name = inspector.GetName(g)
+            mesh = inspector.maybe_get_hydroelastic_mesh(g)
+            if name in ("catchbot_arm::proximal", "ball::ball"):
+                V = np.array([mesh.vertex(i) for i in range(mesh.num_vertices())])
+                out.setdefault(name, (mesh.num_elements(), V))
+        return out
+
+    models = meshes("{contact: {model: hydroelastic}}")
+    fine = meshes("{contact: {model: hydroelastic, hand: {resolution_hint: 0.0025}}}")
+
+    def sides(V):  # the capsule's cross-section: vertices on its cylinder, by angle
+        r = np.hypot(V[:, 0], V[:, 1])
+        ring = V[r > 0.99 * r.max()]
+        return len(np.unique(np.round(np.degrees(np.arctan2(ring[:, 1], ring[:, 0])), 3)))
+
+    assert sides(models["catchbot_arm::proximal"][1]) == 5
+    assert sides(fine["catchbot_arm::proximal"][1]) == 22
+    assert fine["ball::ball"][0] == models["ball::ball"][0]
+    with pytest.raises(ValueError, match=r"hand.resolution_hint.*\[0.001, 0.05\] m"):
+        ContactConfig(hand=MaterialOverride(resolution_hint=1e-4)).validate()
