@@ -115,7 +115,7 @@ MATERIALS: dict[str, Material] = {
     "rubber_ball": Material(point_stiffness=1.3e5, dissipation=0.12, friction=0.3,
                             hydroelastic_modulus=2.0e7, resolution_hint=0.01),
     # m: at 0.01 a digit's 9 mm capsule is a pentagonal prism in the hydroelastic mesh; 0.0025
-    # (22 sides) changed no caught-or-not of the region's edge throws at 2.5 times the cost
+    # (22 sides) changed no caught-or-not of 6 of the region's edge throws, at 2.5 times the cost
     # (docs/convergence_map.md, "The hydroelastic meshes").
     "padding": Material(point_stiffness=2.0e4, dissipation=0.4, friction=0.3,
                         hydroelastic_modulus=PADDING_HYDROELASTIC_MODULUS,
