@@ -925,8 +925,11 @@ def region_map() -> list:
         where the failures are by verdict.
 
         It loads `catchbot_out/region/` (made by `catchbot region`, e.g. `catchbot region
-        --scenario Camera --throws 1000`) when it is there, and otherwise runs a small map of
-        its own (40 throws; in quick mode, as the tests run it, 4).
+        --scenario Camera --throws 1000`) when it is there, and otherwise the map the README
+        shows, shipped in `docs/region_path_thesis_speed_lead0/` (2,000 throws at the thesis's
+        5.2 m/s, the catch point on the path: `catchbot region --scenario Camera --speed-range
+        5.2 5.2 --catch-point path --throws 2000`, about 1.5 h on two cores). In quick mode, as
+        the tests run it, it runs a map of 4 throws instead.
         """),
         _setup("05_region"),
         _code("""
@@ -936,18 +939,22 @@ def region_map() -> list:
         from catchbot.region import RegionMap, region_throws, region_rows, write_region
 
         made = REPO / "catchbot_out" / "region"
-        if (made / "region.csv").exists() and not QUICK:
-            folder = made
-        else:
+        if QUICK:
             from catchbot.batch import run_batch
             from catchbot.scenario import load_scenario
 
             folder = OUT / "region"
-            throws = region_throws(4 if QUICK else 40, seed=0)
-            rows = run_batch(throws, load_scenario(), folder, workers=1 if QUICK else None,
-                             progress=False)
+            throws = region_throws(4, seed=0)
+            rows = run_batch(throws, load_scenario(), folder, workers=1, progress=False)
             write_region(region_rows(rows, throws, k=0.0), folder)
-        with (folder / "region.csv").open() as f:
+        elif (made / "region.csv").exists():
+            folder = made
+        else:
+            folder = REPO / "docs" / "region_path_thesis_speed_lead0"
+        # (A shipped map keeps verdicts.csv, region.csv's columns that the maps need.)
+        table = next(folder / name for name in ("region.csv", "verdicts.csv")
+                     if (folder / name).exists())
+        with table.open() as f:
             region = RegionMap(list(csv.DictReader(f)))
         summary = json.loads((folder / "summary.json").read_text())
         print(f"map in {folder}")
