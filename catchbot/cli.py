@@ -184,7 +184,7 @@ def cmd_catch(args) -> int:
         from pydrake.geometry import Meshcat
 
         meshcat = Meshcat()
-    run = run_catch(scenario, throw, meshcat=meshcat, html=args.html)
+    run = run_catch(scenario, throw, meshcat=meshcat, html=args.html, run_to_end=args.full_run)
     result = run.result
     if args.plots:
         from catchbot.plots import plot_catch
@@ -594,6 +594,10 @@ def build_parser() -> argparse.ArgumentParser:
     o.add_argument("--json", action="store_true", help="print one JSON object")
     o.add_argument("--plots", metavar="DIR", help="write PNG figures (Figs. 6.15-6.20) to DIR")
     o.add_argument("--html", metavar="FILE", help="write a Meshcat recording (static HTML)")
+    o.add_argument("--full-run", action="store_true",
+                   help="simulate to the run's time bound even once the outcome is decided "
+                        "(a missed ball's run otherwise ends when it lies on the floor): "
+                        "figures and recording of the whole run, the same verdict")
     p.set_defaults(func=cmd_catch)
 
     p = sub.add_parser("convergence", help="the same throws at the scenario's step, half and a "

@@ -97,10 +97,13 @@ class OutcomeMonitor:
     the ball lies on the room's floor (below the bin's floor and out of the arm's reach: it
     was not held to the release, or it missed the bin, and no later motion can change that)
     or when `unreachable(root_context, p_WBall)` says the arm will never follow a plan (the
-    catch is unreachable, whatever the ball does next)."""
+    catch is unreachable, whatever the ball does next). With stop false it only records when
+    (decided_at) and lets the run go on."""
 
     def __init__(self, plant, ball, bin_geometry, floor_z: float, earliest: float,
-                 dwell: float = 0.1, rest_speed: float = 0.01, unreachable=None):
+                 dwell: float = 0.1, rest_speed: float = 0.01, unreachable=None,
+                 stop: bool = True):
+        self._stop = stop
         self._plant, self._bin, self._floor_z = plant, bin_geometry, floor_z
         self._unreachable = unreachable
         self._body = plant.GetBodyByName("ball", ball)
@@ -109,6 +112,14 @@ class OutcomeMonitor:
         self.decided_at: float | None = None  # s, when the outcome was decided
 
     def __call__(self, root_context):
+        from pydrake.systems.framework import EventStatus
+
+        if self.decided_at is not None:  # (only when not stopping: a run that stops has ended)
+            return EventStatus.DidNothing()
+        status = self._decide(root_context)
+        return status if self._stop else EventStatus.DidNothing()
+
+    def _decide(self, root_context):
         from pydrake.systems.framework import EventStatus
 
         t = root_context.get_time()
@@ -188,10 +199,10 @@ def throw_seed(random_seed: int, throw: Throw) -> int:
 
 
 def run_catch(scenario: Scenario, throw: Throw, meshcat=None, html: str | None = None,
-              after_each_step=None) -> CatchRun:
+              after_each_step=None, run_to_end: bool = False) -> CatchRun:
     """Simulate one throw. Raises BallFlightError (a ValueError) for a throw that never
-    reaches the catch plane; every other outcome is a verdict. after_each_step: as
-    simulate_catch's."""
+    reaches the catch plane; every other outcome is a verdict. after_each_step and
+    run_to_end: as simulate_catch's."""
     scenario.validate()
     throw.validate(scenario)
     if scenario.sensing.mode == "camera":  # each throw its own draws, from the scenario's seed
@@ -201,17 +212,19 @@ def run_catch(scenario: Scenario, throw: Throw, meshcat=None, html: str | None =
     built = (cached_catch_diagram(scenario) if meshcat is None
              else build_catch_diagram(scenario, meshcat=meshcat))
     return simulate_catch(built, scenario, throw, meshcat, html, start=start,
-                          after_each_step=after_each_step)
+                          after_each_step=after_each_step, run_to_end=run_to_end)
 
 
 def simulate_catch(built: CatchDiagram, scenario: Scenario, throw: Throw, meshcat=None,
                    html: str | None = None, start: float | None = None,
-                   after_each_step=None) -> CatchRun:
+                   after_each_step=None, run_to_end: bool = False) -> CatchRun:
     """Simulate throw on a built catch diagram of scenario (run_catch's recipe, without its
     checks and its diagram cache): a fresh context, the outcome monitor, the simulation (under
     the scenario's simulator_config for a continuous plant), the measurements. start: the
     perf_counter the wall time counts from; after_each_step: called with the root context
-    after each integrator step (benchmarks/catch_benchmark.py records the plant's commands)."""
+    after each integrator step (benchmarks/catch_benchmark.py records the plant's commands);
+    run_to_end: simulate to duration_for's bound even once the outcome is decided (for
+    figures of the whole run; the result's outcome_decided_s still says when it was)."""
     start = time.perf_counter() if start is None else start
     crossing = plane_crossing(throw.p_WBall, throw.v_WBall, floor_z=scenario.floor_z)
     context = built.new_context(scenario.random_seed)
@@ -221,7 +234,8 @@ def simulate_catch(built: CatchDiagram, scenario: Scenario, throw: Throw, meshca
     monitor = OutcomeMonitor(built.plant, built.ball, load_bin_geometry(scenario),
                              scenario.floor_z, max(scenario.min_duration_s,
                                                    scenario.phases(crossing.time).open),
-                             unreachable=_unreachable_test(built, scenario))
+                             unreachable=_unreachable_test(built, scenario),
+                             stop=not run_to_end)
     # The torques at every integrator step, for the peaks (StepTorques says why); a discrete
     # plant's steps are its 1 ms log's samples, which measure() reads instead.
     torques = StepTorques(built) if scenario.continuous else None

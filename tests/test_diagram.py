@@ -152,10 +152,22 @@ def test_hydroelastic_catch_at_the_grid_centre():
 
 
 def test_a_hand_that_closes_late_misses_the_ball():
+    """And the missed run ends when the ball lies on the floor; run to its end (catchbot catch
+    --full-run) it has the same verdict, decided at the same time, and goes on to the run's
+    time bound."""
+    from catchbot.ballistics import plane_crossing
+    from catchbot.experiment import duration_for
+
     scenario = load_scenario(overrides="{grasp: {close_lead_s: -0.5}}")  # 0.5 s after impact
-    r = run_catch(scenario, Throw.at_target(0.2, 0.14)).result
+    throw = Throw.at_target(0.2, 0.14)
+    r = run_catch(scenario, throw).result
     assert r.verdict == "missed"
     assert not r.caught and r.held_from_s is None
+    bound = duration_for(scenario, plane_crossing(throw.p_WBall, throw.v_WBall).time)
+    assert r.sim_time_s == pytest.approx(r.outcome_decided_s) and r.sim_time_s < bound - 0.5
+    full = run_catch(scenario, throw, run_to_end=True).result
+    assert full.verdict == "missed" and full.outcome_decided_s == r.outcome_decided_s
+    assert full.sim_time_s == pytest.approx(bound, abs=1e-9)
 
 
 def test_a_ball_out_of_reach_is_unreachable_and_the_arm_stays_home():
