@@ -2,7 +2,6 @@
 against the ballistics and the drag flight, the candidate points, and a throw the plane's rule
 cannot catch that the path's can."""
 
-import dataclasses
 
 import numpy as np
 import pytest
@@ -63,14 +62,12 @@ def test_the_candidates_are_the_plane_point_then_points_in_reach_nearest_a_comfo
     late = path_candidates(catch, catch.t - 0.1, config)
     assert catch not in late and all(c.t >= catch.t - 0.1 + config.path_min_lead_s
                                      for c in late)
-    # With plane_min_lead_s 0 (the default) the plane's point comes first while it is ahead
-    # at all, the path's points after it as before.
-    eager = path_candidates(catch, catch.t - 0.1, dataclasses.replace(config,
-                                                                      plane_min_lead_s=0.0))
+    # By default (plane_min_lead_s 0) the plane's point comes first while it is ahead at all,
+    # the path's points after it as before.
+    default = PlanConfig(catch_point="path", path_candidates=50)
+    eager = path_candidates(catch, catch.t - 0.1, default)
     assert eager[0] is catch and eager[1:] == late[:len(eager) - 1]
-    assert catch not in path_candidates(catch, catch.t + 0.01,
-                                        dataclasses.replace(config, plane_min_lead_s=0.0))
-    assert PlanConfig().plane_min_lead_s == 0.0
+    assert catch not in path_candidates(catch, catch.t + 0.01, default)
     assert len(path_candidates(catch, 0.0, PlanConfig(path_candidates=2))) == 2
 
 
