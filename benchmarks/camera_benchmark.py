@@ -14,9 +14,14 @@ filter and the sensing systems; the camera in a vacuum (no drag on the plant, a 
 the camera with the drag as a force on the plant's applied-force input (the AirDrag system, as
 a discrete plant gets it), and with that force zero (Cd 0: the input wired, nothing pushing),
 which isolate what the force input costs CENIC (catchbot.drag.JointDampingDrag says why).
+Then the thesis's method (the Thesis scenario: its task-space cubics, an IK solve at each
+control step, on the discrete plant) with its single exact measurement, and with the Camera
+scenario's air and camera: its re-plans are one cubic each, the arm's follower solving the path
+step by step (planning.TaskPathFollower); each is measured against the thesis's perfect row.
 """
 
 import argparse
+import copy
 import dataclasses
 
 from catchbot.diagram import build_catch_diagram
@@ -52,6 +57,12 @@ def main():
     for name in ("camera, drag force", "camera, zero force"):
         scenarios[name].drag.on_continuous_plant = "applied_force"
     scenarios["camera, zero force"].drag.drag_coefficient = 0.0
+    scenarios["thesis"] = load_scenario("Thesis", overrides=args.set)
+    scenarios["thesis, camera"] = load_scenario("Thesis", overrides=args.set)
+    scenarios["thesis, camera"].drag = copy.deepcopy(scenarios["camera"].drag)
+    scenarios["thesis, camera"].sensing = copy.deepcopy(scenarios["camera"].sensing)
+    scenarios["thesis, camera"].random_seed = args.seed
+    against = {name: "thesis" if name.startswith("thesis") else "perfect" for name in scenarios}
     if args.time_step is not None:
         for scenario in scenarios.values():
             scenario.plant.time_step = args.time_step
@@ -63,7 +74,8 @@ def main():
                 scenario, random_seed=throw_seed(scenario.random_seed, throw))
     built = {name: build_catch_diagram(scenario) for name, scenario in scenarios.items()}
     best, results = {}, {}
-    simulate_catch(built["perfect"], scenarios["perfect"], throw)  # warm-up: the IK's seeds
+    for name in ("perfect", "thesis"):  # warm-up: the IK's seeds
+        simulate_catch(built[name], scenarios[name], throw)
     for _ in range(args.repeat):
         for name, scenario in scenarios.items():
             r = simulate_catch(built[name], scenario, throw).result
@@ -72,11 +84,11 @@ def main():
 
     print(f"throw at target {args.target}; best of {args.repeat} interleaved runs each")
     print(f"{'sensing':18s} {'sim s':>6s} {'wall s':>7s} {'RTF':>5s} {'ratio':>6s} "
-          f"{'re-plans':>8s}  verdict")
+          f"{'against':>8s} {'re-plans':>8s}  verdict")
     for name, r in results.items():
         print(f"{name:18s} {r.sim_time_s:6.2f} {best[name]:7.2f} "
-              f"{r.sim_time_s / best[name]:5.2f} {best[name] / best['perfect']:6.2f} "
-              f"{r.replans:8d}  {r.verdict}")
+              f"{r.sim_time_s / best[name]:5.2f} {best[name] / best[against[name]]:6.2f} "
+              f"{against[name]:>8s} {r.replans:8d}  {r.verdict}")
 
 
 if __name__ == "__main__":

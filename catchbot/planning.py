@@ -319,6 +319,103 @@ class JointPath:
         return PiecewisePolynomial.FirstOrderHold(self.times, self.q.T)
 
 
+class TaskPathFollower:
+    """Appendix A's follower: the joint path that follows a task path, one IK solve at each
+    control step t0, t0 + dt, ..., t1, each from the last step's solution, made when a time at
+    or past it is first asked for. So a plan need not solve its whole path up front: a re-plan
+    is one new cubic (replan_task_space). The steps are solved in order whatever order the
+    times are asked in, so the path is the same whoever asks first (and equals
+    track_task_path's, which solves them all). Where a step does not converge the follower
+    holds the last solution from then on; ``status`` and ``failed_at`` say so.
+
+    Read as q(t), linear between the steps (JointPath.trajectory()'s interface:
+    start_time, end_time, value, EvalDerivative, whose first derivative is the finite-
+    difference velocity Appendix A feeds the PD law)."""
+
+    def __init__(self, plan: TaskPlan, q_seed: np.ndarray, t0: float, t1: float, dt: float,
+                 ik: IkConfig = IkConfig(), limits: JointLimits = ARM_JOINT_LIMITS):
+        self.task, self._ik, self._limits = plan, ik, limits
+        n = int(round((t1 - t0) / dt)) + 1
+        self.times = t0 + dt * np.arange(n)  # s: every step of the path, solved or not
+        self._q = np.empty((n, 6))
+        self._iterations = np.zeros(n, dtype=int)
+        self._q_last = np.array(q_seed, dtype=float)
+        self._X_prev = None
+        self.solved = 0  # steps solved so far (from the first)
+        self.status = IkStatus.CONVERGED  # of the steps solved so far
+        self.failed_at: float | None = None  # s, the step that did not converge
+
+    @property
+    def q(self) -> np.ndarray:
+        """rad, (solved, 6): the solutions so far."""
+        return self._q[:self.solved]
+
+    @property
+    def iterations(self) -> np.ndarray:
+        """IK iterations of each step solved so far (0: a hold, no solve)."""
+        return self._iterations[:self.solved]
+
+    @property
+    def success(self) -> bool:
+        """No step solved so far failed."""
+        return self.status is IkStatus.CONVERGED
+
+    def solve_through(self, i: int) -> None:
+        """Solve the steps up to index i (clipped to the path), unless one has failed."""
+        i = min(i, len(self.times) - 1)
+        while self.solved <= i and self.failed_at is None:
+            k = self.solved
+            X_d = self.task.X_TP(self.times[k])
+            if self._X_prev is None or not np.array_equal(X_d, self._X_prev):
+                result = solve_ik(X_d, self._q_last, self._ik, self._limits)
+                if not result.success:
+                    self.status, self.failed_at = result.status, float(self.times[k])
+                    return
+                self._iterations[k] = result.iterations
+                self._q_last, self._X_prev = result.q, X_d
+            # (Else a hold: the same target, the same solution.)
+            self._q[k] = self._q_last
+            self.solved += 1
+
+    def trajectory(self) -> "TaskPathFollower":
+        return self
+
+    def start_time(self) -> float:
+        return float(self.times[0])
+
+    def end_time(self) -> float:
+        return float(self.times[-1])
+
+    def _segment(self, t: float) -> tuple[float, np.ndarray, np.ndarray, float]:
+        """(the segment's start time (s), q there, q at its end, its length (s)) around t."""
+        n = len(self.times)
+        if n == 1:
+            self.solve_through(0)
+            return float(self.times[0]), self._q_last, self._q_last, 1.0
+        k = int(np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, n - 2))
+        self.solve_through(k + 1)
+        h = float(self.times[k + 1] - self.times[k])
+        if self.solved < k + 2:  # failed at or before k + 1: hold the last solution
+            return float(self.times[k]), self._q_last, self._q_last, h
+        return float(self.times[k]), self._q[k], self._q[k + 1], h
+
+    def value(self, t: float) -> np.ndarray:
+        """q(t) (6, 1), held at the ends."""
+        t = min(max(t, self.start_time()), self.end_time())
+        t_k, q0, q1, h = self._segment(t)
+        return (q0 + (t - t_k) / h * (q1 - q0)).reshape(6, 1)
+
+    def EvalDerivative(self, t: float, derivative_order: int = 1) -> np.ndarray:
+        """The derivative of q(t) (6, 1): the segment's slope (order 1), zero for order 2 and
+        above, as for a first-order-hold PiecewisePolynomial."""
+        if derivative_order == 0:
+            return self.value(t)
+        t = min(max(t, self.start_time()), self.end_time())
+        _, q0, q1, h = self._segment(t)
+        slope = (q1 - q0) / h if derivative_order == 1 else np.zeros(6)
+        return np.asarray(slope).reshape(6, 1)
+
+
 def track_task_path(plan: TaskPlan, q_seed: np.ndarray, t0: float, t1: float, dt: float,
                     ik: IkConfig = IkConfig(),
                     limits: JointLimits = ARM_JOINT_LIMITS) -> JointPath:
@@ -326,25 +423,11 @@ def track_task_path(plan: TaskPlan, q_seed: np.ndarray, t0: float, t1: float, dt
 
     Stops at the first step that does not converge (its status is returned); the path up to it
     is kept."""
-    n = int(round((t1 - t0) / dt)) + 1
-    times = t0 + dt * np.arange(n)
-    qs = np.empty((n, 6))
-    iterations = np.zeros(n, dtype=int)
-    q = np.array(q_seed, dtype=float)
-    X_prev = None
-    for i, t in enumerate(times):
-        X_d = plan.X_TP(t)
-        if X_prev is not None and np.array_equal(X_d, X_prev):
-            qs[i] = q  # a hold: the same target, the same solution
-            continue
-        result = solve_ik(X_d, q, ik, limits)
-        iterations[i] = result.iterations
-        if not result.success:
-            return JointPath(times[:i], qs[:i], iterations[:i], result.status, float(t))
-        q = result.q
-        qs[i] = q
-        X_prev = X_d
-    return JointPath(times, qs, iterations, IkStatus.CONVERGED)
+    follower = TaskPathFollower(plan, q_seed, t0, t1, dt, ik, limits)
+    follower.solve_through(len(follower.times) - 1)
+    k = follower.solved
+    return JointPath(follower.times[:k].copy(), follower.q.copy(), follower.iterations.copy(),
+                     follower.status, follower.failed_at)
 
 
 @dataclasses.dataclass
@@ -352,7 +435,7 @@ class CatchPlan:
     """The whole plan of one catch: the task path and the joint path that follows it."""
 
     task: TaskPlan
-    joints: JointPath
+    joints: JointPath | TaskPathFollower
     # rad: how far the catch orientation had to turn from the thesis's rule (palm normal against
     # the ball) to be within reach; 0 inside the workspace, inf when even the position is not.
     orientation_shortfall: float
@@ -364,6 +447,9 @@ class CatchPlan:
     torque_ratio: float = math.nan
     # deg, the most the path takes the shoulder outside its human ranges (nan: not measured).
     shoulder_excess_deg: float = math.nan
+    # rad, the catch pose's IK solution where only the catch pose was checked (a re-planned
+    # task path, replan_task_space: its joint path is solved as the arm follows it).
+    q_catch: np.ndarray | None = None
 
     @property
     def success(self) -> bool:
@@ -595,6 +681,37 @@ def replan_joint_space(plan: CatchPlan, q_now: np.ndarray, t: float, t_catch: fl
     new = _plan_joint_space(q_now, t, t_catch, q_catch, shortfall, q_drop, config, dt,
                             start_velocity, v_WCatch, limits)
     new.roll_deg = plan.roll_deg
+    return new
+
+
+def replan_task_space(plan: CatchPlan, q_now: np.ndarray, t: float, t_catch: float,
+                      p_WCatch, v_WCatch, config: PlanConfig, ik: IkConfig = IkConfig(),
+                      dt: float = 1e-3, limits: JointLimits = ARM_JOINT_LIMITS) -> CatchPlan:
+    """A task-space plan moved to a new catch (a re-measured ball): the thesis's cubics from the
+    palm's pose at q_now, moving as `plan`'s task path moves at t, to the new catch pose (the
+    rule's orientation at plan's roll, or the nearest the arm reaches) and `plan`'s drop,
+    followed by a TaskPathFollower. Cheap: one IK solve checks the catch pose (seeded by plan's
+    catch configuration); the path's own solves are made as the arm follows it, not here, so
+    a path that leaves the workspace between two reachable ends is found only then (the
+    follower holds its last solution), where plan_catch would have refused it."""
+    robust = dataclasses.replace(ik, method="robust")
+    start_velocity, x_drop = plan.continuation(t)
+    q_now = np.asarray(q_now, dtype=float)
+    seed = plan.q_catch if plan.q_catch is not None else (
+        plan.trajectory().value(plan.task.t_catch).ravel())
+    X_catch = catch_pose(p_WCatch, v_WCatch, config.side_T, math.radians(plan.roll_deg))
+    result = solve_ik(X_catch, seed, robust, limits, diagnose=False)
+    shortfall = 0.0
+    if not result.success:
+        X_reach, shortfall = nearest_reachable_pose(X_catch, [seed, q_now], ik, limits)
+        if X_reach is not None:
+            X_catch = X_reach
+            result = solve_ik(X_catch, seed, robust, limits, diagnose=False)
+    x_start = pose_to_task(forward_kinematics(q_now))
+    task = plan_task_path(t, x_start, t_catch, X_catch, x_drop, config, start_velocity)
+    follower = TaskPathFollower(task, q_now, t, task.t_release, dt, ik, limits)
+    new = CatchPlan(task, follower, shortfall, roll_deg=plan.roll_deg,
+                    q_catch=result.q if result.success else None)
     return new
 
 

@@ -183,3 +183,110 @@ def test_the_thesis_rule_needs_a_wrist_no_human_has():
     human = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, rule_in_human,
                        limits=HUMAN_JOINT_LIMITS)
     assert human.orientation_shortfall > math.radians(20.0)  # measured: 68 deg
+
+
+def _thesis_task_path(x=0.2, h=0.14, t0=0.0, q_start=Q_HOME, p_offset=(0.0, 0.0, 0.0)):
+    from catchbot.planning import drop_task, plan_task_path
+
+    c = plane_crossing(*thesis_throw(x, h))
+    x_start = pose_to_task(forward_kinematics(q_start))
+    X_catch = catch_pose(c.p_WBall + np.asarray(p_offset), c.v_WBall)
+    return c, plan_task_path(t0, x_start, c.time, X_catch, drop_task(x_start, THESIS_RULE),
+                             THESIS_RULE)
+
+
+def test_the_follower_solves_the_path_step_by_step_as_appendix_a_does():
+    """planning.TaskPathFollower, asked for times in a scrambled order, solves only up to the
+    latest asked, and its steps are Appendix A's to the bit (written out here: at each control
+    step one IK solve from the last step's solution; a hold, the same target, keeps it);
+    between the steps it is Drake's first-order hold of them (PiecewisePolynomial)."""
+    from pydrake.trajectories import PiecewisePolynomial
+
+    from catchbot.kinematics import solve_ik
+    from catchbot.planning import TaskPathFollower, track_task_path
+
+    _, task = _thesis_task_path()
+    ik = IkConfig(method="robust")
+    steps = np.arange(int(round(task.t_release / 1e-3)) + 1) * 1e-3
+    q, qs, targets = Q_HOME, [], []
+    for t in steps:
+        X_d = task.X_TP(t)
+        if not (targets and np.array_equal(X_d, targets[-1])):
+            result = solve_ik(X_d, q, ik, WIDE)
+            assert result.success
+            q = result.q
+        qs.append(q)
+        targets.append(X_d)
+    qs = np.array(qs)
+    reference = PiecewisePolynomial.FirstOrderHold(steps, qs.T)
+    follower = TaskPathFollower(task, Q_HOME, 0.0, task.t_release, 1e-3, ik, WIDE)
+    follower.value(0.1)
+    assert follower.solved == 102  # the steps to the end of 0.1 s's segment only
+    for t in np.random.default_rng(0).uniform(0.0, task.t_release, 300):
+        np.testing.assert_allclose(follower.value(t), reference.value(t), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(follower.EvalDerivative(t, 1), reference.EvalDerivative(t, 1),
+                                   rtol=0, atol=1e-8)
+    follower.solve_through(len(follower.times) - 1)
+    np.testing.assert_array_equal(follower.q, qs)
+    np.testing.assert_array_equal(follower.value(task.t_release + 1.0).ravel(), qs[-1])
+    np.testing.assert_array_equal(follower.EvalDerivative(task.t_release, 2), np.zeros((6, 1)))
+    whole = track_task_path(task, Q_HOME, 0.0, task.t_release, 1e-3, ik, WIDE)
+    assert whole.success
+    np.testing.assert_array_equal(whole.q, qs)  # the whole-path solve: the same steps
+    np.testing.assert_array_equal(whole.iterations, follower.iterations)
+
+
+def test_a_task_space_replan_is_one_ik_check_and_the_path_the_whole_solve_gives(monkeypatch):
+    """planning.replan_task_space: the catch moved by 36 mm at t = 0.3 s. The re-plan makes one
+    IK solve (the catch pose's check), where plan_catch solves the whole remaining path; its
+    follower then gives plan_catch's path from the same start to the bit, which puts the palm
+    on the new catch pose at the catch time."""
+    import catchbot.planning as planning
+    from catchbot.planning import TaskPathFollower, replan_task_space
+
+    c, _ = _thesis_task_path()
+    ik = IkConfig(method="robust")
+    first = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, THESIS_RULE, ik, 1e-3, WIDE)
+    assert first.success and first.joint_cubic is None
+    t, t_new = 0.3, c.time + 0.01
+    q_now = first.trajectory().value(t).ravel()
+    p_new = c.p_WBall + np.array([0.03, 0.0, -0.02])
+    solves = []
+    real_solve = planning.solve_ik
+    monkeypatch.setattr(planning, "solve_ik",
+                        lambda *a, **k: solves.append(1) or real_solve(*a, **k))
+    new = replan_task_space(first, q_now, t, t_new, p_new, c.v_WBall, THESIS_RULE, ik, 1e-3, WIDE)
+    assert len(solves) == 1 and new.reaches_catch and new.orientation_shortfall == 0.0
+    assert isinstance(new.joints, TaskPathFollower) and new.joints.solved == 0
+    del solves[:]
+    whole = plan_catch(q_now, t, t_new, p_new, c.v_WBall, THESIS_RULE, ik, 1e-3, WIDE,
+                       *first.continuation(t))
+    assert len(solves) > 1000  # negative control: the whole path, one solve a step
+    monkeypatch.undo()
+    new.joints.solve_through(len(new.joints.times) - 1)
+    assert new.success and whole.success
+    np.testing.assert_array_equal(new.joints.q, whole.joints.q)
+    q_catch = new.trajectory().value(t_new).ravel()
+    assert max(pose_error(forward_kinematics(q_catch), catch_pose(p_new, c.v_WBall))) <= 2.5e-4
+    # Not the first plan's catch: the palm moved with the ball.
+    assert pose_error(forward_kinematics(q_catch), first.task.X_TP_catch)[0] > 0.03
+
+
+def test_the_follower_holds_its_last_solution_where_the_ik_fails():
+    """A task path to a catch pose 0.6 m beyond the reach: the follower stops at the step where
+    the IK first fails (track_task_path's), holds the last solution from there on with zero
+    velocity, and says where and why."""
+    from catchbot.kinematics import IkStatus
+    from catchbot.planning import TaskPathFollower, track_task_path
+
+    c, task = _thesis_task_path(p_offset=(0.6, 0.0, 0.0))
+    ik = IkConfig(method="robust")
+    whole = track_task_path(task, Q_HOME, 0.0, task.t_release, 1e-3, ik, WIDE)
+    follower = TaskPathFollower(task, Q_HOME, 0.0, task.t_release, 1e-3, ik, WIDE)
+    assert follower.success  # nothing solved yet
+    q_late = follower.value(c.time).ravel()
+    assert not follower.success and follower.status is not IkStatus.CONVERGED
+    assert follower.status is whole.status and 0.0 < follower.failed_at == whole.failed_at < c.time
+    np.testing.assert_array_equal(follower.q, whole.q)
+    np.testing.assert_array_equal(q_late, whole.q[-1])
+    np.testing.assert_array_equal(follower.EvalDerivative(c.time, 1), np.zeros((6, 1)))

@@ -292,3 +292,57 @@ def test_map_throws_writes_a_maps_sampled_throws_and_refuses_another_maps_seed(t
     assert tool.main([*args[:6], "--verdicts", "caught", "dropped", "--all", "--off-plane",
                       "--first", "8", "--out", str(out)]) == 0
     assert [t.test for t in throws_from_file(out)] == [2, 4, 6, 8]
+    # --shuffle: the same throws, in a seeded order that is not the test order.
+    all_args = [*args[:6], "--all", "--out", str(out)]
+    assert tool.main(all_args) == 0
+    in_order = [t.test for t in throws_from_file(out)]
+    assert tool.main([*all_args, "--shuffle"]) == 0
+    shuffled = [t.test for t in throws_from_file(out)]
+    assert sorted(shuffled) == in_order and shuffled != in_order
+    assert tool.main([*all_args, "--shuffle"]) == 0
+    assert [t.test for t in throws_from_file(out)] == shuffled  # run after run
+    assert tool.main([*all_args, "--shuffle", "--seed", "1"]) == 0
+    assert [t.test for t in throws_from_file(out)] != shuffled  # another seed, another order
+
+
+def test_compare_regions_over_compares_a_map_with_a_rerun_of_some_of_its_throws(tmp_path,
+                                                                                 capsys):
+    """tools/compare_regions.py --over: a batch that re-ran 3 of a 12-throw map's throws (as
+    `catchbot grid --throws` writes it: no crossing columns) is compared as a whole map, the
+    other 9 keeping the map's verdicts; without --over only the 3 shared throws are."""
+    import csv
+    import importlib.util
+    from pathlib import Path
+
+    spec = importlib.util.spec_from_file_location(
+        "compare_regions", Path(__file__).parents[1] / "tools" / "compare_regions.py")
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    throws = region_throws(12, seed=4, distribution=ThrowDistribution(speed_m_s=(5.0, 6.0)))
+    verdicts = ["caught"] * 8 + ["dropped", "missed", "unreachable", "unreachable"]
+    rows = region_rows([{"test": t.test, "verdict": v} for t, v in zip(throws, verdicts)],
+                       throws, 0.0)
+
+    def write(folder, name, table):
+        folder.mkdir()
+        with (folder / name).open("w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=list(table[0]))
+            writer.writeheader()
+            writer.writerows(table)
+        return str(folder)
+
+    a = write(tmp_path / "map", "verdicts.csv", rows)
+    rerun = [{"test": "1", "verdict": "dropped", "caught": "False"},
+             {"test": "9", "verdict": "caught", "caught": "True"},
+             {"test": "10", "verdict": "missed", "caught": "False"}]
+    b = write(tmp_path / "rerun", "results.csv", rerun)
+    assert tool.main([a, b, "--over"]) == 0
+    whole = json.loads(capsys.readouterr().out)
+    assert whole["throws"] == 12 and whole["caught_a"] == 8 and whole["caught_b"] == 8
+    assert whole["changes"] == {"caught -> dropped": 1, "dropped -> caught": 1}
+    assert whole["verdicts_b"]["unreachable"] == 2  # kept from the map
+    assert whole["area_m2_at_95"][1] is not None  # the map's crossings, so an area
+    assert tool.main([a, b]) == 0
+    shared = json.loads(capsys.readouterr().out)
+    assert shared["throws"] == 3 and shared["area_m2_at_95"][1] is None
+    assert tool.main([a, b, a, "--over"]) == 2

@@ -7,6 +7,10 @@ Given more than two folders (or --table), a markdown table of all of them side b
     python tools/compare_regions.py docs/region docs/region_path
     python tools/compare_regions.py catchbot_out/hard catchbot_out/hard_cupped
     python tools/compare_regions.py --table catchbot_out/hard catchbot_out/hard_*
+
+--over: the second folder is a batch of some of the first map's throws run again (`catchbot
+grid --throws` of them, say with another contact model); each throw it lacks keeps the map's
+row, so the two are compared as whole maps, areas included.
 """
 
 import argparse
@@ -18,6 +22,13 @@ from pathlib import Path
 from catchbot.region import compare_maps, compare_table
 
 
+def over_map(map_rows: list[dict], batch_rows: list[dict]) -> list[dict]:
+    """The map's rows, each throw the batch ran taking the batch's columns over the map's (the
+    map keeps what the batch's table lacks: where the throw crossed the plane)."""
+    batch = {r["test"]: r for r in batch_rows}
+    return [{**row, **batch.get(row["test"], {})} for row in map_rows]
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("folders", type=Path, nargs="+", metavar="FOLDER",
@@ -25,7 +36,14 @@ def main(argv=None) -> int:
                              "docs/region*'s (verdicts.csv)")
     parser.add_argument("--table", action="store_true",
                         help="a markdown table of them all (the default for three or more)")
+    parser.add_argument("--over", action="store_true",
+                        help="the second re-ran some of the first map's throws: compare whole "
+                             "maps, the throws it lacks keeping the map's rows")
     args = parser.parse_args(argv)
+    if args.over and len(args.folders) != 2:
+        print("compare_regions: --over takes two folders, a map and a batch of its throws",
+              file=sys.stderr)
+        return 2
     if len(args.folders) < 2:
         print("compare_regions: give at least two folders", file=sys.stderr)
         return 2
@@ -44,6 +62,8 @@ def main(argv=None) -> int:
     if args.table or len(rows) > 2:
         print(compare_table({folder.name: r for folder, r in zip(args.folders, rows)}))
         return 0
+    if args.over:
+        rows[1] = over_map(*rows)
     result = compare_maps(*rows)
     print(json.dumps({"a": str(args.folders[0]), "b": str(args.folders[1]), **result},
                      indent=1))

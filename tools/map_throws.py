@@ -10,6 +10,8 @@ wrong --seed or --speed-range is an error, not another map's throws.
 
 --all takes every throw of those verdicts instead of a draw; --off-plane only those whose
 catch ended off the catch plane (a path map's); --first N only the map's first N throws.
+--shuffle writes them in an order drawn from --seed instead of the test order, so that the
+throws a `catchbot grid` of the file has run at any moment are a random sample of them.
 """
 
 import argparse
@@ -52,6 +54,8 @@ def main(argv=None) -> int:
     parser.add_argument("--off-plane", action="store_true",
                         help="only throws whose catch point is off the catch plane")
     parser.add_argument("--first", type=int, help="only the map's first N throws")
+    parser.add_argument("--shuffle", action="store_true",
+                        help="write the throws in an order drawn from --seed")
     parser.add_argument("--out", type=Path, required=True)
     args = parser.parse_args(argv)
 
@@ -90,13 +94,17 @@ def main(argv=None) -> int:
             return 2
     chosen = (sorted(int(r["test"]) for r in rows if r["verdict"] in args.verdicts) if args.all
               else sample(rows, args.verdicts, args.per_verdict, args.seed))
+    written = [item for item in throws if item.test in chosen]
+    if args.shuffle:
+        # A generator of its own, so that the draw above is the same with or without it.
+        order = np.random.default_rng([args.seed, 1]).permutation(len(written))
+        written = [written[i] for i in order]
     with args.out.open("w", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(["test", "px", "py", "pz", "vx", "vy", "vz"])
-        for item in throws:
-            if item.test in chosen:
-                writer.writerow([item.test, *[repr(float(x)) for x in item.throw.p_WBall],
-                                 *[repr(float(x)) for x in item.throw.v_WBall]])
+        for item in written:
+            writer.writerow([item.test, *[repr(float(x)) for x in item.throw.p_WBall],
+                             *[repr(float(x)) for x in item.throw.v_WBall]])
     counts = {v: sum(by_test[t]["verdict"] == v for t in chosen) for v in args.verdicts}
     print(f"{len(chosen)} throws of {path} ({', '.join(f'{n} {v}' for v, n in counts.items())}) "
           f"to {args.out}")

@@ -15,6 +15,7 @@ from catchbot.planning import (
     plan_along_path,
     plan_catch,
     replan_joint_space,
+    replan_task_space,
 )
 from catchbot.prediction import PredictedCatch
 from catchbot.scenario import CatchPhases, Scenario
@@ -143,6 +144,12 @@ class CatchTrajectorySource(LeafSystem):
         if record.following and record.plan.joint_cubic is not None:
             plan = replan_joint_space(record.plan, q0, t, catch.t, catch.p_W, catch.v_W,
                                       config, self._ik, self._period, self._limits)
+        elif record.following:
+            # One cubic and one IK check; the arm's follower solves the path step by step.
+            # (Solving the whole path again at each re-plan, as plan_catch does, cost a camera
+            # catch of the thesis's task-space plan 18 of its 25 s: 12 plans of 1,465 solves.)
+            plan = replan_task_space(record.plan, q0, t, catch.t, catch.p_W, catch.v_W,
+                                     config, self._ik, self._period, self._limits)
         elif along_path and not record.following:
             plan, catch = plan_along_path(q0, t, catch, config, self._ik, self._period,
                                           self._limits, self.clearance, self._floor_z,
