@@ -202,6 +202,20 @@ class RegionMap:
         }
 
 
+def rerun_map(map_rows: list[dict], batch_rows: list[dict]) -> list[dict]:
+    """A map with some of its throws run again (a `catchbot grid --throws` batch of them, say
+    with another contact model): the map's rows, each throw the batch ran taking the batch's
+    columns over the map's (the map keeps what a batch's table lacks: where the throw crossed
+    the plane, its launch). ValueError when the batch has a throw the map has not."""
+    tests = {r["test"] for r in map_rows}
+    batch = {r["test"]: r for r in batch_rows}
+    stray = sorted(set(batch) - tests, key=int)
+    if stray:
+        raise ValueError(f"the batch has {len(stray)} throws the map has not (tests "
+                         f"{', '.join(stray[:5])}{', ...' if len(stray) > 5 else ''})")
+    return [{**row, **batch.get(row["test"], {})} for row in map_rows]
+
+
 def compare_maps(rows_a: list[dict], rows_b: list[dict]) -> dict:
     """Two maps' verdicts on the throws both have (by test number): each map's verdict counts
     and areas (RegionMap.area_m2, [a, b]) there, the throws only one caught, the verdict

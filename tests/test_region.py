@@ -305,11 +305,13 @@ def test_map_throws_writes_a_maps_sampled_throws_and_refuses_another_maps_seed(t
     assert [t.test for t in throws_from_file(out)] != shuffled  # another seed, another order
 
 
-def test_compare_regions_over_compares_a_map_with_a_rerun_of_some_of_its_throws(tmp_path,
-                                                                                 capsys):
+def test_a_map_with_some_of_its_throws_run_again_is_compared_and_written_whole(tmp_path,
+                                                                               capsys):
     """tools/compare_regions.py --over: a batch that re-ran 3 of a 12-throw map's throws (as
     `catchbot grid --throws` writes it: no crossing columns) is compared as a whole map, the
-    other 9 keeping the map's verdicts; without --over only the 3 shared throws are."""
+    other 9 keeping the map's verdicts; without --over only the 3 shared throws are.
+    tools/merge_map.py writes that map (verdicts, summary, figures); a batch throw the map
+    has not is refused."""
     import csv
     import importlib.util
     from pathlib import Path
@@ -346,3 +348,22 @@ def test_compare_regions_over_compares_a_map_with_a_rerun_of_some_of_its_throws(
     shared = json.loads(capsys.readouterr().out)
     assert shared["throws"] == 3 and shared["area_m2_at_95"][1] is None
     assert tool.main([a, b, a, "--over"]) == 2
+
+    # tools/merge_map.py writes that whole map as a docs/region* folder.
+    spec = importlib.util.spec_from_file_location(
+        "merge_map", Path(__file__).parents[1] / "tools" / "merge_map.py")
+    merge = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(merge)
+    out = tmp_path / "merged"
+    assert merge.main([a, b, "--out", str(out)]) == 0
+    with (out / "verdicts.csv").open() as f:
+        merged = list(csv.DictReader(f))
+    assert list(merged[0]) == merge.VERDICT_COLUMNS
+    assert [r["verdict"] for r in merged] == ["dropped"] + verdicts[1:8] + [
+        "caught", "missed", "unreachable", "unreachable"]
+    assert [r["cross_x_m"] for r in merged] == [str(r["cross_x_m"]) for r in rows]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["caught"] == 8 and summary["made_from"]["throws_run_again"] == 3
+    assert (out / "region_front.png").stat().st_size > 0
+    stray = write(tmp_path / "stray", "results.csv", [{"test": "13", "verdict": "caught"}])
+    assert merge.main([a, stray, "--out", str(out)]) == 2  # not a throw of the map

@@ -19,14 +19,7 @@ import json
 import sys
 from pathlib import Path
 
-from catchbot.region import compare_maps, compare_table
-
-
-def over_map(map_rows: list[dict], batch_rows: list[dict]) -> list[dict]:
-    """The map's rows, each throw the batch ran taking the batch's columns over the map's (the
-    map keeps what the batch's table lacks: where the throw crossed the plane)."""
-    batch = {r["test"]: r for r in batch_rows}
-    return [{**row, **batch.get(row["test"], {})} for row in map_rows]
+from catchbot.region import compare_maps, compare_table, rerun_map
 
 
 def main(argv=None) -> int:
@@ -63,7 +56,7 @@ def main(argv=None) -> int:
         print(compare_table({folder.name: r for folder, r in zip(args.folders, rows)}))
         return 0
     if args.over:
-        rows[1] = over_map(*rows)
+        rows[1] = rerun_map(*rows)
     result = compare_maps(*rows)
     print(json.dumps({"a": str(args.folders[0]), "b": str(args.folders[1]), **result},
                      indent=1))
