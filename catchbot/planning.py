@@ -328,9 +328,9 @@ class TaskPathFollower:
     track_task_path's, which solves them all). Where a step does not converge the follower
     holds the last solution from then on; ``status`` and ``failed_at`` say so.
 
-    Read as q(t), linear between the steps (JointPath.trajectory()'s interface:
-    start_time, end_time, value, EvalDerivative, whose first derivative is the finite-
-    difference velocity Appendix A feeds the PD law)."""
+    Read as q(t), Drake's first-order hold of the solved steps, grown a segment at a time
+    (JointPath.trajectory()'s interface: start_time, end_time, value, EvalDerivative, whose
+    first derivative is the finite-difference velocity Appendix A feeds the PD law)."""
 
     def __init__(self, plan: TaskPlan, q_seed: np.ndarray, t0: float, t1: float, dt: float,
                  ik: IkConfig = IkConfig(), limits: JointLimits = ARM_JOINT_LIMITS):
@@ -341,6 +341,7 @@ class TaskPathFollower:
         self._iterations = np.zeros(n, dtype=int)
         self._q_last = np.array(q_seed, dtype=float)
         self._X_prev = None
+        self._path = None  # PiecewisePolynomial: the first-order hold of the solved steps
         self.solved = 0  # steps solved so far (from the first)
         self.status = IkStatus.CONVERGED  # of the steps solved so far
         self.failed_at: float | None = None  # s, the step that did not converge
@@ -376,6 +377,10 @@ class TaskPathFollower:
             # (Else a hold: the same target, the same solution.)
             self._q[k] = self._q_last
             self.solved += 1
+            if self.solved == 2:
+                self._path = PiecewisePolynomial.FirstOrderHold(self.times[:2], self._q[:2].T)
+            elif self.solved > 2:
+                self._path.AppendFirstOrderSegment(self.times[k], self._q[k])
 
     def trajectory(self) -> "TaskPathFollower":
         return self
@@ -386,34 +391,34 @@ class TaskPathFollower:
     def end_time(self) -> float:
         return float(self.times[-1])
 
-    def _segment(self, t: float) -> tuple[float, np.ndarray, np.ndarray, float]:
-        """(the segment's start time (s), q there, q at its end, its length (s)) around t."""
+    def _solved_path(self, t: float):
+        """The solved steps' first-order hold (Drake's PiecewisePolynomial), solved past t;
+        None while fewer than two steps are solved."""
         n = len(self.times)
-        if n == 1:
-            self.solve_through(0)
-            return float(self.times[0]), self._q_last, self._q_last, 1.0
-        k = int(np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, n - 2))
+        k = int(np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, max(n - 2, 0)))
         self.solve_through(k + 1)
-        h = float(self.times[k + 1] - self.times[k])
-        if self.solved < k + 2:  # failed at or before k + 1: hold the last solution
-            return float(self.times[k]), self._q_last, self._q_last, h
-        return float(self.times[k]), self._q[k], self._q[k + 1], h
+        return self._path
+
+    def _held(self, path, t: float) -> bool:
+        """Whether the follower holds its last solution at t: past the last solved step after a
+        failure (or on a path of one step)."""
+        return path is None or t > path.end_time() or (
+            self.failed_at is not None and t >= path.end_time())
 
     def value(self, t: float) -> np.ndarray:
         """q(t) (6, 1), held at the ends."""
         t = min(max(t, self.start_time()), self.end_time())
-        t_k, q0, q1, h = self._segment(t)
-        return (q0 + (t - t_k) / h * (q1 - q0)).reshape(6, 1)
+        path = self._solved_path(t)
+        return self._q_last.reshape(6, 1) if self._held(path, t) else path.value(t)
 
     def EvalDerivative(self, t: float, derivative_order: int = 1) -> np.ndarray:
-        """The derivative of q(t) (6, 1): the segment's slope (order 1), zero for order 2 and
-        above, as for a first-order-hold PiecewisePolynomial."""
-        if derivative_order == 0:
-            return self.value(t)
+        """The derivative of q(t) (6, 1), as the path's first-order hold gives it (the
+        segment's slope; zero for order 2 and above), zero where the follower holds."""
         t = min(max(t, self.start_time()), self.end_time())
-        _, q0, q1, h = self._segment(t)
-        slope = (q1 - q0) / h if derivative_order == 1 else np.zeros(6)
-        return np.asarray(slope).reshape(6, 1)
+        path = self._solved_path(t)
+        if self._held(path, t):
+            return self.value(t) if derivative_order == 0 else np.zeros((6, 1))
+        return path.EvalDerivative(t, derivative_order)
 
 
 def track_task_path(plan: TaskPlan, q_seed: np.ndarray, t0: float, t1: float, dt: float,

@@ -199,7 +199,7 @@ def test_the_follower_solves_the_path_step_by_step_as_appendix_a_does():
     """planning.TaskPathFollower, asked for times in a scrambled order, solves only up to the
     latest asked, and its steps are Appendix A's to the bit (written out here: at each control
     step one IK solve from the last step's solution; a hold, the same target, keeps it);
-    between the steps it is Drake's first-order hold of them (PiecewisePolynomial)."""
+    between the steps it is Drake's first-order hold of them (PiecewisePolynomial), to the bit."""
     from pydrake.trajectories import PiecewisePolynomial
 
     from catchbot.kinematics import solve_ik
@@ -223,9 +223,8 @@ def test_the_follower_solves_the_path_step_by_step_as_appendix_a_does():
     follower.value(0.1)
     assert follower.solved == 102  # the steps to the end of 0.1 s's segment only
     for t in np.random.default_rng(0).uniform(0.0, task.t_release, 300):
-        np.testing.assert_allclose(follower.value(t), reference.value(t), rtol=0, atol=1e-12)
-        np.testing.assert_allclose(follower.EvalDerivative(t, 1), reference.EvalDerivative(t, 1),
-                                   rtol=0, atol=1e-8)
+        np.testing.assert_array_equal(follower.value(t), reference.value(t))
+        np.testing.assert_array_equal(follower.EvalDerivative(t, 1), reference.EvalDerivative(t, 1))
     follower.solve_through(len(follower.times) - 1)
     np.testing.assert_array_equal(follower.q, qs)
     np.testing.assert_array_equal(follower.value(task.t_release + 1.0).ravel(), qs[-1])
