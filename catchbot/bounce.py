@@ -9,7 +9,9 @@ compliant ball on a rigid surface it integrates the same form with the elastic f
 sphere pressure field (p = E (1 - r / R), r the distance from the centre) over the plane cut,
 F(x) = E [pi a^2 - 2 pi (R^3 - h^3) / (3 R)], h = R - x, a^2 = R^2 - h^2. Compliant-compliant
 hydroelastic contact (the ball on a pad) has no closed form here: its reference is the point
-law's, which the pads are calibrated to match."""
+law's, which the pads are calibrated to match. The surface is a flat pad or a digit's pad
+capsule (with or without a bone): Hertz's ratio between the two (hertz_digit_ratio) is the
+digit's reference."""
 
 import dataclasses
 import math
@@ -17,13 +19,22 @@ import math
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from catchbot.contact import BALL_MASS, BALL_RADIUS, MATERIALS, combine
+from catchbot.contact import (
+    BALL_MASS,
+    BALL_RADIUS,
+    CORE_RESOLUTION_M,
+    DIGIT_PAD_RADIUS_M,
+    MATERIALS,
+    combine,
+)
 
 
 @dataclasses.dataclass(frozen=True)
 class Bounce:
     """One impact along the normal: rebound / impact speed, the time in contact (s) and the
-    largest approach of the ball's centre to the surface after first touch (m)."""
+    largest approach of the ball's centre to the surface after first touch (m). A ball that
+    goes through the surface (a hydroelastic digit of pad alone, fast) has a negative
+    restitution and an infinite contact time."""
 
     restitution: float
     contact_time_s: float
@@ -79,15 +90,46 @@ def reference_bounce(surface: str, model: str, speed: float, ball: str = "rubber
     return None
 
 
+#: m; the digits' pads: each phalanx is a capsule of padding of this radius (the middle distal
+#: phalanx's length; sdf/catchbot_arm.sdf, a test checks both).
+DIGIT_RADIUS_M = DIGIT_PAD_RADIUS_M
+DIGIT_LENGTH_M = 0.013
+
+#: m; a finger bone's radius, for a digit with a rigid core: the distal phalanx is 7 mm wide at
+#: its tuft (radiographs and CT: W. L. Wang et al., J. Hand Surg. Am. 40, 1404, 2015), and
+#: bone is 18 % of a fingertip's volume (M. Murai et al., J. Hand Surg. Am. 22, 935, 1997),
+#: sqrt(0.18) x 9 mm = 3.8 mm for a concentric core. The model's digits have no core.
+DIGIT_CORE_RADIUS_M = 0.0035
+
+#: The surfaces' shapes: "slab", a flat pad (the palm's 25 mm, 0.3 m wide; 10 cm of a rigid
+#: material); "digit", a welded capsule of DIGIT_RADIUS_M lying across the ball's path, hit on
+#: its side at its middle, as the model's digits are (all pad); "cored_digit", that capsule
+#: around a rigid one of DIGIT_CORE_RADIUS_M (a bone under the pad).
+SHAPES = ("slab", "digit", "cored_digit")
+
+
+def hertz_digit_ratio() -> float:
+    """Hertz's ratio of the impact's contact time (and of its largest compression) on a digit to
+    that on a flat pad of the same material at the same speed: both scale as the equivalent
+    radius R_e to the power -1/5 (K. L. Johnson, Contact Mechanics, 1985, sec. 11.4), and a
+    sphere of radius R on a cylinder of radius r (crossed) has R_e = sqrt(R' R''), 1/R' = 1/R
+    along the cylinder, 1/R'' = 1/R + 1/r across it (sec. 4.2, the equivalent sphere of a
+    mildly elliptical contact), against R_e = R on the flat. The pads are taken as half-spaces,
+    as the flat pad's own stiffness is (catchbot.contact)."""
+    r_along, r_across = BALL_RADIUS, 1.0 / (1.0 / BALL_RADIUS + 1.0 / DIGIT_RADIUS_M)
+    return (math.sqrt(r_along * r_across) / BALL_RADIUS) ** -0.2
+
+
 def bounce_simulator(surface: str, model: str, speed: float, time_step: float,
-                     ball: str = "rubber_ball", simulator_config=None):
+                     ball: str = "rubber_ball", simulator_config=None, shape: str = "slab",
+                     resolution_hint: float | None = None):
     """(simulator, plant, plant_context, ball body) of the bounce, initialised: the ball (a
-    name in MATERIALS) 2 mm above a welded 10 cm box of the material `surface` (its top 25 mm
-    for a pad), moving at `speed` (m/s) along the normal, gravity off, on a SAP plant at
+    name in MATERIALS) 2 mm above a welded surface of the material `surface` of `shape` (a
+    name in SHAPES), moving at `speed` (m/s) along the normal, gravity off, on a SAP plant at
     `time_step` (s; 0: a continuous plant, for simulator_config's integrator) with `model`
-    "point" or "hydroelastic"."""
-    from pydrake.geometry import Box, Sphere
-    from pydrake.math import RigidTransform
+    "point" or "hydroelastic"; resolution_hint (m) replaces the surface's mesh size."""
+    from pydrake.geometry import Box, Capsule, Sphere
+    from pydrake.math import RigidTransform, RotationMatrix
     from pydrake.multibody.math import SpatialVelocity
     from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
     from pydrake.multibody.tree import SpatialInertia, UnitInertia
@@ -105,9 +147,21 @@ def bounce_simulator(surface: str, model: str, speed: float, time_step: float,
     plant.RegisterCollisionGeometry(body, RigidTransform(), Sphere(BALL_RADIUS), "ball",
                                     MATERIALS[ball].proximity_properties())
     material = MATERIALS[surface]
-    thickness = 0.025 if material.hydroelastic_modulus is not None else 0.1
-    plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform([0, 0, -thickness / 2]),
-                                    Box(0.3, 0.3, thickness), surface,
+    if resolution_hint is not None:
+        material = dataclasses.replace(material, resolution_hint=resolution_hint)
+    if shape in ("digit", "cored_digit"):  # its axis along x, its top at z = 0
+        geometry, X = Capsule(DIGIT_RADIUS_M, DIGIT_LENGTH_M), RigidTransform(
+            RotationMatrix.MakeYRotation(math.pi / 2), [0.0, 0.0, -DIGIT_RADIUS_M])
+        if shape == "cored_digit":  # a rigid curved shape needs a fine mesh for hydroelastics
+            bone = dataclasses.replace(MATERIALS["rigid"], resolution_hint=CORE_RESOLUTION_M)
+            plant.RegisterCollisionGeometry(plant.world_body(), X, Capsule(
+                DIGIT_CORE_RADIUS_M, DIGIT_LENGTH_M), "core", bone.proximity_properties())
+    elif shape == "slab":
+        thickness = 0.025 if material.hydroelastic_modulus is not None else 0.1
+        geometry, X = Box(0.3, 0.3, thickness), RigidTransform([0, 0, -thickness / 2])
+    else:
+        raise ValueError(f"no bounce shape {shape!r}; there are {SHAPES}")
+    plant.RegisterCollisionGeometry(plant.world_body(), X, geometry, surface,
                                     material.proximity_properties())
     plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
     plant.Finalize()
@@ -141,18 +195,21 @@ def cenic_config(accuracy: float):
 
 
 def simulate_bounce(surface: str, model: str, speed: float, time_step: float,
-                    ball: str = "rubber_ball", accuracy: float | None = None) -> Bounce:
+                    ball: str = "rubber_ball", accuracy: float | None = None,
+                    shape: str = "slab", resolution_hint: float | None = None) -> Bounce:
     """The ball (a name in MATERIALS) thrown at `speed` (m/s) along the normal onto a welded
     box of `surface` (see bounce_simulator), on a discrete SAP plant at `time_step` (s) with
     `model` "point" or "hydroelastic"; with `accuracy`, on a continuous plant under CENIC at
     that accuracy instead (time_step is then not used), advanced every CENIC_SAMPLE_S as a
-    catch is and measured at every step the integrator takes."""
+    catch is and measured at every step the integrator takes. shape and resolution_hint: as
+    bounce_simulator's."""
     from pydrake.systems.framework import EventStatus
 
     config = cenic_config(accuracy) if accuracy is not None else None
     h = CENIC_SAMPLE_S if config else time_step
     simulator, plant, plant_context, _ = bounce_simulator(
-        surface, model, speed, 0.0 if config else time_step, ball, simulator_config=config)
+        surface, model, speed, 0.0 if config else time_step, ball, simulator_config=config,
+        shape=shape, resolution_hint=resolution_hint)
     # The contact time runs from the touch (the ball starts GAP_M above the surface) to the
     # first sample (a discrete step, or an integrator's step) at which the ball is clear of it
     # again, so it is known to a step.
@@ -189,24 +246,33 @@ FINE_ACCURACY_FRACTION = 1.0 / 16.0
 
 
 def bounce_table(ball: str, surfaces, speeds, models, time_step: float,
-                 accuracy: float | None = None) -> list[dict]:
-    """Rows of the ball's bounce on each surface at each speed and contact model: under CENIC
-    at `accuracy` and at a sixteenth of it (if given), on the discrete plant at `time_step`
-    and at a quarter of it, and the law solved without a time step."""
+                 accuracy: float | None = None, shapes=("slab",)) -> list[dict]:
+    """Rows of the ball's bounce on each surface of each shape at each speed and contact model:
+    under CENIC at `accuracy` and at a sixteenth of it (if given), on the discrete plant at
+    `time_step` and at a quarter of it, and the law solved without a time step (the point
+    law's does not depend on the shape; a digit has no hydroelastic reference, a cored one
+    none)."""
     rows = []
     for surface in surfaces:
-        for model in models:
-            for speed in speeds:
-                row = {"surface": surface, "model": model, "speed_m_s": speed}
-                if accuracy is not None:
-                    row["cenic"] = simulate_bounce(surface, model, speed, 0.0, ball, accuracy)
-                    row["cenic_fine"] = simulate_bounce(
-                        surface, model, speed, 0.0, ball, accuracy * FINE_ACCURACY_FRACTION)
-                for label, h in (("step", time_step), ("quarter", time_step / 4)):
-                    row[label] = simulate_bounce(surface, model, speed, h, ball)
-                row["reference"] = reference_bounce(surface, model, speed, ball)
-                rows.append(row)
+        for shape in shapes:
+            for model in models:
+                for speed in speeds:
+                    rows.append(_bounce_row(ball, surface, shape, model, speed, time_step,
+                                            accuracy))
     return rows
+
+
+def _bounce_row(ball, surface, shape, model, speed, time_step, accuracy) -> dict:
+    row = {"surface": surface, "shape": shape, "model": model, "speed_m_s": speed}
+    if accuracy is not None:
+        row["cenic"] = simulate_bounce(surface, model, speed, 0.0, ball, accuracy, shape)
+        row["cenic_fine"] = simulate_bounce(surface, model, speed, 0.0, ball,
+                                            accuracy * FINE_ACCURACY_FRACTION, shape)
+    for label, h in (("step", time_step), ("quarter", time_step / 4)):
+        row[label] = simulate_bounce(surface, model, speed, h, ball, shape=shape)
+    row["reference"] = (reference_bounce(surface, model, speed, ball)
+                        if shape == "slab" or (shape == "digit" and model == "point") else None)
+    return row
 
 
 def format_bounce_table(rows, ball: str, time_step: float, accuracy: float | None = None
@@ -228,10 +294,14 @@ def format_bounce_table(rows, ball: str, time_step: float, accuracy: float | Non
                 f"{accuracy * FINE_ACCURACY_FRACTION:g}, " if accuracy is not None else "")
              + f"on a discrete plant at a step of {h:g} ms and {h / 4:g} ms, "
              "and without a time step",
-             "| surface | contact | speed (m/s) | "
+             "| surface | shape | contact | speed (m/s) | "
              + " | ".join(f"{title} | |" for _, title in columns) + " |",
-             "| --- | --- | --- |" + " --- |" * (3 * len(columns))]
+             "| --- | --- | --- | --- |" + " --- |" * (3 * len(columns))]
     for r in rows:
-        lines.append(f"| {r['surface']} | {r['model']} | {r['speed_m_s']:g} | "
+        lines.append(f"| {r['surface']} | {r['shape']} | {r['model']} | {r['speed_m_s']:g} | "
                      + " | ".join(cell(r[key]) for key, _ in columns) + " |")
+    if any(r["shape"] != "slab" for r in rows):
+        lines.append(f"Hertz: on a digit ({1e3 * DIGIT_RADIUS_M:g} mm pad capsule) the contact "
+                     f"lasts, and compresses, {hertz_digit_ratio():.3f} times as long (as deep) "
+                     "as on a flat pad of its material at the same speed.")
     return "\n".join(lines)

@@ -223,7 +223,7 @@ def cmd_bounce(args) -> int:
                          f"sixteenth of it is run too), got {args.accuracy}")
     accuracy = args.accuracy if args.accuracy else None  # 0: no CENIC column
     rows = bounce_table(args.ball, args.surfaces, args.speeds, args.contact, args.time_step,
-                        accuracy)
+                        accuracy, args.shapes)
     print(format_bounce_table(rows, args.ball, args.time_step, accuracy))
     return EXIT_CAUGHT
 
@@ -649,6 +649,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--ball", default="rubber_ball", help="ball material (default rubber_ball)")
     p.add_argument("--surfaces", nargs="+", default=["rigid", "padding"], metavar="MATERIAL",
                    help="surface materials (default rigid padding)")
+    p.add_argument("--shapes", nargs="+", choices=["slab", "digit", "cored_digit"],
+                   default=["slab"],
+                   help="surface shapes: a flat pad (slab, the default), a digit's 9 mm pad "
+                        "capsule hit on its side, and that pad around a 3.5 mm rigid bone")
     p.add_argument("--speeds", nargs="+", type=_finite("--speeds"), default=[3.0, 5.0, 7.0],
                    metavar="V", help="impact speeds in m/s (default 3 5 7)")
     p.add_argument("--contact", nargs="+", choices=["point", "hydroelastic"],

@@ -175,6 +175,11 @@ class ContactConfig:
     # ... and numbers that replace some of theirs, for a study (None: unchanged).
     ball: MaterialOverride = field(default_factory=MaterialOverride)
     hand: MaterialOverride = field(default_factory=MaterialOverride)
+    # m; 0: the digits are pad all through (the models' own). > 0: a rigid bone of this radius
+    # inside each phalanx's pad capsule, a study of what a digit's core does to the catch
+    # (catchbot.bounce.DIGIT_CORE_RADIUS_M, 3.5 mm, is a human one's; docs/convergence_map.md,
+    # "What the digits do"). Less than the pads' radius.
+    digit_core_radius_m: float = 0.0
 
     def validate(self) -> None:
         """Raises ValueError naming the bad field and what is allowed."""
@@ -182,6 +187,11 @@ class ContactConfig:
             raise ValueError(
                 f"ContactConfig.model is {self.model!r}; allowed values are "
                 f"{sorted(CONTACT_MODELS)}")
+        core = self.digit_core_radius_m
+        if not (isinstance(core, (int, float)) and math.isfinite(core)
+                and 0.0 <= core < DIGIT_PAD_RADIUS_M):
+            raise ValueError(f"contact.digit_core_radius_m is {core!r}; it must be 0 (no core) "
+                             f"or in (0, {DIGIT_PAD_RADIUS_M:g}) m, inside the digits' pads")
         for name in ("ball_material", "hand_material"):
             value = getattr(self, name)
             if value and value not in MATERIALS:
@@ -223,6 +233,14 @@ class ContactConfig:
         self.validate()
         return CONTACT_MODELS[self.model]
 
+
+#: m; the radius of the digits' pad capsules (sdf/catchbot_arm.sdf; tests/test_bounce.py checks
+#: catchbot.bounce.DIGIT_RADIUS_M, the same, against the model).
+DIGIT_PAD_RADIUS_M = 0.009
+
+#: m; a digit's rigid core's hydroelastic mesh (a rigid curved shape is meshed, and a 3.5 mm
+#: capsule at the pads' 10 mm would be a triangular prism).
+CORE_RESOLUTION_M = 0.002
 
 #: m: the resolution hints a scenario may set (finer than 1 mm, a ball's mesh has tens of
 #: thousands of tetrahedra).

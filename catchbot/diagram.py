@@ -242,6 +242,29 @@ def _apply_material_overrides(plant, scene_graph, scenario, arm, ball) -> None:
                 scene_graph.AssignRole(source, g, props, RoleAssign.kReplace)
 
 
+def _add_digit_cores(plant, scene_graph, arm, radius: float) -> None:
+    """A rigid capsule of `radius` (m) inside each phalanx's pad capsule, on its axis and as
+    long (contact.digit_core_radius_m), kept out of collisions with the arm as the pads are."""
+    from pydrake.geometry import Capsule, CollisionFilterDeclaration
+
+    from catchbot.contact import CORE_RESOLUTION_M
+
+    inspector = scene_graph.model_inspector()
+    bone = dataclasses.replace(MATERIALS["rigid"], resolution_hint=CORE_RESOLUTION_M)
+    for digit in load_hand():
+        for body in digit.bodies(plant, arm):
+            for g in list(plant.GetCollisionGeometriesForBody(body)):
+                pad = inspector.GetShape(g)
+                if isinstance(pad, Capsule):
+                    plant.RegisterCollisionGeometry(
+                        body, inspector.GetPoseInFrame(g), Capsule(radius, pad.length()),
+                        f"{inspector.GetName(g).split('::')[-1]}_core",
+                        bone.proximity_properties())
+    arm_bodies = [plant.get_body(i) for i in plant.GetBodyIndices(arm)]
+    scene_graph.collision_filter_manager().Apply(CollisionFilterDeclaration().ExcludeWithin(
+        plant.CollectRegisteredGeometries(arm_bodies)))
+
+
 def hand_bodies(plant, arm) -> list:
     """The palm and every phalanx."""
     bodies = [plant.GetBodyByName("palm", arm)]
@@ -302,6 +325,8 @@ def add_scene(builder: DiagramBuilder, scenario: Scenario) -> Scene:
                      RigidTransform([0.0, 0.0, scenario.floor_z]))
     _add_bin_stand(plant, bin_, scenario)
     _apply_material_overrides(plant, scene_graph, scenario, arm, ball)
+    if scenario.contact.digit_core_radius_m > 0.0:
+        _add_digit_cores(plant, scene_graph, arm, scenario.contact.digit_core_radius_m)
 
     digits = load_hand()
     gains = scenario.arm_gains

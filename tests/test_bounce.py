@@ -118,3 +118,48 @@ def test_the_sdfs_carry_the_materials_and_the_diagram_keeps_them():
         hand = scenario.contact.replaced("hand") or MATERIALS[MODEL_MATERIALS["hand"]]
         assert _numbers(inspector.GetProximityProperties(g))[:2] == (hand.point_stiffness,
                                                                      hand.dissipation)
+
+
+def test_the_digit_shape_is_the_models_distal_phalanx():
+    """The bounce's digit is the hand's: the middle distal phalanx's pad capsule."""
+    from pydrake.geometry import Capsule, SceneGraph
+    from pydrake.multibody.plant import MultibodyPlant
+
+    plant, scene_graph = MultibodyPlant(0.0), SceneGraph()
+    plant.RegisterAsSourceForSceneGraph(scene_graph)
+    arm = Parser(plant).AddModels(model_path("catchbot_arm.sdf"))[0]
+    body = plant.GetBodyByName("middle_distal_phalanx", arm)
+    inspector = scene_graph.model_inspector()
+    shapes = [inspector.GetShape(g) for g in plant.GetCollisionGeometriesForBody(body)]
+    assert len(shapes) == 1 and isinstance(shapes[0], Capsule)
+    assert shapes[0].radius() == bounce.DIGIT_RADIUS_M
+    assert shapes[0].length() == bounce.DIGIT_LENGTH_M
+
+
+def test_point_contact_does_not_see_the_digits_shape():
+    """Drake's point law depends on the penetration alone: on a digit the bounce is the flat
+    pad's, to round-off (Hertz has it 14 % longer: hertz_digit_ratio)."""
+    slab = bounce.simulate_bounce("padding", "point", 5.0, 0.0, accuracy=1e-5)
+    digit = bounce.simulate_bounce("padding", "point", 5.0, 0.0, accuracy=1e-5, shape="digit")
+    assert digit.restitution == pytest.approx(slab.restitution, abs=1e-6)
+    assert digit.compression_m == pytest.approx(slab.compression_m, abs=1e-6)
+    assert bounce.hertz_digit_ratio() == pytest.approx(1.142, abs=1e-3)
+
+
+def test_a_hydroelastic_digit_of_pad_alone_lets_the_ball_through_and_a_bone_stops_it():
+    """The hand's digits are pad all through: a compliant capsule's pressure field peaks at its
+    axis (E there), so a 9 mm one cannot stop the ball at 5 m/s and the ball passes through it
+    (at 3 m/s it stops, pressed past the axis); the mesh does not change that. Around a rigid
+    3.5 mm bone the ball bounces, near point contact's bounce on the same cored digit."""
+    for hint in (0.01, 0.0025):
+        through = bounce.simulate_bounce("padding", "hydroelastic", 5.0, 0.0, accuracy=1e-5,
+                                         shape="digit", resolution_hint=hint)
+        assert through.restitution < 0.0 and through.compression_m > 2 * bounce.BALL_RADIUS
+    slow = bounce.simulate_bounce("padding", "hydroelastic", 3.0, 0.0, accuracy=1e-5,
+                                  shape="digit")
+    assert bounce.DIGIT_RADIUS_M < slow.compression_m < 2 * bounce.DIGIT_RADIUS_M
+    cored = {m: bounce.simulate_bounce("padding", m, 5.0, 0.0, accuracy=1e-5,
+                                       shape="cored_digit") for m in ("point", "hydroelastic")}
+    for b in cored.values():
+        assert 0.3 < b.restitution < 0.6 and b.compression_m < bounce.BALL_RADIUS
+    assert abs(cored["point"].restitution - cored["hydroelastic"].restitution) < 0.05

@@ -1,0 +1,172 @@
+"""The contact forces on the ball by body and the first touch's bounce (catchbot/touch.py),
+against statics and against the palm's restitution measured from the ball's own velocity
+(catchbot.experiment.measure_palm_restitution)."""
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from catchbot.contact import BALL_MASS
+from catchbot.diagram import build_held_scene
+from catchbot.experiment import measure_palm_restitution
+from catchbot.kinematics import JOINT_NAMES
+from catchbot.scenario import load_scenario
+from catchbot.touch import BallContactForces, TouchRecorder, first_bounce
+
+G = 9.81
+
+
+def _held(model: str):
+    scenario = load_scenario("Discrete")
+    scenario.contact.model = model
+    return scenario, build_held_scene(scenario)
+
+
+@pytest.mark.parametrize("model", ["point", "hydroelastic"])
+def test_the_palm_carries_the_resting_balls_weight(model):
+    """The ball laid on the held palm (home pose, palm up): after 1 s the forces on it are its
+    weight, upward, all from the palm, in both contact models (a sign or a body mixed up, or a
+    contact kind left out, fails)."""
+    _, held = _held(model)
+    plant = held.scene.plant
+    X_WP = plant.GetFrameByName("palm_frame", held.scene.arm).CalcPoseInWorld(held.plant_context)
+    assert X_WP.rotation().matrix()[2, 2] > 0.999  # the palm faces up at home
+    held.set_ball(X_WP @ np.array([-0.03, 0.0, 0.001]))  # over the palm's middle
+    simulator = Simulator(held.diagram, held.context)
+    simulator.Initialize()
+    simulator.AdvanceTo(1.0)
+    ball = plant.GetBodyByName("ball", held.scene.ball)
+    forces = BallContactForces(plant, ball)(held.plant_context)
+    assert set(forces) == {"palm"}
+    np.testing.assert_allclose(forces["palm"], [0.0, 0.0, BALL_MASS * G], atol=0.03 * BALL_MASS * G)
+
+
+@pytest.mark.parametrize("model", ["point", "hydroelastic"])
+def test_the_first_bounce_is_the_palms_restitution(model):
+    """The ball thrown at 5 m/s along the normal onto the locked palm, gravity off: the record's
+    first bounce (the ball's velocity relative to the palm, at the end of the palm's contact)
+    gives the restitution that measure_palm_restitution reads from the ball's own velocity."""
+    scenario, held = _held(model)
+    plant = held.scene.plant
+    plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
+    for name in JOINT_NAMES:
+        plant.GetJointByName(name, held.scene.arm).Lock(held.plant_context)
+    X_WP = plant.GetFrameByName("palm_frame", held.scene.arm).CalcPoseInWorld(held.plant_context)
+    held.set_ball(X_WP @ np.array([0.0, 0.0, 0.01]), [0.0, 0.0, -5.0])
+    recorder = TouchRecorder(plant, held.scene.ball, held.scene.arm)
+    simulator = Simulator(held.diagram, held.context)
+    simulator.Initialize()
+    for k in range(1, 61):
+        simulator.AdvanceTo(k * 1e-3)
+        recorder(held.context)
+    bounce = first_bounce(recorder.record)
+    assert bounce.speed_in == pytest.approx(5.0, abs=1e-6)
+    expected = measure_palm_restitution(scenario, speed=5.0)
+    assert 0.2 < expected < 0.5
+    assert bounce.restitution == pytest.approx(expected, abs=0.01)
+    assert 0.005 < bounce.contact_s < 0.02
+    assert bounce.peak_palm_force_N > 100.0  # 0.12 kg stopped from 5 m/s in a few ms
+    assert bounce.peak_digit is None or bounce.peak_digit_force_N < 0.1 * bounce.peak_palm_force_N
+
+
+def _bounce_impulses(model: str, slip: float):
+    """The ball thrown onto the welded pad at 5 m/s down and `slip` (m/s) along it, under CENIC
+    at the default accuracy: (impulse of the whole reported force, of its normal part, and the
+    ball's change of momentum), N s, in W."""
+    from pydrake.multibody.math import SpatialVelocity
+    from pydrake.systems.framework import EventStatus
+
+    from catchbot.bounce import bounce_simulator, cenic_config
+
+    simulator, plant, plant_context, body = bounce_simulator(
+        "padding", model, 5.0, 0.0, simulator_config=cenic_config(1e-5))
+    v0 = np.array([slip, 0.0, -5.0])
+    plant.SetFreeBodySpatialVelocity(plant_context, body, SpatialVelocity(np.zeros(3), v0))
+    forces = BallContactForces(plant, body)
+    samples = []
+
+    def monitor(context):
+        whole, normal = forces(plant_context), forces(plant_context, normal=True)
+        samples.append((context.get_time(), sum(whole.values(), np.zeros(3)),
+                        sum(normal.values(), np.zeros(3))))
+        return EventStatus.Succeeded()
+
+    simulator.Initialize()
+    simulator.set_monitor(monitor)
+    for k in range(1, 31):  # as simulate_bounce advances it, every 1 ms
+        simulator.AdvanceTo(k * 1e-3)
+    t = np.array([s[0] for s in samples])
+    dt = np.diff(t)[:, None]
+
+    def impulse(f):
+        return np.sum(0.5 * (f[1:] + f[:-1]) * dt, axis=0)
+
+    v1 = plant.EvalBodySpatialVelocityInWorld(plant_context, body).translational()
+    return (impulse(np.array([s[1] for s in samples])),
+            impulse(np.array([s[2] for s in samples])), BALL_MASS * (v1 - v0))
+
+
+@pytest.mark.parametrize("model", ["point", "hydroelastic"])
+def test_the_normal_forces_are_the_balls_change_of_momentum(model):
+    """A bounce with slip under CENIC (gravity off): the normal forces integrate to the ball's
+    change of momentum along the normal within 2 %, in both contact models."""
+    _, normal, momentum = _bounce_impulses(model, slip=1.0)
+    assert momentum[2] > 0.7  # 0.12 kg from -5 m/s to a rebound
+    assert normal[2] == pytest.approx(momentum[2], rel=0.02)
+    # The pad's normal is z: exactly a point pair's; a hydroelastic surface's centroid moves
+    # under the rolling ball, so its centroid-to-centre direction tilts a little.
+    assert abs(normal[0]) < (1e-9 if model == "point" else 0.01) * abs(normal[2])
+
+
+def test_cenic_point_contact_results_misreport_the_friction():
+    """A Drake 1.51.1 behaviour the touch tools work around (BallContactForces): under CENIC a
+    point contact's reported friction is not the friction applied. With 1 m/s of slip the ball
+    reaches rolling, losing 2/7 of its slip (0.034 N s); the reported friction integrates to
+    several times that. Hydroelastic contact's reported friction is its momentum's."""
+    whole, _, momentum = _bounce_impulses("point", slip=1.0)
+    assert momentum[0] == pytest.approx(-2.0 / 7.0 * BALL_MASS * 1.0, rel=0.05)
+    assert abs(whole[0]) > 3.0 * abs(momentum[0])
+    whole, _, momentum = _bounce_impulses("hydroelastic", slip=1.0)
+    assert whole[0] == pytest.approx(momentum[0], rel=0.05)
+
+
+def test_the_digit_core_option_puts_a_bone_in_every_phalanx():
+    """contact.digit_core_radius_m: a rigid capsule on each phalanx's pad axis, none on the
+    palm, kept out of the arm's own collisions; out-of-range radii are refused with the
+    field's name."""
+    from pydrake.geometry import Capsule
+
+    from catchbot.diagram import hand_bodies
+
+    scenario = load_scenario("Defaults")
+    for bad in (-0.001, 0.009, float("nan")):
+        scenario.contact.digit_core_radius_m = bad
+        with pytest.raises(ValueError, match="digit_core_radius_m"):
+            scenario.validate()
+    scenario.contact.digit_core_radius_m = 0.0035
+    scenario.validate()
+    held = build_held_scene(scenario)
+    plant, arm = held.scene.plant, held.scene.arm
+    query = plant.get_geometry_query_input_port().Eval(held.plant_context)
+    inspector = query.inspector()
+    cores = 0
+    for body in hand_bodies(plant, arm):
+        shapes = {inspector.GetName(g): inspector.GetShape(g)
+                  for g in plant.GetCollisionGeometriesForBody(body)}
+        core = [s for n, s in shapes.items() if n.endswith("_core")]
+        if body.name() == "palm":
+            assert not core
+            continue
+        pad = [s for n, s in shapes.items() if not n.endswith("_core")]
+        assert len(core) == 1 and isinstance(core[0], Capsule)
+        assert core[0].radius() == 0.0035 and core[0].length() == pad[0].length()
+        cores += 1
+    assert cores == 14
+    # Every core is filtered against every other geometry of the arm, as the pads are
+    # (sdf/catchbot_arm.sdf's arm_self group), and collides with the ball.
+    arm_geometries = [g for b in plant.GetBodyIndices(arm)
+                      for g in plant.GetCollisionGeometriesForBody(plant.get_body(b))]
+    ball = plant.GetCollisionGeometriesForBody(plant.GetBodyByName("ball", held.scene.ball))[0]
+    for core in (g for g in arm_geometries if inspector.GetName(g).endswith("_core")):
+        assert all(inspector.CollisionFiltered(core, g) for g in arm_geometries if g != core)
+        assert not inspector.CollisionFiltered(core, ball)
