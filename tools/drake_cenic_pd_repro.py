@@ -1,4 +1,4 @@
-"""Three minimal reproductions of what catchbot works around in Drake 1.51.1's CENIC integrator,
+"""Four minimal reproductions of what catchbot works around in Drake 1.51.1's CENIC integrator,
 for the reports in docs/drake_reports.md. Needs only pydrake; prints figures, asserts nothing.
 
 1. The sign of a PD actuator's desired velocity. One revolute joint (a rod, no gravity) whose
@@ -12,6 +12,11 @@ for the reports in docs/drake_reports.md. Needs only pydrake; prints figures, as
    (the thesis's flight) under CENIC at two step bounds and two accuracies, against the
    parabola: CENIC propagates its two half steps, first-order, so the ball trails the
    parabola by g (h/2) t / 2 whatever the accuracy (the error control accepts every step).
+4. The friction in ContactResults under CENIC. A ball thrown onto a welded box along its normal
+   with 1 m/s of slip (gravity off, point contact): the friction reported by the plant's
+   contact results, integrated over the bounce, against the ball's change of momentum, under
+   CENIC, under two error-controlled integrators of the plant's own model and on the discrete
+   SAP plant; then the slip speed and the reported friction at samples of the contact.
 
     python tools/drake_cenic_pd_repro.py
 """
@@ -116,6 +121,68 @@ def free_flight_drift(max_step: float, accuracy: float) -> tuple[float, int]:
     return z - (p0[2] + v0[2] * t - 0.5 * g * t * t), simulator.get_num_steps_taken()
 
 
+BALL_M, BALL_R = 0.12, 0.025  # kg, m
+
+
+def slipping_bounce(time_step: float, scheme: str | None, accuracy: float = 1e-5):
+    """(reported friction impulse, reported normal impulse, the ball's change of momentum
+    along the slip and the normal (N s), [(t, slip speed, friction, normal force) at each
+    sample in contact]) of the ball thrown at (1, 0, -5) m/s onto a box."""
+    from pydrake.geometry import AddContactMaterial, Box, ProximityProperties, Sphere
+    from pydrake.math import RigidTransform
+    from pydrake.multibody.math import SpatialVelocity
+    from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, MultibodyPlantConfig
+    from pydrake.systems.framework import EventStatus
+
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlant(MultibodyPlantConfig(time_step=time_step,
+                                                      contact_model="point"), builder)
+    ball = plant.AddRigidBody("ball", SpatialInertia.SolidSphereWithMass(BALL_M, BALL_R))
+    props = ProximityProperties()
+    AddContactMaterial(dissipation=0.3, point_stiffness=2e4,
+                       friction=CoulombFriction(0.3, 0.3), properties=props)
+    plant.RegisterCollisionGeometry(ball, RigidTransform(), Sphere(BALL_R), "ball", props)
+    plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform([0, 0, -0.05]),
+                                    Box(0.3, 0.3, 0.1), "box", props)
+    plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
+    plant.Finalize()
+    simulator = Simulator(builder.Build())
+    if scheme:
+        ApplySimulatorConfig(SimulatorConfig(integration_scheme=scheme, accuracy=accuracy,
+                                             max_step_size=1e-3), simulator)
+    context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    plant.SetFreeBodyPose(context, ball, RigidTransform([0.0, 0.0, BALL_R + 0.002]))
+    v0 = np.array([1.0, 0.0, -5.0])
+    plant.SetFreeBodySpatialVelocity(context, ball, SpatialVelocity(np.zeros(3), v0))
+    samples = []
+
+    def monitor(root_context):
+        results = plant.get_contact_results_output_port().Eval(context)
+        f, slip = np.zeros(3), None
+        for i in range(results.num_point_pair_contacts()):
+            info = results.point_pair_contact_info(i)
+            sign = 1.0 if info.bodyB_index() == ball.index() else -1.0
+            f += sign * np.asarray(info.contact_force())
+            slip = info.slip_speed()
+        samples.append((root_context.get_time(), f, slip))
+        return EventStatus.Succeeded()
+
+    simulator.set_monitor(monitor)
+    simulator.Initialize()
+    simulator.AdvanceTo(0.03)
+    t = np.array([s[0] for s in samples])
+    f = np.array([s[1] for s in samples])
+    if time_step > 0.0:  # a discrete step's contact results are the forces over that step
+        impulse = np.sum(f[1:] * np.diff(t)[:, None], axis=0)
+    else:
+        impulse = np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(t)[:, None], axis=0)
+    v1 = plant.EvalBodySpatialVelocityInWorld(context, ball).translational()
+    momentum = BALL_M * (v1 - v0)
+    touching = [(ti, s[2], float(np.linalg.norm(s[1][:2])), abs(s[1][2]))
+                for ti, s in zip(t, samples) if s[2] is not None]
+    return impulse[0], impulse[2], momentum[0], momentum[2], touching
+
+
 def main() -> int:
     print(f"1. A PD (Kp {KP}, Kd {KD}) tracking qd = {W} t rad, vd = {W} rad/s; after 3 s the "
           f"joint trails by (a correct PD: 0; one with -Kd vd: 2 Kd w / Kp = "
@@ -135,6 +202,26 @@ def main() -> int:
             print(f"   steps of {1e3 * max_step:g} ms at most, accuracy {accuracy:g}: "
                   f"{1e3 * drift:+.3f} mm ({steps} steps; g (h/2) t / 2 = "
                   f"{-1e3 * 9.81 * max_step / 2 * 0.75 / 2:.3f} mm)")
+    print("4. A ball thrown at (1, 0, -5) m/s onto a box (point contact, mu 0.3, gravity off): "
+          "the friction in ContactResults integrated over the bounce against the ball's change "
+          f"of momentum (the rolling limit: -2/7 m v = {-2 / 7 * BALL_M:.4f} N s):")
+    runs = (("CENIC, accuracy 1e-5", 0.0, "cenic", 1e-5),
+            ("CENIC, accuracy 1e-7", 0.0, "cenic", 1e-7),
+            ("runge_kutta3, accuracy 1e-6", 0.0, "runge_kutta3", 1e-6),
+            ("implicit_euler, accuracy 1e-6", 0.0, "implicit_euler", 1e-6),
+            ("discrete SAP, 0.1 ms", 1e-4, None, 0.0))
+    touching = {}
+    for label, h, scheme, accuracy in runs:
+        friction, normal, m_slip, m_normal, touching[label] = slipping_bounce(h, scheme,
+                                                                              accuracy)
+        print(f"   {label}: reported {friction:+.4f} N s along the slip, {normal:+.4f} along "
+              f"the normal; momentum {m_slip:+.4f} and {m_normal:+.4f} N s")
+    print("   at samples of the contact (slip m/s, reported friction / normal force):")
+    for label in ("CENIC, accuracy 1e-5", "runge_kutta3, accuracy 1e-6"):
+        rows = touching[label]
+        picks = [rows[k] for k in np.linspace(0, len(rows) - 1, 6).astype(int)[1:-1]]
+        print(f"   {label}: " + "; ".join(f"{1e3 * t:.1f} ms {slip:.1e}, {ft / fn:.3f}"
+                                           for t, slip, ft, fn in picks))
     return 0
 
 
