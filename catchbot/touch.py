@@ -2,9 +2,9 @@
 the palm and how the digits then stop it, from the plant's contact results (point and
 hydroelastic contact alike), so that two contact models can be compared part by part.
 
-    python tools/touch_forces.py MAP TEST [TEST ...] --contact point hydroelastic
+    python tools/touch_forces.py THROWS.csv --contact point hydroelastic
 
-prints it for throws of a map (tools/touch_forces.py says what each column is)."""
+prints it for the throws of a throws file (tools/touch_forces.py says what each column is)."""
 
 import dataclasses
 
@@ -120,9 +120,9 @@ class FirstBounce:
     """The ball's first touch of the palm: its normal speed towards the palm before it (m/s),
     its normal speed away from the palm when that contact ends (m/s), their ratio (the
     restitution against the moving palm), the contact's length (s), its largest normal force
-    (N); then the largest normal force any digit's part put on it in the `after_s` after the
-    palm let go (N, and which part), and how far the ball's centre rose along z_P above its
-    lowest point in that time (m)."""
+    (N); then the largest normal force any other body (a phalanx, or an arm's link) put on it
+    in the `after_s` after the palm let go (N, and which body), and how far the ball's centre
+    rose along z_P above its lowest point in that time (m)."""
 
     speed_in: float
     speed_out: float
