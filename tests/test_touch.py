@@ -170,3 +170,41 @@ def test_the_digit_core_option_puts_a_bone_in_every_phalanx():
     for core in (g for g in arm_geometries if inspector.GetName(g).endswith("_core")):
         assert all(inspector.CollisionFiltered(core, g) for g in arm_geometries if g != core)
         assert not inspector.CollisionFiltered(core, ball)
+
+
+def _touch_forces_tool():
+    import importlib.util
+    from pathlib import Path
+
+    spec = importlib.util.spec_from_file_location(
+        "touch_forces", Path(__file__).parents[1] / "tools" / "touch_forces.py")
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    return tool
+
+
+def test_the_touch_forces_tool_prints_a_catchs_first_touch(tmp_path, capsys):
+    """tools/touch_forces.py on the grid's centre throw (the thesis's scenario of the defaults,
+    point contact): a table row with its verdict, the catch's own rebound_mm, and a palm bounce
+    whose in-speed is the impact speed the catch measured; a bad file exits 2 with a message."""
+    from catchbot.experiment import Throw, run_catch
+
+    throw = Throw.at_target(0.2, 0.14)
+    throws = tmp_path / "throws.csv"
+    throws.write_text("test,px,py,pz,vx,vy,vz\n1," + ",".join(
+        f"{v!r}" for v in (*throw.p_WBall, *throw.v_WBall)) + "\n")
+    tool = _touch_forces_tool()
+    assert tool.main([str(throws), "--scenario", "Defaults", "--catch-point", "plane",
+                      "--contact", "point"]) == 0
+    rows = [r for r in capsys.readouterr().out.splitlines() if r.startswith("| 1 |")]
+    assert len(rows) == 1
+    cells = [c.strip() for c in rows[0].strip("|").split("|")]
+    result = run_catch(load_scenario("Defaults"), throw).result
+    assert cells[1:3] == ["point", result.verdict]
+    assert float(cells[3]) == pytest.approx(result.rebound_mm, abs=0.051)
+    assert float(cells[4]) == pytest.approx(result.impact_speed_m_s, rel=0.05)
+    assert 0.1 < float(cells[6]) < 0.6  # e off the palm
+    bad = tmp_path / "bad.csv"
+    bad.write_text("test,px\n1,0.0\n")
+    assert tool.main([str(bad)]) == 2
+    assert "touch_forces:" in capsys.readouterr().err
