@@ -175,10 +175,13 @@ class ContactConfig:
     # ... and numbers that replace some of theirs, for a study (None: unchanged).
     ball: MaterialOverride = field(default_factory=MaterialOverride)
     hand: MaterialOverride = field(default_factory=MaterialOverride)
+    # ... and for the digits' pads alone (the phalanges, not the palm), on top of the hand's:
+    # a study of the digits' own stiffness (docs/convergence_map.md, "What the hand does").
+    digits: MaterialOverride = field(default_factory=MaterialOverride)
     # m; 0: the digits are pad all through (the models' own). > 0: a rigid bone of this radius
     # inside each phalanx's pad capsule, a study of what a digit's core does to the catch
     # (catchbot.bounce.DIGIT_CORE_RADIUS_M, 3.5 mm, is a human one's; docs/convergence_map.md,
-    # "What the digits do"). Less than the pads' radius.
+    # "What the hand does"). Less than the pads' radius.
     digit_core_radius_m: float = 0.0
 
     def validate(self) -> None:
@@ -197,7 +200,7 @@ class ContactConfig:
             if value and value not in MATERIALS:
                 raise ValueError(f"contact.{name} is {value!r}; allowed: '' (the models') or "
                                  f"one of {sorted(MATERIALS)}")
-        for name in ("ball", "hand"):
+        for name in ("ball", "hand", "digits"):
             override = getattr(self, name)
             for f in override.__dataclass_fields__:
                 value = getattr(override, f)
@@ -219,8 +222,14 @@ class ContactConfig:
                                      f" and at most 1e12")
 
     def replaced(self, part: str) -> Material | None:
-        """The material that replaces the models' for `part` ("ball" or "hand"), or None when
-        the models' own properties stand."""
+        """The material that replaces the models' for `part` ("ball", "hand", or "digits": the
+        hand's with the digits' override on top), or None when the models' own properties
+        stand."""
+        if part == "digits":
+            if self.digits.is_empty():
+                return None
+            return self.digits.apply(self.replaced("hand") or MATERIALS[
+                self.hand_material or MODEL_MATERIALS["hand"]])
         name = getattr(self, f"{part}_material")
         override = getattr(self, part)
         if not name and override.is_empty():

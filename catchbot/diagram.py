@@ -228,11 +228,13 @@ def set_hand(plant, plant_context, arm, digits, closed: bool) -> None:
 
 def _apply_material_overrides(plant, scene_graph, scenario, arm, ball) -> None:
     """Where the scenario names another material for the ball or the hand (contact.ball_material,
-    contact.hand_material, contact.ball, contact.hand), give those geometries its properties;
-    otherwise the models' own stand (catchbot.contact.MODEL_MATERIALS)."""
+    contact.hand_material, contact.ball, contact.hand) or the digits alone (contact.digits),
+    give those geometries its properties; otherwise the models' own stand
+    (catchbot.contact.MODEL_MATERIALS)."""
     source = plant.get_source_id()
+    phalanges = [b for d in load_hand() for b in d.bodies(plant, arm)]
     for part, bodies in (("ball", [plant.GetBodyByName("ball", ball)]),
-                         ("hand", hand_bodies(plant, arm))):
+                         ("hand", hand_bodies(plant, arm)), ("digits", phalanges)):
         material = scenario.contact.replaced(part)
         if material is None:
             continue

@@ -208,3 +208,35 @@ def test_the_touch_forces_tool_prints_a_catchs_first_touch(tmp_path, capsys):
     bad.write_text("test,px\n1,0.0\n")
     assert tool.main([str(bad)]) == 2
     assert "touch_forces:" in capsys.readouterr().err
+
+
+def test_the_digits_override_changes_the_phalanges_pads_only():
+    """contact.digits: the phalanges' pads take its numbers over the hand's; the palm and the
+    digits' bones keep theirs."""
+    scenario = load_scenario("Defaults", overrides=(
+        "{contact: {digits: {point_stiffness: 1.48e4, hydroelastic_modulus: 9.5e5}, "
+        "digit_core_radius_m: 0.0035}}"))
+    held = build_held_scene(scenario)
+    plant, arm = held.scene.plant, held.scene.arm
+    inspector = plant.get_geometry_query_input_port().Eval(held.plant_context).inspector()
+
+    def numbers(g):
+        props = inspector.GetProximityProperties(g)
+        modulus = (props.GetProperty("hydroelastic", "hydroelastic_modulus")
+                   if props.HasProperty("hydroelastic", "hydroelastic_modulus") else None)
+        return props.GetProperty("material", "point_contact_stiffness"), modulus
+
+    palm = plant.GetCollisionGeometriesForBody(plant.GetBodyByName("palm", arm))
+    assert [numbers(g) for g in palm] == [(2.0e4, 5.0e5)]
+    seen = 0
+    for digit in held.scene.digits:
+        for body in digit.bodies(plant, arm):
+            for g in plant.GetCollisionGeometriesForBody(body):
+                if inspector.GetName(g).endswith("_core"):
+                    assert numbers(g)[0] == 1.0e7  # the rigid material's
+                else:
+                    assert numbers(g) == (1.48e4, 9.5e5)
+                    seen += 1
+    assert seen == 14
+    with pytest.raises(ValueError, match="contact.digits.point_stiffness"):
+        load_scenario("Defaults", overrides="{contact: {digits: {point_stiffness: -1.0}}}")
