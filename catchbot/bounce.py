@@ -122,12 +122,13 @@ def hertz_digit_ratio() -> float:
 
 def bounce_simulator(surface: str, model: str, speed: float, time_step: float,
                      ball: str = "rubber_ball", simulator_config=None, shape: str = "slab",
-                     resolution_hint: float | None = None):
+                     resolution_hint: float | None = None, surface_override=None):
     """(simulator, plant, plant_context, ball body) of the bounce, initialised: the ball (a
     name in MATERIALS) 2 mm above a welded surface of the material `surface` of `shape` (a
     name in SHAPES), moving at `speed` (m/s) along the normal, gravity off, on a SAP plant at
     `time_step` (s; 0: a continuous plant, for simulator_config's integrator) with `model`
-    "point" or "hydroelastic"; resolution_hint (m) replaces the surface's mesh size."""
+    "point" or "hydroelastic"; resolution_hint (m) replaces the surface's mesh size, and
+    surface_override (a catchbot.contact.MaterialOverride) some of its numbers."""
     from pydrake.geometry import Box, Capsule, Sphere
     from pydrake.math import RigidTransform, RotationMatrix
     from pydrake.multibody.math import SpatialVelocity
@@ -147,6 +148,8 @@ def bounce_simulator(surface: str, model: str, speed: float, time_step: float,
     plant.RegisterCollisionGeometry(body, RigidTransform(), Sphere(BALL_RADIUS), "ball",
                                     MATERIALS[ball].proximity_properties())
     material = MATERIALS[surface]
+    if surface_override is not None:
+        material = surface_override.apply(material)
     if resolution_hint is not None:
         material = dataclasses.replace(material, resolution_hint=resolution_hint)
     if shape in ("digit", "cored_digit"):  # its axis along x, its top at z = 0
@@ -196,20 +199,21 @@ def cenic_config(accuracy: float):
 
 def simulate_bounce(surface: str, model: str, speed: float, time_step: float,
                     ball: str = "rubber_ball", accuracy: float | None = None,
-                    shape: str = "slab", resolution_hint: float | None = None) -> Bounce:
+                    shape: str = "slab", resolution_hint: float | None = None,
+                    surface_override=None) -> Bounce:
     """The ball (a name in MATERIALS) thrown at `speed` (m/s) along the normal onto a welded
     box of `surface` (see bounce_simulator), on a discrete SAP plant at `time_step` (s) with
     `model` "point" or "hydroelastic"; with `accuracy`, on a continuous plant under CENIC at
     that accuracy instead (time_step is then not used), advanced every CENIC_SAMPLE_S as a
-    catch is and measured at every step the integrator takes. shape and resolution_hint: as
-    bounce_simulator's."""
+    catch is and measured at every step the integrator takes. shape, resolution_hint and
+    surface_override: as bounce_simulator's."""
     from pydrake.systems.framework import EventStatus
 
     config = cenic_config(accuracy) if accuracy is not None else None
     h = CENIC_SAMPLE_S if config else time_step
     simulator, plant, plant_context, _ = bounce_simulator(
         surface, model, speed, 0.0 if config else time_step, ball, simulator_config=config,
-        shape=shape, resolution_hint=resolution_hint)
+        shape=shape, resolution_hint=resolution_hint, surface_override=surface_override)
     # The contact time runs from the touch (the ball starts GAP_M above the surface) to the
     # first sample (a discrete step, or an integrator's step) at which the ball is clear of it
     # again, so it is known to a step.

@@ -163,3 +163,24 @@ def test_a_hydroelastic_digit_of_pad_alone_lets_the_ball_through_and_a_bone_stop
     for b in cored.values():
         assert 0.3 < b.restitution < 0.6 and b.compression_m < bounce.BALL_RADIUS
     assert abs(cored["point"].restitution - cored["hydroelastic"].restitution) < 0.05
+
+
+def test_the_digit_calibration_meets_hertzs_ratio():
+    """tools/calibrate_digits.py: the pad numbers it finds put each model's digit at Hertz's
+    ratio to the flat pad (at 3 m/s): softer than the pads' for point contact (which ignores
+    the shape), stiffer for hydroelastic contact (a thin capsule's field is weak)."""
+    import importlib.util
+    from pathlib import Path
+
+    spec = importlib.util.spec_from_file_location(
+        "calibrate_digits", Path(__file__).parents[1] / "tools" / "calibrate_digits.py")
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    for model, softer in (("point", True), ("hydroelastic", False)):
+        value = tool.calibrate(model, 3.0, trials=8)
+        flat = bounce.simulate_bounce("padding", model, 3.0, 0.0, accuracy=1e-5)
+        digit = tool.digit_compression(model, value, 3.0)
+        assert digit == pytest.approx(bounce.hertz_digit_ratio() * flat.compression_m, rel=0.01)
+        base = getattr(MATERIALS["padding"], tool.FIELDS[model])
+        assert (value < base) == softer
+    assert tool.main(["--speed", "6"]) == 2
