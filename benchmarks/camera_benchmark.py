@@ -22,10 +22,9 @@ step by step (planning.TaskPathFollower); each is measured against the thesis's 
 
 import argparse
 import copy
-import dataclasses
 
 from catchbot.diagram import build_catch_diagram
-from catchbot.experiment import Throw, simulate_catch, throw_seed
+from catchbot.experiment import Throw, scenario_for_throw, simulate_catch
 from catchbot.scenario import load_scenario
 
 
@@ -69,9 +68,7 @@ def main():
     # Each row's diagram built once, outside the timing (run_catch's cache keeps two).
     for name, scenario in scenarios.items():
         scenario.validate()
-        if scenario.sensing.mode == "camera":  # the throw's own draws, as run_catch seeds them
-            scenarios[name] = dataclasses.replace(
-                scenario, random_seed=throw_seed(scenario.random_seed, throw))
+        scenarios[name] = scenario_for_throw(scenario, throw)  # the draws run_catch gives it
     built = {name: build_catch_diagram(scenario) for name, scenario in scenarios.items()}
     best, results = {}, {}
     for name in ("perfect", "thesis"):  # warm-up: the IK's seeds

@@ -23,6 +23,7 @@ from catchbot.contact import (
     BALL_MASS,
     BALL_RADIUS,
     CORE_RESOLUTION_M,
+    DIGIT_CORE_RADIUS_M,
     DIGIT_PAD_RADIUS_M,
     MATERIALS,
     combine,
@@ -90,21 +91,14 @@ def reference_bounce(surface: str, model: str, speed: float, ball: str = "rubber
     return None
 
 
-#: m; the digits' pads: each phalanx is a capsule of padding of this radius (the middle distal
-#: phalanx's length; sdf/catchbot_arm.sdf, a test checks both).
-DIGIT_RADIUS_M = DIGIT_PAD_RADIUS_M
+#: m; the length of a digit's pad capsule (the middle distal phalanx's; its radius is
+#: catchbot.contact.DIGIT_PAD_RADIUS_M; sdf/catchbot_arm.sdf, a test checks both).
 DIGIT_LENGTH_M = 0.013
 
-#: m; a finger bone's radius, for a digit with a rigid core: the distal phalanx is 7 mm wide at
-#: its tuft (radiographs and CT: W. L. Wang et al., J. Hand Surg. Am. 40, 1404, 2015), and
-#: bone is 18 % of a fingertip's volume (M. Murai et al., J. Hand Surg. Am. 22, 935, 1997),
-#: sqrt(0.18) x 9 mm = 3.8 mm for a concentric core. The model's digits have no core.
-DIGIT_CORE_RADIUS_M = 0.0035
-
 #: The surfaces' shapes: "slab", a flat pad (the palm's 25 mm, 0.3 m wide; 10 cm of a rigid
-#: material); "digit", a welded capsule of DIGIT_RADIUS_M lying across the ball's path, hit on
-#: its side at its middle, as the model's digits are (all pad); "cored_digit", that capsule
-#: around a rigid one of DIGIT_CORE_RADIUS_M (a bone under the pad).
+#: material); "digit", a welded capsule of DIGIT_PAD_RADIUS_M lying across the ball's path,
+#: hit on its side at its middle, as the model's digits are (all pad); "cored_digit", that
+#: capsule around a rigid one of DIGIT_CORE_RADIUS_M (a bone under the pad).
 SHAPES = ("slab", "digit", "cored_digit")
 
 
@@ -116,7 +110,7 @@ def hertz_digit_ratio() -> float:
     along the cylinder, 1/R'' = 1/R + 1/r across it (sec. 4.2, the equivalent sphere of a
     mildly elliptical contact), against R_e = R on the flat. The pads are taken as half-spaces,
     as the flat pad's own stiffness is (catchbot.contact)."""
-    r_along, r_across = BALL_RADIUS, 1.0 / (1.0 / BALL_RADIUS + 1.0 / DIGIT_RADIUS_M)
+    r_along, r_across = BALL_RADIUS, 1.0 / (1.0 / BALL_RADIUS + 1.0 / DIGIT_PAD_RADIUS_M)
     return (math.sqrt(r_along * r_across) / BALL_RADIUS) ** -0.2
 
 
@@ -153,8 +147,8 @@ def bounce_simulator(surface: str, model: str, speed: float, time_step: float,
     if resolution_hint is not None:
         material = dataclasses.replace(material, resolution_hint=resolution_hint)
     if shape in ("digit", "cored_digit"):  # its axis along x, its top at z = 0
-        geometry, X = Capsule(DIGIT_RADIUS_M, DIGIT_LENGTH_M), RigidTransform(
-            RotationMatrix.MakeYRotation(math.pi / 2), [0.0, 0.0, -DIGIT_RADIUS_M])
+        geometry, X = Capsule(DIGIT_PAD_RADIUS_M, DIGIT_LENGTH_M), RigidTransform(
+            RotationMatrix.MakeYRotation(math.pi / 2), [0.0, 0.0, -DIGIT_PAD_RADIUS_M])
         if shape == "cored_digit":  # a rigid curved shape needs a fine mesh for hydroelastics
             bone = dataclasses.replace(MATERIALS["rigid"], resolution_hint=CORE_RESOLUTION_M)
             plant.RegisterCollisionGeometry(plant.world_body(), X, Capsule(
@@ -305,7 +299,7 @@ def format_bounce_table(rows, ball: str, time_step: float, accuracy: float | Non
         lines.append(f"| {r['surface']} | {r['shape']} | {r['model']} | {r['speed_m_s']:g} | "
                      + " | ".join(cell(r[key]) for key, _ in columns) + " |")
     if any(r["shape"] != "slab" for r in rows):
-        lines.append(f"Hertz: on a digit ({1e3 * DIGIT_RADIUS_M:g} mm pad capsule) the contact "
+        lines.append(f"Hertz: on a digit ({1e3 * DIGIT_PAD_RADIUS_M:g} mm pad capsule) the contact "
                      f"lasts, and compresses, {hertz_digit_ratio():.3f} times as long (as deep) "
                      "as on a flat pad of its material at the same speed.")
     return "\n".join(lines)

@@ -180,7 +180,7 @@ class ContactConfig:
     digits: MaterialOverride = field(default_factory=MaterialOverride)
     # m; 0: the digits are pad all through (the models' own). > 0: a rigid bone of this radius
     # inside each phalanx's pad capsule, a study of what a digit's core does to the catch
-    # (catchbot.bounce.DIGIT_CORE_RADIUS_M, 3.5 mm, is a human one's; docs/convergence_map.md,
+    # (DIGIT_CORE_RADIUS_M, 3.5 mm, is a human one's; docs/convergence_map.md,
     # "What the hand does"). Less than the pads' radius.
     digit_core_radius_m: float = 0.0
 
@@ -228,8 +228,8 @@ class ContactConfig:
         if part == "digits":
             if self.digits.is_empty():
                 return None
-            return self.digits.apply(self.replaced("hand") or MATERIALS[
-                self.hand_material or MODEL_MATERIALS["hand"]])
+            return self.digits.apply(self.replaced("hand")
+                                     or MATERIALS[MODEL_MATERIALS["hand"]])
         name = getattr(self, f"{part}_material")
         override = getattr(self, part)
         if not name and override.is_empty():
@@ -244,8 +244,14 @@ class ContactConfig:
 
 
 #: m; the radius of the digits' pad capsules (sdf/catchbot_arm.sdf; tests/test_bounce.py checks
-#: catchbot.bounce.DIGIT_RADIUS_M, the same, against the model).
+#: it against the model).
 DIGIT_PAD_RADIUS_M = 0.009
+
+#: m; a finger bone's radius, for contact.digit_core_radius_m: the distal phalanx is 7 mm wide
+#: at its tuft (radiographs and CT: W. L. Wang et al., J. Hand Surg. Am. 40, 1404, 2015), and
+#: bone is 18 % of a fingertip's volume (M. Murai et al., J. Hand Surg. Am. 22, 935, 1997),
+#: sqrt(0.18) x 9 mm = 3.8 mm for a concentric core. The models' digits have no core.
+DIGIT_CORE_RADIUS_M = 0.0035
 
 #: m; a digit's rigid core's hydroelastic mesh (a rigid curved shape is meshed, and a 3.5 mm
 #: capsule at the pads' 10 mm would be a triangular prism).

@@ -198,16 +198,23 @@ def throw_seed(random_seed: int, throw: Throw) -> int:
     return int(np.random.SeedSequence([int(random_seed), *words.tolist()]).generate_state(1)[0])
 
 
+def scenario_for_throw(scenario: Scenario, throw: Throw) -> Scenario:
+    """The scenario one throw runs under: a camera scenario's random_seed is the throw's own
+    (throw_seed), so that each throw has its own draws; any other scenario as it is."""
+    if scenario.sensing.mode != "camera":
+        return scenario
+    return dataclasses.replace(scenario, random_seed=throw_seed(scenario.random_seed, throw))
+
+
 def run_catch(scenario: Scenario, throw: Throw, meshcat=None, html: str | None = None,
               after_each_step=None, run_to_end: bool = False) -> CatchRun:
     """Simulate one throw. Raises BallFlightError (a ValueError) for a throw that never
     reaches the catch plane; every other outcome is a verdict. after_each_step and
-    run_to_end: as simulate_catch's."""
+    run_to_end: as simulate_catch's (cached_catch_diagram(scenario_for_throw(scenario,
+    throw)) is the diagram it runs)."""
     scenario.validate()
     throw.validate(scenario)
-    if scenario.sensing.mode == "camera":  # each throw its own draws, from the scenario's seed
-        scenario = dataclasses.replace(scenario,
-                                       random_seed=throw_seed(scenario.random_seed, throw))
+    scenario = scenario_for_throw(scenario, throw)
     start = time.perf_counter()
     built = (cached_catch_diagram(scenario) if meshcat is None
              else build_catch_diagram(scenario, meshcat=meshcat))

@@ -11,7 +11,7 @@ from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.framework import DiagramBuilder
 
 from catchbot import bounce
-from catchbot.contact import BALL_MASS, BALL_RADIUS, MATERIALS, MODEL_MATERIALS
+from catchbot.contact import BALL_MASS, BALL_RADIUS, DIGIT_PAD_RADIUS_M, MATERIALS, MODEL_MATERIALS
 from catchbot.diagram import build_catch_diagram, model_path
 from catchbot.scenario import Scenario, load_scenario
 
@@ -132,7 +132,7 @@ def test_the_digit_shape_is_the_models_distal_phalanx():
     inspector = scene_graph.model_inspector()
     shapes = [inspector.GetShape(g) for g in plant.GetCollisionGeometriesForBody(body)]
     assert len(shapes) == 1 and isinstance(shapes[0], Capsule)
-    assert shapes[0].radius() == bounce.DIGIT_RADIUS_M
+    assert shapes[0].radius() == DIGIT_PAD_RADIUS_M
     assert shapes[0].length() == bounce.DIGIT_LENGTH_M
 
 
@@ -157,7 +157,7 @@ def test_a_hydroelastic_digit_of_pad_alone_lets_the_ball_through_and_a_bone_stop
         assert through.restitution < 0.0 and through.compression_m > 2 * bounce.BALL_RADIUS
     slow = bounce.simulate_bounce("padding", "hydroelastic", 3.0, 0.0, accuracy=1e-5,
                                   shape="digit")
-    assert bounce.DIGIT_RADIUS_M < slow.compression_m < 2 * bounce.DIGIT_RADIUS_M
+    assert DIGIT_PAD_RADIUS_M < slow.compression_m < 2 * DIGIT_PAD_RADIUS_M
     cored = {m: bounce.simulate_bounce("padding", m, 5.0, 0.0, accuracy=1e-5,
                                        shape="cored_digit") for m in ("point", "hydroelastic")}
     for b in cored.values():

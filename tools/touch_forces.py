@@ -17,23 +17,18 @@ hardest and its peak force, and the ball's rise along z_P in that time."""
 
 import argparse
 import copy
-import dataclasses
 import sys
 from pathlib import Path
 
 from catchbot.batch import throws_from_file
-from catchbot.experiment import cached_catch_diagram, run_catch, throw_seed
+from catchbot.experiment import cached_catch_diagram, run_catch, scenario_for_throw
 from catchbot.scenario import load_scenario
 from catchbot.touch import TouchRecorder, first_bounce
 
 
 def touch_row(scenario, throw) -> dict:
     """The catch's verdict and rebound and its FirstBounce, run under `scenario`."""
-    seeded = scenario
-    if scenario.sensing.mode == "camera":  # run_catch's own seed for this throw
-        seeded = dataclasses.replace(scenario,
-                                     random_seed=throw_seed(scenario.random_seed, throw))
-    built = cached_catch_diagram(seeded)  # the diagram run_catch then runs
+    built = cached_catch_diagram(scenario_for_throw(scenario, throw))  # what run_catch runs
     recorder = TouchRecorder(built.plant, built.ball, built.arm)
     result = run_catch(scenario, throw, after_each_step=recorder).result
     return {"verdict": result.verdict, "rebound_mm": result.rebound_mm,
