@@ -22,7 +22,6 @@ from scipy.integrate import solve_ivp
 from catchbot.contact import (
     BALL_MASS,
     BALL_RADIUS,
-    CORE_RESOLUTION_M,
     DIGIT_CORE_RADIUS_M,
     DIGIT_PAD_RADIUS_M,
     MATERIALS,
@@ -97,8 +96,9 @@ DIGIT_LENGTH_M = 0.013
 
 #: The surfaces' shapes: "slab", a flat pad (the palm's 25 mm, 0.3 m wide; 10 cm of a rigid
 #: material); "digit", a welded capsule of DIGIT_PAD_RADIUS_M lying across the ball's path,
-#: hit on its side at its middle, as the model's digits are (all pad); "cored_digit", that
-#: capsule around a rigid one of DIGIT_CORE_RADIUS_M (a bone under the pad).
+#: hit on its side at its middle, all pad (as the models' digits were until 2026-12-21, and are
+#: with contact.digit_bones false); "cored_digit", that capsule around a rigid one of
+#: DIGIT_CORE_RADIUS_M, the material "bone" (the models' digits).
 SHAPES = ("slab", "digit", "cored_digit")
 
 
@@ -149,10 +149,10 @@ def bounce_simulator(surface: str, model: str, speed: float, time_step: float,
     if shape in ("digit", "cored_digit"):  # its axis along x, its top at z = 0
         geometry, X = Capsule(DIGIT_PAD_RADIUS_M, DIGIT_LENGTH_M), RigidTransform(
             RotationMatrix.MakeYRotation(math.pi / 2), [0.0, 0.0, -DIGIT_PAD_RADIUS_M])
-        if shape == "cored_digit":  # a rigid curved shape needs a fine mesh for hydroelastics
-            bone = dataclasses.replace(MATERIALS["rigid"], resolution_hint=CORE_RESOLUTION_M)
+        if shape == "cored_digit":
             plant.RegisterCollisionGeometry(plant.world_body(), X, Capsule(
-                DIGIT_CORE_RADIUS_M, DIGIT_LENGTH_M), "core", bone.proximity_properties())
+                DIGIT_CORE_RADIUS_M, DIGIT_LENGTH_M), "core",
+                MATERIALS["bone"].proximity_properties())
     elif shape == "slab":
         thickness = 0.025 if material.hydroelastic_modulus is not None else 0.1
         geometry, X = Box(0.3, 0.3, thickness), RigidTransform([0, 0, -thickness / 2])

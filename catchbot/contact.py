@@ -32,6 +32,10 @@ The materials (their numbers and where they come from):
   9 mm over 9 ms.
 - ``rigid``: the arm's links, the bin's walls and the room: stiff (1e7 N/m, rigid hydroelastic),
   so that the ball's own compliance sets its bounce on them.
+- ``bone``: the digits' bones, a rigid 3.5 mm capsule inside each phalanx's 9 mm pad
+  (``DIGIT_CORE_RADIUS_M`` gives the sizes' sources): rigid as the links, on a finer mesh. Without
+  them a hard throw at 5-7 m/s pushes the ball through a hydroelastic digit (``catchbot bounce
+  --shapes digit cored_digit``).
 
 Drake combines two bodies' point stiffnesses in series and weights each Hunt-Crossley
 dissipation by the other body's stiffness (``combine``); friction as 2 mu1 mu2 / (mu1 + mu2).
@@ -122,6 +126,13 @@ MATERIALS: dict[str, Material] = {
                         resolution_hint=0.01),
     "rigid": Material(point_stiffness=1.0e7, dissipation=0.5, friction=0.3,
                       hydroelastic_modulus=None, resolution_hint=0.01),
+    # The digits' bones: cortical bone's Young's modulus is about 17 GPa (D. T. Reilly and
+    # A. H. Burstein, J. Biomech. 8, 393, 1975), four orders above the pads' 0.73 MPa, so rigid
+    # to the ball as the links are. The ball meets it only through 5.5 mm of pad. m: its
+    # hydroelastic mesh (a rigid curved shape is meshed, and a 3.5 mm capsule at the pads' 10 mm
+    # would be a triangular prism).
+    "bone": Material(point_stiffness=1.0e7, dissipation=0.5, friction=0.3,
+                     hydroelastic_modulus=None, resolution_hint=0.002),
 }
 
 
@@ -178,11 +189,11 @@ class ContactConfig:
     # ... and for the digits' pads alone (the phalanges, not the palm), on top of the hand's:
     # a study of the digits' own stiffness (docs/convergence_map.md, "What the hand does").
     digits: MaterialOverride = field(default_factory=MaterialOverride)
-    # m; 0: the digits are pad all through (the models' own). > 0: a rigid bone of this radius
-    # inside each phalanx's pad capsule, a study of what a digit's core does to the catch
-    # (DIGIT_CORE_RADIUS_M, 3.5 mm, is a human one's; docs/convergence_map.md,
-    # "What the hand does"). Less than the pads' radius.
-    digit_core_radius_m: float = 0.0
+    # True: the digits' bones (a rigid capsule inside each phalanx's pad, sdf/catchbot_arm.sdf,
+    # DIGIT_CORE_RADIUS_M) take part in contact, as a finger's do. False: they are kept out of
+    # every collision, so that the digits are pad all through, as the models were until
+    # 2026-12-21 (the maps in docs/ were made so; docs/convergence_map.md, "What the hand does").
+    digit_bones: bool = True
 
     def validate(self) -> None:
         """Raises ValueError naming the bad field and what is allowed."""
@@ -190,11 +201,9 @@ class ContactConfig:
             raise ValueError(
                 f"ContactConfig.model is {self.model!r}; allowed values are "
                 f"{sorted(CONTACT_MODELS)}")
-        core = self.digit_core_radius_m
-        if not (isinstance(core, (int, float)) and math.isfinite(core)
-                and 0.0 <= core < DIGIT_PAD_RADIUS_M):
-            raise ValueError(f"contact.digit_core_radius_m is {core!r}; it must be 0 (no core) "
-                             f"or in (0, {DIGIT_PAD_RADIUS_M:g}) m, inside the digits' pads")
+        if not isinstance(self.digit_bones, bool):
+            raise ValueError(f"contact.digit_bones is {self.digit_bones!r}; it must be true (the "
+                             f"models' digits, bone under pad) or false (pad all through)")
         for name in ("ball_material", "hand_material"):
             value = getattr(self, name)
             if value and value not in MATERIALS:
@@ -247,23 +256,20 @@ class ContactConfig:
 #: it against the model).
 DIGIT_PAD_RADIUS_M = 0.009
 
-#: m; a finger bone's radius, for contact.digit_core_radius_m: the distal phalanx is 7 mm wide
-#: at its tuft (radiographs and CT: W. L. Wang et al., J. Hand Surg. Am. 40, 1404, 2015), and
-#: bone is 18 % of a fingertip's volume (M. Murai et al., J. Hand Surg. Am. 22, 935, 1997),
-#: sqrt(0.18) x 9 mm = 3.8 mm for a concentric core. The models' digits have no core.
+#: m; the radius of the digits' bones (sdf/catchbot_arm.sdf, a rigid capsule on each phalanx's
+#: pad axis and as long): the distal phalanx is 7 mm wide at its tuft (radiographs and CT:
+#: W. L. Wang et al., J. Hand Surg. Am. 40, 1404, 2015), and bone is 18 % of a fingertip's volume
+#: (M. Murai et al., J. Hand Surg. Am. 22, 935, 1997), sqrt(0.18) x 9 mm = 3.8 mm for a
+#: concentric core.
 DIGIT_CORE_RADIUS_M = 0.0035
-
-#: m; a digit's rigid core's hydroelastic mesh (a rigid curved shape is meshed, and a 3.5 mm
-#: capsule at the pads' 10 mm would be a triangular prism).
-CORE_RESOLUTION_M = 0.002
 
 #: m: the resolution hints a scenario may set (finer than 1 mm, a ball's mesh has tens of
 #: thousands of tetrahedra).
 RESOLUTION_HINT_RANGE_M = (0.001, 0.05)
 
 #: The material of each part as the SDFs carry it (tools/make_models.py writes them so).
-MODEL_MATERIALS = {"ball": "rubber_ball", "hand": "padding", "arm": "rigid", "bin": "rigid",
-                   "bin_liner": "padding", "room": "rigid"}
+MODEL_MATERIALS = {"ball": "rubber_ball", "hand": "padding", "digit_bones": "bone",
+                   "arm": "rigid", "bin": "rigid", "bin_liner": "padding", "room": "rigid"}
 
 
 def make_plant_config(config: ContactConfig,

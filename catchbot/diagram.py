@@ -226,12 +226,22 @@ def set_hand(plant, plant_context, arm, digits, closed: bool) -> None:
             plant.GetJointByName(joint, arm).set_angle(plant_context, multiplier * q)
 
 
+def digit_bones(plant, scene_graph, arm) -> list:
+    """The GeometryIds of the digits' bones (sdf/catchbot_arm.sdf: each phalanx's collision
+    "<phalanx>_bone", material "bone", inside its pad)."""
+    inspector = scene_graph.model_inspector()
+    return [g for d in load_hand() for body in d.bodies(plant, arm)
+            for g in plant.GetCollisionGeometriesForBody(body)
+            if inspector.GetName(g).endswith("_bone")]
+
+
 def _apply_material_overrides(plant, scene_graph, scenario, arm, ball) -> None:
-    """Where the scenario names another material for the ball or the hand (contact.ball_material,
-    contact.hand_material, contact.ball, contact.hand) or the digits alone (contact.digits),
-    give those geometries its properties; otherwise the models' own stand
-    (catchbot.contact.MODEL_MATERIALS)."""
+    """Where the scenario names another material for the ball or the hand's pads
+    (contact.ball_material, contact.hand_material, contact.ball, contact.hand) or the digits'
+    pads alone (contact.digits), give those geometries its properties; otherwise the models'
+    own stand (catchbot.contact.MODEL_MATERIALS). The digits' bones keep theirs."""
     source = plant.get_source_id()
+    bones = set(digit_bones(plant, scene_graph, arm))
     phalanges = [b for d in load_hand() for b in d.bodies(plant, arm)]
     for part, bodies in (("ball", [plant.GetBodyByName("ball", ball)]),
                          ("hand", hand_bodies(plant, arm)), ("digits", phalanges)):
@@ -241,30 +251,20 @@ def _apply_material_overrides(plant, scene_graph, scenario, arm, ball) -> None:
         props = material.proximity_properties()
         for body in bodies:
             for g in plant.GetCollisionGeometriesForBody(body):
-                scene_graph.AssignRole(source, g, props, RoleAssign.kReplace)
+                if g not in bones:
+                    scene_graph.AssignRole(source, g, props, RoleAssign.kReplace)
 
 
-def _add_digit_cores(plant, scene_graph, arm, radius: float) -> None:
-    """A rigid capsule of `radius` (m) inside each phalanx's pad capsule, on its axis and as
-    long (contact.digit_core_radius_m), kept out of collisions with the arm as the pads are."""
-    from pydrake.geometry import Capsule, CollisionFilterDeclaration
+def _exclude_digit_bones(plant, scene_graph, arm) -> None:
+    """contact.digit_bones false: the digits' bones collide with nothing (the digits are then pad
+    all through). Call it once every geometry is registered."""
+    from pydrake.geometry import CollisionFilterDeclaration, GeometrySet
+    from pydrake.multibody.tree import BodyIndex
 
-    from catchbot.contact import CORE_RESOLUTION_M
-
-    inspector = scene_graph.model_inspector()
-    bone = dataclasses.replace(MATERIALS["rigid"], resolution_hint=CORE_RESOLUTION_M)
-    for digit in load_hand():
-        for body in digit.bodies(plant, arm):
-            for g in list(plant.GetCollisionGeometriesForBody(body)):
-                pad = inspector.GetShape(g)
-                if isinstance(pad, Capsule):
-                    plant.RegisterCollisionGeometry(
-                        body, inspector.GetPoseInFrame(g), Capsule(radius, pad.length()),
-                        f"{inspector.GetName(g).split('::')[-1]}_core",
-                        bone.proximity_properties())
-    arm_bodies = [plant.get_body(i) for i in plant.GetBodyIndices(arm)]
-    scene_graph.collision_filter_manager().Apply(CollisionFilterDeclaration().ExcludeWithin(
-        plant.CollectRegisteredGeometries(arm_bodies)))
+    bodies = [plant.get_body(BodyIndex(i)) for i in range(plant.num_bodies())]
+    scene_graph.collision_filter_manager().Apply(CollisionFilterDeclaration().ExcludeBetween(
+        GeometrySet(digit_bones(plant, scene_graph, arm)),
+        plant.CollectRegisteredGeometries(bodies)))
 
 
 def hand_bodies(plant, arm) -> list:
@@ -327,8 +327,8 @@ def add_scene(builder: DiagramBuilder, scenario: Scenario) -> Scene:
                      RigidTransform([0.0, 0.0, scenario.floor_z]))
     _add_bin_stand(plant, bin_, scenario)
     _apply_material_overrides(plant, scene_graph, scenario, arm, ball)
-    if scenario.contact.digit_core_radius_m > 0.0:
-        _add_digit_cores(plant, scene_graph, arm, scenario.contact.digit_core_radius_m)
+    if not scenario.contact.digit_bones:
+        _exclude_digit_bones(plant, scene_graph, arm)
 
     digits = load_hand()
     gains = scenario.arm_gains

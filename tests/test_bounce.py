@@ -11,7 +11,14 @@ from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.framework import DiagramBuilder
 
 from catchbot import bounce
-from catchbot.contact import BALL_MASS, BALL_RADIUS, DIGIT_PAD_RADIUS_M, MATERIALS, MODEL_MATERIALS
+from catchbot.contact import (
+    BALL_MASS,
+    BALL_RADIUS,
+    DIGIT_CORE_RADIUS_M,
+    DIGIT_PAD_RADIUS_M,
+    MATERIALS,
+    MODEL_MATERIALS,
+)
 from catchbot.diagram import build_catch_diagram, model_path
 from catchbot.scenario import Scenario, load_scenario
 
@@ -106,6 +113,12 @@ def test_the_sdfs_carry_the_materials_and_the_diagram_keeps_them():
     liner = MATERIALS[MODEL_MATERIALS["bin_liner"]]
     assert _numbers(_parsed_properties("bin.sdf")["liner"])[:2] == (liner.point_stiffness,
                                                                     liner.dissipation)
+    bone, parsed = MATERIALS[MODEL_MATERIALS["digit_bones"]], _parsed_properties(
+        "catchbot_arm.sdf")
+    for name in ("proximal_bone", "middle_bone", "distal_bone"):
+        assert _numbers(parsed[name])[:2] == (bone.point_stiffness, bone.dissipation)
+        assert parsed[name].GetProperty("hydroelastic", "resolution_hint") == (
+            bone.resolution_hint)
     for scenario, expected in ((Scenario(), ball), (load_scenario("Thesis"),
                                                     MATERIALS["foam_ball"])):
         built = build_catch_diagram(scenario)
@@ -121,7 +134,8 @@ def test_the_sdfs_carry_the_materials_and_the_diagram_keeps_them():
 
 
 def test_the_digit_shape_is_the_models_distal_phalanx():
-    """The bounce's digit is the hand's: the middle distal phalanx's pad capsule."""
+    """The bounce's digit is the hand's: the middle distal phalanx's pad capsule, and its cored
+    digit's bone the phalanx's bone."""
     from pydrake.geometry import Capsule, SceneGraph
     from pydrake.multibody.plant import MultibodyPlant
 
@@ -131,9 +145,9 @@ def test_the_digit_shape_is_the_models_distal_phalanx():
     body = plant.GetBodyByName("middle_distal_phalanx", arm)
     inspector = scene_graph.model_inspector()
     shapes = [inspector.GetShape(g) for g in plant.GetCollisionGeometriesForBody(body)]
-    assert len(shapes) == 1 and isinstance(shapes[0], Capsule)
-    assert shapes[0].radius() == DIGIT_PAD_RADIUS_M
-    assert shapes[0].length() == bounce.DIGIT_LENGTH_M
+    assert len(shapes) == 2 and all(isinstance(s, Capsule) for s in shapes)
+    assert [s.radius() for s in shapes] == [DIGIT_PAD_RADIUS_M, DIGIT_CORE_RADIUS_M]
+    assert [s.length() for s in shapes] == [bounce.DIGIT_LENGTH_M] * 2
 
 
 def test_point_contact_does_not_see_the_digits_shape():

@@ -354,7 +354,8 @@ def test_contact_properties_for_both_contact_models(scene):
             # The hand is padded (compliant), the arm's links rigid (catchbot.contact).
             mesh = inspector.maybe_get_hydroelastic_mesh(g)
             body = plant.get_body(b).name()
-            padded = body == "palm" or "phalanx" in body
+            padded = (body == "palm" or "phalanx" in body) and not (
+                inspector.GetName(g).endswith("_bone"))  # a digit's bone is rigid
             assert isinstance(mesh, VolumeMesh if padded else TriangleSurfaceMesh), \
                 inspector.GetName(g)
             for group, name in (("material", "point_contact_stiffness"),

@@ -4,6 +4,7 @@ against statics and against the palm's restitution measured from the ball's own 
 
 import numpy as np
 import pytest
+from pydrake.geometry import TriangleSurfaceMesh
 from pydrake.systems.analysis import Simulator
 
 from catchbot.contact import BALL_MASS
@@ -130,46 +131,55 @@ def test_cenic_point_contact_results_misreport_the_friction():
     assert whole[0] == pytest.approx(momentum[0], rel=0.05)
 
 
-def test_the_digit_core_option_puts_a_bone_in_every_phalanx():
-    """contact.digit_core_radius_m: a rigid capsule on each phalanx's pad axis, none on the
-    palm, kept out of the arm's own collisions; out-of-range radii are refused with the
-    field's name."""
+def test_every_phalanx_has_a_bone_that_contact_digit_bones_can_take_out():
+    """The models' digits (sdf/catchbot_arm.sdf): a rigid capsule of DIGIT_CORE_RADIUS_M on each
+    phalanx's pad axis and as long, none in the palm, kept out of the arm's own collisions as
+    the pads are, colliding with the ball. contact.digit_bones false keeps the bones out of
+    every collision (the pads still collide); a value that is not a bool is refused."""
     from pydrake.geometry import Capsule
 
+    from catchbot.contact import DIGIT_CORE_RADIUS_M
     from catchbot.diagram import hand_bodies
 
     scenario = load_scenario("Defaults")
-    for bad in (-0.001, 0.009, float("nan")):
-        scenario.contact.digit_core_radius_m = bad
-        with pytest.raises(ValueError, match="digit_core_radius_m"):
+    assert scenario.contact.digit_bones is True
+    for bad in (0, 1.0, "yes"):
+        scenario.contact.digit_bones = bad
+        with pytest.raises(ValueError, match="digit_bones"):
             scenario.validate()
-    scenario.contact.digit_core_radius_m = 0.0035
-    scenario.validate()
-    held = build_held_scene(scenario)
-    plant, arm = held.scene.plant, held.scene.arm
-    query = plant.get_geometry_query_input_port().Eval(held.plant_context)
-    inspector = query.inspector()
-    cores = 0
-    for body in hand_bodies(plant, arm):
-        shapes = {inspector.GetName(g): inspector.GetShape(g)
-                  for g in plant.GetCollisionGeometriesForBody(body)}
-        core = [s for n, s in shapes.items() if n.endswith("_core")]
-        if body.name() == "palm":
-            assert not core
-            continue
-        pad = [s for n, s in shapes.items() if not n.endswith("_core")]
-        assert len(core) == 1 and isinstance(core[0], Capsule)
-        assert core[0].radius() == 0.0035 and core[0].length() == pad[0].length()
-        cores += 1
-    assert cores == 14
-    # Every core is filtered against every other geometry of the arm, as the pads are
-    # (sdf/catchbot_arm.sdf's arm_self group), and collides with the ball.
-    arm_geometries = [g for b in plant.GetBodyIndices(arm)
-                      for g in plant.GetCollisionGeometriesForBody(plant.get_body(b))]
-    ball = plant.GetCollisionGeometriesForBody(plant.GetBodyByName("ball", held.scene.ball))[0]
-    for core in (g for g in arm_geometries if inspector.GetName(g).endswith("_core")):
-        assert all(inspector.CollisionFiltered(core, g) for g in arm_geometries if g != core)
-        assert not inspector.CollisionFiltered(core, ball)
+    with pytest.raises(Exception, match="digit_core_radius_m"):  # the old field is gone
+        load_scenario("Defaults", overrides="{contact: {digit_core_radius_m: 0.0035}}")
+    for bones in (True, False):
+        scenario.contact.digit_bones = bones
+        held = build_held_scene(scenario)
+        plant, arm = held.scene.plant, held.scene.arm
+        inspector = plant.get_geometry_query_input_port().Eval(held.plant_context).inspector()
+        found = []
+        for body in hand_bodies(plant, arm):
+            shapes = {inspector.GetName(g): inspector.GetShape(g)
+                      for g in plant.GetCollisionGeometriesForBody(body)}
+            bone = [s for n, s in shapes.items() if n.endswith("_bone")]
+            if body.name() == "palm":
+                assert not bone
+                continue
+            pad = [s for n, s in shapes.items() if not n.endswith("_bone")]
+            assert len(bone) == 1 and isinstance(bone[0], Capsule) and len(pad) == 1
+            assert bone[0].radius() == DIGIT_CORE_RADIUS_M
+            assert bone[0].length() == pad[0].length()
+            found.append(bone[0])
+        assert len(found) == 14
+        arm_geometries = [g for b in plant.GetBodyIndices(arm)
+                          for g in plant.GetCollisionGeometriesForBody(plant.get_body(b))]
+        ball = plant.GetCollisionGeometriesForBody(
+            plant.GetBodyByName("ball", held.scene.ball))[0]
+        bones_ = [g for g in arm_geometries if inspector.GetName(g).endswith("_bone")]
+        pads = [g for g in arm_geometries if inspector.GetName(g).split("::")[-1] in
+                ("proximal", "middle", "distal")]
+        assert len(bones_) == 14 and len(pads) == 14
+        for g in bones_:
+            assert all(inspector.CollisionFiltered(g, h) for h in arm_geometries if h != g)
+            assert inspector.CollisionFiltered(g, ball) is not bones
+        assert not any(inspector.CollisionFiltered(g, ball) for g in pads)
 
 
 def _touch_forces_tool():
@@ -214,8 +224,7 @@ def test_the_digits_override_changes_the_phalanges_pads_only():
     """contact.digits: the phalanges' pads take its numbers over the hand's; the palm and the
     digits' bones keep theirs."""
     scenario = load_scenario("Defaults", overrides=(
-        "{contact: {digits: {point_stiffness: 1.48e4, hydroelastic_modulus: 9.5e5}, "
-        "digit_core_radius_m: 0.0035}}"))
+        "{contact: {digits: {point_stiffness: 1.48e4, hydroelastic_modulus: 9.5e5}}}"))
     held = build_held_scene(scenario)
     plant, arm = held.scene.plant, held.scene.arm
     inspector = plant.get_geometry_query_input_port().Eval(held.plant_context).inspector()
@@ -232,8 +241,10 @@ def test_the_digits_override_changes_the_phalanges_pads_only():
     for digit in held.scene.digits:
         for body in digit.bodies(plant, arm):
             for g in plant.GetCollisionGeometriesForBody(body):
-                if inspector.GetName(g).endswith("_core"):
-                    assert numbers(g)[0] == 1.0e7  # the rigid material's
+                if inspector.GetName(g).endswith("_bone"):
+                    assert numbers(g)[0] == 1.0e7  # the bone's (rigid) material
+                    assert isinstance(inspector.maybe_get_hydroelastic_mesh(g),
+                                      TriangleSurfaceMesh)
                 else:
                     assert numbers(g) == (1.48e4, 9.5e5)
                     seen += 1

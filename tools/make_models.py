@@ -34,7 +34,7 @@ REPO = Path(__file__).resolve().parents[1]
 if str(REPO) not in sys.path:  # run as a script: make the package importable without install
     sys.path.insert(0, str(REPO))
 
-from catchbot.contact import MATERIALS, MODEL_MATERIALS  # noqa: E402
+from catchbot.contact import DIGIT_CORE_RADIUS_M, MATERIALS, MODEL_MATERIALS  # noqa: E402
 from catchbot.kinematics import (  # noqa: E402
     ARM_JOINT_LIMITS,
     DH_TABLE,
@@ -430,6 +430,7 @@ def revolute_el(name: str, parent: str, child: str, axis, limits, effort: float 
 HAND_CONTACT = material_contact(MODEL_MATERIALS["hand"])
 HAND_CAPSULE_CONTACT = material_contact(MODEL_MATERIALS["hand"])
 ARM_CONTACT = material_contact(MODEL_MATERIALS["arm"])
+BONE_CONTACT = material_contact(MODEL_MATERIALS["digit_bones"])
 
 
 def arm_body_poses() -> dict[str, np.ndarray]:
@@ -623,7 +624,10 @@ def digit_elements(d: Digit) -> list[El]:
             pose_el(X_parent, relative_to=parent_frame),
             inertial_el(mass, transform(None, X_cap[:3, 3]), (axial, transverse, transverse)),
             visual_el(ph, X_cap, ("capsule", d.radius, cyl), SKIN),
-            collision_el(ph, X_cap, ("capsule", d.radius, cyl), HAND_CAPSULE_CONTACT))
+            collision_el(ph, X_cap, ("capsule", d.radius, cyl), HAND_CAPSULE_CONTACT),
+            # The phalanx's bone: a rigid capsule on the pad's axis and as long.
+            collision_el(f"{ph}_bone", X_cap, ("capsule", DIGIT_CORE_RADIUS_M, cyl),
+                         BONE_CONTACT))
         if k == 0:
             joint = revolute_el(d.joint(ph), parent_link, d.link(ph), (0, -1, 0),
                                 d.proximal_limits, effort=None)

@@ -6,7 +6,7 @@ table; asserts nothing.
         --catch-point path --contact point hydroelastic
 
     python tools/touch_forces.py docs/hydro_window_losses.csv \
-        --set "{contact: {digit_core_radius_m: 0.0035}}"
+        --set "{contact: {digit_bones: false}}"  # the digits pad all through
 
 THROWS is a throws file (test, px, py, pz, vx, vy, vz: tools/map_throws.py writes them). The
 columns: the verdict; `rebound` the catch's own rebound_mm (the ball's rise along the palm
