@@ -59,6 +59,11 @@ def main():
     print(f"  baseline: the plant stepped alone, {duration:.2f} s simulated: {alone:.2f} s "
           f"(real-time factor {duration / alone:.2f}); a catch costs "
           f"{statistics.mean(per_throw) / alone:.2f} x that")
+    # What the plant alone allows: each throw at the bare plant's cost, perfectly parallel.
+    floor = len(rows) * alone / args.workers
+    print(f"  floor: {len(rows)} throws at the plant alone's cost on {args.workers} workers "
+          f"{floor:7.1f} s   (issue 10's goal: 15 s; the grid above is {wall / floor:.2f} x "
+          f"this)")
 
 
 if __name__ == "__main__":
