@@ -351,7 +351,17 @@ def add_scene(builder: DiagramBuilder, scenario: Scenario) -> Scene:
 
 def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | None = None
                         ) -> CatchDiagram:
-    """The catch diagram for a scenario. Visualization only when a Meshcat is given."""
+    """The catch diagram for a scenario. Visualization only when a Meshcat is given. log_period
+    (s): the logs' period instead of scenario.sample_period_s; on a continuous plant a whole
+    number of control periods whose event times round alike, as the camera's."""
+    if log_period is not None and scenario.continuous and not (
+            scenario.events_on_control_events(log_period)):
+        # Measured: at 0.05 s the 20 Hz log events fell a hair from control events, and the
+        # sliver steps threw the centre catch's ball 100 m (54,436 steps instead of 3,711).
+        raise ValueError(f"log_period {log_period:g} s is not a whole number of control "
+                         f"periods ({scenario.control_period_s:g} s) whose event times round "
+                         f"alike (e.g. 0.002, 0.005 or 0.01 s): on a continuous plant its events "
+                         f"would leave sliver steps, which Drake 1.51.1's CENIC fails on")
     builder = DiagramBuilder()
     scene = add_scene(builder, scenario)
     plant, scene_graph, arm, ball, digits = (scene.plant, scene.scene_graph, scene.arm,

@@ -318,7 +318,13 @@ class Scenario:
     def _camera_events_on_control_events(self) -> bool:
         """Whether every camera event time k / rate_hz, over the longest run, is the very
         number Drake computes for a control event (n k * control_period_s)."""
-        period, control = 1.0 / self.sensing.rate_hz, self.control_period_s
+        return self.events_on_control_events(1.0 / self.sensing.rate_hz)
+
+    def events_on_control_events(self, period: float) -> bool:
+        """Whether every time k * period (s), over the longest run, is the very number Drake
+        computes for a control event (n k * control_period_s): periodic events that are not
+        leave sliver steps on a continuous plant (the camera's rate, the logs' period)."""
+        control = self.control_period_s
         n = round(period / control)
         if n < 1 or n * control != period:
             return False

@@ -245,3 +245,17 @@ def test_a_held_scene_with_a_zero_force_wired_flies_the_ball_as_without():
         ends.append(held.scene.plant.GetPositions(held.plant_context, held.scene.ball)[4:])
     assert np.allclose(ends[0], ends[1], atol=1e-12, rtol=0.0)
     assert np.linalg.norm(ends[0] - [0.0, 1.6, 0.45]) < 0.06  # it flew (0.4 m along -y)
+
+
+def test_a_log_period_whose_events_leave_sliver_steps_is_refused():
+    """On the continuous plant, logs at a period whose event times do not round as the control
+    events' do (0.05 s, 0.1 s) are refused with the reason; 2 ms and 10 ms build, and so does
+    any period on the discrete plant (its steps are fixed)."""
+    scenario = load_scenario("Defaults")
+    for bad in (0.05, 0.1, 0.0015):
+        with pytest.raises(ValueError, match="sliver steps"):
+            build_catch_diagram(scenario, log_period=bad)
+    for good in (0.002, 0.01):
+        built = build_catch_diagram(scenario, log_period=good)
+        assert built.loggers["ball_state"].get_input_port().size() == 13
+    build_catch_diagram(load_scenario("Discrete"), log_period=0.05)
