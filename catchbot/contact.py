@@ -2,7 +2,8 @@
 
 ``tools/make_models.py`` writes these into the SDFs, so a plain ``Parser`` load of
 ``sdf/ball.sdf`` onto ``sdf/bin.sdf`` bounces as the catch diagram does; the diagram replaces
-nothing unless a scenario asks for it explicitly (``ContactConfig.ball``/``padding``).
+nothing unless a scenario asks for it explicitly (``ContactConfig``'s ``ball_material``,
+``hand_material``, ``ball``, ``hand``, ``digits``, ``digit_bones``).
 
 The materials (their numbers and where they come from):
 
@@ -146,7 +147,8 @@ def combine(a: Material, b: Material) -> tuple[float, float]:
 @dataclass
 class MaterialOverride:
     """Numbers that replace a material's in one scenario (None: as in the models). The
-    replacement is explicit and reported (``catchbot catch`` prints the materials used)."""
+    replacement is explicit and recorded: a batch writes its scenario, these numbers with it, to
+    its folder's scenario.yaml."""
 
     point_stiffness: float | None = None  # N/m
     dissipation: float | None = None  # s/m
