@@ -22,9 +22,10 @@ The materials (their numbers and where they come from):
   rubber of Shore A 20 (E = 0.73 MPa by Gent's relation). In the models the palm is a 25 mm
   slab of it with no rigid plate under it, a phalanx 5.5 mm of it on its bone (``bone``), the
   liner 20 mm; the stiffness treats the pad as a half-space. Hertz's secant stiffness of a
-  25 mm ball pressed 8 mm into it, (4/3) E* sqrt(R) x^0.5, is 1.8e4 N/m; we use 2.0e4. Its dissipation, 0.4 s/m, gives the loss a human finger pad has: the fingertip pulp
-  dissipated 81 % of the energy of rapid taps on a rigid load cell, varying under 3 % across
-  speeds and forces (D. L. Jindrich, Y. Zhou, T. Becker, J. T. Dennerlein, "Non-linear
+  25 mm ball pressed 8 mm into it, (4/3) E* sqrt(R) x^0.5, is 1.8e4 N/m; we use 2.0e4. Its
+  dissipation, 0.4 s/m, gives the loss a human finger pad has: the fingertip pulp dissipated
+  81 % of the energy of rapid taps on a rigid load cell, varying under 3 % across speeds and
+  forces (D. L. Jindrich, Y. Zhou, T. Becker, J. T. Dennerlein, "Non-linear
   viscoelastic models predict fingertip pulp force-displacement characteristics during
   voluntary tapping", J. Biomech. 36, 497, 2003), a restitution of sqrt(0.19) = 0.436; the
   ball's on the pads is 0.437 at 5 m/s without a time step (``catchbot bounce``). The measured
