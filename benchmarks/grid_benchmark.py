@@ -19,9 +19,8 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 from catch_benchmark import plant_alone  # noqa: E402
 
-from catchbot.ballistics import plane_crossing  # noqa: E402
 from catchbot.batch import grid_throws, run_batch  # noqa: E402
-from catchbot.experiment import Throw, duration_for  # noqa: E402
+from catchbot.experiment import Throw  # noqa: E402
 from catchbot.scenario import load_scenario  # noqa: E402
 
 
@@ -43,8 +42,11 @@ def main():
     rtf = [float(r["sim_time_s"]) / float(r["wall_time_s"]) for r in rows]
     caught = sum(r["caught"] == "True" for r in rows)
 
+    # The bare plant for the time a throw simulated (a run ends when its outcome is decided,
+    # before duration_for's bound): the centre throw, for the grid's mean simulated time.
     throw = Throw.at_target(0.2, 0.14)
-    duration = duration_for(scenario, plane_crossing(throw.p_WBall, throw.v_WBall).time)
+    simulated = [float(r["sim_time_s"]) for r in rows]
+    duration = statistics.mean(simulated)
     alone = min(plant_alone(scenario, throw, duration)[0] for _ in range(3))
 
     print(f"grid: 30 throws, {caught} caught, scenario {args.scenario}, contact {args.contact}, "
@@ -56,11 +58,13 @@ def main():
           f"min {min(rtf):.2f}")
     print(f"  parallel efficiency              {sum(per_throw) / (wall * args.workers):.2f} "
           f"(start-up of the worker processes, imports and the last throws' tail)")
-    print(f"  baseline: the plant stepped alone, {duration:.2f} s simulated: {alone:.2f} s "
+    print(f"  baseline: the plant stepped alone for a throw's mean simulated time, "
+          f"{duration:.2f} s: {alone:.2f} s "
           f"(real-time factor {duration / alone:.2f}); a catch costs "
           f"{statistics.mean(per_throw) / alone:.2f} x that")
-    # What the plant alone allows: each throw at the bare plant's cost, perfectly parallel.
-    floor = len(rows) * alone / args.workers
+    # What the plant alone allows: each throw at the bare plant's cost for its own simulated
+    # time, perfectly parallel.
+    floor = sum(simulated) * (alone / duration) / args.workers
     print(f"  floor: {len(rows)} throws at the plant alone's cost on {args.workers} workers "
           f"{floor:7.1f} s   (issue 10's goal: 15 s; the grid above is {wall / floor:.2f} x "
           f"this)")
