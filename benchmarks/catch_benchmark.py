@@ -4,7 +4,7 @@ alone (its PD holding the home pose, the same ball thrown) for the time the catc
 (these machines are shared and noisy).
 
     python benchmarks/catch_benchmark.py [--contact hydroelastic point] [--scenarios Defaults
-        Discrete] [--repeat 3] [--profile]
+        Discrete] [--repeat 3] [--profile] [--bones]
 
 For a continuous plant (the defaults) the plant alone runs under the same integrator, and the
 last column is each scenario's catch against the first scenario's with the same contact model.
@@ -13,7 +13,8 @@ Then the same plant replaying the catch: the plant's desired-state input as the 
 so that it makes the same reach, impact and carry without the planner, the grasp, the monitor
 or the logs: the catch's cost against that is what the diagram's own systems add. Then the
 plant alone with and without a zero force wired to its applied-force input (the camera's air
-drag comes in there: benchmarks/camera_benchmark.py), and the thesis's plan.
+drag comes in there: benchmarks/camera_benchmark.py), and the thesis's plan. --bones: the
+catch with and without the digits' bones.
 """
 
 import argparse
@@ -104,6 +105,9 @@ def main():
     parser.add_argument("--target", nargs=2, type=float, default=[0.2, 0.14])
     parser.add_argument("--repeat", type=int, default=3, help="runs of each; the best counts")
     parser.add_argument("--profile", action="store_true", help="cProfile one catch")
+    parser.add_argument("--bones", action="store_true",
+                        help="also the catch without the digits' bones (contact.digit_bones "
+                             "false), interleaved with it, for each contact model")
     args = parser.parse_args()
     throw = Throw.at_target(*args.target)
 
@@ -142,6 +146,27 @@ def main():
               f"{times[-1]:.2f} s: {wall:.2f} s, {steps} steps (the catch's: {len(times) - 1}), "
               f"the ball ending {apart:.1f} mm from where the catch left it; the catch "
               f"{best:.2f} s, {best / wall:.2f} times the replay")
+
+    # What the digits' bones cost: the catch with and without them, runs interleaved.
+    if args.bones:
+        for contact in args.contact:
+            scenarios = {}
+            for bones in (True, False):
+                scenarios[bones] = load_scenario(args.scenarios[0])
+                scenarios[bones].contact.model = contact
+                scenarios[bones].contact.digit_bones = bones
+                run_catch(scenarios[bones], throw)  # (its diagram built once)
+            walls, results = {True: [], False: []}, {}
+            for _ in range(args.repeat):
+                for bones, scenario in scenarios.items():
+                    results[bones] = run_catch(scenario, throw).result
+                    walls[bones].append(results[bones].wall_time_s)
+            same = all(results[True].to_dict()[k] == results[False].to_dict()[k]
+                       for k in ("verdict", "max_position_error_mm"))
+            print(f"{args.scenarios[0]} ({contact}): the catch with the digits' bones "
+                  f"{min(walls[True]):.2f} s, without them {min(walls[False]):.2f} s "
+                  f"({min(walls[True]) / min(walls[False]):.2f} times); verdict and max "
+                  f"position error {'the same' if same else 'differ'}")
 
     # What a wired applied-force input costs (the camera's air drag is one): the plant alone,
     # with and without a zero force on the ball, runs interleaved.
