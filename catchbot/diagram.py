@@ -259,12 +259,10 @@ def _exclude_digit_bones(plant, scene_graph, arm) -> None:
     """contact.digit_bones false: the digits' bones collide with nothing (the digits are then pad
     all through). Call it once every geometry is registered."""
     from pydrake.geometry import CollisionFilterDeclaration, GeometrySet
-    from pydrake.multibody.tree import BodyIndex
 
-    bodies = [plant.get_body(BodyIndex(i)) for i in range(plant.num_bodies())]
     scene_graph.collision_filter_manager().Apply(CollisionFilterDeclaration().ExcludeBetween(
         GeometrySet(digit_bones(plant, scene_graph, arm)),
-        plant.CollectRegisteredGeometries(bodies)))
+        GeometrySet(scene_graph.model_inspector().GetAllGeometryIds())))
 
 
 def hand_bodies(plant, arm) -> list:
