@@ -2,26 +2,45 @@
 plan (the search over the palm's rolls, their IK within the human ranges and their clearance
 from the ball's path) against the thesis's task-space plan (an IK solve per 1 ms control step),
 measured in the same run, in one process, and the cost of a call of the shoulder's clinical
-angles, which its fits evaluate thousands of times a throw. Prints figures; asserts nothing.
+angles, which its fits evaluate thousands of times a throw. Then the first plan of each of the
+first --region-throws throws of the region map's distribution (`catchbot region`'s, the Camera
+scenario's air) whose plane crossing is within MAX_REACH_M, from the home pose: with the quick
+position check (PlanConfig.position_check, the default) and without it, interleaved, and
+whether the two agree. Prints figures; asserts nothing.
 
-    python benchmarks/plan_benchmark.py
+    python benchmarks/plan_benchmark.py [--region-throws 60]
 """
 
+import argparse
+import dataclasses
 import statistics
 import time
 import timeit
 
 import numpy as np
 
-from catchbot.ballistics import plane_crossing
+from catchbot.ballistics import CATCH_PLANE_Y, plane_crossing
 from catchbot.batch import grid_throws
 from catchbot.clearance import ArmClearance
-from catchbot.kinematics import Q_HOME, WIDE_JOINT_LIMITS, shoulder_angles, shoulder_angles_of
+from catchbot.contact import BALL_MASS, BALL_RADIUS
+from catchbot.estimation import BallEstimate, FlightModel, predicted_crossing
+from catchbot.kinematics import (
+    MAX_REACH_M,
+    Q_HOME,
+    WIDE_JOINT_LIMITS,
+    shoulder_angles,
+    shoulder_angles_of,
+)
 from catchbot.planning import PlanConfig, plan_catch, thesis_plan
+from catchbot.region import region_throws
 from catchbot.scenario import load_scenario
 
 
 def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--region-throws", type=int, default=60,
+                        help="how many of the region map's throws to plan for (default 60)")
+    args = parser.parse_args()
     scenario = load_scenario()
     clearance = ArmClearance()
     crossings = [plane_crossing(t.throw.p_WBall, t.throw.v_WBall) for t in grid_throws()]
@@ -54,6 +73,44 @@ def main():
     angles = min(timeit.repeat(lambda: shoulder_angles_of(upper, fore), number=n, repeat=3)) / n
     print(f"kinematics.shoulder_angles: {1e6 * whole:.1f} us a call, of which "
           f"shoulder_angles_of {1e6 * angles:.1f} us")
+    region_plans(args.region_throws, clearance)
+
+
+def region_plans(n: int, clearance) -> None:
+    """The first plans of the region map's first n throws, with and without the quick check."""
+    camera = load_scenario("Camera")
+    model = FlightModel(k=camera.drag.k(BALL_MASS, BALL_RADIUS))
+    configs = {"check": camera.plan, "search": dataclasses.replace(camera.plan,
+                                                                   position_check=False)}
+    times = {name: {True: [], False: []} for name in configs}
+    agree = 0
+    for item in region_throws(n, camera.random_seed):
+        throw = item.throw
+        state = np.concatenate([throw.p_WBall, throw.v_WBall]).astype(float)
+        try:
+            t, p, v = predicted_crossing(BallEstimate(0.0, state, np.zeros((6, 6))), model,
+                                         CATCH_PLANE_Y)
+        except ValueError:
+            continue
+        if np.linalg.norm(p) > MAX_REACH_M or t < 0.2:
+            continue  # out of reach without a plan, or too soon for one
+        reached = {}
+        for name, config in configs.items():
+            start = time.perf_counter()
+            plan = plan_catch(Q_HOME, 0.1, t, p, v, config, dt=camera.control_period_s,
+                              limits=camera.arm_joint_limits(), clearance=clearance.path_clearance)
+            reached[name] = plan.reaches_catch
+            times[name][plan.reaches_catch].append(time.perf_counter() - start)
+        agree += reached["check"] == reached["search"]
+    points = len(times["check"][True]) + len(times["check"][False])
+    for name, label in (("check", "with the quick position check (the default)"),
+                        ("search", "the whole search at every point")):
+        parts = [f"{'reached' if r else 'out of reach'} {statistics.mean(ts):.3f} s ({len(ts)})"
+                 for r, ts in times[name].items() if ts]
+        total = sum(sum(ts) for ts in times[name].values())
+        print(f"region throws' first plans, {label}: {total:.1f} s for {points} points; "
+              + ", ".join(parts))
+    print(f"the two agree on reached or out of reach at {agree} of {points} points")
 
 
 if __name__ == "__main__":

@@ -125,12 +125,15 @@ def _rz4(theta: float) -> np.ndarray:
     return X
 
 
-def _joint_frames(q, count: int = NUM_JOINTS) -> tuple[list[np.ndarray], np.ndarray]:
+def _joint_frames(q, count: int = NUM_JOINTS, prefix=()) -> tuple[list[np.ndarray], np.ndarray]:
     """The frames whose z axes are the first `count` joint axes (before each joint's rotation),
-    and the frame after the last of them: X_TP for all six."""
-    frames = []
-    X = _FACTORS[0]
-    for k in range(count):
+    and the frame after the last of them: X_TP for all six. prefix: the first frames of the
+    list, when the caller has them (frame k depends on q[:k] only: those of a q that differs
+    from this one from joint len(prefix) - 1 on are the same numbers); the chain goes on from
+    the last of them."""
+    frames = list(prefix[:-1])
+    X = prefix[-1] if len(prefix) else _FACTORS[0]
+    for k in range(len(frames), count):
         frames.append(X)
         c, s = math.cos(q[k]), math.sin(q[k])
         Xr = X.copy()
@@ -337,8 +340,16 @@ def _shoulder_axes(q, frames=None) -> tuple[np.ndarray, np.ndarray]:
     """The upper arm's direction (shoulder 3's axis, towards the elbow) and the elbow's axis,
     unit vectors in W: the joint frames up to the elbow's (those of joint_frames(q), if
     given: the same numbers)."""
-    frames = _joint_frames(q, count=4)[0] if frames is None else frames
+    frames = shoulder_frames(q) if frames is None else frames
     return R_W_T @ frames[2][:3, 2], R_W_T @ frames[3][:3, 2]
+
+
+def shoulder_frames(q, prefix=()) -> list[np.ndarray]:
+    """The first four of joint_frames(q)'s frames (the shoulder's three joint axes and the
+    elbow's), the same numbers, which are all the shoulder's angles need; prefix: as for
+    _joint_frames (a finite difference in joint j keeps frames 0..j)."""
+    frames, X = _joint_frames(np.asarray(q, dtype=float), count=3, prefix=prefix)
+    return [*frames, X]
 
 
 def _cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:

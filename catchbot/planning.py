@@ -29,6 +29,7 @@ from catchbot.kinematics import (
     pose_error,
     pose_to_task,
     shoulder_excess_deg,
+    shoulder_frames,
     solve_ik,
     task_to_pose,
     wrap_angle,
@@ -77,6 +78,11 @@ class PlanConfig:
     # lost 20 of the 5.2 m/s map's 2,000 (README, "At the thesis's speed alone").
     plane_min_lead_s: float = 0.0
     path_candidates: int = 6  # how many of the path's points are planned for, at most
+    # Before the search for a joint-space catch whose rule's pose is out of reach, a quick fit
+    # of the palm's position alone (planning._position_reachable, the path's candidates'
+    # check): out of reach at once if it does not reach the point. False: the whole search
+    # (the fits from four seeds) decides every point, at seconds a point.
+    position_check: bool = True
     # A cushioning catch (joint-space plans only): the palm meets the ball moving along the
     # ball's velocity at this fraction of its speed (0: at rest, the thesis's), then brakes to
     # rest at a constant rate over cushion_stroke_m along the ball's path, so the hand takes
@@ -500,8 +506,8 @@ class CatchPlan:
 def plan_catch(q_start: np.ndarray, t0: float, t_catch: float, p_WCatch, v_WCatch,
                config: PlanConfig, ik: IkConfig = IkConfig(), dt: float = 1e-3,
                limits: JointLimits = ARM_JOINT_LIMITS, start_velocity: np.ndarray | None = None,
-               drop: np.ndarray | None = None, clearance=None, torque_limits=None
-               ) -> CatchPlan:
+               drop: np.ndarray | None = None, clearance=None, torque_limits=None,
+               position_checked: bool = False) -> CatchPlan:
     """Plan the catch and the drop from the arm at q_start at time t0, and sample its joint
     path every dt seconds: in task space (Appendix A's plan, an IK solve at every step) or in
     joint space (config.path_space).
@@ -518,7 +524,11 @@ def plan_catch(q_start: np.ndarray, t0: float, t_catch: float, p_WCatch, v_WCatc
 
     A re-plan during the flight passes the velocity the arm has and the first plan's drop (see
     CatchPlan.continuation: task rates and task components, or q' and q); by default both are
-    those of a start at rest, the drop pose from the start's (the thesis's rule)."""
+    those of a start at rest, the drop pose from the start's (the thesis's rule).
+
+    A joint-space plan whose first roll's pose is out of reach first tries the point itself
+    (_position_reachable, with config.position_check; position_checked: the caller has) and
+    is out of reach at once if that fit does not reach it."""
     if float(np.linalg.norm(p_WCatch)) > MAX_REACH_M + ik.tolerance:
         # Beyond any palm position: out of reach without an IK solve (the search costs seconds).
         return _plan_joint_space(np.asarray(q_start, dtype=float), t0, t_catch, None,
@@ -567,9 +577,18 @@ def plan_catch(q_start: np.ndarray, t0: float, t_catch: float, p_WCatch, v_WCatc
     # (A converging solve takes a few iterations from a near seed; the scan gives up sooner.)
     scan = dataclasses.replace(ik, max_iterations=min(ik.max_iterations, SCAN_ITERATIONS))
     candidates, last = [], None
-    for roll, X_catch in poses:
+    for i, (roll, X_catch) in enumerate(poses):
         q = _exact_configuration(X_catch, ([last] if last is not None else []) + seeds, scan,
                                  limits)
+        if (q is None and i == 0 and config.position_check
+                and not position_checked and not _position_reachable(
+                    p_WCatch, [q_start] + ik_seeds(limits)[:1], ik, limits)):
+            # The rule's pose is out of reach and so, by the quick fit, is the point: out of
+            # reach without the search (its fits cost seconds; PlanConfig.position_check).
+            plan = _plan_joint_space(q_start, t0, t_catch, None, math.inf, None, config, dt,
+                                     start_velocity)
+            plan.roll_deg = math.nan  # (as the search's own failure reports it)
+            return plan
         if q is not None:
             last = q
             plan = joint_plan(q, 0.0, roll)
@@ -645,7 +664,8 @@ def plan_along_path(q_start, t0: float, catch, config: PlanConfig, ik: IkConfig 
         if candidate is not catch and not _position_reachable(candidate.p_W, seeds, ik, limits):
             continue  # a cheap fit first: a failing plan_catch searches for seconds
         plan = plan_catch(q_start, t0, candidate.t, candidate.p_W, candidate.v_W, config, ik,
-                          dt, limits, clearance=clearance, torque_limits=torque_limits)
+                          dt, limits, clearance=clearance, torque_limits=torque_limits,
+                          position_checked=candidate is not catch)
         if first is None:
             first = (plan, candidate)
         if not any(_roll_cost(plan, config)[:ROLL_COST_CHECKS]):
@@ -824,18 +844,31 @@ def _shoulder_residual(q: np.ndarray, frames=None) -> float:
     return SHOULDER_WEIGHT * math.radians(max(excess, 0.0))
 
 
-def _shoulder_gradient(q: np.ndarray, h: float = 1e-6) -> np.ndarray:
+def _shoulder_gradient(q: np.ndarray, h: float = 1e-6, frames=None) -> np.ndarray:
     """d _shoulder_residual / dq by central differences (the clinical angles are a piecewise
     closed form of the frames: the plane's limit, the rotation's two ends), over the three
     shoulder joints only: the elbow, forearm and wrist turn neither the upper arm nor the
     forearm's direction about it (tests/test_shoulder.py: but for rounding), so their columns
-    are zero."""
+    are zero. frames: joint_frames(q)[0], if the caller has them. Each difference in joint j
+    goes on from q's frames 0..j, which it leaves as they are (the same numbers as a forward
+    kinematics from the base: the fits' Jacobians were a fifth of a plan's search)."""
+    q = np.asarray(q, dtype=float)
+    frames = shoulder_frames(q) if frames is None else frames
     gradient = np.zeros(6)
     for j in range(SHOULDER_JOINTS):
         e = np.zeros(6)
         e[j] = h
-        gradient[j] = (_shoulder_residual(q + e) - _shoulder_residual(q - e)) / (2 * h)
+        up, down = q + e, q - e
+        gradient[j] = (_shoulder_residual(up, shoulder_frames(up, frames[:j + 1]))
+                       - _shoulder_residual(down, shoulder_frames(down, frames[:j + 1]))) / (2 * h)
     return gradient
+
+
+def _cross_columns(w: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """(3, n): each column of w (3, n) crossed with z (3,), np.cross's products in its order
+    (the same numbers) without its set-up, which was a tenth of the fits' Jacobians."""
+    return np.array([w[1] * z[2] - w[2] * z[1], w[2] * z[0] - w[0] * z[2],
+                     w[0] * z[1] - w[1] * z[0]])
 
 
 def nearest_facing_configuration(p_TP, n_T, seeds, ik: IkConfig = IkConfig(),
@@ -869,9 +902,10 @@ def nearest_facing_configuration(p_TP, n_T, seeds, ik: IkConfig = IkConfig(),
     def jacobian(q):
         frames, X = frames_at(q)
         J = geometric_jacobian_of_frames(frames, X)
-        rows = [position_weight * J[3:], np.cross(J[:3].T, X[:3, 2]).T, TRAVEL_WEIGHT * np.eye(6)]
+        rows = [position_weight * J[3:], _cross_columns(J[:3], X[:3, 2]),
+                TRAVEL_WEIGHT * np.eye(6)]
         if shoulder_ranges:
-            rows.append(_shoulder_gradient(q)[None, :])
+            rows.append(_shoulder_gradient(q, frames=frames)[None, :])
         return np.vstack(rows)
 
     best: tuple[np.ndarray | None, float] = (None, math.inf)

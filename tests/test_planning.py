@@ -289,3 +289,48 @@ def test_the_follower_holds_its_last_solution_where_the_ik_fails():
     np.testing.assert_array_equal(follower.q, whole.q)
     np.testing.assert_array_equal(q_late, whole.q[-1])
     np.testing.assert_array_equal(follower.EvalDerivative(c.time, 1), np.zeros((6, 1)))
+
+
+def test_a_point_the_quick_fit_cannot_reach_is_out_of_reach_without_the_search(monkeypatch):
+    """PlanConfig.position_check. At a point of the catch plane inside MAX_REACH_M that the
+    arm cannot reach (docs/region's throw 58 crosses the plane there, unreachable in that map)
+    the plan is out of reach without the fits (nearest_facing_configuration runs only for the
+    quick check, with its 40 evaluations), as the whole search (position_check false) finds.
+    Where the rule's pose is out of reach but the point is not (the thesis grid's centre,
+    within the human ranges) the check passes and the plan is the search's, to the bit."""
+    import dataclasses
+
+    import catchbot.planning as planning
+    from catchbot.kinematics import MAX_REACH_M
+
+    config = PlanConfig()
+    quick = dataclasses.replace(config, position_check=True)
+    full = dataclasses.replace(config, position_check=False)
+    calls = []
+    fit = planning.nearest_facing_configuration
+
+    def counted(*args, **kwargs):
+        calls.append(kwargs.get("max_nfev", 300))
+        return fit(*args, **kwargs)
+
+    monkeypatch.setattr(planning, "nearest_facing_configuration", counted)
+    p = np.array([0.7326, 0.35, 0.2226])
+    assert np.linalg.norm(p) < MAX_REACH_M
+    v = np.array([-0.5, -6.3, -2.0])
+    plans = {}
+    for name, c in (("quick", quick), ("full", full)):
+        calls.clear()
+        plans[name] = plan_catch(Q_HOME, 0.1, 0.55, p, v, c, limits=HUMAN_JOINT_LIMITS)
+        assert not plans[name].reaches_catch
+        assert calls == ([planning.PATH_CHECK_EVALUATIONS] if name == "quick" else [300])
+    assert math.isnan(plans["quick"].roll_deg) and math.isnan(plans["full"].roll_deg)
+
+    crossing = plane_crossing(*thesis_throw(0.2, 0.14))
+    reached = [plan_catch(Q_HOME, 0.1, crossing.time, crossing.p_WBall, crossing.v_WBall, c,
+                          limits=HUMAN_JOINT_LIMITS) for c in (quick, full)]
+    for plan in reached:
+        assert plan.reaches_catch
+    q = [plan.trajectory() for plan in reached]
+    times = np.linspace(q[0].start_time(), q[0].end_time(), 50)
+    assert np.array_equal(q[0].vector_values(times), q[1].vector_values(times))
+    assert reached[0].roll_deg == reached[1].roll_deg

@@ -249,3 +249,46 @@ def test_the_written_out_angles_are_the_geometry_of_rotations():
         assert a["elevation"] == pytest.approx(math.degrees(turn), abs=1e-9)
         assert a["plane"] == pytest.approx(math.degrees(math.atan2(u[1], u[0])), abs=1e-9)
         assert a["rotation"] == pytest.approx(rotation, abs=1e-7)
+
+
+def test_the_shoulder_gradient_goes_on_from_the_unchanged_frames():
+    """planning._shoulder_gradient's differences in joint j go on from q's frames 0..j
+    (kinematics._joint_frames' prefix): the same numbers as a forward kinematics from the base,
+    to the bit (so the planner's fits are unchanged), and the four shoulder frames the DH
+    table's own product's (dh_frames, the independent truth) to rounding. Negative control: a
+    prefix one frame too long (frame j + 1 depends on q[j]) gives other frames."""
+    from catchbot.kinematics import _joint_frames, joint_frames, shoulder_frames
+    from catchbot.planning import SHOULDER_JOINTS, _shoulder_gradient, _shoulder_residual
+
+    rng = np.random.default_rng(11)
+    for _ in range(200):
+        q = np.asarray(HUMAN_JOINT_LIMITS.clip(np.asarray(Q_HOME) + rng.normal(0.0, 0.8, 6)))
+        frames = joint_frames(q)[0]
+        dh = dh_frames(q)
+        for F, G in zip(shoulder_frames(q), [dh[1], dh[2], dh[4], dh[5]]):
+            np.testing.assert_allclose(F, G, rtol=0, atol=1e-12)
+        expected = np.zeros(6)
+        for j in range(SHOULDER_JOINTS):
+            moved = q.copy()
+            moved[j] += 1e-3
+            chained, X = _joint_frames(moved, prefix=frames[:j + 1])
+            direct, X_direct = _joint_frames(moved)
+            assert all(np.array_equal(a, b) for a, b in zip(chained, direct))
+            assert np.array_equal(X, X_direct)
+            wrong, _ = _joint_frames(moved, prefix=frames[:j + 2])
+            assert not np.array_equal(wrong[j + 1], direct[j + 1])
+            e = np.zeros(6)
+            e[j] = 1e-6
+            expected[j] = (_shoulder_residual(q + e) - _shoulder_residual(q - e)) / 2e-6
+        assert np.array_equal(_shoulder_gradient(q), expected)
+        assert np.array_equal(_shoulder_gradient(q, frames=frames), expected)
+
+
+def test_the_fits_cross_products_are_numpys():
+    """planning._cross_columns is np.cross of each column with the normal, to the bit."""
+    from catchbot.planning import _cross_columns
+
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        w, z = rng.normal(size=(3, 6)), rng.normal(size=3)
+        assert np.array_equal(_cross_columns(w, z), np.cross(w.T, z).T)
