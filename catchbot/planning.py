@@ -81,7 +81,7 @@ class PlanConfig:
     # Before the search for a joint-space catch whose rule's pose is out of reach, a quick fit
     # of the palm's position alone (planning._position_reachable, the path's candidates'
     # check): out of reach at once if it does not reach the point. False: the whole search
-    # (the fits from four seeds) decides every point, at seconds a point.
+    # (every roll's IK scan, then the free-roll fits) decides every point, at seconds a point.
     position_check: bool = True
     # A cushioning catch (joint-space plans only): the palm meets the ball moving along the
     # ball's velocity at this fraction of its speed (0: at rest, the thesis's), then brakes to
