@@ -355,7 +355,7 @@ def shoulder_frames(q, prefix=()) -> list[np.ndarray]:
 def _cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a x b for 3-vectors, the same products as np.cross's, without its general-axes set-up
     (measured: 96 us a call, and the shoulder's angles made 3 calls of the planner's fits'
-    thousands of evaluations)."""
+    thousands of evaluations); a (3, n): each column crossed with b (the fits' Jacobians)."""
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
                      a[0] * b[1] - a[1] * b[0]])
 

@@ -21,6 +21,7 @@ from catchbot.kinematics import (
     IkConfig,
     IkStatus,
     JointLimits,
+    _cross3,
     forward_kinematics,
     forward_kinematics_batch,
     geometric_jacobian,
@@ -864,13 +865,6 @@ def _shoulder_gradient(q: np.ndarray, h: float = 1e-6, frames=None) -> np.ndarra
     return gradient
 
 
-def _cross_columns(w: np.ndarray, z: np.ndarray) -> np.ndarray:
-    """(3, n): each column of w (3, n) crossed with z (3,), np.cross's products in its order
-    (the same numbers) without its set-up, which was a tenth of the fits' Jacobians."""
-    return np.array([w[1] * z[2] - w[2] * z[1], w[2] * z[0] - w[0] * z[2],
-                     w[0] * z[1] - w[1] * z[0]])
-
-
 def nearest_facing_configuration(p_TP, n_T, seeds, ik: IkConfig = IkConfig(),
                                  limits: JointLimits = ARM_JOINT_LIMITS,
                                  position_weight: float = 1000.0, max_nfev: int = 300,
@@ -902,8 +896,7 @@ def nearest_facing_configuration(p_TP, n_T, seeds, ik: IkConfig = IkConfig(),
     def jacobian(q):
         frames, X = frames_at(q)
         J = geometric_jacobian_of_frames(frames, X)
-        rows = [position_weight * J[3:], _cross_columns(J[:3], X[:3, 2]),
-                TRAVEL_WEIGHT * np.eye(6)]
+        rows = [position_weight * J[3:], _cross3(J[:3], X[:3, 2]), TRAVEL_WEIGHT * np.eye(6)]
         if shoulder_ranges:
             rows.append(_shoulder_gradient(q, frames=frames)[None, :])
         return np.vstack(rows)

@@ -285,10 +285,11 @@ def test_the_shoulder_gradient_goes_on_from_the_unchanged_frames():
 
 
 def test_the_fits_cross_products_are_numpys():
-    """planning._cross_columns is np.cross of each column with the normal, to the bit."""
-    from catchbot.planning import _cross_columns
+    """kinematics._cross3 of a (3, n) array is np.cross of each column with the normal, to the
+    bit (the fits' Jacobians use it so)."""
+    from catchbot.kinematics import _cross3
 
     rng = np.random.default_rng(5)
     for _ in range(200):
         w, z = rng.normal(size=(3, 6)), rng.normal(size=3)
-        assert np.array_equal(_cross_columns(w, z), np.cross(w.T, z).T)
+        assert np.array_equal(_cross3(w, z), np.cross(w.T, z).T)
