@@ -32,7 +32,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.multibody.tree import PdControllerGains
-from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.framework import Diagram, DiagramBuilder, TriggerType
 from pydrake.systems.primitives import (
     Adder,
     ConstantValueSource,
@@ -501,6 +501,15 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
         "hand_closed": LogVectorOutput(grasp.GetOutputPort("closed"), builder, period),
         "ball_contacts": LogVectorOutput(monitor.get_output_port(), builder, period),
     }
+    if scenario.continuous:
+        # The arm's net actuation at the end of every integrator step (a per-step publish, and
+        # at the initial time), for the torques' peaks: a light joint's torque changes within a
+        # millisecond at the impact, and a fixed-rate log samples it at its own phase, whereas
+        # the integrator's steps refine where the motion is fast (measured under CENIC: the
+        # wrist's closing peak read from the 1 ms log moved 246 % between accuracies, 23 % read
+        # from the steps). A discrete plant's steps are the 1 ms log's samples.
+        loggers["step_actuation"] = LogVectorOutput(plant.get_net_actuation_output_port(arm),
+                                                    builder, {TriggerType.kPerStep})
     for name, logger in loggers.items():
         logger.set_name(f"log_{name}")
 

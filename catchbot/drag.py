@@ -171,12 +171,12 @@ class JointDampingDrag:
             raise ValueError(f"JointDampingDrag needs the ball on one quaternion floating "
                              f"joint, got {[j.type_name() for j in joints]}")
         joint = joints[0]
-        self._plant, self._body, self._joint = plant, ball_body, joint
+        self._plant, self._joint = plant, joint
         self._c = config.damping(radius)
 
     def update(self, root_context) -> None:
         context = self._plant.GetMyMutableContextFromRoot(root_context)
-        v = self._plant.EvalBodySpatialVelocityInWorld(context, self._body).translational()
+        v = self._joint.get_translational_velocity(context)  # v_WB, from the state
         c = self._c * float(np.linalg.norm(v))
         self._joint.SetDampingVector(context, np.array([0.0, 0.0, 0.0, c, c, c]))
 

@@ -23,7 +23,7 @@ from catchbot.diagram import (
     load_bin_geometry,
 )
 from catchbot.kinematics import JOINT_NAMES, R_W_T
-from catchbot.measurement import CatchRun, StepTorques, measure
+from catchbot.measurement import CatchRun, measure
 from catchbot.scenario import Scenario
 
 
@@ -106,7 +106,7 @@ class OutcomeMonitor:
         self._stop = stop
         self._plant, self._bin, self._floor_z = plant, bin_geometry, floor_z
         self._unreachable = unreachable
-        self._body = plant.GetBodyByName("ball", ball)
+        self._ball = ball
         self._earliest, self._dwell, self._rest_speed = earliest, dwell, rest_speed
         self._trapped_since = self._rest_since = None
         self.decided_at: float | None = None  # s, when the outcome was decided
@@ -124,10 +124,13 @@ class OutcomeMonitor:
 
         t = root_context.get_time()
         context = self._plant.GetMyContextFromRoot(root_context)
-        p = self._plant.EvalBodyPoseInWorld(context, self._body).translation()
-        v = self._plant.EvalBodySpatialVelocityInWorld(context, self._body).translational()
+        # The ball's free joint's state, [q_WB (4), p_WB, w_WB, v_WB], all in W: its pose and
+        # velocity without the plant's kinematics (the same numbers to the bit,
+        # tests/test_verdicts.py).
+        x = self._plant.GetPositionsAndVelocities(context, self._ball)
+        p, v = x[4:7], x[10:13]
         trapped = self._bin.contains(p, v)
-        resting = float(np.linalg.norm(v)) < self._rest_speed
+        resting = math.sqrt(float(v.dot(v))) < self._rest_speed  # (np.linalg.norm's own sum)
         self._trapped_since = (self._trapped_since if self._trapped_since is not None else t) \
             if trapped else None
         self._rest_since = (self._rest_since if self._rest_since is not None else t) \
@@ -243,18 +246,12 @@ def simulate_catch(built: CatchDiagram, scenario: Scenario, throw: Throw, meshca
                                                    scenario.phases(crossing.time).open),
                              unreachable=_unreachable_test(built, scenario),
                              stop=not run_to_end)
-    # The torques at every integrator step, for the peaks (StepTorques says why); a discrete
-    # plant's steps are its 1 ms log's samples, which measure() reads instead.
-    torques = StepTorques(built) if scenario.continuous else None
-
-    per_step = [f for f in (after_each_step, torques) if f is not None]
 
     def at_each_step(root_context):
-        for f in per_step:
-            f(root_context)
+        after_each_step(root_context)
         return monitor(root_context)
 
-    simulator.set_monitor(at_each_step if per_step else monitor)
+    simulator.set_monitor(at_each_step if after_each_step is not None else monitor)
     if meshcat is not None:
         frame_camera(meshcat, throw, scenario.bin_position)
     if meshcat is not None and html:
@@ -268,8 +265,7 @@ def simulate_catch(built: CatchDiagram, scenario: Scenario, throw: Throw, meshca
         with open(html, "w") as f:
             f.write(meshcat.StaticHtml())
     wall = time.perf_counter() - start
-    return measure(built, context, scenario, throw, duration, wall, monitor.decided_at,
-                   step_torques=torques)
+    return measure(built, context, scenario, throw, duration, wall, monitor.decided_at)
 
 
 def measure_palm_restitution(scenario: Scenario, speed: float = 5.0,

@@ -145,33 +145,6 @@ PHASES = ("reach", "closing", "impact", "carry", "release")
 IMPACT_PHASE_S = 0.05  # s after the first contact
 
 
-class StepTorques:
-    """A Simulator monitor's hook that records the arm's net actuation (N m, joint order) at
-    every step the simulator takes. The peaks are read from it, not from the 1 ms log: a light
-    joint's torque changes within a millisecond at the impact, and a fixed-rate log samples it
-    at its own phase, whereas the integrator's steps refine where the motion is fast
-    (measured under CENIC: the wrist's closing peak read from the log moved 246 % between
-    accuracies, 23 % read here). On a discrete plant the steps are the log's samples, so it is
-    not needed there."""
-
-    def __init__(self, built: CatchDiagram):
-        self._plant = built.plant
-        self._port = built.plant.get_net_actuation_output_port(built.arm)
-        names = built.actuator_joints
-        self._index = [names.index(j) for j in JOINT_NAMES]
-        self._t: list[float] = []
-        self._torque: list[np.ndarray] = []
-
-    def __call__(self, root_context) -> None:
-        context = self._plant.GetMyContextFromRoot(root_context)
-        self._t.append(root_context.get_time())
-        self._torque.append(self._port.Eval(context)[self._index])
-
-    def series(self) -> tuple[np.ndarray, np.ndarray]:
-        """(t (N,) s, torque (N, 6) N m)."""
-        return np.array(self._t), np.array(self._torque).reshape(-1, len(JOINT_NAMES))
-
-
 def phase_peaks(t, torque, phases, impact_time) -> dict:
     """CatchResult's peak_torque_<phase>_nm fields from the torque series (N, 6), the catch's
     phases (scenario.phases(t_catch), or None without a catch) and the first contact's time."""
@@ -198,11 +171,11 @@ def torque_limits() -> np.ndarray:
 
 
 def measure(built: CatchDiagram, context, scenario: Scenario, throw, duration: float,
-            wall: float, outcome_decided_s: float | None = None,
-            step_torques: StepTorques | None = None) -> CatchRun:
+            wall: float, outcome_decided_s: float | None = None) -> CatchRun:
     """The CatchRun of a finished simulation of `throw` (catchbot.experiment.Throw;
-    outcome_decided_s: when an OutcomeMonitor ended it, if one did; step_torques: the
-    torques at every step, which the peaks are read from; without it, the 1 ms log)."""
+    outcome_decided_s: when an OutcomeMonitor ended it, if one did). The torques' peaks are
+    read from the actuation at every integrator step where the diagram logs it (a continuous
+    plant's "step_actuation"), else from the 1 ms log."""
     logs = {name: logger.FindLog(context) for name, logger in built.loggers.items()}
     t = logs["arm_state"].sample_times()
     q = logs["arm_state"].data()[built.arm_q_index].T
@@ -228,7 +201,11 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw, duration: f
     names = built.actuator_joints
     actuation = logs["actuation"].data()
     torque = np.column_stack([actuation[names.index(j)] for j in JOINT_NAMES])
-    t_step, step_torque = step_torques.series() if step_torques is not None else (t, torque)
+    t_step, step_torque = t, torque
+    if "step_actuation" in logs:
+        steps = logs["step_actuation"]
+        t_step = steps.sample_times()
+        step_torque = np.column_stack([steps.data()[names.index(j)] for j in JOINT_NAMES])
     ball = logs["ball_state"].data()
     p_ball = ball[4:7].T
     v_ball = ball[10:13].T
@@ -333,5 +310,5 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw, duration: f
                     q_desired, p_palm, p_palm_desired, plan, predictions, crossing, closure)
 
 
-__all__ = ["PHASES", "CatchResult", "CatchRun", "StepTorques", "measure", "phase_peaks",
+__all__ = ["PHASES", "CatchResult", "CatchRun", "measure", "phase_peaks",
            "torque_limits"]

@@ -52,12 +52,12 @@ class BinGeometry:
         the bin's floor is in the bin; Drake has no rolling resistance to stop it.)"""
         d = np.asarray(p_WBall) - self.floor_center
         half_x, half_y = self.inner_size_xy[0] / 2, self.inner_size_xy[1] / 2
+        if not (abs(d[0]) <= half_x - BALL_RADIUS + tolerance
+                and abs(d[1]) <= half_y - BALL_RADIUS + tolerance
+                and d[2] >= BALL_RADIUS - 0.02):
+            return False  # (the common case, out of the bin: no speed needed)
         speed2 = float(np.dot(v_WBall, v_WBall))
-        lowest_over_rim = d[2] - BALL_RADIUS + speed2 / (2.0 * gravity) - self.wall_height
-        return bool(abs(d[0]) <= half_x - BALL_RADIUS + tolerance
-                    and abs(d[1]) <= half_y - BALL_RADIUS + tolerance
-                    and d[2] >= BALL_RADIUS - 0.02
-                    and lowest_over_rim < 0.0)
+        return bool(d[2] - BALL_RADIUS + speed2 / (2.0 * gravity) - self.wall_height < 0.0)
 
 
 def palm_poses(q: np.ndarray) -> np.ndarray:

@@ -9,7 +9,8 @@ from pydrake.systems.analysis import Simulator
 from catchbot import metrics
 from catchbot.ballistics import ballistic_state, plane_crossing, thesis_throw
 from catchbot.diagram import build_catch_diagram, load_bin_geometry
-from catchbot.experiment import Throw, run_catch
+from catchbot.experiment import Throw, cached_catch_diagram, run_catch
+from catchbot.kinematics import JOINT_NAMES
 from catchbot.prediction import PredictedCatch
 from catchbot.scenario import Scenario, load_scenario
 
@@ -95,6 +96,50 @@ def test_a_caught_run_ends_once_the_ball_is_trapped_in_the_bin(centre_catch):
     bin_geometry = load_bin_geometry(Scenario())
     assert bin_geometry.contains(np.array(r.ball_final_position_m),
                                  np.array([0.0, 0.0, r.ball_final_speed_m_s]))
+
+
+def test_the_run_reads_the_ball_and_the_torques_at_every_integrator_step():
+    """What a continuous run reads at the end of each integrator step: the ball's position and
+    velocity from its free joint's state (the OutcomeMonitor's, and the drag's damping's) are
+    the plant's kinematics to the bit, through flight, impact, carry and the bin; the per-step
+    actuation log holds the net actuation at every step, at the steps' own times; and the
+    torques' peaks are read from it, not from the 1 ms log."""
+    scenario = load_scenario()
+    built = cached_catch_diagram(scenario)  # the diagram run_catch uses
+    plant = built.plant
+    body = plant.GetBodyByName("ball", built.ball)
+    (joint,) = [plant.get_joint(i) for i in plant.GetJointIndices(built.ball)]
+    port = plant.get_net_actuation_output_port(built.arm)
+    seen, roots = [], []
+
+    def record(root_context):
+        context = plant.GetMyContextFromRoot(root_context)
+        x = plant.GetPositionsAndVelocities(context, built.ball)
+        seen.append([root_context.get_time(), *x[4:7], *x[10:13],
+                     *plant.EvalBodyPoseInWorld(context, body).translation(),
+                     *plant.EvalBodySpatialVelocityInWorld(context, body).translational(),
+                     *joint.get_translational_velocity(context), *port.Eval(context)])
+        roots[:] = [root_context]
+
+    run = run_catch(scenario, Throw.at_target(0.2, 0.14), after_each_step=record)
+    assert run.result.verdict == "caught"
+    seen = np.array(seen)
+    t, state_p, state_v = seen[:, 0], seen[:, 1:4], seen[:, 4:7]
+    np.testing.assert_array_equal(state_p, seen[:, 7:10])
+    np.testing.assert_array_equal(state_v, seen[:, 10:13])
+    np.testing.assert_array_equal(state_v, seen[:, 13:16])
+    # It flew (5.2 m/s), and moved along every axis (the arm carried it to the bin).
+    assert np.linalg.norm(state_v, axis=1).max() > 5.0 and np.ptp(state_p, axis=0).min() > 0.05
+    log = built.loggers["step_actuation"].FindLog(roots[0])
+    np.testing.assert_array_equal(log.sample_times(), t)
+    np.testing.assert_array_equal(log.data().T, seen[:, 16:])
+    # The steps are not the 1 ms log's grid: the integrator refines the impact.
+    assert len(t) > 1.3 * len(run.t)
+    names = built.actuator_joints
+    arm = np.abs(seen[:, 16:][:, [names.index(j) for j in JOINT_NAMES]])
+    assert run.result.peak_torque_nm == arm.max(axis=0).tolist()
+    on_grid = np.abs(run.torque).max(axis=0)  # the 1 ms log's peaks: lower somewhere
+    assert (on_grid <= arm.max(axis=0)).all() and (on_grid < arm.max(axis=0)).any()
 
 
 def test_a_missed_ball_ends_on_the_room_floor_and_the_bin_stands_on_it():

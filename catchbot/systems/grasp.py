@@ -31,8 +31,11 @@ class GraspSequencer(LeafSystem):
         if not self._open.shape == self._closed.shape == self._preshape.shape:
             raise ValueError("open, closed and pre-shape digit positions must have the same "
                              "size")
-        self._plan = self.DeclareAbstractInputPort("plan", AbstractValue.Make(None))
         n = self._open.size
+        # The held states' outputs, [q; 0], made once (they are most of the calls).
+        self._held = {name: np.concatenate([q, np.zeros(n)]) for name, q in (
+            ("open", self._open), ("closed", self._closed), ("preshape", self._preshape))}
+        self._plan = self.DeclareAbstractInputPort("plan", AbstractValue.Make(None))
         self.DeclareVectorOutputPort("hand_desired_state", 2 * n, self._calc_desired)
         self.DeclareVectorOutputPort("closed", 1, self._calc_closed)
 
@@ -47,11 +50,11 @@ class GraspSequencer(LeafSystem):
 
     def _calc_desired(self, context, output):
         t, plan = context.get_time(), self._plan.Eval(context)
-        q, v = self._open, np.zeros_like(self._open)
+        held = "open"
         if self.is_closed(t, plan):
-            q = self._closed
+            held = "closed"
         elif plan is not None and t < plan.phases.close:
-            q = self._preshape
+            held = "preshape"
         elif plan is not None and plan.phases.open > plan.phases.release:
             duration = plan.phases.open - plan.phases.release
             s = (t - plan.phases.release) / duration  # 0..1 over the release
@@ -59,4 +62,6 @@ class GraspSequencer(LeafSystem):
                 blend = 3.0 * s * s - 2.0 * s * s * s
                 q = self._closed + (self._open - self._closed) * blend
                 v = (self._open - self._closed) * 6.0 * s * (1.0 - s) / duration
-        output.SetFromVector(np.concatenate([q, v]))
+                output.SetFromVector(np.concatenate([q, v]))
+                return
+        output.SetFromVector(self._held[held])

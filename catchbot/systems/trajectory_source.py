@@ -79,6 +79,7 @@ class CatchTrajectorySource(LeafSystem):
                  torque_limits=None):
         super().__init__()
         self._q_start = np.asarray(q_start, dtype=float)
+        self._held = np.concatenate([self._q_start, np.zeros(NUM_JOINTS)])  # (q_start at rest)
         self._plan_config, self._ik, self._period, self._limits = (
             plan_config, ik_config, period, limits)
         # phases(t_catch) -> CatchPhases; by default a scenario's with this plan's settings.
@@ -178,7 +179,7 @@ class CatchTrajectorySource(LeafSystem):
     def _calc_desired(self, context, output):
         trajectory = self.record(context).trajectory
         if trajectory is None:
-            output.SetFromVector(np.concatenate([self._q_start, np.zeros(NUM_JOINTS)]))
+            output.SetFromVector(self._held)
             return
         t = min(max(context.get_time(), trajectory.start_time()), trajectory.end_time())
         v = (trajectory.EvalDerivative(t, 1).ravel() if t < trajectory.end_time()
