@@ -199,13 +199,10 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw, duration: f
     dp, de, dg = metrics.tracking_errors(X_actual, X_desired)
 
     names = built.actuator_joints
-    actuation = logs["actuation"].data()
-    torque = np.column_stack([actuation[names.index(j)] for j in JOINT_NAMES])
-    t_step, step_torque = t, torque
-    if "step_actuation" in logs:
-        steps = logs["step_actuation"]
-        t_step = steps.sample_times()
-        step_torque = np.column_stack([steps.data()[names.index(j)] for j in JOINT_NAMES])
+    arm_rows = [names.index(j) for j in JOINT_NAMES]  # the actuation logs' arm joints, in order
+    torque = logs["actuation"].data()[arm_rows].T
+    steps = logs.get("step_actuation", logs["actuation"])
+    t_step, step_torque = steps.sample_times(), steps.data()[arm_rows].T
     ball = logs["ball_state"].data()
     p_ball = ball[4:7].T
     v_ball = ball[10:13].T
