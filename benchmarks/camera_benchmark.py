@@ -33,21 +33,31 @@ def main():
     parser.add_argument("--target", nargs=2, type=float, default=[0.2, 0.14])
     parser.add_argument("--repeat", type=int, default=3, help="runs of each; the best counts")
     parser.add_argument("--seed", type=int, default=0, help="the camera scenario's seed")
-    parser.add_argument("--time-step", type=float, default=None,
-                        help="run all three on a discrete plant at this step (s); default the "
-                             "scenarios' own continuous plant")
-    parser.add_argument("--set", default=None, metavar="YAML",
-                        help="YAML applied on top of all three scenarios, e.g. the flat hand: "
-                             "'{grasp: {preshape_fraction: 0.0}}'")
+    parser.add_argument(
+        "--time-step",
+        type=float,
+        default=None,
+        help="run all three on a discrete plant at this step (s); default the "
+        "scenarios' own continuous plant",
+    )
+    parser.add_argument(
+        "--set",
+        default=None,
+        metavar="YAML",
+        help="YAML applied on top of all three scenarios, e.g. the flat hand: "
+        "'{grasp: {preshape_fraction: 0.0}}'",
+    )
     args = parser.parse_args()
     throw = Throw.at_target(*args.target)
 
-    scenarios = {"perfect": load_scenario(overrides=args.set),
-                 "camera": load_scenario("Camera", overrides=args.set),
-                 "camera, no noise": load_scenario("Camera", overrides=args.set),
-                 "camera, vacuum": load_scenario("Camera", overrides=args.set),
-                 "camera, drag force": load_scenario("Camera", overrides=args.set),
-                 "camera, zero force": load_scenario("Camera", overrides=args.set)}
+    scenarios = {
+        "perfect": load_scenario(overrides=args.set),
+        "camera": load_scenario("Camera", overrides=args.set),
+        "camera, no noise": load_scenario("Camera", overrides=args.set),
+        "camera, vacuum": load_scenario("Camera", overrides=args.set),
+        "camera, drag force": load_scenario("Camera", overrides=args.set),
+        "camera, zero force": load_scenario("Camera", overrides=args.set),
+    }
     for name, scenario in scenarios.items():
         if name.startswith("camera"):
             scenario.random_seed = args.seed
@@ -80,12 +90,16 @@ def main():
             results[name] = r
 
     print(f"throw at target {args.target}; best of {args.repeat} interleaved runs each")
-    print(f"{'sensing':18s} {'sim s':>6s} {'wall s':>7s} {'RTF':>5s} {'ratio':>6s} "
-          f"{'against':>8s} {'re-plans':>8s}  verdict")
+    print(
+        f"{'sensing':18s} {'sim s':>6s} {'wall s':>7s} {'RTF':>5s} {'ratio':>6s} "
+        f"{'against':>8s} {'re-plans':>8s}  verdict"
+    )
     for name, r in results.items():
-        print(f"{name:18s} {r.sim_time_s:6.2f} {best[name]:7.2f} "
-              f"{r.sim_time_s / best[name]:5.2f} {best[name] / best[against[name]]:6.2f} "
-              f"{against[name]:>8s} {r.replans:8d}  {r.verdict}")
+        print(
+            f"{name:18s} {r.sim_time_s:6.2f} {best[name]:7.2f} "
+            f"{r.sim_time_s / best[name]:5.2f} {best[name] / best[against[name]]:6.2f} "
+            f"{against[name]:>8s} {r.replans:8d}  {r.verdict}"
+        )
 
 
 if __name__ == "__main__":

@@ -72,12 +72,14 @@ def plant_replaying(scenario, throw, times, commands):
     period), the same ball thrown, nothing else in the diagram."""
     builder = DiagramBuilder()
     scene = add_scene(builder, scenario)
-    source = builder.AddNamedSystem("replay", TrajectorySource(
-        PiecewisePolynomial.FirstOrderHold(times, commands)))
+    source = builder.AddNamedSystem(
+        "replay", TrajectorySource(PiecewisePolynomial.FirstOrderHold(times, commands))
+    )
     # Held over each control period, as the catch's systems update it: CENIC's steps then end
     # on the same events (without them, Drake 1.51.1's CENIC failed on this replay).
-    hold = builder.AddNamedSystem("hold", ZeroOrderHold(scenario.control_period_s,
-                                                        commands.shape[0]))
+    hold = builder.AddNamedSystem(
+        "hold", ZeroOrderHold(scenario.control_period_s, commands.shape[0])
+    )
     builder.Connect(source.get_output_port(), hold.get_input_port())
     builder.Connect(hold.get_output_port(), scene.plant.get_desired_state_input_port(scene.arm))
     diagram = builder.Build()
@@ -105,15 +107,20 @@ def main():
     parser.add_argument("--target", nargs=2, type=float, default=[0.2, 0.14])
     parser.add_argument("--repeat", type=int, default=3, help="runs of each; the best counts")
     parser.add_argument("--profile", action="store_true", help="cProfile one catch")
-    parser.add_argument("--bones", action="store_true",
-                        help="also the catch without the digits' bones (contact.digit_bones "
-                             "false), interleaved with it, for each contact model")
+    parser.add_argument(
+        "--bones",
+        action="store_true",
+        help="also the catch without the digits' bones (contact.digit_bones "
+        "false), interleaved with it, for each contact model",
+    )
     args = parser.parse_args()
     throw = Throw.at_target(*args.target)
 
     print(f"throw at target {args.target}; best of {args.repeat} runs each")
-    print(f"{'scenario':9s} {'contact':13s} {'sim s':>6s} {'catch wall s':>12s} {'RTF':>5s} "
-          f"{'plant alone s':>13s} {'RTF':>5s} {'ratio':>6s} {'vs first':>8s}  verdict")
+    print(
+        f"{'scenario':9s} {'contact':13s} {'sim s':>6s} {'catch wall s':>12s} {'RTF':>5s} "
+        f"{'plant alone s':>13s} {'RTF':>5s} {'ratio':>6s} {'vs first':>8s}  verdict"
+    )
     first, catches = {}, {}
     for name in args.scenarios:
         for contact in args.contact:
@@ -129,9 +136,11 @@ def main():
             alone = min(plant_alone(scenario, throw, duration)[0] for _ in range(args.repeat))
             best = min(catch_wall)
             first.setdefault(contact, best)
-            print(f"{name:9s} {contact:13s} {duration:6.2f} {best:12.2f} {duration / best:5.2f} "
-                  f"{alone:13.2f} {duration / alone:5.2f} {best / alone:6.2f} "
-                  f"{best / first[contact]:8.2f}  {verdict}")
+            print(
+                f"{name:9s} {contact:13s} {duration:6.2f} {best:12.2f} {duration / best:5.2f} "
+                f"{alone:13.2f} {duration / alone:5.2f} {best / alone:6.2f} "
+                f"{best / first[contact]:8.2f}  {verdict}"
+            )
 
     # The same plant making the same motion: the catch's commands replayed, nothing else.
     for name in args.scenarios:
@@ -142,10 +151,12 @@ def main():
         wall, steps, p_end = min(replays, key=lambda r: r[0])
         best, p_catch = catches[name, scenario.contact.model]  # the table's runs above
         apart = 1e3 * np.linalg.norm(p_end - p_catch)
-        print(f"{name} ({scenario.contact.model}): the plant replaying the catch's commands for "
-              f"{times[-1]:.2f} s: {wall:.2f} s, {steps} steps (the catch's: {len(times) - 1}), "
-              f"the ball ending {apart:.1f} mm from where the catch left it; the catch "
-              f"{best:.2f} s, {best / wall:.2f} times the replay")
+        print(
+            f"{name} ({scenario.contact.model}): the plant replaying the catch's commands for "
+            f"{times[-1]:.2f} s: {wall:.2f} s, {steps} steps (the catch's: {len(times) - 1}), "
+            f"the ball ending {apart:.1f} mm from where the catch left it; the catch "
+            f"{best:.2f} s, {best / wall:.2f} times the replay"
+        )
 
     # What the digits' bones cost: the catch with and without them, runs interleaved.
     if args.bones:
@@ -161,12 +172,16 @@ def main():
                 for bones, scenario in scenarios.items():
                     results[bones] = run_catch(scenario, throw).result
                     walls[bones].append(results[bones].wall_time_s)
-            same = all(results[True].to_dict()[k] == results[False].to_dict()[k]
-                       for k in ("verdict", "max_position_error_mm"))
-            print(f"{args.scenarios[0]} ({contact}): the catch with the digits' bones "
-                  f"{min(walls[True]):.2f} s, without them {min(walls[False]):.2f} s "
-                  f"({min(walls[True]) / min(walls[False]):.2f} times); verdict and max "
-                  f"position error {'the same' if same else 'differ'}")
+            same = all(
+                results[True].to_dict()[k] == results[False].to_dict()[k]
+                for k in ("verdict", "max_position_error_mm")
+            )
+            print(
+                f"{args.scenarios[0]} ({contact}): the catch with the digits' bones "
+                f"{min(walls[True]):.2f} s, without them {min(walls[False]):.2f} s "
+                f"({min(walls[True]) / min(walls[False]):.2f} times); verdict and max "
+                f"position error {'the same' if same else 'differ'}"
+            )
 
     # What a wired applied-force input costs (the camera's air drag is one): the plant alone,
     # with and without a zero force on the ball, runs interleaved.
@@ -176,21 +191,33 @@ def main():
         for wired in runs:
             runs[wired].append(plant_alone(scenario, throw, 2.4, zero_force=wired))
     (bare, steps), (wired, wired_steps) = min(runs[False]), min(runs[True])
-    print(f"the plant alone, 2.4 s (Defaults, point): {bare:.2f} s, {steps} steps; with a zero "
-          f"force wired to its applied-force input {wired:.2f} s, {wired_steps} steps "
-          f"({wired / bare:.2f} times)")
+    print(
+        f"the plant alone, 2.4 s (Defaults, point): {bare:.2f} s, {steps} steps; with a zero "
+        f"force wired to its applied-force input {wired:.2f} s, {wired_steps} steps "
+        f"({wired / bare:.2f} times)"
+    )
 
     # The thesis's task-space plan: an IK solve at every control step (the defaults' joint-space
     # plan has none; benchmarks/plan_benchmark.py times both plans).
     c = plane_crossing(throw.p_WBall, throw.v_WBall)
     for method in ("robust", "thesis"):
         start = time.perf_counter()
-        plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, thesis_plan(),
-                          IkConfig(method=method), limits=WIDE_JOINT_LIMITS)
+        plan = plan_catch(
+            Q_HOME,
+            0.0,
+            c.time,
+            c.p_WBall,
+            c.v_WBall,
+            thesis_plan(),
+            IkConfig(method=method),
+            limits=WIDE_JOINT_LIMITS,
+        )
         wall = time.perf_counter() - start
         moving = plan.joints.iterations[plan.joints.iterations > 0]
-        print(f"the thesis's task-space plan, IK at 1 kHz ({method}): {wall:.2f} s for "
-              f"{len(plan.joints.times)} steps, {moving.mean():.2f} iterations per moving step")
+        print(
+            f"the thesis's task-space plan, IK at 1 kHz ({method}): {wall:.2f} s for "
+            f"{len(plan.joints.times)} steps, {moving.mean():.2f} iterations per moving step"
+        )
 
     if args.profile:
         scenario = load_scenario()

@@ -39,8 +39,9 @@ def cenic_bounce(surface: str, model: str, speed: float, accuracy: float):
 def held_arm(accuracy: float | None):
     """[(t, steps, largest joint deviation from home, rad)] every 0.1 s for 2 s of the arm's
     PD holding home: under cenic at accuracy, or (None) on the discrete 1 ms plant."""
-    scenario = load_scenario("Defaults" if accuracy is not None else "Discrete",
-                             overrides="{contact: {model: point}}")
+    scenario = load_scenario(
+        "Defaults" if accuracy is not None else "Discrete", overrides="{contact: {model: point}}"
+    )
     if accuracy is not None:
         scenario.simulator_config.accuracy = accuracy
     held = build_held_scene(scenario)
@@ -54,10 +55,10 @@ def held_arm(accuracy: float | None):
         simulator.AdvanceTo(k * SAMPLE_S)
         if k % per_record:
             continue
-        q = np.array([plant.GetJointByName(n, arm).get_angle(held.plant_context)
-                      for n in JOINT_NAMES])
-        out.append((k * SAMPLE_S, simulator.get_num_steps_taken(),
-                    float(np.abs(q - Q_HOME).max())))
+        q = np.array(
+            [plant.GetJointByName(n, arm).get_angle(held.plant_context) for n in JOINT_NAMES]
+        )
+        out.append((k * SAMPLE_S, simulator.get_num_steps_taken(), float(np.abs(q - Q_HOME).max())))
     return out
 
 
@@ -70,8 +71,12 @@ def cenic_catch(accuracy: float):
     scenario.simulator_config.accuracy = accuracy
     run = run_catch(scenario, Throw.at_target(0.2, 0.14))
     off = np.flatnonzero(run.position_error > 0.05)
-    return (run.result.verdict, run.result.sim_time_s, run.result.wall_time_s,
-            float(run.t[off[0]]) if len(off) else None)
+    return (
+        run.result.verdict,
+        run.result.sim_time_s,
+        run.result.wall_time_s,
+        float(run.t[off[0]]) if len(off) else None,
+    )
 
 
 def main():
@@ -86,21 +91,26 @@ def main():
         for accuracy in args.accuracies:
             e, wall = cenic_bounce(surface, model, 5.0, accuracy)
             cells.append(f"{accuracy:g}: {e:.3f} ({1e3 * wall:.0f})")
-        print(f"  {surface:8s} {model:12s} " + "  ".join(cells)
-              + f"  | {law.restitution:.3f}")
+        print(f"  {surface:8s} {model:12s} " + "  ".join(cells) + f"  | {law.restitution:.3f}")
     print("2. the arm's PD holding home for 2 s: the largest joint's deviation (rad) at t")
-    for label, accuracy in (("discrete 1 ms", None), (f"cenic {args.accuracies[0]:g}",
-                                                      args.accuracies[0])):
+    for label, accuracy in (
+        ("discrete 1 ms", None),
+        (f"cenic {args.accuracies[0]:g}", args.accuracies[0]),
+    ):
         rows = held_arm(accuracy)
         worst = max(rows, key=lambda row: row[2])
-        print(f"  {label:14s} " + " ".join(f"{t:.1f}:{d:.3f}" for t, _, d in rows[::2])
-              + f"  (largest {worst[2]:.3f} rad at {worst[0]:.1f} s; {rows[-1][1]} steps)")
+        print(
+            f"  {label:14s} "
+            + " ".join(f"{t:.1f}:{d:.3f}" for t, _, d in rows[::2])
+            + f"  (largest {worst[2]:.3f} rad at {worst[0]:.1f} s; {rows[-1][1]} steps)"
+        )
     if args.catch:
         verdict, simulated, wall, off = cenic_catch(args.accuracies[0])
-        print(f"3. the centre catch under cenic {args.accuracies[0]:g}: {verdict}, "
-              f"{simulated:.2f} s simulated in {wall:.1f} s of wall time; the palm 5 cm off its "
-              "path from "
-              + (f"{off:.3f} s" if off is not None else "never"))
+        print(
+            f"3. the centre catch under cenic {args.accuracies[0]:g}: {verdict}, "
+            f"{simulated:.2f} s simulated in {wall:.1f} s of wall time; the palm 5 cm off its "
+            "path from " + (f"{off:.3f} s" if off is not None else "never")
+        )
 
 
 if __name__ == "__main__":

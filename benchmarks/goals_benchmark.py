@@ -84,8 +84,13 @@ def one_catch(scenario, repeat: int) -> dict:
     alone = float(bare_curve(scenario, duration, repeat)[1][-1])
     times, commands = recorded_commands(scenario, CENTRE)
     replay = min(plant_replaying(scenario, CENTRE, times, commands)[0] for _ in range(repeat))
-    return {"verdict": runs[0].verdict, "sim_s": duration, "catch_s": catch, "alone_s": alone,
-            "replay_s": replay}
+    return {
+        "verdict": runs[0].verdict,
+        "sim_s": duration,
+        "catch_s": catch,
+        "alone_s": alone,
+        "replay_s": replay,
+    }
 
 
 def batch(throws, scenario, workers: int, repeat: int, out: Path) -> dict:
@@ -97,9 +102,14 @@ def batch(throws, scenario, workers: int, repeat: int, out: Path) -> dict:
     verdicts = {}
     for r in rows:
         verdicts[r["verdict"]] = verdicts.get(r["verdict"], 0) + 1
-    return {"wall_s": wall, "floor_s": floor_of(curve, simulated, workers), "throws": len(rows),
-            "simulated_s": float(simulated.sum()), "verdicts": verdicts,
-            "alone_s": float(np.interp(2.4, *curve))}
+    return {
+        "wall_s": wall,
+        "floor_s": floor_of(curve, simulated, workers),
+        "throws": len(rows),
+        "simulated_s": float(simulated.sum()),
+        "verdicts": verdicts,
+        "alone_s": float(np.interp(2.4, *curve)),
+    }
 
 
 def main():
@@ -107,10 +117,12 @@ def main():
     parser.add_argument("--workers", type=int, default=os.cpu_count())
     parser.add_argument("--map-throws", type=int, default=1000)
     parser.add_argument("--map-scenario", default="Camera")
-    parser.add_argument("--repeat", type=int, default=3, help="runs of each single run; the "
-                        "best counts")
-    parser.add_argument("--out", help="keep the grid's and the map's results here (default: "
-                        "a temporary folder)")
+    parser.add_argument(
+        "--repeat", type=int, default=3, help="runs of each single run; the best counts"
+    )
+    parser.add_argument(
+        "--out", help="keep the grid's and the map's results here (default: a temporary folder)"
+    )
     args = parser.parse_args()
     grid_scenario, map_scenario = load_scenario(), load_scenario(args.map_scenario)
     started = time.perf_counter()
@@ -124,31 +136,44 @@ def main():
             throws = region_throws(args.map_throws, map_scenario.random_seed)
             region = batch(throws, map_scenario, args.workers, args.repeat, out / "region")
 
-    print(f"issue 10's goals, {args.workers} workers, {time.perf_counter() - started:.0f} s in "
-          f"all")
-    print(f"  one catch (Defaults, the grid's centre, {catch['verdict']}, {catch['sim_s']:.2f} s "
-          f"simulated): {catch['catch_s']:.2f} s; the plant alone {catch['alone_s']:.2f} s; the "
-          f"plant replaying the catch's commands {catch['replay_s']:.2f} s")
-    print(f"  the grid (Defaults): {grid['verdicts']}, {grid['simulated_s']:.1f} s simulated, "
-          f"the plant alone {grid['alone_s']:.2f} s for 2.4 s")
+    print(f"issue 10's goals, {args.workers} workers, {time.perf_counter() - started:.0f} s in all")
+    print(
+        f"  one catch (Defaults, the grid's centre, {catch['verdict']}, {catch['sim_s']:.2f} s "
+        f"simulated): {catch['catch_s']:.2f} s; the plant alone {catch['alone_s']:.2f} s; the "
+        f"plant replaying the catch's commands {catch['replay_s']:.2f} s"
+    )
+    print(
+        f"  the grid (Defaults): {grid['verdicts']}, {grid['simulated_s']:.1f} s simulated, "
+        f"the plant alone {grid['alone_s']:.2f} s for 2.4 s"
+    )
     if region is not None:
-        print(f"  the map ({args.map_scenario}, {region['throws']} throws, seed "
-              f"{map_scenario.random_seed}): {region['verdicts']}, {region['simulated_s']:.0f} "
-              f"s simulated, the plant alone {region['alone_s']:.2f} s for 2.4 s")
+        print(
+            f"  the map ({args.map_scenario}, {region['throws']} throws, seed "
+            f"{map_scenario.random_seed}): {region['verdicts']}, {region['simulated_s']:.0f} "
+            f"s simulated, the plant alone {region['alone_s']:.2f} s for 2.4 s"
+        )
     print()
-    print(f"  {'goal':32s} {'target':>9s} {'measured':>9s} {'floor':>9s}  floor: what the plant "
-          f"itself costs")
+    print(
+        f"  {'goal':32s} {'target':>9s} {'measured':>9s} {'floor':>9s}  floor: what the plant "
+        f"itself costs"
+    )
     ratio = catch["catch_s"] / catch["alone_s"]
     floor = catch["replay_s"] / catch["alone_s"]
-    print(f"  {'one catch / the plant alone':32s} {GOALS['catch']:8.2f}x {ratio:8.2f}x "
-          f"{floor:8.2f}x  the plant replaying the catch / the plant alone")
-    print(f"  {'the 30-throw grid':32s} {GOALS['grid']:8.1f}s {grid['wall_s']:8.1f}s "
-          f"{grid['floor_s']:8.1f}s  every throw at the plant alone's cost, perfectly parallel")
+    print(
+        f"  {'one catch / the plant alone':32s} {GOALS['catch']:8.2f}x {ratio:8.2f}x "
+        f"{floor:8.2f}x  the plant replaying the catch / the plant alone"
+    )
+    print(
+        f"  {'the 30-throw grid':32s} {GOALS['grid']:8.1f}s {grid['wall_s']:8.1f}s "
+        f"{grid['floor_s']:8.1f}s  every throw at the plant alone's cost, perfectly parallel"
+    )
     if region is not None:
         goal = GOALS["map"] * region["throws"] / 1000  # (20 min for 1,000, pro rata)
         name = f"a {region['throws']}-throw map"
-        print(f"  {name:32s} {goal:8.0f}s {region['wall_s']:8.0f}s {region['floor_s']:8.0f}s  "
-              f"the same, for its throws")
+        print(
+            f"  {name:32s} {goal:8.0f}s {region['wall_s']:8.0f}s {region['floor_s']:8.0f}s  "
+            f"the same, for its throws"
+        )
 
 
 if __name__ == "__main__":

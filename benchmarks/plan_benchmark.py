@@ -38,32 +38,63 @@ from catchbot.scenario import load_scenario
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--region-throws", type=int, default=60,
-                        help="how many of the region map's throws to plan for (default 60)")
+    parser.add_argument(
+        "--region-throws",
+        type=int,
+        default=60,
+        help="how many of the region map's throws to plan for (default 60)",
+    )
     args = parser.parse_args()
     scenario = load_scenario()
     clearance = ArmClearance()
     crossings = [plane_crossing(t.throw.p_WBall, t.throw.v_WBall) for t in grid_throws()]
     c = crossings[0]
-    plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, PlanConfig(),
-               limits=scenario.arm_joint_limits(), clearance=clearance.path_clearance)  # imports
+    plan_catch(
+        Q_HOME,
+        0.0,
+        c.time,
+        c.p_WBall,
+        c.v_WBall,
+        PlanConfig(),
+        limits=scenario.arm_joint_limits(),
+        clearance=clearance.path_clearance,
+    )  # imports
     for name, config, limits, check in (
-            ("joint space, roll search (defaults)", PlanConfig(), scenario.arm_joint_limits(),
-             clearance.path_clearance),
-            ("task space, IK every 1 ms (Thesis)", thesis_plan(), WIDE_JOINT_LIMITS, None)):
+        (
+            "joint space, roll search (defaults)",
+            PlanConfig(),
+            scenario.arm_joint_limits(),
+            clearance.path_clearance,
+        ),
+        ("task space, IK every 1 ms (Thesis)", thesis_plan(), WIDE_JOINT_LIMITS, None),
+    ):
         times, exact = [], []
         for c in crossings:
             start = time.perf_counter()
-            plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, config,
-                              dt=scenario.control_period_s, limits=limits, clearance=check)
+            plan = plan_catch(
+                Q_HOME,
+                0.0,
+                c.time,
+                c.p_WBall,
+                c.v_WBall,
+                config,
+                dt=scenario.control_period_s,
+                limits=limits,
+                clearance=check,
+            )
             times.append(time.perf_counter() - start)
             exact.append(plan.orientation_shortfall < 1e-3)
         facing = [t for t, e in zip(times, exact) if e]
         turned = [t for t, e in zip(times, exact) if not e]
-        print(f"{name}: mean {statistics.mean(times):.3f} s, max {max(times):.3f} s per throw"
-              + (f"; facing the ball {statistics.mean(facing):.3f} s ({len(facing)})"
-                 if facing else "")
-              + (f", turned {statistics.mean(turned):.3f} s ({len(turned)})" if turned else ""))
+        print(
+            f"{name}: mean {statistics.mean(times):.3f} s, max {max(times):.3f} s per throw"
+            + (
+                f"; facing the ball {statistics.mean(facing):.3f} s ({len(facing)})"
+                if facing
+                else ""
+            )
+            + (f", turned {statistics.mean(turned):.3f} s ({len(turned)})" if turned else "")
+        )
 
     # The shoulder's clinical angles, which the defaults' fits evaluate thousands of times a
     # throw (kinematics.shoulder_angles: the joint frames to the elbow, then shoulder_angles_of).
@@ -71,8 +102,10 @@ def main():
     whole = min(timeit.repeat(lambda: shoulder_angles(q), number=n, repeat=3)) / n
     upper, fore = np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
     angles = min(timeit.repeat(lambda: shoulder_angles_of(upper, fore), number=n, repeat=3)) / n
-    print(f"kinematics.shoulder_angles: {1e6 * whole:.1f} us a call, of which "
-          f"shoulder_angles_of {1e6 * angles:.1f} us")
+    print(
+        f"kinematics.shoulder_angles: {1e6 * whole:.1f} us a call, of which "
+        f"shoulder_angles_of {1e6 * angles:.1f} us"
+    )
     region_plans(args.region_throws, clearance)
 
 
@@ -80,16 +113,19 @@ def region_plans(n: int, clearance) -> None:
     """The first plans of the region map's first n throws, with and without the quick check."""
     camera = load_scenario("Camera")
     model = FlightModel(k=camera.drag.k(BALL_MASS, BALL_RADIUS))
-    configs = {"check": camera.plan, "search": dataclasses.replace(camera.plan,
-                                                                   position_check=False)}
+    configs = {
+        "check": camera.plan,
+        "search": dataclasses.replace(camera.plan, position_check=False),
+    }
     times = {name: {True: [], False: []} for name in configs}
     agree = 0
     for item in region_throws(n, camera.random_seed):
         throw = item.throw
         state = np.concatenate([throw.p_WBall, throw.v_WBall]).astype(float)
         try:
-            t, p, v = predicted_crossing(BallEstimate(0.0, state, np.zeros((6, 6))), model,
-                                         CATCH_PLANE_Y)
+            t, p, v = predicted_crossing(
+                BallEstimate(0.0, state, np.zeros((6, 6))), model, CATCH_PLANE_Y
+            )
         except ValueError:
             continue
         if np.linalg.norm(p) > MAX_REACH_M or t < 0.2:
@@ -97,19 +133,35 @@ def region_plans(n: int, clearance) -> None:
         reached = {}
         for name, config in configs.items():
             start = time.perf_counter()
-            plan = plan_catch(Q_HOME, 0.1, t, p, v, config, dt=camera.control_period_s,
-                              limits=camera.arm_joint_limits(), clearance=clearance.path_clearance)
+            plan = plan_catch(
+                Q_HOME,
+                0.1,
+                t,
+                p,
+                v,
+                config,
+                dt=camera.control_period_s,
+                limits=camera.arm_joint_limits(),
+                clearance=clearance.path_clearance,
+            )
             reached[name] = plan.reaches_catch
             times[name][plan.reaches_catch].append(time.perf_counter() - start)
         agree += reached["check"] == reached["search"]
     points = len(times["check"][True]) + len(times["check"][False])
-    for name, label in (("check", "with the quick position check (the default)"),
-                        ("search", "the whole search at every point")):
-        parts = [f"{'reached' if r else 'out of reach'} {statistics.mean(ts):.3f} s ({len(ts)})"
-                 for r, ts in times[name].items() if ts]
+    for name, label in (
+        ("check", "with the quick position check (the default)"),
+        ("search", "the whole search at every point"),
+    ):
+        parts = [
+            f"{'reached' if r else 'out of reach'} {statistics.mean(ts):.3f} s ({len(ts)})"
+            for r, ts in times[name].items()
+            if ts
+        ]
         total = sum(sum(ts) for ts in times[name].values())
-        print(f"region throws' first plans, {label}: {total:.1f} s for {points} points; "
-              + ", ".join(parts))
+        print(
+            f"region throws' first plans, {label}: {total:.1f} s for {points} points; "
+            + ", ".join(parts)
+        )
     print(f"the two agree on reached or out of reach at {agree} of {points} points")
 
 

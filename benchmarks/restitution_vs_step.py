@@ -20,18 +20,24 @@ from catchbot.scenario import load_scenario
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--speed", type=float, default=5.0, help="impact speed, m/s")
-    parser.add_argument("--steps", type=float, nargs="+",
-                        default=[2e-3, 1e-3, 5e-4, 2.5e-4, 1e-4])
+    parser.add_argument("--steps", type=float, nargs="+", default=[2e-3, 1e-3, 5e-4, 2.5e-4, 1e-4])
     args = parser.parse_args(argv)
     scenario = load_scenario("Discrete")  # its step is set below
     k, d = combine(MATERIALS[MODEL_MATERIALS["ball"]], MATERIALS[MODEL_MATERIALS["hand"]])
     reference = point_law_bounce(k, d, args.speed)
-    e_ref, t_contact, x_max = (reference.restitution, reference.contact_time_s,
-                               reference.compression_m)
-    print(f"ball on the palm at {args.speed:g} m/s, point contact (k = {k:.4g} N/m, "
-          f"d = {d:.3g} s/m combined)")
-    print(f"without a time step: restitution {e_ref:.3f}, contact {1e3 * t_contact:.1f} ms, "
-          f"compression {1e3 * x_max:.1f} mm")
+    e_ref, t_contact, x_max = (
+        reference.restitution,
+        reference.contact_time_s,
+        reference.compression_m,
+    )
+    print(
+        f"ball on the palm at {args.speed:g} m/s, point contact (k = {k:.4g} N/m, "
+        f"d = {d:.3g} s/m combined)"
+    )
+    print(
+        f"without a time step: restitution {e_ref:.3f}, contact {1e3 * t_contact:.1f} ms, "
+        f"compression {1e3 * x_max:.1f} mm"
+    )
     print("| step (ms) | restitution | minus the reference |")
     print("| --- | --- | --- |")
     for h in args.steps:

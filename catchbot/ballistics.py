@@ -43,11 +43,14 @@ def check_state(p_WBall, v_WBall) -> tuple[np.ndarray, np.ndarray]:
     with np.errstate(over="ignore"):  # a huge value is refused below, without a warning
         distance, speed = float(np.linalg.norm(p)), float(np.linalg.norm(v))
     if distance > MAX_DISTANCE:
-        raise BallFlightError(f"the ball starts {distance:.3g} m from the shoulder; "
-                              f"at most {MAX_DISTANCE:g} m is allowed")
+        raise BallFlightError(
+            f"the ball starts {distance:.3g} m from the shoulder; "
+            f"at most {MAX_DISTANCE:g} m is allowed"
+        )
     if speed > MAX_SPEED:
-        raise BallFlightError(f"the ball's speed is {speed:.3g} m/s; at most "
-                              f"{MAX_SPEED:g} m/s is allowed")
+        raise BallFlightError(
+            f"the ball's speed is {speed:.3g} m/s; at most {MAX_SPEED:g} m/s is allowed"
+        )
     return p, v
 
 
@@ -68,8 +71,9 @@ def landing_time(p0, v0, floor_z: float = FLOOR_Z, g: float = GRAVITY) -> float:
     return (vz + math.sqrt(disc)) / g
 
 
-def plane_crossing(p_WBall, v_WBall, plane_y: float = CATCH_PLANE_Y, g: float = GRAVITY,
-                   floor_z: float = FLOOR_Z) -> PlaneCrossing:
+def plane_crossing(
+    p_WBall, v_WBall, plane_y: float = CATCH_PLANE_Y, g: float = GRAVITY, floor_z: float = FLOOR_Z
+) -> PlaneCrossing:
     """The crossing of the plane y_W = plane_y by a ball at p_WBall moving at v_WBall.
 
     The ball must move towards the plane (it flies towards -y) and reach it before its centre
@@ -78,41 +82,52 @@ def plane_crossing(p_WBall, v_WBall, plane_y: float = CATCH_PLANE_Y, g: float = 
     gap = p[1] - plane_y
     if gap <= 0.0:
         raise BallFlightError(
-            f"the ball (y = {p[1]:.3f} m) is not in front of the catch plane y = {plane_y} m")
+            f"the ball (y = {p[1]:.3f} m) is not in front of the catch plane y = {plane_y} m"
+        )
     if v[1] >= 0.0:
         raise BallFlightError(
-            f"the ball moves away from the catch plane (v_y = {v[1]:.3f} m/s; it must be < 0)")
+            f"the ball moves away from the catch plane (v_y = {v[1]:.3f} m/s; it must be < 0)"
+        )
     t = gap / -v[1]
     t_land = landing_time(p, v, floor_z, g)
     if t > t_land:
         raise BallFlightError(
             f"the ball lands (z = {floor_z} m at t = {t_land:.3f} s) before it reaches the "
-            f"catch plane (t = {t:.3f} s)")
+            f"catch plane (t = {t:.3f} s)"
+        )
     if t > MAX_FLIGHT_TIME:
-        raise BallFlightError(f"the ball takes {t:.3g} s to reach the catch plane; at most "
-                              f"{MAX_FLIGHT_TIME:g} s is allowed")
+        raise BallFlightError(
+            f"the ball takes {t:.3g} s to reach the catch plane; at most "
+            f"{MAX_FLIGHT_TIME:g} s is allowed"
+        )
     p_c, v_c = ballistic_state(p, v, t, g)
     p_c[1] = plane_y  # exact, not rounded
     return PlaneCrossing(time=t, p_WBall=p_c, v_WBall=v_c)
 
 
-def thesis_throw(x: float, h: float, speed: float = 5.2, elevation_deg: float = 45.0,
-                 plane_y: float = CATCH_PLANE_Y, g: float = GRAVITY
-                 ) -> tuple[np.ndarray, np.ndarray]:
+def thesis_throw(
+    x: float,
+    h: float,
+    speed: float = 5.2,
+    elevation_deg: float = 45.0,
+    plane_y: float = CATCH_PLANE_Y,
+    g: float = GRAVITY,
+) -> tuple[np.ndarray, np.ndarray]:
     """The thesis's throw (section 6.1): a ball thrown towards -y_W at `speed` (m/s) and
     `elevation_deg` that crosses the catch plane at (x, plane_y, h), at the height it was thrown
     from. Returns its initial position and velocity in W."""
     if not (math.isfinite(speed) and 0.0 < speed <= MAX_SPEED):
-        raise BallFlightError(
-            f"the throw speed must be in (0, {MAX_SPEED:g}] m/s, got {speed:g}")
+        raise BallFlightError(f"the throw speed must be in (0, {MAX_SPEED:g}] m/s, got {speed:g}")
     if not (math.isfinite(elevation_deg) and 0.0 < elevation_deg < 90.0):
         raise BallFlightError(
-            f"the throw elevation must be between 0 and 90 deg (exclusive), got {elevation_deg}")
+            f"the throw elevation must be between 0 and 90 deg (exclusive), got {elevation_deg}"
+        )
     if not (math.isfinite(x) and math.isfinite(h)):
         raise BallFlightError(f"the target must be finite numbers, got ({x}, {h})")
     if max(abs(x), abs(h)) > MAX_DISTANCE:
-        raise BallFlightError(f"the target ({x:g}, {h:g}) m is more than {MAX_DISTANCE:g} m "
-                              f"from the shoulder")
+        raise BallFlightError(
+            f"the target ({x:g}, {h:g}) m is more than {MAX_DISTANCE:g} m from the shoulder"
+        )
     e = math.radians(elevation_deg)
     flight_range = speed * speed * math.sin(2.0 * e) / g  # back at the same height
     p0 = np.array([x, plane_y + flight_range, h])

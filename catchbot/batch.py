@@ -65,8 +65,9 @@ class BatchThrow:
     throw: "Throw"
 
 
-def grid_throws(xs=GRID_X, hs=GRID_H, speed: float = 5.2, elevation_deg: float = 45.0
-                ) -> list[BatchThrow]:
+def grid_throws(
+    xs=GRID_X, hs=GRID_H, speed: float = 5.2, elevation_deg: float = 45.0
+) -> list[BatchThrow]:
     """The thesis's grid: test number 6 i + j + 1 for xs[i], hs[j] (Fig. 6.21), generalised to
     len(hs) heights per column."""
     from catchbot.experiment import Throw
@@ -74,8 +75,11 @@ def grid_throws(xs=GRID_X, hs=GRID_H, speed: float = 5.2, elevation_deg: float =
     throws = []
     for i, x in enumerate(xs):
         for j, h in enumerate(hs):
-            throws.append(BatchThrow(len(hs) * i + j + 1,
-                                     Throw.at_target(float(x), float(h), speed, elevation_deg)))
+            throws.append(
+                BatchThrow(
+                    len(hs) * i + j + 1, Throw.at_target(float(x), float(h), speed, elevation_deg)
+                )
+            )
     return throws
 
 
@@ -90,8 +94,9 @@ def region_grid(x_range, h_range, nx: int, nh: int) -> tuple[np.ndarray, np.ndar
 # Throws files.
 
 
-def throws_from_file(path: Path, speed: float = 5.2, elevation_deg: float = 45.0
-                     ) -> list[BatchThrow]:
+def throws_from_file(
+    path: Path, speed: float = 5.2, elevation_deg: float = 45.0
+) -> list[BatchThrow]:
     """Throws from a CSV or YAML file. Each row or item has either targets `x, h` (the thesis's
     throw at speed/elevation) or a full state `px, py, pz, vx, vy, vz`; `test` is optional (the
     row number). ValueError, naming the file and the row, for anything else: a file that
@@ -102,8 +107,9 @@ def throws_from_file(path: Path, speed: float = 5.2, elevation_deg: float = 45.0
     for k, row in enumerate(_throw_rows(path), start=1):
         item = _throw_from_row(path, k, row, speed, elevation_deg)
         if item.test in rows_of:
-            raise ValueError(f"{path}: test {item.test} is given twice (rows {rows_of[item.test]} "
-                             f"and {k})")
+            raise ValueError(
+                f"{path}: test {item.test} is given twice (rows {rows_of[item.test]} and {k})"
+            )
         rows_of[item.test] = k
         throws.append(item)
     return throws
@@ -136,8 +142,10 @@ def _throw_rows(path: Path) -> list:
         if isinstance(data, dict):
             extra = sorted(map(str, set(data) - {"throws"}))
             if extra:
-                raise ValueError(f"{path}: unknown top-level keys {extra} (a file is a list of "
-                                 "throws, or has them under 'throws')")
+                raise ValueError(
+                    f"{path}: unknown top-level keys {extra} (a file is a list of "
+                    "throws, or has them under 'throws')"
+                )
             rows = data.get("throws")
     if not isinstance(rows, list) or not rows:
         raise ValueError(f"{path}: no throws found (a list of rows with x, h or px..vz)")
@@ -159,8 +167,10 @@ def _csv_rows(path: Path, text: str) -> list[dict]:
         raise ValueError(f"{path}: columns {twice} appear more than once in the header")
     for k, cells in enumerate(body, start=1):
         if len(cells) > len(header):
-            raise ValueError(f"{path}: row {k} has {len(cells)} cells, more than the header's "
-                             f"{len(header)} columns (extra: {cells[len(header):]})")
+            raise ValueError(
+                f"{path}: row {k} has {len(cells)} cells, more than the header's "
+                f"{len(header)} columns (extra: {cells[len(header) :]})"
+            )
     return [dict(zip(header, cells)) for cells in body]
 
 
@@ -195,11 +205,14 @@ def _throw_from_row(path: Path, k: int, row, speed: float, elevation_deg: float)
         if row.get("x") not in (None, "") and row.get("h") not in (None, ""):
             throw = Throw.at_target(float(row["x"]), float(row["h"]), speed, elevation_deg)
         else:
-            throw = Throw([float(row[key]) for key in ("px", "py", "pz")],
-                          [float(row[key]) for key in ("vx", "vy", "vz")])
+            throw = Throw(
+                [float(row[key]) for key in ("px", "py", "pz")],
+                [float(row[key]) for key in ("vx", "vy", "vz")],
+            )
     except (AttributeError, KeyError, TypeError, ValueError) as e:
-        raise ValueError(f"{path}: row {k} must have x, h or px, py, pz, vx, vy, vz "
-                         f"({e})") from None
+        raise ValueError(
+            f"{path}: row {k} must have x, h or px, py, pz, vx, vy, vz ({e})"
+        ) from None
     return BatchThrow(test, throw)
 
 
@@ -213,14 +226,14 @@ def prepare_out_dir(out_dir: Path) -> Path:
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as e:
-        raise BatchError(f"cannot create the output folder {out_dir} "
-                         f"({e.strerror or e})") from None
+        raise BatchError(f"cannot create the output folder {out_dir} ({e.strerror or e})") from None
     try:
         with tempfile.NamedTemporaryFile(dir=out_dir, prefix=".catchbot-probe-"):
             pass
     except OSError as e:
-        raise BatchError(f"cannot write in the output folder {out_dir} "
-                         f"({e.strerror or e})") from None
+        raise BatchError(
+            f"cannot write in the output folder {out_dir} ({e.strerror or e})"
+        ) from None
     return out_dir
 
 
@@ -293,9 +306,9 @@ def _scan(path: Path) -> _Scan:
     while i < len(lines):
         n, cells, why = _read_record(lines, i)
         if why is None:
-            why = _why_damaged(cells, "".join(lines[i:i + n]), scan.header, first_line)
+            why = _why_damaged(cells, "".join(lines[i : i + n]), scan.header, first_line)
         if why is None:
-            record = _Record(dict(zip(scan.header, cells)), "".join(lines[i:i + n]), i + 1)
+            record = _Record(dict(zip(scan.header, cells)), "".join(lines[i : i + n]), i + 1)
             first_line[record.test] = record.line
             scan.records.append(record)
             i += n
@@ -340,17 +353,22 @@ def read_results(path: Path) -> list[dict]:
 
 def _throw_key(p, v, target) -> tuple:
     """A throw's initial state and target, exactly (repr of each float; nan equals nan)."""
+
     def exact(values):
         return None if values is None else tuple(repr(float(x)) for x in values)
+
     return exact(p), exact(v), exact(target)
 
 
 def _throw_record(item: BatchThrow) -> dict:
     """A throw as throws.yaml keeps it."""
     t = item.throw
-    return {"test": item.test, "p_WBall": [float(x) for x in t.p_WBall],
-            "v_WBall": [float(x) for x in t.v_WBall],
-            "target": None if t.target is None else [float(x) for x in t.target]}
+    return {
+        "test": item.test,
+        "p_WBall": [float(x) for x in t.p_WBall],
+        "v_WBall": [float(x) for x in t.v_WBall],
+        "target": None if t.target is None else [float(x) for x in t.target],
+    }
 
 
 def _row_key(row: dict) -> tuple | None:
@@ -368,10 +386,12 @@ def _row_record(record: _Record) -> dict:
     """The throw a results row was made with, as throws.yaml keeps it."""
     row = record.row
     target = [row["target_x"], row["target_h"]]
-    return {"test": record.test,
-            "p_WBall": [float(row[f"p_WBall0_{i}"]) for i in range(3)],
-            "v_WBall": [float(row[f"v_WBall0_{i}"]) for i in range(3)],
-            "target": None if "" in target else [float(x) for x in target]}
+    return {
+        "test": record.test,
+        "p_WBall": [float(row[f"p_WBall0_{i}"]) for i in range(3)],
+        "v_WBall": [float(row[f"v_WBall0_{i}"]) for i in range(3)],
+        "target": None if "" in target else [float(x) for x in target],
+    }
 
 
 def _read_throws_record(out_dir: Path) -> dict[int, dict] | None:
@@ -387,18 +407,25 @@ def _read_throws_record(out_dir: Path) -> dict[int, dict] | None:
         for t in record.values():
             _throw_key(t["p_WBall"], t["v_WBall"], t["target"])
     except (OSError, UnicodeDecodeError, yaml.YAMLError, KeyError, TypeError, ValueError) as e:
-        raise BatchError(f"cannot resume in {out_dir}: its {THROWS_FILE} is damaged "
-                         f"({type(e).__name__}); {START_OVER}") from None
+        raise BatchError(
+            f"cannot resume in {out_dir}: its {THROWS_FILE} is damaged "
+            f"({type(e).__name__}); {START_OVER}"
+        ) from None
     return record
 
 
 def _write_throws_record(out_dir: Path, record: dict[int, dict]) -> None:
     import yaml
 
-    text = ("# The throws of this folder's batch (catchbot.batch); a resume checks its throws "
-            "against these.\n"
-            + yaml.safe_dump({"throws": [record[k] for k in sorted(record)]},
-                             default_flow_style=None, sort_keys=False))
+    text = (
+        "# The throws of this folder's batch (catchbot.batch); a resume checks its throws "
+        "against these.\n"
+        + yaml.safe_dump(
+            {"throws": [record[k] for k in sorted(record)]},
+            default_flow_style=None,
+            sort_keys=False,
+        )
+    )
     _write_atomically(out_dir / THROWS_FILE, text)
 
 
@@ -422,19 +449,27 @@ def _scenario_differs(out_dir: Path, scenario_yaml: str, has_rows: bool) -> str 
 
     path = out_dir / SCENARIO_FILE
     if not path.exists():
-        return (f"it has results but no {SCENARIO_FILE}, so what they were made with is unknown"
-                if has_rows else None)
+        return (
+            f"it has results but no {SCENARIO_FILE}, so what they were made with is unknown"
+            if has_rows
+            else None
+        )
     try:
         old = _flat(yaml.safe_load(path.read_text(encoding="utf-8")))
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as e:
         return f"its {SCENARIO_FILE} is damaged ({type(e).__name__})"
     new = _flat(yaml.safe_load(scenario_yaml))
-    differ = [f"{k} {old.get(k, '(none)')} -> {new.get(k, '(none)')}"
-              for k in sorted(set(old) | set(new)) if old.get(k, ...) != new.get(k, ...)]
+    differ = [
+        f"{k} {old.get(k, '(none)')} -> {new.get(k, '(none)')}"
+        for k in sorted(set(old) | set(new))
+        if old.get(k, ...) != new.get(k, ...)
+    ]
     if not differ:
         return None
-    return (f"the scenario differs from the one its results were made with ({SCENARIO_FILE}): "
-            + ", ".join(differ))
+    return (
+        f"the scenario differs from the one its results were made with ({SCENARIO_FILE}): "
+        + ", ".join(differ)
+    )
 
 
 def _short(tests: list[int], n: int = 8) -> str:
@@ -442,8 +477,9 @@ def _short(tests: list[int], n: int = 8) -> str:
     return shown + (f" ... ({len(tests)} in all)" if len(tests) > n else "")
 
 
-def _throws_differ(throws: list[BatchThrow], record: dict[int, dict] | None, scan: _Scan
-                   ) -> str | None:
+def _throws_differ(
+    throws: list[BatchThrow], record: dict[int, dict] | None, scan: _Scan
+) -> str | None:
     """Which throws have the test number of a recorded throw (in throws.yaml or in a row) but
     another initial state or target; None if none has."""
     recorded = {}
@@ -460,8 +496,10 @@ def _throws_differ(throws: list[BatchThrow], record: dict[int, dict] | None, sca
             differ.append(item.test)
     if not differ:
         return None
-    return (f"the throws differ from those it was made with: test {_short(differ)} has another "
-            "initial state or target (another speed, elevation or throws file?)")
+    return (
+        f"the throws differ from those it was made with: test {_short(differ)} has another "
+        "initial state or target (another speed, elevation or throws file?)"
+    )
 
 
 def _resume(out_dir: Path, scenario_yaml: str, throws: list[BatchThrow]) -> list[dict]:
@@ -472,8 +510,14 @@ def _resume(out_dir: Path, scenario_yaml: str, throws: list[BatchThrow]) -> list
     path = out_dir / RESULTS_FILE
     scan = _scan(path)
     record = _read_throws_record(out_dir)
-    differ = [why for why in (_scenario_differs(out_dir, scenario_yaml, bool(scan.records)),
-                              _throws_differ(throws, record, scan)) if why]
+    differ = [
+        why
+        for why in (
+            _scenario_differs(out_dir, scenario_yaml, bool(scan.records)),
+            _throws_differ(throws, record, scan),
+        )
+        if why
+    ]
     if differ:
         raise BatchError(f"cannot resume in {out_dir}: {'; '.join(differ)}; {START_OVER}")
     legacy = record is None
@@ -531,8 +575,13 @@ def result_columns() -> list[str]:
 
     sample = {"test": 0, "target_x": 0.0, "target_h": 0.0}
     for field in dataclasses.fields(CatchResult):
-        n = {"catch_point_m": 3, "ball_final_position_m": 3, "p_WBall0": 3, "v_WBall0": 3,
-             "target": 2}.get(field.name)
+        n = {
+            "catch_point_m": 3,
+            "ball_final_position_m": 3,
+            "p_WBall0": 3,
+            "v_WBall0": 3,
+            "target": 2,
+        }.get(field.name)
         if field.name.startswith("peak_torque"):
             n = 6  # the arm's joints
         sample[field.name] = [0.0] * n if n else 0
@@ -568,10 +617,17 @@ def run_one(scenario_yaml: str, item: BatchThrow) -> dict:
         row.update(run.result.to_dict())
         row["error"] = None
     except Exception as e:  # noqa: BLE001 - a batch records every failure and goes on
-        row.update({"verdict": "error", "caught": False, "in_bin": False,
-                    "p_WBall0": throw.p_WBall, "v_WBall0": throw.v_WBall,
-                    "error": f"{type(e).__name__}: {e}",
-                    "traceback": traceback.format_exc(limit=5)})
+        row.update(
+            {
+                "verdict": "error",
+                "caught": False,
+                "in_bin": False,
+                "p_WBall0": throw.p_WBall,
+                "v_WBall0": throw.v_WBall,
+                "error": f"{type(e).__name__}: {e}",
+                "traceback": traceback.format_exc(limit=5),
+            }
+        )
     return row
 
 
@@ -582,9 +638,17 @@ def invalid_row(item: BatchThrow, scenario) -> dict | None:
         item.throw.validate(scenario)
     except ValueError as e:  # BallFlightError, and any bound validate checks
         row = _row_start(item)
-        row.update({"verdict": INVALID, "caught": False, "in_bin": False,
-                    "p_WBall0": list(item.throw.p_WBall), "v_WBall0": list(item.throw.v_WBall),
-                    "note": " ".join(str(e).split()), "error": None})
+        row.update(
+            {
+                "verdict": INVALID,
+                "caught": False,
+                "in_bin": False,
+                "p_WBall0": list(item.throw.p_WBall),
+                "v_WBall0": list(item.throw.v_WBall),
+                "note": " ".join(str(e).split()),
+                "error": None,
+            }
+        )
         return row
     return None
 
@@ -620,8 +684,10 @@ class Progress:
         self.caught += bool(row.get("caught"))
         elapsed = time.perf_counter() - self.start
         left = (self.total - self.done) * elapsed / self.new if self.new else math.nan
-        line = (f"{self.done}/{self.total} throws, {self.caught} caught, "
-                f"{elapsed:.0f} s elapsed, about {left:.0f} s left")
+        line = (
+            f"{self.done}/{self.total} throws, {self.caught} caught, "
+            f"{elapsed:.0f} s elapsed, about {left:.0f} s left"
+        )
         if self.stream.isatty():
             self.stream.write(f"\r{line}   ")
         elif self.done == self.total or self.new % max(1, self.total // 10) == 0:
@@ -637,6 +703,7 @@ def _exit_with_parent(parent_pid: int, period_s: float = 0.2) -> None:
     """(A pool worker's initializer.) Ends this process as soon as its parent is gone: a
     parent killed with SIGKILL cannot tell its workers, which would otherwise wait forever on
     their task pipe (and keep multiprocessing's resource tracker alive with them)."""
+
     def watch():
         while os.getppid() == parent_pid:
             time.sleep(period_s)
@@ -651,8 +718,11 @@ def default_executor(workers: int | None = None) -> concurrent.futures.Executor:
     workers = workers or os.cpu_count() or 1
     # spawn: workers start clean (no state of the parent's Drake objects).
     return concurrent.futures.ProcessPoolExecutor(
-        max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-        initializer=_exit_with_parent, initargs=(os.getpid(),))
+        max_workers=workers,
+        mp_context=multiprocessing.get_context("spawn"),
+        initializer=_exit_with_parent,
+        initargs=(os.getpid(),),
+    )
 
 
 def _check_unique(throws: list[BatchThrow]) -> None:
@@ -660,14 +730,21 @@ def _check_unique(throws: list[BatchThrow]) -> None:
     counts = collections.Counter(t.test for t in throws)
     twice = sorted(test for test, n in counts.items() if n > 1)
     if twice:
-        raise BatchError(f"test numbers must be unique: test {_short(twice)} is given more "
-                         f"than once")
+        raise BatchError(
+            f"test numbers must be unique: test {_short(twice)} is given more than once"
+        )
 
 
-def run_batch(throws: list[BatchThrow], scenario, out_dir: Path,
-              executor: concurrent.futures.Executor | None = None, workers: int | None = None,
-              resume: bool = False, progress: bool = True, stats: dict | None = None
-              ) -> list[dict]:
+def run_batch(
+    throws: list[BatchThrow],
+    scenario,
+    out_dir: Path,
+    executor: concurrent.futures.Executor | None = None,
+    workers: int | None = None,
+    resume: bool = False,
+    progress: bool = True,
+    stats: dict | None = None,
+) -> list[dict]:
     """Run the throws, appending each row to out_dir/results.csv as it finishes.
 
     Throws that Throw.validate rejects are not simulated: each gets an invalid_throw row at
@@ -698,8 +775,13 @@ def run_batch(throws: list[BatchThrow], scenario, out_dir: Path,
     invalid = [row for row in (invalid_row(t, scenario) for t in todo) if row is not None]
     todo = [t for t in todo if t.test not in {row["test"] for row in invalid}]
     writer = ResultsWriter(results_path)
-    meter = Progress(len(throws), len(throws) - len(todo),
-                     sum(r.get("caught") == "True" for r in earlier)) if progress else None
+    meter = (
+        Progress(
+            len(throws), len(throws) - len(todo), sum(r.get("caught") == "True" for r in earlier)
+        )
+        if progress
+        else None
+    )
     own = executor is None and todo
     executor = executor or (default_executor(workers) if todo else None)
     ran = 0
@@ -731,5 +813,13 @@ def run_batch(throws: list[BatchThrow], scenario, out_dir: Path,
     return sorted(read_results(results_path), key=lambda r: int(r["test"]))
 
 
-__all__ = ["BatchError", "BatchThrow", "grid_throws", "prepare_out_dir", "read_results",
-           "run_batch", "run_one", "throws_from_file"]
+__all__ = [
+    "BatchError",
+    "BatchThrow",
+    "grid_throws",
+    "prepare_out_dir",
+    "read_results",
+    "run_batch",
+    "run_one",
+    "throws_from_file",
+]

@@ -53,11 +53,12 @@ def hydroelastic_sphere_force(x: float, modulus: float, radius: float = BALL_RAD
     x = min(x, radius)
     h = radius - x
     a2 = radius * radius - h * h
-    return modulus * (math.pi * a2 - 2.0 * math.pi * (radius ** 3 - h ** 3) / (3.0 * radius))
+    return modulus * (math.pi * a2 - 2.0 * math.pi * (radius**3 - h**3) / (3.0 * radius))
 
 
-def hydroelastic_law_bounce(modulus: float, d: float, speed: float,
-                            mass: float = BALL_MASS) -> Bounce:
+def hydroelastic_law_bounce(
+    modulus: float, d: float, speed: float, mass: float = BALL_MASS
+) -> Bounce:
     """The bounce of the compliant ball on a rigid plane under the hydroelastic law."""
     return _solve(lambda x: hydroelastic_sphere_force(x, modulus), d, speed, mass)
 
@@ -70,14 +71,17 @@ def _solve(elastic, d: float, speed: float, mass: float) -> Bounce:
 
     def separated(t, y):
         return y[0] if t > 1e-7 else 1.0
+
     separated.terminal, separated.direction = True, -1
-    sol = solve_ivp(rhs, [0.0, 1.0], [0.0, speed], events=separated, rtol=1e-10, atol=1e-13,
-                    max_step=1e-5)
+    sol = solve_ivp(
+        rhs, [0.0, 1.0], [0.0, speed], events=separated, rtol=1e-10, atol=1e-13, max_step=1e-5
+    )
     return Bounce(-sol.y[1, -1] / speed, float(sol.t[-1]), float(sol.y[0].max()))
 
 
-def reference_bounce(surface: str, model: str, speed: float, ball: str = "rubber_ball"
-                     ) -> Bounce | None:
+def reference_bounce(
+    surface: str, model: str, speed: float, ball: str = "rubber_ball"
+) -> Bounce | None:
     """The contact law solved without a time step, for the ball (a name in MATERIALS) on
     `surface` (another); None where there is no closed form (compliant-compliant
     hydroelastic)."""
@@ -114,9 +118,17 @@ def hertz_digit_ratio() -> float:
     return (math.sqrt(r_along * r_across) / BALL_RADIUS) ** -0.2
 
 
-def bounce_simulator(surface: str, model: str, speed: float, time_step: float,
-                     ball: str = "rubber_ball", simulator_config=None, shape: str = "slab",
-                     resolution_hint: float | None = None, surface_override=None):
+def bounce_simulator(
+    surface: str,
+    model: str,
+    speed: float,
+    time_step: float,
+    ball: str = "rubber_ball",
+    simulator_config=None,
+    shape: str = "slab",
+    resolution_hint: float | None = None,
+    surface_override=None,
+):
     """(simulator, plant, plant_context, ball body) of the bounce, initialised: the ball (a
     name in MATERIALS) 2 mm above a welded surface of the material `surface` of `shape` (a
     name in SHAPES), moving at `speed` (m/s) along the normal, gravity off, on a SAP plant at
@@ -134,32 +146,48 @@ def bounce_simulator(surface: str, model: str, speed: float, time_step: float,
     from catchbot.contact import CONTACT_MODELS, DISCRETE_CONTACT_APPROXIMATION
 
     builder = DiagramBuilder()
-    plant, _ = AddMultibodyPlant(MultibodyPlantConfig(
-        time_step=time_step, contact_model=CONTACT_MODELS[model],
-        discrete_contact_approximation=DISCRETE_CONTACT_APPROXIMATION), builder)
-    body = plant.AddRigidBody("ball", SpatialInertia(
-        BALL_MASS, np.zeros(3), UnitInertia.SolidSphere(BALL_RADIUS)))
-    plant.RegisterCollisionGeometry(body, RigidTransform(), Sphere(BALL_RADIUS), "ball",
-                                    MATERIALS[ball].proximity_properties())
+    plant, _ = AddMultibodyPlant(
+        MultibodyPlantConfig(
+            time_step=time_step,
+            contact_model=CONTACT_MODELS[model],
+            discrete_contact_approximation=DISCRETE_CONTACT_APPROXIMATION,
+        ),
+        builder,
+    )
+    body = plant.AddRigidBody(
+        "ball", SpatialInertia(BALL_MASS, np.zeros(3), UnitInertia.SolidSphere(BALL_RADIUS))
+    )
+    plant.RegisterCollisionGeometry(
+        body, RigidTransform(), Sphere(BALL_RADIUS), "ball", MATERIALS[ball].proximity_properties()
+    )
     material = MATERIALS[surface]
     if surface_override is not None:
         material = surface_override.apply(material)
     if resolution_hint is not None:
         material = dataclasses.replace(material, resolution_hint=resolution_hint)
     if shape in ("digit", "cored_digit"):  # its axis along x, its top at z = 0
-        geometry, X = Capsule(DIGIT_PAD_RADIUS_M, DIGIT_LENGTH_M), RigidTransform(
-            RotationMatrix.MakeYRotation(math.pi / 2), [0.0, 0.0, -DIGIT_PAD_RADIUS_M])
+        geometry, X = (
+            Capsule(DIGIT_PAD_RADIUS_M, DIGIT_LENGTH_M),
+            RigidTransform(
+                RotationMatrix.MakeYRotation(math.pi / 2), [0.0, 0.0, -DIGIT_PAD_RADIUS_M]
+            ),
+        )
         if shape == "cored_digit":
-            plant.RegisterCollisionGeometry(plant.world_body(), X, Capsule(
-                DIGIT_CORE_RADIUS_M, DIGIT_LENGTH_M), "core",
-                MATERIALS["bone"].proximity_properties())
+            plant.RegisterCollisionGeometry(
+                plant.world_body(),
+                X,
+                Capsule(DIGIT_CORE_RADIUS_M, DIGIT_LENGTH_M),
+                "core",
+                MATERIALS["bone"].proximity_properties(),
+            )
     elif shape == "slab":
         thickness = 0.025 if material.hydroelastic_modulus is not None else 0.1
         geometry, X = Box(0.3, 0.3, thickness), RigidTransform([0, 0, -thickness / 2])
     else:
         raise ValueError(f"no bounce shape {shape!r}; there are {SHAPES}")
-    plant.RegisterCollisionGeometry(plant.world_body(), X, geometry, surface,
-                                    material.proximity_properties())
+    plant.RegisterCollisionGeometry(
+        plant.world_body(), X, geometry, surface, material.proximity_properties()
+    )
     plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
     plant.Finalize()
     simulator = Simulator(builder.Build())
@@ -167,8 +195,9 @@ def bounce_simulator(surface: str, model: str, speed: float, time_step: float,
         ApplySimulatorConfig(simulator_config, simulator)
     plant_context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
     plant.SetFreeBodyPose(plant_context, body, RigidTransform([0.0, 0.0, BALL_RADIUS + GAP_M]))
-    plant.SetFreeBodySpatialVelocity(plant_context, body,
-                                     SpatialVelocity(np.zeros(3), [0.0, 0.0, -speed]))
+    plant.SetFreeBodySpatialVelocity(
+        plant_context, body, SpatialVelocity(np.zeros(3), [0.0, 0.0, -speed])
+    )
     simulator.Initialize()
     return simulator, plant, plant_context, body
 
@@ -191,10 +220,17 @@ def cenic_config(accuracy: float):
     return config
 
 
-def simulate_bounce(surface: str, model: str, speed: float, time_step: float,
-                    ball: str = "rubber_ball", accuracy: float | None = None,
-                    shape: str = "slab", resolution_hint: float | None = None,
-                    surface_override=None) -> Bounce:
+def simulate_bounce(
+    surface: str,
+    model: str,
+    speed: float,
+    time_step: float,
+    ball: str = "rubber_ball",
+    accuracy: float | None = None,
+    shape: str = "slab",
+    resolution_hint: float | None = None,
+    surface_override=None,
+) -> Bounce:
     """The ball (a name in MATERIALS) thrown at `speed` (m/s) along the normal onto a welded
     box of `surface` (see bounce_simulator), on a discrete SAP plant at `time_step` (s) with
     `model` "point" or "hydroelastic"; with `accuracy`, on a continuous plant under CENIC at
@@ -206,8 +242,16 @@ def simulate_bounce(surface: str, model: str, speed: float, time_step: float,
     config = cenic_config(accuracy) if accuracy is not None else None
     h = CENIC_SAMPLE_S if config else time_step
     simulator, plant, plant_context, _ = bounce_simulator(
-        surface, model, speed, 0.0 if config else time_step, ball, simulator_config=config,
-        shape=shape, resolution_hint=resolution_hint, surface_override=surface_override)
+        surface,
+        model,
+        speed,
+        0.0 if config else time_step,
+        ball,
+        simulator_config=config,
+        shape=shape,
+        resolution_hint=resolution_hint,
+        surface_override=surface_override,
+    )
     # The contact time runs from the touch (the ball starts GAP_M above the surface) to the
     # first sample (a discrete step, or an integrator's step) at which the ball is clear of it
     # again, so it is known to a step.
@@ -243,8 +287,15 @@ def simulate_bounce(surface: str, model: str, speed: float, time_step: float,
 FINE_ACCURACY_FRACTION = 1.0 / 16.0
 
 
-def bounce_table(ball: str, surfaces, speeds, models, time_step: float,
-                 accuracy: float | None = None, shapes=("slab",)) -> list[dict]:
+def bounce_table(
+    ball: str,
+    surfaces,
+    speeds,
+    models,
+    time_step: float,
+    accuracy: float | None = None,
+    shapes=("slab",),
+) -> list[dict]:
     """Rows of the ball's bounce on each surface of each shape at each speed and contact model:
     under CENIC at `accuracy` and at a sixteenth of it (if given), on the discrete plant at
     `time_step` and at a quarter of it, and the law solved without a time step (the point
@@ -255,8 +306,9 @@ def bounce_table(ball: str, surfaces, speeds, models, time_step: float,
         for shape in shapes:
             for model in models:
                 for speed in speeds:
-                    rows.append(_bounce_row(ball, surface, shape, model, speed, time_step,
-                                            accuracy))
+                    rows.append(
+                        _bounce_row(ball, surface, shape, model, speed, time_step, accuracy)
+                    )
     return rows
 
 
@@ -264,42 +316,60 @@ def _bounce_row(ball, surface, shape, model, speed, time_step, accuracy) -> dict
     row = {"surface": surface, "shape": shape, "model": model, "speed_m_s": speed}
     if accuracy is not None:
         row["cenic"] = simulate_bounce(surface, model, speed, 0.0, ball, accuracy, shape)
-        row["cenic_fine"] = simulate_bounce(surface, model, speed, 0.0, ball,
-                                            accuracy * FINE_ACCURACY_FRACTION, shape)
+        row["cenic_fine"] = simulate_bounce(
+            surface, model, speed, 0.0, ball, accuracy * FINE_ACCURACY_FRACTION, shape
+        )
     for label, h in (("step", time_step), ("quarter", time_step / 4)):
         row[label] = simulate_bounce(surface, model, speed, h, ball, shape=shape)
-    row["reference"] = (reference_bounce(surface, model, speed, ball)
-                        if shape == "slab" or (shape == "digit" and model == "point") else None)
+    row["reference"] = (
+        reference_bounce(surface, model, speed, ball)
+        if shape == "slab" or (shape == "digit" and model == "point")
+        else None
+    )
     return row
 
 
-def format_bounce_table(rows, ball: str, time_step: float, accuracy: float | None = None
-                        ) -> str:
+def format_bounce_table(rows, ball: str, time_step: float, accuracy: float | None = None) -> str:
     def cell(b):
         if b is None:
             return "- | - | -"
-        return (f"{b.restitution:.3f} | {1e3 * b.contact_time_s:.2f} | "
-                f"{1e3 * b.compression_m:.2f}")
+        return f"{b.restitution:.3f} | {1e3 * b.contact_time_s:.2f} | {1e3 * b.compression_m:.2f}"
+
     h = 1e3 * time_step
     columns = []
     if accuracy is not None:
         fine = accuracy * FINE_ACCURACY_FRACTION
         columns += [("cenic", f"cenic {accuracy:g}"), ("cenic_fine", f"cenic {fine:g}")]
-    columns += [("step", f"at {h:g} ms"), ("quarter", f"at {h / 4:g} ms"),
-                ("reference", "without a step")]
-    lines = [f"ball: {ball}; restitution | contact (ms) | compression (mm), "
-             + (f"on a continuous plant under CENIC at accuracy {accuracy:g} and "
-                f"{accuracy * FINE_ACCURACY_FRACTION:g}, " if accuracy is not None else "")
-             + f"on a discrete plant at a step of {h:g} ms and {h / 4:g} ms, "
-             "and without a time step",
-             "| surface | shape | contact | speed (m/s) | "
-             + " | ".join(f"{title} | |" for _, title in columns) + " |",
-             "| --- | --- | --- | --- |" + " --- |" * (3 * len(columns))]
+    columns += [
+        ("step", f"at {h:g} ms"),
+        ("quarter", f"at {h / 4:g} ms"),
+        ("reference", "without a step"),
+    ]
+    lines = [
+        f"ball: {ball}; restitution | contact (ms) | compression (mm), "
+        + (
+            f"on a continuous plant under CENIC at accuracy {accuracy:g} and "
+            f"{accuracy * FINE_ACCURACY_FRACTION:g}, "
+            if accuracy is not None
+            else ""
+        )
+        + f"on a discrete plant at a step of {h:g} ms and {h / 4:g} ms, "
+        "and without a time step",
+        "| surface | shape | contact | speed (m/s) | "
+        + " | ".join(f"{title} | |" for _, title in columns)
+        + " |",
+        "| --- | --- | --- | --- |" + " --- |" * (3 * len(columns)),
+    ]
     for r in rows:
-        lines.append(f"| {r['surface']} | {r['shape']} | {r['model']} | {r['speed_m_s']:g} | "
-                     + " | ".join(cell(r[key]) for key, _ in columns) + " |")
+        lines.append(
+            f"| {r['surface']} | {r['shape']} | {r['model']} | {r['speed_m_s']:g} | "
+            + " | ".join(cell(r[key]) for key, _ in columns)
+            + " |"
+        )
     if any(r["shape"] != "slab" for r in rows):
-        lines.append(f"Hertz: on a digit ({1e3 * DIGIT_PAD_RADIUS_M:g} mm pad capsule) the contact "
-                     f"lasts, and compresses, {hertz_digit_ratio():.3f} times as long (as deep) "
-                     "as on a flat pad of its material at the same speed.")
+        lines.append(
+            f"Hertz: on a digit ({1e3 * DIGIT_PAD_RADIUS_M:g} mm pad capsule) the contact "
+            f"lasts, and compresses, {hertz_digit_ratio():.3f} times as long (as deep) "
+            "as on a flat pad of its material at the same speed."
+        )
     return "\n".join(lines)

@@ -37,22 +37,36 @@ class StudyCell:
 
     def summary(self) -> dict:
         errors = self.lead_errors_mm()
-        last = np.array([float(r["catch_prediction_error_mm"]) for r in self.rows
-                         if r.get("catch_prediction_error_mm") not in (None, "")])
+        last = np.array(
+            [
+                float(r["catch_prediction_error_mm"])
+                for r in self.rows
+                if r.get("catch_prediction_error_mm") not in (None, "")
+            ]
+        )
         replans = [float(r["replans"]) for r in self.rows if r.get("replans") not in (None, "")]
-        wall = [float(r["wall_time_s"]) for r in self.rows if r.get("wall_time_s") not in
-                (None, "")]
-        failed = sorted({r.get("verdict") or "error" for r in self.rows
-                         if r.get("caught") != "True"})
+        wall = [
+            float(r["wall_time_s"]) for r in self.rows if r.get("wall_time_s") not in (None, "")
+        ]
+        failed = sorted(
+            {r.get("verdict") or "error" for r in self.rows if r.get("caught") != "True"}
+        )
         return {
-            "noise_mm": self.noise_mm, "rate_hz": self.rate_hz,
-            "caught": self.caught(), "throws": len(self.rows),
-            "not_caught": {v: sum((r.get("verdict") or "error") == v for r in self.rows
-                                  if r.get("caught") != "True") for v in failed},
+            "noise_mm": self.noise_mm,
+            "rate_hz": self.rate_hz,
+            "caught": self.caught(),
+            "throws": len(self.rows),
+            "not_caught": {
+                v: sum(
+                    (r.get("verdict") or "error") == v
+                    for r in self.rows
+                    if r.get("caught") != "True"
+                )
+                for v in failed
+            },
             "lead_error_p95_mm": float(np.percentile(errors, 95)) if errors.size else math.nan,
             "lead_error_median_mm": float(np.median(errors)) if errors.size else math.nan,
-            "lead_error_under_10mm": (float(np.mean(errors < 10.0)) if errors.size
-                                      else math.nan),
+            "lead_error_under_10mm": (float(np.mean(errors < 10.0)) if errors.size else math.nan),
             "last_plan_error_max_mm": float(last.max()) if last.size else math.nan,
             "replans_mean": float(np.mean(replans)) if replans else math.nan,
             "wall_mean_s": float(np.mean(wall)) if wall else math.nan,
@@ -74,9 +88,18 @@ def cell_folder(out_dir: Path, noise_mm: float, rate_hz: float, seed: int) -> Pa
     return Path(out_dir) / f"noise{noise_mm:g}mm_{rate_hz:g}Hz" / f"seed{seed}"
 
 
-def run_study(scenario, out_dir: Path, seeds=DEFAULT_SEEDS, noises_mm=None, rates_hz=None,
-              throws=None, workers: int | None = None, resume: bool = False,
-              executor=None, progress=None) -> list[StudyCell]:
+def run_study(
+    scenario,
+    out_dir: Path,
+    seeds=DEFAULT_SEEDS,
+    noises_mm=None,
+    rates_hz=None,
+    throws=None,
+    workers: int | None = None,
+    resume: bool = False,
+    executor=None,
+    progress=None,
+) -> list[StudyCell]:
     """Every (noise, rate) cell over every seed (noises_mm, rates_hz: the scenario's own when
     None). throws: BatchThrows (the thesis grid by default). progress(text), if given, is told
     as each batch finishes."""
@@ -85,8 +108,12 @@ def run_study(scenario, out_dir: Path, seeds=DEFAULT_SEEDS, noises_mm=None, rate
     throws = throws if throws is not None else grid_throws()
     noises = list(noises_mm) if noises_mm else [1e3 * scenario.sensing.noise_m]
     rates = list(rates_hz) if rates_hz else [scenario.sensing.rate_hz]
-    scenarios = {(n, r, seed): cell_scenario(scenario, n, r, seed)  # all checked before a run
-                 for n in noises for r in rates for seed in seeds}
+    scenarios = {
+        (n, r, seed): cell_scenario(scenario, n, r, seed)  # all checked before a run
+        for n in noises
+        for r in rates
+        for seed in seeds
+    }
     own = executor is None
     executor = executor or default_executor(workers)  # one pool for every batch
     cells = []
@@ -95,14 +122,21 @@ def run_study(scenario, out_dir: Path, seeds=DEFAULT_SEEDS, noises_mm=None, rate
             for rate in rates:
                 rows = []
                 for seed in seeds:
-                    batch = run_batch(throws, scenarios[(noise, rate, seed)],
-                                      cell_folder(out_dir, noise, rate, seed),
-                                      executor=executor, resume=resume, progress=False)
+                    batch = run_batch(
+                        throws,
+                        scenarios[(noise, rate, seed)],
+                        cell_folder(out_dir, noise, rate, seed),
+                        executor=executor,
+                        resume=resume,
+                        progress=False,
+                    )
                     rows += [dict(r, seed=str(seed)) for r in batch]
                     if progress:
                         caught = sum(r.get("caught") == "True" for r in batch)
-                        progress(f"noise {noise:g} mm, {rate:g} Hz, seed {seed}: "
-                                 f"{caught} / {len(batch)} caught")
+                        progress(
+                            f"noise {noise:g} mm, {rate:g} Hz, seed {seed}: "
+                            f"{caught} / {len(batch)} caught"
+                        )
                 cells.append(StudyCell(float(noise), float(rate), rows))
     finally:
         if own:
@@ -112,11 +146,13 @@ def run_study(scenario, out_dir: Path, seeds=DEFAULT_SEEDS, noises_mm=None, rate
 
 def study_table(cells: list[StudyCell], seeds) -> str:
     """Markdown: a row per (noise, rate)."""
-    lines = [f"| noise (mm) | rate (Hz) | caught ({len(list(seeds))} seeds x the grid) | "
-             f"not caught | prediction error {LEAD} s before the contact: p95 / median (mm) | "
-             f"throws under 10 mm | last plan's catch point to the ball, max (mm) | "
-             f"re-plans a throw |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    lines = [
+        f"| noise (mm) | rate (Hz) | caught ({len(list(seeds))} seeds x the grid) | "
+        f"not caught | prediction error {LEAD} s before the contact: p95 / median (mm) | "
+        f"throws under 10 mm | last plan's catch point to the ball, max (mm) | "
+        f"re-plans a throw |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
     for cell in cells:
         s = cell.summary()
         failed = ", ".join(f"{n} {v}" for v, n in s["not_caught"].items()) or "-"
@@ -124,7 +160,8 @@ def study_table(cells: list[StudyCell], seeds) -> str:
             f"| {s['noise_mm']:g} | {s['rate_hz']:g} | {s['caught']} / {s['throws']} | "
             f"{failed} | {s['lead_error_p95_mm']:.1f} / {s['lead_error_median_mm']:.1f} | "
             f"{100 * s['lead_error_under_10mm']:.0f} % | {s['last_plan_error_max_mm']:.1f} | "
-            f"{s['replans_mean']:.1f} |")
+            f"{s['replans_mean']:.1f} |"
+        )
     return "\n".join(lines)
 
 
@@ -133,12 +170,27 @@ def seed_table(cell: StudyCell) -> str:
     lines = ["| seed | caught | not caught (test: verdict) |", "| --- | --- | --- |"]
     for seed in sorted({int(r["seed"]) for r in cell.rows}):
         rows = [r for r in cell.rows if int(r["seed"]) == seed]
-        misses = ", ".join(f"{r['test']}: {r.get('verdict') or 'error'}" for r in rows
-                           if r.get("caught") != "True") or "-"
-        lines.append(f"| {seed} | {sum(r.get('caught') == 'True' for r in rows)} / "
-                     f"{len(rows)} | {misses} |")
+        misses = (
+            ", ".join(
+                f"{r['test']}: {r.get('verdict') or 'error'}"
+                for r in rows
+                if r.get("caught") != "True"
+            )
+            or "-"
+        )
+        lines.append(
+            f"| {seed} | {sum(r.get('caught') == 'True' for r in rows)} / {len(rows)} | {misses} |"
+        )
     return "\n".join(lines)
 
 
-__all__ = ["DEFAULT_SEEDS", "StudyCell", "TABLE_NOISES_MM", "TABLE_RATES_HZ", "cell_scenario",
-           "run_study", "seed_table", "study_table"]
+__all__ = [
+    "DEFAULT_SEEDS",
+    "StudyCell",
+    "TABLE_NOISES_MM",
+    "TABLE_RATES_HZ",
+    "cell_scenario",
+    "run_study",
+    "seed_table",
+    "study_table",
+]

@@ -51,8 +51,11 @@ class ArmClearance:
         hand = {b.index() for b in hand_bodies(self._plant, self._arm)}
         self._ball_geometries = self._plant.GetCollisionGeometriesForBody(self._ball_body)
         self._link_geometries = [
-            g for i in self._plant.GetBodyIndices(self._arm) if i not in hand
-            for g in self._plant.GetCollisionGeometriesForBody(self._plant.get_body(i))]
+            g
+            for i in self._plant.GetBodyIndices(self._arm)
+            if i not in hand
+            for g in self._plant.GetCollisionGeometriesForBody(self._plant.get_body(i))
+        ]
         self._joints = [self._plant.GetJointByName(n, self._arm) for n in JOINT_NAMES]
 
     def distance(self, q_arm, p_WBall) -> float:
@@ -60,14 +63,25 @@ class ArmClearance:
         the arm's links, the arm at q_arm (rad, JOINT_NAMES order)."""
         for joint, q in zip(self._joints, q_arm):
             joint.set_angle(self._plant_context, float(q))
-        self._plant.SetFreeBodyPose(self._plant_context, self._ball_body,
-                                    RigidTransform(np.asarray(p_WBall, dtype=float)))
+        self._plant.SetFreeBodyPose(
+            self._plant_context, self._ball_body, RigidTransform(np.asarray(p_WBall, dtype=float))
+        )
         query = self._query_port.Eval(self._sg_context)
-        return min(query.ComputeSignedDistancePairClosestPoints(a, b).distance
-                   for a in self._ball_geometries for b in self._link_geometries)
+        return min(
+            query.ComputeSignedDistancePairClosestPoints(a, b).distance
+            for a in self._ball_geometries
+            for b in self._link_geometries
+        )
 
-    def path_clearance(self, q_of_t, t_catch: float, p_WCatch, v_WCatch,
-                       window_s: float = PATH_WINDOW_S, samples: int = PATH_SAMPLES) -> float:
+    def path_clearance(
+        self,
+        q_of_t,
+        t_catch: float,
+        p_WCatch,
+        v_WCatch,
+        window_s: float = PATH_WINDOW_S,
+        samples: int = PATH_SAMPLES,
+    ) -> float:
         """The smallest distance (m) from the arm, at q_of_t(t) (a joint trajectory, e.g. a
         PiecewisePolynomial, or a fixed q), to the ball along the ballistic path that reaches
         p_WCatch with v_WCatch at t_catch, over the window_s before it."""
@@ -93,8 +107,11 @@ def ballistic_path_before(p_WCatch, v_WCatch, tau) -> np.ndarray:
     tau = 0, at the times tau (s; negative: before)."""
     tau = np.asarray(tau, dtype=float)[:, None]
     g = np.array([0.0, 0.0, -GRAVITY])
-    return (np.asarray(p_WCatch, dtype=float) + np.asarray(v_WCatch, dtype=float) * tau
-            + 0.5 * g * tau ** 2)
+    return (
+        np.asarray(p_WCatch, dtype=float)
+        + np.asarray(v_WCatch, dtype=float) * tau
+        + 0.5 * g * tau**2
+    )
 
 
 __all__ = ["ArmClearance", "ballistic_path_before", "shared_arm_clearance"]

@@ -26,7 +26,8 @@ class _Parser(argparse.ArgumentParser):
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = re.compile(
-            r"^-(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
+            r"^-(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE
+        )
 
     def error(self, message):
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
@@ -41,35 +42,65 @@ def _finite(name):
         if not math.isfinite(value):
             raise argparse.ArgumentTypeError(f"{name} must be a finite number, got {text!r}")
         return value
+
     return parse
 
 
 def _add_scenario_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("simulation")
-    g.add_argument("--scenario", default="Defaults",
-                   help="a named scenario (catchbot/scenarios/scenarios.yaml); default Defaults")
+    g.add_argument(
+        "--scenario",
+        default="Defaults",
+        help="a named scenario (catchbot/scenarios/scenarios.yaml); default Defaults",
+    )
     g.add_argument("--scenario-file", help="a YAML file of named scenarios")
-    g.add_argument("--set", dest="overrides", metavar="YAML",
-                   help="YAML applied on top of the scenario, e.g. '{plan: {hold_s: 0.3}}'")
-    g.add_argument("--contact", choices=["hydroelastic", "point"],
-                   help="contact model (default point)")
-    g.add_argument("--time-step", type=_finite("--time-step"),
-                   help="the plant's time step in s: 0, a continuous plant under CENIC "
-                        "(the default); > 0, a discrete SAP plant at that step (Discrete: "
-                        "0.001)")
-    g.add_argument("--catch-point", choices=["plane", "path"],
-                   help="where the arm catches: where the ball crosses the catch plane (the "
-                        "thesis's; default), or anywhere on its predicted path it can")
-    g.add_argument("--ik", choices=["robust", "thesis"],
-                   help="IK method: robust (damped least squares, exact Jacobian; default) or "
-                        "thesis (Newton-Raphson, forward-difference Jacobian)")
+    g.add_argument(
+        "--set",
+        dest="overrides",
+        metavar="YAML",
+        help="YAML applied on top of the scenario, e.g. '{plan: {hold_s: 0.3}}'",
+    )
+    g.add_argument(
+        "--contact", choices=["hydroelastic", "point"], help="contact model (default point)"
+    )
+    g.add_argument(
+        "--time-step",
+        type=_finite("--time-step"),
+        help="the plant's time step in s: 0, a continuous plant under CENIC "
+        "(the default); > 0, a discrete SAP plant at that step (Discrete: "
+        "0.001)",
+    )
+    g.add_argument(
+        "--catch-point",
+        choices=["plane", "path"],
+        help="where the arm catches: where the ball crosses the catch plane (the "
+        "thesis's; default), or anywhere on its predicted path it can",
+    )
+    g.add_argument(
+        "--ik",
+        choices=["robust", "thesis"],
+        help="IK method: robust (damped least squares, exact Jacobian; default) or "
+        "thesis (Newton-Raphson, forward-difference Jacobian)",
+    )
     s = p.add_argument_group("sensing (any of these turns the camera on; see --scenario Camera)")
-    s.add_argument("--noise-mm", type=_finite("--noise-mm"), metavar="SIGMA",
-                   help="the camera's position noise per axis, mm (Camera: 5)")
-    s.add_argument("--sensor-rate", type=_finite("--sensor-rate"), metavar="HZ",
-                   help="the camera's rate, Hz (Camera: 100)")
-    s.add_argument("--latency", type=_finite("--latency"), metavar="S",
-                   help="the camera's latency, s (Camera: 0.03)")
+    s.add_argument(
+        "--noise-mm",
+        type=_finite("--noise-mm"),
+        metavar="SIGMA",
+        help="the camera's position noise per axis, mm (Camera: 5)",
+    )
+    s.add_argument(
+        "--sensor-rate",
+        type=_finite("--sensor-rate"),
+        metavar="HZ",
+        help="the camera's rate, Hz (Camera: 100)",
+    )
+    s.add_argument(
+        "--latency",
+        type=_finite("--latency"),
+        metavar="S",
+        help="the camera's latency, s (Camera: 0.03)",
+    )
     s.add_argument("--drag", action="store_true", help="air drag on the ball")
     s.add_argument("--seed", type=int, help="the scenario's random_seed (default 0)")
 
@@ -92,8 +123,11 @@ def _scenario(args):
         scenario.ik.method = args.ik
     if args.catch_point:
         scenario.plan.catch_point = args.catch_point
-    camera = {"noise_m": None if args.noise_mm is None else 1e-3 * args.noise_mm,
-              "rate_hz": args.sensor_rate, "latency_s": args.latency}
+    camera = {
+        "noise_m": None if args.noise_mm is None else 1e-3 * args.noise_mm,
+        "rate_hz": args.sensor_rate,
+        "latency_s": args.latency,
+    }
     for name, value in camera.items():
         if value is not None:
             setattr(scenario.sensing, name, value)
@@ -111,10 +145,15 @@ def _scenario(args):
 
 def _throw_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("throw")
-    g.add_argument("--speed", type=_finite("--speed"), default=5.2,
-                   help="throw speed in m/s (default 5.2)")
-    g.add_argument("--elevation", type=_finite("--elevation"), default=45.0,
-                   help="throw elevation in deg (default 45)")
+    g.add_argument(
+        "--speed", type=_finite("--speed"), default=5.2, help="throw speed in m/s (default 5.2)"
+    )
+    g.add_argument(
+        "--elevation",
+        type=_finite("--elevation"),
+        default=45.0,
+        help="throw elevation in deg (default 45)",
+    )
 
 
 # ---------------------------------------------------------------------------------------------
@@ -165,8 +204,7 @@ def cmd_catch(args) -> int:
         if args.target is not None:
             if args.ball_position or args.ball_velocity:
                 raise UsageError("give either --target or --ball-position/--ball-velocity")
-            throw = Throw.at_target(*args.target, speed=args.speed,
-                                    elevation_deg=args.elevation)
+            throw = Throw.at_target(*args.target, speed=args.speed, elevation_deg=args.elevation)
         elif args.ball_position and args.ball_velocity:
             throw = Throw(list(args.ball_position), list(args.ball_velocity))
         else:
@@ -212,18 +250,22 @@ def cmd_bounce(args) -> int:
     if not all(0.1 <= v <= 30.0 for v in args.speeds):
         raise UsageError(f"--speeds must be in [0.1, 30] m/s, got {args.speeds}")
     if not MIN_TIME_STEP_S <= args.time_step <= 0.01:
-        raise UsageError(f"--time-step must be in [{MIN_TIME_STEP_S:g}, 0.01] s, got "
-                         f"{args.time_step}")
+        raise UsageError(
+            f"--time-step must be in [{MIN_TIME_STEP_S:g}, 0.01] s, got {args.time_step}"
+        )
     from catchbot.bounce import FINE_ACCURACY_FRACTION
     from catchbot.scenario import ACCURACY_RANGE
 
     low = ACCURACY_RANGE[0] / FINE_ACCURACY_FRACTION  # the finer column's within the range
     if args.accuracy and not low <= args.accuracy <= ACCURACY_RANGE[1]:
-        raise UsageError(f"--accuracy must be 0 or in [{low:g}, {ACCURACY_RANGE[1]:g}] (a "
-                         f"sixteenth of it is run too), got {args.accuracy}")
+        raise UsageError(
+            f"--accuracy must be 0 or in [{low:g}, {ACCURACY_RANGE[1]:g}] (a "
+            f"sixteenth of it is run too), got {args.accuracy}"
+        )
     accuracy = args.accuracy if args.accuracy else None  # 0: no CENIC column
-    rows = bounce_table(args.ball, args.surfaces, args.speeds, args.contact, args.time_step,
-                        accuracy, args.shapes)
+    rows = bounce_table(
+        args.ball, args.surfaces, args.speeds, args.contact, args.time_step, accuracy, args.shapes
+    )
     print(format_bounce_table(rows, args.ball, args.time_step, accuracy))
     return EXIT_CAUGHT
 
@@ -244,40 +286,52 @@ def cmd_convergence(args) -> int:
         try:
             throws = throws_from_file(Path(args.throws), args.speed, args.elevation)
         except ValueError as e:  # the file and the row named (a wrong suffix too)
-            raise UsageError(f"--throws must be centre-corners, grid or a throws file, as "
-                             f"grid's --throws: {e}") from None
+            raise UsageError(
+                f"--throws must be centre-corners, grid or a throws file, as grid's --throws: {e}"
+            ) from None
     models = [args.contact] if args.contact else ["point", "hydroelastic"]
     if scenario.continuous:
         from catchbot.scenario import ACCURACY_RANGE
 
         accuracy = scenario.simulator_config.accuracy
         if accuracy / 16 < ACCURACY_RANGE[0]:
-            raise UsageError(f"a sixteenth of the accuracy is {accuracy / 16:g}; the finest "
-                             f"allowed is {ACCURACY_RANGE[0]:g}")
-        what = (f"3 accuracies (CENIC at {accuracy:g}, a quarter of it, a sixteenth: about "
-                f"half the steps each time)")
+            raise UsageError(
+                f"a sixteenth of the accuracy is {accuracy / 16:g}; the finest "
+                f"allowed is {ACCURACY_RANGE[0]:g}"
+            )
+        what = (
+            f"3 accuracies (CENIC at {accuracy:g}, a quarter of it, a sixteenth: about "
+            f"half the steps each time)"
+        )
     else:
         finest = scenario.plant.time_step / 4
         if finest < MIN_TIME_STEP_S:
-            raise UsageError(f"a quarter of the step is {finest:g} s; the finest allowed is "
-                             f"{MIN_TIME_STEP_S:g} s")
+            raise UsageError(
+                f"a quarter of the step is {finest:g} s; the finest allowed is "
+                f"{MIN_TIME_STEP_S:g} s"
+            )
         what = f"3 steps ({scenario.plant.time_step:g} s, half, a quarter)"
-    print(f"{len(throws)} throws x {len(models)} contact models x {what} into {args.out}/",
-          file=sys.stderr)
+    print(
+        f"{len(throws)} throws x {len(models)} contact models x {what} into {args.out}/",
+        file=sys.stderr,
+    )
     try:
-        study = run_study(scenario, throws, Path(args.out), models, workers=args.workers,
-                          resume=args.resume)
+        study = run_study(
+            scenario, throws, Path(args.out), models, workers=args.workers, resume=args.resume
+        )
     except BatchError as e:
         raise UsageError(str(e)) from None
     print(study.table())
     print()
     print(study.torque_table())
     finest = "accuracy" if scenario.continuous else "step"
-    print(f"\nconverged: {'yes' if study.converged() else 'no'} (verdicts equal at every "
-          f"{finest}, position errors within {100 * study.tolerance:g} % of the finest "
-          f"{finest}'s); caught or not at every {finest}: "
-          f"{'the same' if study.outcome_converged() else 'differs'}; "
-          f"{args.out}/convergence.md, convergence.json")
+    print(
+        f"\nconverged: {'yes' if study.converged() else 'no'} (verdicts equal at every "
+        f"{finest}, position errors within {100 * study.tolerance:g} % of the finest "
+        f"{finest}'s); caught or not at every {finest}: "
+        f"{'the same' if study.outcome_converged() else 'differs'}; "
+        f"{args.out}/convergence.md, convergence.json"
+    )
     return EXIT_CAUGHT if study.converged() else EXIT_NOT_CAUGHT
 
 
@@ -290,8 +344,15 @@ def cmd_sweep(args) -> int:
         raise UsageError(f"--workers must be >= 1, got {args.workers}")
     try:
         out = prepare_out_dir(Path(args.out))
-        sweep = run_sweep(scenario, args.target, out, args.elevations, args.speeds,
-                          workers=args.workers, resume=args.resume)
+        sweep = run_sweep(
+            scenario,
+            args.target,
+            out,
+            args.elevations,
+            args.speeds,
+            workers=args.workers,
+            resume=args.resume,
+        )
     except (BatchError, ValueError, OSError) as e:
         raise UsageError(str(e)) from None
     print(f"throws to ({args.target[0]:g}, {args.target[1]:g}) m on the catch plane:\n")
@@ -311,30 +372,40 @@ def cmd_camera_study(args) -> int:
     scenario = _scenario(args)
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers must be >= 1, got {args.workers}")
-    for option, values, low, high in (("--noises-mm", args.noises_mm, 0.0, 100.0),
-                                      ("--rates-hz", args.rates_hz, 1.0, 1000.0)):
+    for option, values, low, high in (
+        ("--noises-mm", args.noises_mm, 0.0, 100.0),
+        ("--rates-hz", args.rates_hz, 1.0, 1000.0),
+    ):
         if values and not all(low <= v <= high for v in values):
             raise UsageError(f"{option} must be in [{low:g}, {high:g}], got {_listed(values)}")
     if len(set(args.seeds)) != len(args.seeds):
         raise UsageError(f"--seeds repeats a seed: {' '.join(map(str, args.seeds))}")
     out = writable_dir("--out", args.out)
     try:
-        cells = run_study(scenario, out, args.seeds, args.noises_mm, args.rates_hz,
-                          grid_throws(speed=args.speed, elevation_deg=args.elevation),
-                          workers=args.workers, resume=args.resume,
-                          progress=lambda text: print(text, file=sys.stderr))
+        cells = run_study(
+            scenario,
+            out,
+            args.seeds,
+            args.noises_mm,
+            args.rates_hz,
+            grid_throws(speed=args.speed, elevation_deg=args.elevation),
+            workers=args.workers,
+            resume=args.resume,
+            progress=lambda text: print(text, file=sys.stderr),
+        )
     except (BatchError, ValueError) as e:
         raise UsageError(str(e)) from None
     text = study_table(cells, args.seeds)
     if len(args.seeds) > 1:
-        text += "".join(f"\n\nnoise {c.noise_mm:g} mm, {c.rate_hz:g} Hz, by seed:\n\n"
-                        + seed_table(c) for c in cells)
+        text += "".join(
+            f"\n\nnoise {c.noise_mm:g} mm, {c.rate_hz:g} Hz, by seed:\n\n" + seed_table(c)
+            for c in cells
+        )
     (out / "study.md").write_text(text + "\n")
     (out / "study.json").write_text(json.dumps([c.summary() for c in cells], indent=1) + "\n")
     print(text)
     print(f"\n{args.out}/ (study.md, study.json, a folder per noise, rate and seed)")
-    return (EXIT_CAUGHT if all(c.caught() == len(c.rows) for c in cells)
-            else EXIT_NOT_CAUGHT)
+    return EXIT_CAUGHT if all(c.caught() == len(c.rows) for c in cells) else EXIT_NOT_CAUGHT
 
 
 GRID_EPILOG = """\
@@ -356,9 +427,12 @@ def _grid_throws(args) -> list:
     if args.throws:
         return throws_from_file(Path(args.throws), args.speed, args.elevation)
     if args.nx is not None or args.nh is not None:
-        xs, hs = region_grid(args.x_range, args.h_range,
-                             len(GRID_X) if args.nx is None else args.nx,
-                             len(GRID_H) if args.nh is None else args.nh)
+        xs, hs = region_grid(
+            args.x_range,
+            args.h_range,
+            len(GRID_X) if args.nx is None else args.nx,
+            len(GRID_H) if args.nh is None else args.nh,
+        )
         return grid_throws(xs, hs, args.speed, args.elevation)
     return grid_throws(GRID_X, GRID_H, args.speed, args.elevation)
 
@@ -376,8 +450,11 @@ def _dask_executor(args):
         raise UsageError("--dask needs dask: pip install 'catchbot[dask]'") from None
     try:
         if args.dask == "local":
-            client = Client(LocalCluster(n_workers=args.workers or os.cpu_count(),
-                                         threads_per_worker=1, processes=True))
+            client = Client(
+                LocalCluster(
+                    n_workers=args.workers or os.cpu_count(), threads_per_worker=1, processes=True
+                )
+            )
         else:
             client = Client(args.dask, timeout="10s")
     except OSError as e:
@@ -394,8 +471,15 @@ def _run_on_cluster(args, throws, scenario, out: Path, stats: dict | None = None
     executor, client = _dask_executor(args)
     start = time.perf_counter()
     try:
-        rows = run_batch(throws, scenario, out, executor=executor, workers=args.workers,
-                         resume=args.resume, stats=stats)
+        rows = run_batch(
+            throws,
+            scenario,
+            out,
+            executor=executor,
+            workers=args.workers,
+            resume=args.resume,
+            stats=stats,
+        )
     except BatchError as e:
         raise UsageError(str(e)) from None
     finally:
@@ -420,11 +504,21 @@ def cmd_grid(args) -> int:
 
     stats = {}
     rows, wall = _run_on_cluster(args, throws, scenario, out, stats)
-    summary = write_report(rows, out, scenario, wall_time_s=wall, workers=args.workers,
-                           figures=not args.no_figures, throws_run=stats.get("ran"))
+    summary = write_report(
+        rows,
+        out,
+        scenario,
+        wall_time_s=wall,
+        workers=args.workers,
+        figures=not args.no_figures,
+        throws_run=stats.get("ran"),
+    )
     print(summary["table_markdown"])
-    print(f"\nresults in {out}/ (results.csv, summary.json, report.md"
-          + ("" if args.no_figures else ", figures") + ")")
+    print(
+        f"\nresults in {out}/ (results.csv, summary.json, report.md"
+        + ("" if args.no_figures else ", figures")
+        + ")"
+    )
     for r in rows:
         if r.get("verdict") == INVALID:
             print(f"test {r['test']}: invalid throw: {r.get('note')}", file=sys.stderr)
@@ -455,14 +549,32 @@ def cmd_region(args) -> int:
         raise UsageError(str(e)) from None
     throws = region_throws(args.throws, scenario.random_seed, distribution)
     rows, wall = _run_on_cluster(args, throws, scenario, out)
-    k = (scenario.drag.k(BALL_MASS, BALL_RADIUS) if scenario.drag.enabled else 0.0)
+    k = scenario.drag.k(BALL_MASS, BALL_RADIUS) if scenario.drag.enabled else 0.0
     summary = write_region(region_rows(rows, throws, k), out, wall, figures=not args.no_figures)
-    print(json.dumps({key: summary[key] for key in (
-        "throws", "simulated", "caught", "catch_rate", "area_m2_at_95",
-        "area_m2_at_95_too_few_throws", "verdicts",
-        "reached_catch_rate_by_speed_m_s", "wall_time_s")}, indent=1))
-    print(f"\n{out}/ (region.csv, summary.json, results.csv"
-          + ("" if args.no_figures else ", region_*.png") + ")")
+    print(
+        json.dumps(
+            {
+                key: summary[key]
+                for key in (
+                    "throws",
+                    "simulated",
+                    "caught",
+                    "catch_rate",
+                    "area_m2_at_95",
+                    "area_m2_at_95_too_few_throws",
+                    "verdicts",
+                    "reached_catch_rate_by_speed_m_s",
+                    "wall_time_s",
+                )
+            },
+            indent=1,
+        )
+    )
+    print(
+        f"\n{out}/ (region.csv, summary.json, results.csv"
+        + ("" if args.no_figures else ", region_*.png")
+        + ")"
+    )
     errors = [r for r in rows if r.get("error")]
     for r in errors:
         print(f"test {r['test']}: {r['error']}", file=sys.stderr)
@@ -470,33 +582,59 @@ def cmd_region(args) -> int:
 
 
 def _add_region_parser(sub) -> None:
-    p = sub.add_parser("region", help="where can the arm catch? throws drawn from a wide "
-                                      "distribution, simulated in full, and maps of the catch "
-                                      "rate (region.csv, summary.json, figures)")
+    p = sub.add_parser(
+        "region",
+        help="where can the arm catch? throws drawn from a wide "
+        "distribution, simulated in full, and maps of the catch "
+        "rate (region.csv, summary.json, figures)",
+    )
     p.add_argument("--throws", type=int, default=1000, help="how many throws (default 1000)")
-    p.add_argument("--speed-range", nargs=2, type=_finite("--speed-range"),
-                   metavar=("MIN", "MAX"), help="launch speeds, m/s (default 3 9; the "
-                                                "thesis's: 5.2 5.2)")
+    p.add_argument(
+        "--speed-range",
+        nargs=2,
+        type=_finite("--speed-range"),
+        metavar=("MIN", "MAX"),
+        help="launch speeds, m/s (default 3 9; the thesis's: 5.2 5.2)",
+    )
     _add_scenario_options(p)
     _add_batch_options(p, "catchbot_out/region", cluster=True)
     p.set_defaults(func=cmd_region)
 
 
 def _add_grid_parser(sub) -> None:
-    p = sub.add_parser("grid", help="run the thesis's 30-throw grid (or any set of throws) in "
-                                    "parallel, with its table and figures",
-                       epilog=GRID_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = sub.add_parser(
+        "grid",
+        help="run the thesis's 30-throw grid (or any set of throws) in "
+        "parallel, with its table and figures",
+        epilog=GRID_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     _throw_options(p)
     g = p.add_argument_group("which throws")
     g.add_argument("--nx", type=int, help="columns of a finer grid over --x-range")
     g.add_argument("--nh", type=int, help="rows of a finer grid over --h-range")
-    g.add_argument("--x-range", nargs=2, type=_finite("--x-range"), metavar=("X0", "X1"),
-                   default=[0.0, 0.4], help="lateral extent of the grid (m, default 0 0.4)")
-    g.add_argument("--h-range", nargs=2, type=_finite("--h-range"), metavar=("H0", "H1"),
-                   default=[0.0, 0.35], help="height extent of the grid (m, default 0 0.35)")
-    g.add_argument("--throws", metavar="FILE",
-                   help="throws from a CSV or YAML file: columns (keys) test, x, h or test, px, "
-                        "py, pz, vx, vy, vz; test numbers unique (default: the row number)")
+    g.add_argument(
+        "--x-range",
+        nargs=2,
+        type=_finite("--x-range"),
+        metavar=("X0", "X1"),
+        default=[0.0, 0.4],
+        help="lateral extent of the grid (m, default 0 0.4)",
+    )
+    g.add_argument(
+        "--h-range",
+        nargs=2,
+        type=_finite("--h-range"),
+        metavar=("H0", "H1"),
+        default=[0.0, 0.35],
+        help="height extent of the grid (m, default 0 0.35)",
+    )
+    g.add_argument(
+        "--throws",
+        metavar="FILE",
+        help="throws from a CSV or YAML file: columns (keys) test, x, h or test, px, "
+        "py, pz, vx, vy, vz; test numbers unique (default: the row number)",
+    )
     _add_scenario_options(p)
     _add_batch_options(p, "catchbot_out/grid", cluster=True)
     p.set_defaults(func=cmd_grid)
@@ -516,8 +654,11 @@ def format_result(r) -> str:
         f"release {num(r.release_time_s)} s",
         f"  ball at the end: {vec(r.ball_final_position_m)} m, {r.ball_final_speed_m_s:.3f} m/s;"
         f" in the bin: {'yes' if r.in_bin else 'no'}; first touched by: {r.first_touch or '-'}"
-        + (f"; the arm's links touched it at {r.arm_touch_s:.3f} s"
-           if r.arm_touch_s is not None else ""),
+        + (
+            f"; the arm's links touched it at {r.arm_touch_s:.3f} s"
+            if r.arm_touch_s is not None
+            else ""
+        ),
         f"  impact: {num(r.impact_speed_m_s, '.2f')} m/s relative to the palm; rebound "
         f"{num(r.rebound_mm, '.1f')} mm",
         f"  position error: max {r.max_position_error_mm:.2f} mm (before the catch "
@@ -526,13 +667,20 @@ def format_result(r) -> str:
         f"catch {r.max_orientation_error_before_catch_deg:.2f}), mean "
         f"{r.mean_orientation_error_deg:.3f} deg; geodesic max {r.max_geodesic_error_deg:.2f} deg",
         "  peak torque (N m): " + ", ".join(f"{x:.1f}" for x in r.peak_torque_nm),
-        *(f"  {phase + ':':18s} " + ", ".join(f"{x:.1f}" for x in
-                                            getattr(r, f"peak_torque_{phase}_nm"))
-          for phase in ("reach", "closing", "impact", "carry", "release")),
+        *(
+            f"  {phase + ':':18s} "
+            + ", ".join(f"{x:.1f}" for x in getattr(r, f"peak_torque_{phase}_nm"))
+            for phase in ("reach", "closing", "impact", "carry", "release")
+        ),
         "  peak / limit:      " + ", ".join(f"{x:.2f}" for x in r.peak_torque_over_limit),
-        *([f"  the planned motion needs at most {r.plan_torque_ratio:.2f} of a joint's torque "
-           "limit (inverse dynamics; the impact not included)"]
-          if r.plan_torque_ratio is not None else []),
+        *(
+            [
+                f"  the planned motion needs at most {r.plan_torque_ratio:.2f} of a joint's torque "
+                "limit (inverse dynamics; the impact not included)"
+            ]
+            if r.plan_torque_ratio is not None
+            else []
+        ),
         f"  ik {r.ik_method} ({num(r.ik_iterations_mean, '.2f')} iterations/step), contact "
         f"{r.contact_model}, "
         + (f"cenic, accuracy {r.accuracy:g}" if r.accuracy else f"step {r.time_step_s:g} s")
@@ -553,12 +701,20 @@ def _add_batch_options(p: argparse.ArgumentParser, out: str, cluster: bool = Fal
     r = p.add_argument_group("running")
     r.add_argument("--out", default=out, help=f"output folder (default {out})")
     r.add_argument("--workers", type=int, help="processes (default: one per core)")
-    r.add_argument("--resume", action="store_true",
-                   help="keep the throws already in OUT/results.csv, run the rest (refused if "
-                        "OUT was made with another scenario or other throws)")
+    r.add_argument(
+        "--resume",
+        action="store_true",
+        help="keep the throws already in OUT/results.csv, run the rest (refused if "
+        "OUT was made with another scenario or other throws)",
+    )
     if cluster:
-        r.add_argument("--dask", metavar="ADDRESS", nargs="?", const="local",
-                       help="run on a dask.distributed cluster (ADDRESS, or a local one)")
+        r.add_argument(
+            "--dask",
+            metavar="ADDRESS",
+            nargs="?",
+            const="local",
+            help="run on a dask.distributed cluster (ADDRESS, or a local one)",
+        )
         r.add_argument("--no-figures", action="store_true", help="skip the figures")
 
 
@@ -570,102 +726,200 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="catchbot",
         description="A humanoid arm on Drake that catches a thrown ball (a reproduction of a "
-                    "2013 Purdue MS thesis). World frame W: z up, origin at the shoulder.")
+        "2013 Purdue MS thesis). World frame W: z up, origin at the shoulder.",
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
     p = sub.add_parser("show-arm", help="draw the arm at the home pose (PNG, headless)")
     p.add_argument("--out", default="arm.png", help="PNG file to write (default arm.png)")
     p.add_argument("--html", help="also write a Meshcat static HTML scene")
-    p.add_argument("--renderer", choices=["vtk", "matplotlib"], default="vtk",
-                   help="Drake's VTK renderer (default) or a matplotlib sketch")
+    p.add_argument(
+        "--renderer",
+        choices=["vtk", "matplotlib"],
+        default="vtk",
+        help="Drake's VTK renderer (default) or a matplotlib sketch",
+    )
     p.set_defaults(func=cmd_show_arm)
 
     p = sub.add_parser("catch", help="simulate one throw and catch")
     g = p.add_argument_group("what to throw")
-    g.add_argument("--target", nargs=2, type=_finite("--target"), metavar=("X", "H"),
-                   help="the thesis's throw, crossing the catch plane at (X, 0.35, H) m in W")
-    g.add_argument("--ball-position", nargs=3, type=_finite("--ball-position"),
-                   metavar=("X", "Y", "Z"), help="any throw: initial position in W (m)")
-    g.add_argument("--ball-velocity", nargs=3, type=_finite("--ball-velocity"),
-                   metavar=("VX", "VY", "VZ"), help="... and velocity in W (m/s)")
+    g.add_argument(
+        "--target",
+        nargs=2,
+        type=_finite("--target"),
+        metavar=("X", "H"),
+        help="the thesis's throw, crossing the catch plane at (X, 0.35, H) m in W",
+    )
+    g.add_argument(
+        "--ball-position",
+        nargs=3,
+        type=_finite("--ball-position"),
+        metavar=("X", "Y", "Z"),
+        help="any throw: initial position in W (m)",
+    )
+    g.add_argument(
+        "--ball-velocity",
+        nargs=3,
+        type=_finite("--ball-velocity"),
+        metavar=("VX", "VY", "VZ"),
+        help="... and velocity in W (m/s)",
+    )
     _throw_options(p)
     _add_scenario_options(p)
     o = p.add_argument_group("output")
     o.add_argument("--json", action="store_true", help="print one JSON object")
     o.add_argument("--plots", metavar="DIR", help="write PNG figures (Figs. 6.15-6.20) to DIR")
     o.add_argument("--html", metavar="FILE", help="write a Meshcat recording (static HTML)")
-    o.add_argument("--full-run", action="store_true",
-                   help="simulate to the run's time bound even once the outcome is decided "
-                        "(a missed ball's run otherwise ends when it lies on the floor): "
-                        "figures and recording of the whole run, the same verdict")
+    o.add_argument(
+        "--full-run",
+        action="store_true",
+        help="simulate to the run's time bound even once the outcome is decided "
+        "(a missed ball's run otherwise ends when it lies on the floor): "
+        "figures and recording of the whole run, the same verdict",
+    )
     p.set_defaults(func=cmd_catch)
 
-    p = sub.add_parser("convergence", help="the same throws at the scenario's step, half and a "
-                                           "quarter of it, both contact models: do the verdicts "
-                                           "change?")
+    p = sub.add_parser(
+        "convergence",
+        help="the same throws at the scenario's step, half and a "
+        "quarter of it, both contact models: do the verdicts "
+        "change?",
+    )
     _throw_options(p)
     _add_scenario_options(p)
-    p.add_argument("--throws", default="centre-corners", metavar="centre-corners|grid|FILE",
-                   help="the thesis grid's centre and four corners (default), all 30, or the "
-                        "throws of a CSV or YAML file, as grid's --throws (a map's throws: "
-                        "columns test, px, py, pz, vx, vy, vz)")
+    p.add_argument(
+        "--throws",
+        default="centre-corners",
+        metavar="centre-corners|grid|FILE",
+        help="the thesis grid's centre and four corners (default), all 30, or the "
+        "throws of a CSV or YAML file, as grid's --throws (a map's throws: "
+        "columns test, px, py, pz, vx, vy, vz)",
+    )
     _add_batch_options(p, "catchbot_out/convergence")
     p.set_defaults(func=cmd_convergence)
 
-    p = sub.add_parser("sweep", help="throws at one catch point over speeds and elevations: "
-                                     "a table of verdicts, and why each miss failed")
-    p.add_argument("--target", nargs=2, type=_finite("--target"), metavar=("X", "H"),
-                   default=[0.2, 0.14], help="catch point on the plane (m, default the grid's "
-                                             "centre 0.2 0.14)")
-    p.add_argument("--elevations", nargs="+", type=_finite("--elevations"), metavar="DEG",
-                   default=list(DEFAULT_ELEVATIONS_DEG),
-                   help=f"throw elevations in deg (default {_listed(DEFAULT_ELEVATIONS_DEG)})")
-    p.add_argument("--speeds", nargs="+", type=_finite("--speeds"), metavar="V",
-                   default=list(DEFAULT_SPEEDS_M_S),
-                   help=f"throw speeds in m/s (default {_listed(DEFAULT_SPEEDS_M_S)})")
+    p = sub.add_parser(
+        "sweep",
+        help="throws at one catch point over speeds and elevations: "
+        "a table of verdicts, and why each miss failed",
+    )
+    p.add_argument(
+        "--target",
+        nargs=2,
+        type=_finite("--target"),
+        metavar=("X", "H"),
+        default=[0.2, 0.14],
+        help="catch point on the plane (m, default the grid's centre 0.2 0.14)",
+    )
+    p.add_argument(
+        "--elevations",
+        nargs="+",
+        type=_finite("--elevations"),
+        metavar="DEG",
+        default=list(DEFAULT_ELEVATIONS_DEG),
+        help=f"throw elevations in deg (default {_listed(DEFAULT_ELEVATIONS_DEG)})",
+    )
+    p.add_argument(
+        "--speeds",
+        nargs="+",
+        type=_finite("--speeds"),
+        metavar="V",
+        default=list(DEFAULT_SPEEDS_M_S),
+        help=f"throw speeds in m/s (default {_listed(DEFAULT_SPEEDS_M_S)})",
+    )
     _add_scenario_options(p)
     _add_batch_options(p, "catchbot_out/sweep")
     p.set_defaults(func=cmd_sweep)
 
-    p = sub.add_parser("camera-study", help="the grid seen by a camera, for several seeds, "
-                                            "noise levels and rates: catches and the filter's "
-                                            "prediction errors")
-    p.add_argument("--seeds", nargs="+", type=int, default=list(range(10)), metavar="N",
-                   help="random seeds, a grid each (default 0 to 9)")
-    p.add_argument("--noises-mm", nargs="+", type=_finite("--noises-mm"), metavar="SIGMA",
-                   help="camera noise levels per axis, mm (default the scenario's; the "
-                        "issue's table: 0 2 5 10)")
-    p.add_argument("--rates-hz", nargs="+", type=_finite("--rates-hz"), metavar="HZ",
-                   help="camera rates, Hz (default the scenario's; the table: 50 100 200)")
+    p = sub.add_parser(
+        "camera-study",
+        help="the grid seen by a camera, for several seeds, "
+        "noise levels and rates: catches and the filter's "
+        "prediction errors",
+    )
+    p.add_argument(
+        "--seeds",
+        nargs="+",
+        type=int,
+        default=list(range(10)),
+        metavar="N",
+        help="random seeds, a grid each (default 0 to 9)",
+    )
+    p.add_argument(
+        "--noises-mm",
+        nargs="+",
+        type=_finite("--noises-mm"),
+        metavar="SIGMA",
+        help="camera noise levels per axis, mm (default the scenario's; the "
+        "issue's table: 0 2 5 10)",
+    )
+    p.add_argument(
+        "--rates-hz",
+        nargs="+",
+        type=_finite("--rates-hz"),
+        metavar="HZ",
+        help="camera rates, Hz (default the scenario's; the table: 50 100 200)",
+    )
     _throw_options(p)
     _add_scenario_options(p)
     p.set_defaults(scenario="Camera")
     _add_batch_options(p, "catchbot_out/camera_study")
     p.set_defaults(func=cmd_camera_study)
 
-    p = sub.add_parser("bounce", help="the ball's bounce on a rigid surface and on the pads: "
-                                      "simulated under CENIC, on a discrete plant, and the "
-                                      "contact law without a time step")
+    p = sub.add_parser(
+        "bounce",
+        help="the ball's bounce on a rigid surface and on the pads: "
+        "simulated under CENIC, on a discrete plant, and the "
+        "contact law without a time step",
+    )
     p.add_argument("--ball", default="rubber_ball", help="ball material (default rubber_ball)")
-    p.add_argument("--surfaces", nargs="+", default=["rigid", "padding"], metavar="MATERIAL",
-                   help="surface materials (default rigid padding)")
-    p.add_argument("--shapes", nargs="+", choices=["slab", "digit", "cored_digit"],
-                   default=["slab"],
-                   help="surface shapes: a flat pad (slab, the default), a digit's 9 mm pad "
-                        "capsule hit on its side, and that pad around a 3.5 mm rigid bone")
-    p.add_argument("--speeds", nargs="+", type=_finite("--speeds"), default=[3.0, 5.0, 7.0],
-                   metavar="V", help="impact speeds in m/s (default 3 5 7)")
-    p.add_argument("--contact", nargs="+", choices=["point", "hydroelastic"],
-                   default=["point", "hydroelastic"], help="contact models (default both)")
-    p.add_argument("--time-step", type=_finite("--time-step"), default=1e-3,
-                   help="also on a discrete plant at this step in s (default 0.001, the "
-                        "Discrete scenario's) and a quarter of it")
+    p.add_argument(
+        "--surfaces",
+        nargs="+",
+        default=["rigid", "padding"],
+        metavar="MATERIAL",
+        help="surface materials (default rigid padding)",
+    )
+    p.add_argument(
+        "--shapes",
+        nargs="+",
+        choices=["slab", "digit", "cored_digit"],
+        default=["slab"],
+        help="surface shapes: a flat pad (slab, the default), a digit's 9 mm pad "
+        "capsule hit on its side, and that pad around a 3.5 mm rigid bone",
+    )
+    p.add_argument(
+        "--speeds",
+        nargs="+",
+        type=_finite("--speeds"),
+        default=[3.0, 5.0, 7.0],
+        metavar="V",
+        help="impact speeds in m/s (default 3 5 7)",
+    )
+    p.add_argument(
+        "--contact",
+        nargs="+",
+        choices=["point", "hydroelastic"],
+        default=["point", "hydroelastic"],
+        help="contact models (default both)",
+    )
+    p.add_argument(
+        "--time-step",
+        type=_finite("--time-step"),
+        default=1e-3,
+        help="also on a discrete plant at this step in s (default 0.001, the "
+        "Discrete scenario's) and a quarter of it",
+    )
     from catchbot.scenario import DEFAULT_ACCURACY
 
-    p.add_argument("--accuracy", type=_finite("--accuracy"), default=DEFAULT_ACCURACY,
-                   help="on the continuous plant under CENIC at this accuracy and a sixteenth "
-                        f"of it (about a quarter of the step; default {DEFAULT_ACCURACY:g}, "
-                        "the default scenario's; 0: not)")
+    p.add_argument(
+        "--accuracy",
+        type=_finite("--accuracy"),
+        default=DEFAULT_ACCURACY,
+        help="on the continuous plant under CENIC at this accuracy and a sixteenth "
+        f"of it (about a quarter of the step; default {DEFAULT_ACCURACY:g}, "
+        "the default scenario's; 0: not)",
+    )
     p.set_defaults(func=cmd_bounce)
 
     _add_grid_parser(sub)

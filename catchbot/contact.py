@@ -97,16 +97,21 @@ class Material:
 
     def proximity_properties(self) -> ProximityProperties:
         props = ProximityProperties()
-        AddContactMaterial(dissipation=self.dissipation, point_stiffness=self.point_stiffness,
-                           friction=CoulombFriction(self.friction, self.friction),
-                           properties=props)
+        AddContactMaterial(
+            dissipation=self.dissipation,
+            point_stiffness=self.point_stiffness,
+            friction=CoulombFriction(self.friction, self.friction),
+            properties=props,
+        )
         hint = self.resolution_hint if self.resolution_hint is not None else 0.01
         if self.hydroelastic_modulus is None:
             AddRigidHydroelasticProperties(resolution_hint=hint, properties=props)
         else:
-            AddCompliantHydroelasticProperties(resolution_hint=hint,
-                                               hydroelastic_modulus=self.hydroelastic_modulus,
-                                               properties=props)
+            AddCompliantHydroelasticProperties(
+                resolution_hint=hint,
+                hydroelastic_modulus=self.hydroelastic_modulus,
+                properties=props,
+            )
         return props
 
 
@@ -116,26 +121,50 @@ MATERIALS: dict[str, Material] = {
     # The first sessions' soft ball (the Thesis scenario's), chosen to lessen the bounce's
     # dependence on the step (it does not remove it): a foam ball, 17 mm of compression and
     # 14.5 ms of contact at 5 m/s on a rigid palm.
-    "foam_ball": Material(point_stiffness=6.0e3, dissipation=0.22, friction=0.3,
-                          hydroelastic_modulus=2.5e5, resolution_hint=0.01),
+    "foam_ball": Material(
+        point_stiffness=6.0e3,
+        dissipation=0.22,
+        friction=0.3,
+        hydroelastic_modulus=2.5e5,
+        resolution_hint=0.01,
+    ),
     # m: 0.01 gives the restitution of 0.0075 within 0.01 at 5 m/s and costs 1/4 as much.
-    "rubber_ball": Material(point_stiffness=1.3e5, dissipation=0.12, friction=0.3,
-                            hydroelastic_modulus=2.0e7, resolution_hint=0.01),
+    "rubber_ball": Material(
+        point_stiffness=1.3e5,
+        dissipation=0.12,
+        friction=0.3,
+        hydroelastic_modulus=2.0e7,
+        resolution_hint=0.01,
+    ),
     # m: at 0.01 a digit's 9 mm capsule is a pentagonal prism in the hydroelastic mesh; 0.0025
     # (22 sides) changed no caught-or-not of 6 of the region's edge throws, at 2.5 times the cost
     # (docs/convergence_map.md, "The hydroelastic meshes").
-    "padding": Material(point_stiffness=2.0e4, dissipation=0.4, friction=0.3,
-                        hydroelastic_modulus=PADDING_HYDROELASTIC_MODULUS,
-                        resolution_hint=0.01),
-    "rigid": Material(point_stiffness=1.0e7, dissipation=0.5, friction=0.3,
-                      hydroelastic_modulus=None, resolution_hint=0.01),
+    "padding": Material(
+        point_stiffness=2.0e4,
+        dissipation=0.4,
+        friction=0.3,
+        hydroelastic_modulus=PADDING_HYDROELASTIC_MODULUS,
+        resolution_hint=0.01,
+    ),
+    "rigid": Material(
+        point_stiffness=1.0e7,
+        dissipation=0.5,
+        friction=0.3,
+        hydroelastic_modulus=None,
+        resolution_hint=0.01,
+    ),
     # The digits' bones: cortical bone's Young's modulus is about 17 GPa (D. T. Reilly and
     # A. H. Burstein, J. Biomech. 8, 393, 1975), four orders above the pads' 0.73 MPa, so rigid
     # to the ball as the links are. The ball meets it only through 5.5 mm of pad. m: its
     # hydroelastic mesh (a rigid curved shape is meshed, and a 3.5 mm capsule at the pads' 10 mm
     # would be a triangular prism).
-    "bone": Material(point_stiffness=1.0e7, dissipation=0.5, friction=0.3,
-                     hydroelastic_modulus=None, resolution_hint=0.002),
+    "bone": Material(
+        point_stiffness=1.0e7,
+        dissipation=0.5,
+        friction=0.3,
+        hydroelastic_modulus=None,
+        resolution_hint=0.002,
+    ),
 }
 
 
@@ -165,8 +194,9 @@ class MaterialOverride:
     def apply(self, material: Material) -> Material:
         import dataclasses
 
-        changes = {f: getattr(self, f) for f in self.__dataclass_fields__
-                   if getattr(self, f) is not None}
+        changes = {
+            f: getattr(self, f) for f in self.__dataclass_fields__ if getattr(self, f) is not None
+        }
         if "hydroelastic_modulus" in changes and material.hydroelastic_modulus is None:
             raise ValueError("hydroelastic_modulus cannot be set for a rigid material")
         return dataclasses.replace(material, **changes)
@@ -204,15 +234,20 @@ class ContactConfig:
         if self.model not in CONTACT_MODELS:
             raise ValueError(
                 f"ContactConfig.model is {self.model!r}; allowed values are "
-                f"{sorted(CONTACT_MODELS)}")
+                f"{sorted(CONTACT_MODELS)}"
+            )
         if not isinstance(self.digit_bones, bool):
-            raise ValueError(f"contact.digit_bones is {self.digit_bones!r}; it must be true (the "
-                             f"models' digits, bone under pad) or false (pad all through)")
+            raise ValueError(
+                f"contact.digit_bones is {self.digit_bones!r}; it must be true (the "
+                f"models' digits, bone under pad) or false (pad all through)"
+            )
         for name in ("ball_material", "hand_material"):
             value = getattr(self, name)
             if value and value not in MATERIALS:
-                raise ValueError(f"contact.{name} is {value!r}; allowed: '' (the models') or "
-                                 f"one of {sorted(MATERIALS)}")
+                raise ValueError(
+                    f"contact.{name} is {value!r}; allowed: '' (the models') or "
+                    f"one of {sorted(MATERIALS)}"
+                )
         for name in ("ball", "hand", "digits"):
             override = getattr(self, name)
             for f in override.__dataclass_fields__:
@@ -220,19 +255,22 @@ class ContactConfig:
                 if value is None:
                     continue
                 if not (isinstance(value, (int, float)) and math.isfinite(value)):
-                    raise ValueError(f"contact.{name}.{f} is {value!r}; it must be a finite "
-                                     f"number")
+                    raise ValueError(f"contact.{name}.{f} is {value!r}; it must be a finite number")
                 if f == "resolution_hint":
                     low, high = RESOLUTION_HINT_RANGE_M
                     if not low <= value <= high:
-                        raise ValueError(f"contact.{name}.resolution_hint is {value!r} m; it "
-                                         f"must be in [{low:g}, {high:g}] m")
+                        raise ValueError(
+                            f"contact.{name}.resolution_hint is {value!r} m; it "
+                            f"must be in [{low:g}, {high:g}] m"
+                        )
                     continue
                 low_ok = value >= 0 if f in ("dissipation", "friction") else value > 0
                 if not low_ok or value > 1e12:
-                    raise ValueError(f"contact.{name}.{f} is {value!r}; it must be "
-                                     f"{'>= 0' if f in ('dissipation', 'friction') else '> 0'}"
-                                     f" and at most 1e12")
+                    raise ValueError(
+                        f"contact.{name}.{f} is {value!r}; it must be "
+                        f"{'>= 0' if f in ('dissipation', 'friction') else '> 0'}"
+                        f" and at most 1e12"
+                    )
 
     def replaced(self, part: str) -> Material | None:
         """The material that replaces the models' for `part` ("ball", "hand", or "digits": the
@@ -241,8 +279,7 @@ class ContactConfig:
         if part == "digits":
             if self.digits.is_empty():
                 return None
-            return self.digits.apply(self.replaced("hand")
-                                     or MATERIALS[MODEL_MATERIALS["hand"]])
+            return self.digits.apply(self.replaced("hand") or MATERIALS[MODEL_MATERIALS["hand"]])
         name = getattr(self, f"{part}_material")
         override = getattr(self, part)
         if not name and override.is_empty():
@@ -272,15 +309,22 @@ DIGIT_CORE_RADIUS_M = 0.0035
 RESOLUTION_HINT_RANGE_M = (0.001, 0.05)
 
 #: The material of each part as the SDFs carry it (tools/make_models.py writes them so).
-MODEL_MATERIALS = {"ball": "rubber_ball", "hand": "padding", "digit_bones": "bone",
-                   "arm": "rigid", "bin": "rigid", "bin_liner": "padding", "room": "rigid"}
+MODEL_MATERIALS = {
+    "ball": "rubber_ball",
+    "hand": "padding",
+    "digit_bones": "bone",
+    "arm": "rigid",
+    "bin": "rigid",
+    "bin_liner": "padding",
+    "room": "rigid",
+}
 
 
-def make_plant_config(config: ContactConfig,
-                      time_step: float) -> MultibodyPlantConfig:
+def make_plant_config(config: ContactConfig, time_step: float) -> MultibodyPlantConfig:
     """A MultibodyPlantConfig with the contact model of `config` and the
     SAP-based default discrete contact approximation."""
     return MultibodyPlantConfig(
         time_step=time_step,
         contact_model=config.drake_contact_model(),
-        discrete_contact_approximation=DISCRETE_CONTACT_APPROXIMATION)
+        discrete_contact_approximation=DISCRETE_CONTACT_APPROXIMATION,
+    )

@@ -16,8 +16,12 @@ from pathlib import Path
 import numpy as np
 
 #: The measurements compared across steps (per throw): name in a results row -> unit.
-MEASURES = {"max_position_error_mm": "mm", "mean_position_error_mm": "mm",
-            "max_orientation_error_deg": "deg", "mean_orientation_error_deg": "deg"}
+MEASURES = {
+    "max_position_error_mm": "mm",
+    "mean_position_error_mm": "mm",
+    "max_orientation_error_deg": "deg",
+    "mean_orientation_error_deg": "deg",
+}
 #: The thesis grid's centre and four corners (its test numbers, Fig. 6.21).
 CENTRE_AND_CORNERS = (15, 1, 6, 25, 30)
 
@@ -61,16 +65,21 @@ class Study:
                 if len(set(self.verdicts(model, test))) != 1:
                     return False
                 for measure in ("max_position_error_mm", "mean_position_error_mm"):
-                    if any(not abs(self.relative_change(model, test, measure, h))
-                           <= self.tolerance for h in self.steps):  # NaN fails too
+                    if any(
+                        not abs(self.relative_change(model, test, measure, h)) <= self.tolerance
+                        for h in self.steps
+                    ):  # NaN fails too
                         return False
         return True
 
     def outcome_converged(self) -> bool:
         """Whether, for every model, each throw is caught at every step or at none: what a map
         counts, whatever the kind of a failure (a miss that becomes a drop keeps it)."""
-        return all(len({v == "caught" for v in self.verdicts(model, test)}) == 1
-                   for model in self.models for test in self.tests())
+        return all(
+            len({v == "caught" for v in self.verdicts(model, test)}) == 1
+            for model in self.models
+            for test in self.tests()
+        )
 
     def tests(self) -> list[int]:
         return sorted(next(iter(self.rows.values())))
@@ -78,26 +87,36 @@ class Study:
     def table(self) -> str:
         """Markdown: a row per throw and model, the verdict at each step and the largest change
         of the tracking errors against the finest step."""
-        lines = [f"| test | target (x, h) m | contact | verdict at {self._labels()} | max position "
-                 f"error (mm) | its change | mean position error change |",
-                 "| --- | --- | --- | --- | --- | --- | --- |"]
+        lines = [
+            f"| test | target (x, h) m | contact | verdict at {self._labels()} | max position "
+            f"error (mm) | its change | mean position error change |",
+            "| --- | --- | --- | --- | --- | --- | --- |",
+        ]
         for test in self.tests():
             for model in self.models:
                 first = self.rows[(model, self.steps[0])][test]
-                target = (f"({float(first['target_x']):g}, {float(first['target_h']):g})"
-                          if first.get("target_x") not in (None, "") else "-")
+                target = (
+                    f"({float(first['target_x']):g}, {float(first['target_h']):g})"
+                    if first.get("target_x") not in (None, "")
+                    else "-"
+                )
                 verdicts = self.verdicts(model, test)
                 errors = " / ".join(
-                    f"{self.value(model, h, test, 'max_position_error_mm'):.2f}"
-                    for h in self.steps)
-                change = max(abs(self.relative_change(model, test, "max_position_error_mm", h))
-                             for h in self.steps)
-                mean_change = max(abs(self.relative_change(model, test,
-                                                           "mean_position_error_mm", h))
-                                  for h in self.steps)
+                    f"{self.value(model, h, test, 'max_position_error_mm'):.2f}" for h in self.steps
+                )
+                change = max(
+                    abs(self.relative_change(model, test, "max_position_error_mm", h))
+                    for h in self.steps
+                )
+                mean_change = max(
+                    abs(self.relative_change(model, test, "mean_position_error_mm", h))
+                    for h in self.steps
+                )
                 same = "" if len(set(verdicts)) == 1 else " **differ**"
-                lines.append(f"| {test} | {target} | {model} | {' / '.join(verdicts)}{same} | "
-                             f"{errors} | {100 * change:.1f} % | {100 * mean_change:.1f} % |")
+                lines.append(
+                    f"| {test} | {target} | {model} | {' / '.join(verdicts)}{same} | "
+                    f"{errors} | {100 * change:.1f} % | {100 * mean_change:.1f} % |"
+                )
         return "\n".join(lines)
 
     def torque_table(self, floor_nm: float = 1.0) -> str:
@@ -107,51 +126,82 @@ class Study:
         from catchbot.kinematics import JOINT_NAMES
         from catchbot.measurement import PHASES
 
-        lines = [f"| contact | phase | largest peak (N m) at {self._labels()} | largest change "
-                 "of a joint's peak | where |", "| --- | --- | --- | --- | --- |"]
+        lines = [
+            f"| contact | phase | largest peak (N m) at {self._labels()} | largest change "
+            "of a joint's peak | where |",
+            "| --- | --- | --- | --- | --- |",
+        ]
         for model in self.models:
             for phase in PHASES:
+
                 def peaks(h, test, model=model, phase=phase):
                     row = self.rows[(model, h)][test]
-                    return np.array([float(row.get(f"peak_torque_{phase}_nm_{k}") or "nan")
-                                     for k in range(len(JOINT_NAMES))])
-                largest = [float(np.nanmax([peaks(h, t) for t in self.tests()]))
-                           if np.isfinite([peaks(h, t) for t in self.tests()]).any()
-                           else math.nan for h in self.steps]
+                    return np.array(
+                        [
+                            float(row.get(f"peak_torque_{phase}_nm_{k}") or "nan")
+                            for k in range(len(JOINT_NAMES))
+                        ]
+                    )
+
+                largest = [
+                    float(np.nanmax([peaks(h, t) for t in self.tests()]))
+                    if np.isfinite([peaks(h, t) for t in self.tests()]).any()
+                    else math.nan
+                    for h in self.steps
+                ]
                 worst, where = 0.0, "-"
                 for test in self.tests():
                     fine = peaks(self.steps[-1], test)
                     for h in self.steps[:-1]:
-                        change = np.abs(peaks(h, test) - fine) / np.where(fine > floor_nm,
-                                                                          fine, np.nan)
+                        change = np.abs(peaks(h, test) - fine) / np.where(
+                            fine > floor_nm, fine, np.nan
+                        )
                         if np.isfinite(change).any() and np.nanmax(change) > worst:
                             k = int(np.nanargmax(change))
                             worst = float(change[k])
                             where = f"test {test}, {JOINT_NAMES[k]}, {self._label(h)}"
-                lines.append(f"| {model} | {phase} | {' / '.join(f'{x:.1f}' for x in largest)}"
-                             f" | {100 * worst:.0f} % | {where} |")
+                lines.append(
+                    f"| {model} | {phase} | {' / '.join(f'{x:.1f}' for x in largest)}"
+                    f" | {100 * worst:.0f} % | {where} |"
+                )
         return "\n".join(lines)
 
     def summary(self) -> dict:
-        return {("accuracies" if self.parameter == "accuracy" else "steps_s"): self.steps,
-                "models": self.models, "tests": self.tests(),
-                "tolerance": self.tolerance, "converged": self.converged(),
-                "outcome_converged": self.outcome_converged(),
-                "verdicts": {model: {str(t): self.verdicts(model, t) for t in self.tests()}
-                             for model in self.models}}
+        return {
+            ("accuracies" if self.parameter == "accuracy" else "steps_s"): self.steps,
+            "models": self.models,
+            "tests": self.tests(),
+            "tolerance": self.tolerance,
+            "converged": self.converged(),
+            "outcome_converged": self.outcome_converged(),
+            "verdicts": {
+                model: {str(t): self.verdicts(model, t) for t in self.tests()}
+                for model in self.models
+            },
+        }
 
 
-def run_study(scenario, throws, out_dir: Path, models=("point", "hydroelastic"),
-              divisions=(1, 2, 4), workers: int | None = None, resume: bool = False,
-              executor=None) -> Study:
+def run_study(
+    scenario,
+    throws,
+    out_dir: Path,
+    models=("point", "hydroelastic"),
+    divisions=(1, 2, 4),
+    workers: int | None = None,
+    resume: bool = False,
+    executor=None,
+) -> Study:
     """Run `throws` at the scenario's step divided by each of `divisions`, for each model (for
     a continuous plant: its accuracy divided by the divisions' squares)."""
     from catchbot.batch import run_batch
 
     out_dir = Path(out_dir)
     continuous = scenario.continuous
-    steps = ([scenario.simulator_config.accuracy / d ** 2 for d in divisions] if continuous
-             else [scenario.plant.time_step / d for d in divisions])
+    steps = (
+        [scenario.simulator_config.accuracy / d**2 for d in divisions]
+        if continuous
+        else [scenario.plant.time_step / d for d in divisions]
+    )
     rows = {}
     for model in models:
         for h in steps:
@@ -162,15 +212,22 @@ def run_study(scenario, throws, out_dir: Path, models=("point", "hydroelastic"),
             else:
                 variant.plant.time_step = h
             variant.validate()
-            folder = out_dir / (f"{model}_accuracy{h:g}" if continuous
-                                else f"{model}_{h * 1e6:g}us")
-            batch = run_batch(throws, variant, folder, executor=executor, workers=workers,
-                              resume=resume, progress=False)
+            folder = out_dir / (
+                f"{model}_accuracy{h:g}" if continuous else f"{model}_{h * 1e6:g}us"
+            )
+            batch = run_batch(
+                throws,
+                variant,
+                folder,
+                executor=executor,
+                workers=workers,
+                resume=resume,
+                progress=False,
+            )
             rows[(model, h)] = {int(r["test"]): r for r in batch}
-    study = Study(steps, list(models), rows,
-                  parameter="accuracy" if continuous else "step")
-    (out_dir / "convergence.md").write_text(study.table() + "\n\n" + study.torque_table()
-                                            + "\n")
-    (out_dir / "convergence.json").write_text(json.dumps(study.summary(), indent=2,
-                                                         allow_nan=False) + "\n")
+    study = Study(steps, list(models), rows, parameter="accuracy" if continuous else "step")
+    (out_dir / "convergence.md").write_text(study.table() + "\n\n" + study.torque_table() + "\n")
+    (out_dir / "convergence.json").write_text(
+        json.dumps(study.summary(), indent=2, allow_nan=False) + "\n"
+    )
     return study

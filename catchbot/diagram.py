@@ -77,9 +77,12 @@ def load_bin_geometry(scenario: Scenario) -> BinGeometry:
     """Where the bin of a scenario is and its inside (sdf/bin.yaml, written with sdf/bin.sdf by
     tools/make_models.py), for the in-the-bin verdict."""
     data = yaml.safe_load(Path(model_path("bin.yaml")).read_text())
-    return BinGeometry(np.asarray(scenario.bin_position, dtype=float),
-                       tuple(data["inner_size_xy"]), float(data["wall_height"]),
-                       float(data["liner_thickness"]))
+    return BinGeometry(
+        np.asarray(scenario.bin_position, dtype=float),
+        tuple(data["inner_size_xy"]),
+        float(data["wall_height"]),
+        float(data["liner_thickness"]),
+    )
 
 
 def actuator_limits() -> dict[str, float]:
@@ -92,8 +95,10 @@ def model_path(name: str) -> str:
     """Absolute path of a model in sdf/ (e.g. "catchbot_arm.sdf")."""
     path = MODELS_DIR / name
     if not path.exists():
-        raise FileNotFoundError(f"model {path} not found (catchbot's package data "
-                                f"catchbot.models: reinstall with `pip install .`)")
+        raise FileNotFoundError(
+            f"model {path} not found (catchbot's package data "
+            f"catchbot.models: reinstall with `pip install .`)"
+        )
     return str(path)
 
 
@@ -111,19 +116,26 @@ class Digit:
 
     def bodies(self, plant, instance) -> list:
         """The phalanges: the child bodies of the digit's joints."""
-        return [plant.GetJointByName(j, instance).child_body()
-                for j in (self.joint, *self.dependent_joints)]
+        return [
+            plant.GetJointByName(j, instance).child_body()
+            for j in (self.joint, *self.dependent_joints)
+        ]
 
 
 def load_hand() -> list[Digit]:
     """The digits as documented in sdf/hand.yaml (written by tools/make_models.py)."""
     data = yaml.safe_load(Path(model_path("hand.yaml")).read_text())
-    return [Digit(name=name, joint=d["proximal_joint"],
-                  dependent_joints=tuple(d["dependent_joints"]),
-                  multipliers=tuple(float(v["multiplier"])
-                                    for v in d["dependent_joints"].values()),
-                  open_rad=float(d["open_rad"]), closed_rad=float(d["closed_rad"]))
-            for name, d in data["digits"].items()]
+    return [
+        Digit(
+            name=name,
+            joint=d["proximal_joint"],
+            dependent_joints=tuple(d["dependent_joints"]),
+            multipliers=tuple(float(v["multiplier"]) for v in d["dependent_joints"].values()),
+            open_rad=float(d["open_rad"]),
+            closed_rad=float(d["closed_rad"]),
+        )
+        for name, d in data["digits"].items()
+    ]
 
 
 @dataclasses.dataclass
@@ -191,8 +203,13 @@ class CatchDiagram:
         for name, q in zip(JOINT_NAMES, q_arm):
             self.plant.GetJointByName(name, self.arm).set_angle(plant_context, q)
         set_hand(self.plant, plant_context, self.arm, self.digits, closed=False)
-        set_ball(self.plant, plant_context, self.ball, p_WBall,
-                 np.asarray(v_WBall, dtype=float) - half_step_velocity(self.plant))
+        set_ball(
+            self.plant,
+            plant_context,
+            self.ball,
+            p_WBall,
+            np.asarray(v_WBall, dtype=float) - half_step_velocity(self.plant),
+        )
         if self.drag_damping is not None:
             self.drag_damping.update(context)
 
@@ -214,7 +231,8 @@ def set_ball(plant, plant_context, ball, p_WBall, v_WBall=(0.0, 0.0, 0.0)) -> No
     body = plant.GetBodyByName("ball", ball)
     plant.SetFreeBodyPose(plant_context, body, RigidTransform(np.asarray(p_WBall, dtype=float)))
     plant.SetFreeBodySpatialVelocity(
-        plant_context, body, SpatialVelocity(w=np.zeros(3), v=np.asarray(v_WBall, dtype=float)))
+        plant_context, body, SpatialVelocity(w=np.zeros(3), v=np.asarray(v_WBall, dtype=float))
+    )
 
 
 def set_hand(plant, plant_context, arm, digits, closed: bool) -> None:
@@ -230,9 +248,13 @@ def digit_bones(plant, scene_graph, arm) -> list:
     """The GeometryIds of the digits' bones (sdf/catchbot_arm.sdf: each phalanx's collision
     "<phalanx>_bone", material "bone", inside its pad)."""
     inspector = scene_graph.model_inspector()
-    return [g for d in load_hand() for body in d.bodies(plant, arm)
-            for g in plant.GetCollisionGeometriesForBody(body)
-            if inspector.GetName(g).endswith("_bone")]
+    return [
+        g
+        for d in load_hand()
+        for body in d.bodies(plant, arm)
+        for g in plant.GetCollisionGeometriesForBody(body)
+        if inspector.GetName(g).endswith("_bone")
+    ]
 
 
 def _apply_material_overrides(plant, scene_graph, scenario, arm, ball) -> None:
@@ -243,8 +265,11 @@ def _apply_material_overrides(plant, scene_graph, scenario, arm, ball) -> None:
     source = plant.get_source_id()
     bones = set(digit_bones(plant, scene_graph, arm))
     phalanges = [b for d in load_hand() for b in d.bodies(plant, arm)]
-    for part, bodies in (("ball", [plant.GetBodyByName("ball", ball)]),
-                         ("hand", hand_bodies(plant, arm)), ("digits", phalanges)):
+    for part, bodies in (
+        ("ball", [plant.GetBodyByName("ball", ball)]),
+        ("hand", hand_bodies(plant, arm)),
+        ("digits", phalanges),
+    ):
         material = scenario.contact.replaced(part)
         if material is None:
             continue
@@ -260,9 +285,12 @@ def _exclude_digit_bones(plant, scene_graph, arm) -> None:
     all through). Call it once every geometry is registered."""
     from pydrake.geometry import CollisionFilterDeclaration, GeometrySet
 
-    scene_graph.collision_filter_manager().Apply(CollisionFilterDeclaration().ExcludeBetween(
-        GeometrySet(digit_bones(plant, scene_graph, arm)),
-        GeometrySet(scene_graph.model_inspector().GetAllGeometryIds())))
+    scene_graph.collision_filter_manager().Apply(
+        CollisionFilterDeclaration().ExcludeBetween(
+            GeometrySet(digit_bones(plant, scene_graph, arm)),
+            GeometrySet(scene_graph.model_inspector().GetAllGeometryIds()),
+        )
+    )
 
 
 def hand_bodies(plant, arm) -> list:
@@ -287,8 +315,9 @@ def _add_bin_stand(plant, bin_, scenario: Scenario) -> None:
     X = RigidTransform([0.0, 0.0, top - height / 2])
     body = plant.GetBodyByName("bin", bin_)
     shape = Box(size[0], size[1], height)
-    plant.RegisterCollisionGeometry(body, X, shape, "stand",
-                                    MATERIALS["rigid"].proximity_properties())
+    plant.RegisterCollisionGeometry(
+        body, X, shape, "stand", MATERIALS["rigid"].proximity_properties()
+    )
     plant.RegisterVisualGeometry(body, X, shape, "stand", [0.55, 0.55, 0.55, 1.0])
 
 
@@ -306,8 +335,11 @@ class Scene:
 
 def weld_arm(plant, arm) -> None:
     """The arm's base frame (the thesis's T) at the world's origin, y up (R_W_T)."""
-    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("arm_base", arm),
-                     RigidTransform(RotationMatrix(R_W_T), np.zeros(3)))
+    plant.WeldFrames(
+        plant.world_frame(),
+        plant.GetFrameByName("arm_base", arm),
+        RigidTransform(RotationMatrix(R_W_T), np.zeros(3)),
+    )
 
 
 def add_scene(builder: DiagramBuilder, scenario: Scenario) -> Scene:
@@ -319,10 +351,16 @@ def add_scene(builder: DiagramBuilder, scenario: Scenario) -> Scene:
     bin_ = parser.AddModels(model_path("bin.sdf"))[0]
     room = parser.AddModels(model_path("room.sdf"))[0]
     weld_arm(plant, arm)
-    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("bin", bin_),
-                     RigidTransform(np.asarray(scenario.bin_position)))
-    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("room", room),
-                     RigidTransform([0.0, 0.0, scenario.floor_z]))
+    plant.WeldFrames(
+        plant.world_frame(),
+        plant.GetFrameByName("bin", bin_),
+        RigidTransform(np.asarray(scenario.bin_position)),
+    )
+    plant.WeldFrames(
+        plant.world_frame(),
+        plant.GetFrameByName("room", room),
+        RigidTransform([0.0, 0.0, scenario.floor_z]),
+    )
     _add_bin_stand(plant, bin_, scenario)
     _apply_material_overrides(plant, scene_graph, scenario, arm, ball)
     if not scenario.contact.digit_bones:
@@ -335,7 +373,8 @@ def add_scene(builder: DiagramBuilder, scenario: Scenario) -> Scene:
         actuator.set_controller_gains(PdControllerGains(p=kp, d=kd))
     for digit in digits:
         plant.GetJointActuatorByName(digit.joint, arm).set_controller_gains(
-            PdControllerGains(p=scenario.hand_gains.kp, d=scenario.hand_gains.kd))
+            PdControllerGains(p=scenario.hand_gains.kp, d=scenario.hand_gains.kd)
+        )
     limits = scenario.arm_joint_limits()
     if limits is not ARM_JOINT_LIMITS:  # the SDF's are the human ranges
         for name, lower, upper in zip(JOINT_NAMES, limits.lower, limits.upper):
@@ -347,23 +386,34 @@ def add_scene(builder: DiagramBuilder, scenario: Scenario) -> Scene:
     return Scene(plant, scene_graph, arm, ball, digits)
 
 
-def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | None = None
-                        ) -> CatchDiagram:
+def build_catch_diagram(
+    scenario: Scenario, meshcat=None, log_period: float | None = None
+) -> CatchDiagram:
     """The catch diagram for a scenario. Visualization only when a Meshcat is given. log_period
     (s): the logs' period instead of scenario.sample_period_s; on a continuous plant a whole
     number of control periods whose event times round alike, as the camera's."""
-    if log_period is not None and scenario.continuous and not (
-            scenario.events_on_control_events(log_period)):
+    if (
+        log_period is not None
+        and scenario.continuous
+        and not (scenario.events_on_control_events(log_period))
+    ):
         # Measured: at 0.05 s the 20 Hz log events fell a hair from control events, and the
         # sliver steps threw the centre catch's ball 100 m (54,436 steps instead of 3,711).
-        raise ValueError(f"log_period {log_period:g} s is not a whole number of control "
-                         f"periods ({scenario.control_period_s:g} s) whose event times round "
-                         f"alike (e.g. 0.002, 0.005 or 0.01 s): on a continuous plant its events "
-                         f"would leave sliver steps, which Drake 1.51.1's CENIC fails on")
+        raise ValueError(
+            f"log_period {log_period:g} s is not a whole number of control "
+            f"periods ({scenario.control_period_s:g} s) whose event times round "
+            f"alike (e.g. 0.002, 0.005 or 0.01 s): on a continuous plant its events "
+            f"would leave sliver steps, which Drake 1.51.1's CENIC fails on"
+        )
     builder = DiagramBuilder()
     scene = add_scene(builder, scenario)
-    plant, scene_graph, arm, ball, digits = (scene.plant, scene.scene_graph, scene.arm,
-                                             scene.ball, scene.digits)
+    plant, scene_graph, arm, ball, digits = (
+        scene.plant,
+        scene.scene_graph,
+        scene.arm,
+        scene.ball,
+        scene.digits,
+    )
 
     # The desired state of the arm's model instance is [q_d; v_d] in actuator order.
     actuators = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices(arm)]
@@ -400,43 +450,77 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
 
     sensing = scenario.sensing
     if sensing.mode == "camera":
-        camera = builder.AddNamedSystem("ball_camera", BallCamera(
-            sensing.rate_hz, sensing.latency_s, sensing.noise_m, sensing.dropout,
-            scenario.random_seed))
+        camera = builder.AddNamedSystem(
+            "ball_camera",
+            BallCamera(
+                sensing.rate_hz,
+                sensing.latency_s,
+                sensing.noise_m,
+                sensing.dropout,
+                scenario.random_seed,
+            ),
+        )
         builder.Connect(plant.get_state_output_port(ball), camera.get_input_port())
         # The filter models the drag the scenario's air has (none without it).
-        k = (scenario.drag.k(plant.GetBodyByName("ball", ball).default_mass(), BALL_RADIUS)
-             if sensing.filter_drag and scenario.drag.enabled else 0.0)
-        predictor = builder.AddNamedSystem("ball_filter", BallFilter(
-            FlightModel(k=k), sensing.noise_m, scenario.control_period_s,
-            sensing.min_measurements, max_sigma_m=sensing.max_catch_sigma_m))
+        k = (
+            scenario.drag.k(plant.GetBodyByName("ball", ball).default_mass(), BALL_RADIUS)
+            if sensing.filter_drag and scenario.drag.enabled
+            else 0.0
+        )
+        predictor = builder.AddNamedSystem(
+            "ball_filter",
+            BallFilter(
+                FlightModel(k=k),
+                sensing.noise_m,
+                scenario.control_period_s,
+                sensing.min_measurements,
+                max_sigma_m=sensing.max_catch_sigma_m,
+            ),
+        )
         builder.Connect(camera.get_output_port(), predictor.get_input_port())
         replan_tolerance = sensing.replan_tolerance_m
     else:
         sensor = builder.AddNamedSystem("ball_sensor", BallSensor(half_step_velocity(plant)))
         builder.Connect(plant.get_state_output_port(ball), sensor.get_input_port())
-        predictor = builder.AddNamedSystem("ball_predictor", BallPredictor(
-            floor_z=scenario.floor_z))
+        predictor = builder.AddNamedSystem(
+            "ball_predictor", BallPredictor(floor_z=scenario.floor_z)
+        )
         builder.Connect(sensor.get_output_port(), predictor.get_input_port())
         replan_tolerance = 0.0
-    clearance = (shared_arm_clearance().path_clearance if scenario.plan.roll_choice == "best"
-                 else None)
+    clearance = (
+        shared_arm_clearance().path_clearance if scenario.plan.roll_choice == "best" else None
+    )
     # Where the motors' limits apply, the planner prefers a catch whose motion stays within them.
     torque_limits = None
     if scenario.apply_torque_limits and scenario.plan.check_torques:
         limits = actuator_limits()
         torque_limits = np.array([limits[name] for name in JOINT_NAMES])
-    source = builder.AddNamedSystem("trajectory_source", CatchTrajectorySource(
-        Q_HOME, scenario.plan, scenario.ik, scenario.control_period_s,
-        scenario.arm_joint_limits(), clearance, replan_tolerance, scenario.phases,
-        scenario.floor_z, torque_limits))
+    source = builder.AddNamedSystem(
+        "trajectory_source",
+        CatchTrajectorySource(
+            Q_HOME,
+            scenario.plan,
+            scenario.ik,
+            scenario.control_period_s,
+            scenario.arm_joint_limits(),
+            clearance,
+            replan_tolerance,
+            scenario.phases,
+            scenario.floor_z,
+            torque_limits,
+        ),
+    )
     builder.Connect(predictor.GetOutputPort("catch"), source.GetInputPort("catch"))
     builder.Connect(source.GetOutputPort("desired_state"), mux.get_input_port(0))
     preshape = scenario.grasp.preshape_fraction
-    grasp = builder.AddNamedSystem("grasp", GraspSequencer(
-        [d.open_rad for d in digits],
-        [d.closed_rad + scenario.grasp.squeeze_rad for d in digits],
-        [d.open_rad + preshape * (d.closed_rad - d.open_rad) for d in digits]))
+    grasp = builder.AddNamedSystem(
+        "grasp",
+        GraspSequencer(
+            [d.open_rad for d in digits],
+            [d.closed_rad + scenario.grasp.squeeze_rad for d in digits],
+            [d.open_rad + preshape * (d.closed_rad - d.open_rad) for d in digits],
+        ),
+    )
     # The hand closes for the catch the arm is going to, not for one it cannot reach, at the
     # times of the scenario's phases (which the plan carries).
     builder.Connect(source.GetOutputPort("plan"), grasp.GetInputPort("plan"))
@@ -475,20 +559,26 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
     # The arm's other links: a ball that touches them is in the arm's way (the forearm, say).
     hand = {b.index() for bodies in groups.values() for b in bodies}
     groups["arm"] = [plant.get_body(i) for i in plant.GetBodyIndices(arm) if i not in hand]
-    monitor = builder.AddNamedSystem("contact_monitor", BallContactMonitor(
-        plant, plant.GetBodyByName("ball", ball), groups))
+    monitor = builder.AddNamedSystem(
+        "contact_monitor", BallContactMonitor(plant, plant.GetBodyByName("ball", ball), groups)
+    )
     builder.Connect(plant.get_contact_results_output_port(), monitor.get_input_port())
 
     drag_damping = None
-    if scenario.drag.enabled and scenario.continuous and (
-            scenario.drag.on_continuous_plant == "joint_damping"):
-        drag_damping = JointDampingDrag(plant, plant.GetBodyByName("ball", ball), scenario.drag,
-                                        BALL_RADIUS)
+    if (
+        scenario.drag.enabled
+        and scenario.continuous
+        and (scenario.drag.on_continuous_plant == "joint_damping")
+    ):
+        drag_damping = JointDampingDrag(
+            plant, plant.GetBodyByName("ball", ball), scenario.drag, BALL_RADIUS
+        )
     elif scenario.drag.enabled:
         # Held over each control period on the continuous plant (AirDrag says why).
         hold = scenario.control_period_s if scenario.continuous else None
-        drag = builder.AddNamedSystem("air_drag", AirDrag(plant.GetBodyByName("ball", ball),
-                                                          scenario.drag, BALL_RADIUS, hold))
+        drag = builder.AddNamedSystem(
+            "air_drag", AirDrag(plant.GetBodyByName("ball", ball), scenario.drag, BALL_RADIUS, hold)
+        )
         builder.Connect(plant.get_state_output_port(ball), drag.get_input_port())
         builder.Connect(drag.get_output_port(), plant.get_applied_spatial_force_input_port())
 
@@ -508,8 +598,9 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
         # the integrator's steps refine where the motion is fast (measured under CENIC: the
         # wrist's closing peak read from the 1 ms log moved 246 % between accuracies, 23 % read
         # from the steps). A discrete plant's steps are the 1 ms log's samples.
-        loggers["step_actuation"] = LogVectorOutput(plant.get_net_actuation_output_port(arm),
-                                                    builder, {TriggerType.kPerStep})
+        loggers["step_actuation"] = LogVectorOutput(
+            plant.get_net_actuation_output_port(arm), builder, {TriggerType.kPerStep}
+        )
     for name, logger in loggers.items():
         logger.set_name(f"log_{name}")
 
@@ -520,12 +611,25 @@ def build_catch_diagram(scenario: Scenario, meshcat=None, log_period: float | No
 
     diagram = builder.Build()
     diagram.set_name("catchbot")
-    return CatchDiagram(diagram, plant, scene_graph, arm, ball, digits, predictor, source,
-                        grasp, monitor, loggers, names,
-                        instance_position_index(plant, arm, JOINT_NAMES),
-                        instance_position_index(plant, arm, [d.joint for d in digits]),
-                        camera if sensing.mode == "camera" else None, drag_damping,
-                        scenario.control_period_s)
+    return CatchDiagram(
+        diagram,
+        plant,
+        scene_graph,
+        arm,
+        ball,
+        digits,
+        predictor,
+        source,
+        grasp,
+        monitor,
+        loggers,
+        names,
+        instance_position_index(plant, arm, JOINT_NAMES),
+        instance_position_index(plant, arm, [d.joint for d in digits]),
+        camera if sensing.mode == "camera" else None,
+        drag_damping,
+        scenario.control_period_s,
+    )
 
 
 def instance_position_index(plant, instance, joint_names) -> np.ndarray:
@@ -535,8 +639,7 @@ def instance_position_index(plant, instance, joint_names) -> np.ndarray:
     for k, name in enumerate(joint_names):
         marker[plant.GetJointByName(name, instance).position_start()] = k + 1
     in_instance = plant.GetPositionsFromArray(instance, marker)
-    return np.array([int(np.flatnonzero(in_instance == k + 1)[0])
-                     for k in range(len(joint_names))])
+    return np.array([int(np.flatnonzero(in_instance == k + 1)[0]) for k in range(len(joint_names))])
 
 
 @dataclasses.dataclass
@@ -556,8 +659,9 @@ class HeldScene:
         set_ball(self.scene.plant, self.plant_context, self.scene.ball, p_WBall, v_WBall)
 
 
-def build_held_scene(scenario: Scenario, q_arm=Q_HOME, meshcat=None,
-                     renderer: bool = False, zero_force: bool = False) -> HeldScene:
+def build_held_scene(
+    scenario: Scenario, q_arm=Q_HOME, meshcat=None, renderer: bool = False, zero_force: bool = False
+) -> HeldScene:
     """The scenario's plant with its PD actuators holding q_arm (and the digits open), for
     tests, benchmarks and pictures. The ball starts at rest on the bin's floor. zero_force:
     wire the plant's applied spatial force input to a constant zero force on the ball (what
@@ -568,14 +672,16 @@ def build_held_scene(scenario: Scenario, q_arm=Q_HOME, meshcat=None,
     if zero_force:
         force = force_at_origin(plant.GetBodyByName("ball", scene.ball).index(), np.zeros(3))
         zero = builder.AddNamedSystem(
-            "zero_force", ConstantValueSource(AbstractValue.Make([force])))
+            "zero_force", ConstantValueSource(AbstractValue.Make([force]))
+        )
         builder.Connect(zero.get_output_port(), plant.get_applied_spatial_force_input_port())
     if renderer:
         from pydrake.geometry import MakeRenderEngineVtk, RenderEngineVtkParams
 
         scene.scene_graph.AddRenderer("vtk", MakeRenderEngineVtk(RenderEngineVtkParams()))
-    names = [plant.get_joint_actuator(i).joint().name()
-             for i in plant.GetJointActuatorIndices(scene.arm)]
+    names = [
+        plant.get_joint_actuator(i).joint().name() for i in plant.GetJointActuatorIndices(scene.arm)
+    ]
     q_d = dict(zip(JOINT_NAMES, q_arm))
     q_d.update({d.joint: d.open_rad for d in scene.digits})
     desired = np.concatenate([[q_d[n] for n in names], np.zeros(len(names))])

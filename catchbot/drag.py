@@ -41,18 +41,22 @@ class DragConfig:
 
     def validate(self) -> None:
         if self.on_continuous_plant not in ("joint_damping", "applied_force"):
-            raise ValueError(f"drag on_continuous_plant must be 'joint_damping' or "
-                             f"'applied_force', got {self.on_continuous_plant!r}")
+            raise ValueError(
+                f"drag on_continuous_plant must be 'joint_damping' or "
+                f"'applied_force', got {self.on_continuous_plant!r}"
+            )
         if not (math.isfinite(self.air_density_kg_m3) and 0.0 <= self.air_density_kg_m3 <= 2.0):
-            raise ValueError(f"drag air_density_kg_m3 must be in [0, 2] kg/m^3, got "
-                             f"{self.air_density_kg_m3}")
+            raise ValueError(
+                f"drag air_density_kg_m3 must be in [0, 2] kg/m^3, got {self.air_density_kg_m3}"
+            )
         if not (math.isfinite(self.drag_coefficient) and 0.0 <= self.drag_coefficient <= 2.0):
-            raise ValueError(f"drag drag_coefficient must be in [0, 2], got "
-                             f"{self.drag_coefficient}")
+            raise ValueError(
+                f"drag drag_coefficient must be in [0, 2], got {self.drag_coefficient}"
+            )
 
     def damping(self, radius: float) -> float:
         """N s^2/m^2: the drag's force per squared speed, rho Cd A / 2."""
-        return 0.5 * self.air_density_kg_m3 * self.drag_coefficient * math.pi * radius ** 2
+        return 0.5 * self.air_density_kg_m3 * self.drag_coefficient * math.pi * radius**2
 
     def k(self, mass: float, radius: float) -> float:
         """1/m: the drag's acceleration per squared speed, rho Cd A / (2 m)."""
@@ -65,8 +69,9 @@ def drag_force(v_W, config: DragConfig, radius: float) -> np.ndarray:
     return -config.damping(radius) * float(np.linalg.norm(v)) * v
 
 
-def drag_flight(p0, v0, times, mass: float, radius: float, config: DragConfig,
-                g: float = GRAVITY) -> tuple[np.ndarray, np.ndarray]:
+def drag_flight(
+    p0, v0, times, mass: float, radius: float, config: DragConfig, g: float = GRAVITY
+) -> tuple[np.ndarray, np.ndarray]:
     """(positions, velocities) (len(times), 3) of the ball's free flight with drag, solved
     without a time step (scipy's solve_ivp, tolerances 1e-12): the reference."""
     from scipy.integrate import solve_ivp
@@ -84,9 +89,16 @@ def drag_flight(p0, v0, times, mass: float, radius: float, config: DragConfig,
     return sol.y[:3].T, sol.y[3:].T
 
 
-def drag_plane_crossing(p0, v0, mass: float, radius: float, config: DragConfig,
-                        plane_y: float, resolution_s: float = 1e-5, horizon_s: float = 3.0
-                        ) -> tuple[float, np.ndarray]:
+def drag_plane_crossing(
+    p0,
+    v0,
+    mass: float,
+    radius: float,
+    config: DragConfig,
+    plane_y: float,
+    resolution_s: float = 1e-5,
+    horizon_s: float = 3.0,
+) -> tuple[float, np.ndarray]:
     """(time, position) where the drag flight first reaches the plane y_W = plane_y going
     towards -y, to resolution_s (the first sample past it)."""
     times = np.arange(0.0, horizon_s, resolution_s)
@@ -115,25 +127,31 @@ class AirDrag(LeafSystem):
     0.1 mm (tests/test_drag.py). Without it the output follows the state directly (the discrete
     plant samples it once a step itself)."""
 
-    def __init__(self, ball_body, config: DragConfig, radius: float,
-                 hold_period_s: float | None = None):
+    def __init__(
+        self, ball_body, config: DragConfig, radius: float, hold_period_s: float | None = None
+    ):
         super().__init__()
         self._body_index = ball_body.index()
         self._config, self._radius = config, radius
         self._state = self.DeclareVectorInputPort("ball_state", 13)
         if hold_period_s is None:
             self.DeclareAbstractOutputPort(
-                "spatial_forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
-                lambda context, output: output.set_value([self._applied(self._force(context))]))
+                "spatial_forces",
+                lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
+                lambda context, output: output.set_value([self._applied(self._force(context))]),
+            )
             return
         self._held = self.DeclareDiscreteState(3)  # N, the force in W
         self.DeclarePeriodicDiscreteUpdateEvent(hold_period_s, 0.0, self._update)
         self.DeclareInitializationDiscreteUpdateEvent(self._update)
         self.DeclareAbstractOutputPort(
-            "spatial_forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
+            "spatial_forces",
+            lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
             lambda context, output: output.set_value(
-                [self._applied(context.get_discrete_state(self._held).get_value())]),
-            prerequisites_of_calc={self.xd_ticket()})
+                [self._applied(context.get_discrete_state(self._held).get_value())]
+            ),
+            prerequisites_of_calc={self.xd_ticket()},
+        )
 
     def _force(self, context) -> np.ndarray:
         return drag_force(self._state.Eval(context)[10:13], self._config, self._radius)
@@ -165,11 +183,16 @@ class JointDampingDrag:
     isotropic damping on the last three is the drag in W."""
 
     def __init__(self, plant, ball_body, config: DragConfig, radius: float):
-        joints = [plant.get_joint(i) for i in plant.GetJointIndices(ball_body.model_instance())
-                  if plant.get_joint(i).child_body().index() == ball_body.index()]
+        joints = [
+            plant.get_joint(i)
+            for i in plant.GetJointIndices(ball_body.model_instance())
+            if plant.get_joint(i).child_body().index() == ball_body.index()
+        ]
         if [j.type_name() for j in joints] != ["quaternion_floating"]:
-            raise ValueError(f"JointDampingDrag needs the ball on one quaternion floating "
-                             f"joint, got {[j.type_name() for j in joints]}")
+            raise ValueError(
+                f"JointDampingDrag needs the ball on one quaternion floating "
+                f"joint, got {[j.type_name() for j in joints]}"
+            )
         joint = joints[0]
         self._plant, self._joint = plant, joint
         self._c = config.damping(radius)
@@ -191,5 +214,12 @@ def force_at_origin(body_index, f_W) -> ExternallyAppliedSpatialForce:
     return force
 
 
-__all__ = ["AirDrag", "DragConfig", "JointDampingDrag", "drag_flight", "drag_force",
-           "drag_plane_crossing", "force_at_origin"]
+__all__ = [
+    "AirDrag",
+    "DragConfig",
+    "JointDampingDrag",
+    "drag_flight",
+    "drag_force",
+    "drag_plane_crossing",
+    "force_at_origin",
+]

@@ -60,13 +60,16 @@ class ArmDynamics:
             out[i] = plant.CalcInverseDynamics(context, self._vdot, forces)[self._v_index]
         return out
 
-    def trajectory_torques(self, q_of_t, t0: float, t1: float,
-                           samples: int = PLAN_SAMPLES) -> np.ndarray:
+    def trajectory_torques(
+        self, q_of_t, t0: float, t1: float, samples: int = PLAN_SAMPLES
+    ) -> np.ndarray:
         """(samples, 6) N m along a joint trajectory (a PiecewisePolynomial) from t0 to t1 (s)."""
         times = np.linspace(t0, t1, samples)
-        return self.torques(q_of_t.vector_values(times).T,
-                            q_of_t.derivative(1).vector_values(times).T,
-                            q_of_t.derivative(2).vector_values(times).T)
+        return self.torques(
+            q_of_t.vector_values(times).T,
+            q_of_t.derivative(1).vector_values(times).T,
+            q_of_t.derivative(2).vector_values(times).T,
+        )
 
 
 @functools.cache

@@ -55,17 +55,16 @@ class FlightModel:
         return -self.k * (speed * I3 + np.outer(v, v) / speed)
 
 
-def initial_estimate(t: float, z, sigma_p: float, sigma_v: float = 10.0, v0=None
-                     ) -> BallEstimate:
+def initial_estimate(t: float, z, sigma_p: float, sigma_v: float = 10.0, v0=None) -> BallEstimate:
     """A belief from one measured position z (m): position to sigma_p, velocity v0 (zero by
     default) to sigma_v (m/s)."""
-    x = np.concatenate([np.asarray(z, dtype=float),
-                        np.zeros(3) if v0 is None else np.asarray(v0, dtype=float)])
-    return BallEstimate(t, x, np.diag([sigma_p ** 2] * 3 + [sigma_v ** 2] * 3))
+    x = np.concatenate(
+        [np.asarray(z, dtype=float), np.zeros(3) if v0 is None else np.asarray(v0, dtype=float)]
+    )
+    return BallEstimate(t, x, np.diag([sigma_p**2] * 3 + [sigma_v**2] * 3))
 
 
-def predict(est: BallEstimate, t: float, model: FlightModel, substep: float = 2e-3
-            ) -> BallEstimate:
+def predict(est: BallEstimate, t: float, model: FlightModel, substep: float = 2e-3) -> BallEstimate:
     """The belief at t >= est.t: the mean through the model (RK4 substeps of at most
     `substep` s; exact for the ballistic model) and the covariance through its linearisation
     (the extended Kalman filter's; the Kalman filter's for k = 0)."""
@@ -80,12 +79,12 @@ def predict(est: BallEstimate, t: float, model: FlightModel, substep: float = 2e
         return np.concatenate([y[3:], model.acceleration(y[3:])])
 
     q = model.q
-    Q = q * np.block([[dt ** 3 / 3 * I3, dt ** 2 / 2 * I3], [dt ** 2 / 2 * I3, dt * I3]])
+    Q = q * np.block([[dt**3 / 3 * I3, dt**2 / 2 * I3], [dt**2 / 2 * I3, dt * I3]])
     # The Jacobian's blocks set in place, and the constants made once: a filter predicts at
     # every measurement, and np.block at each substep was two thirds of a prediction's time.
     A = np.zeros((6, 6))
     A[:3, 3:] = I3
-    identity, half_dt2 = np.eye(6), dt ** 2 / 2
+    identity, half_dt2 = np.eye(6), dt**2 / 2
     for _ in range(n):
         A[3:, 3:] = model.velocity_jacobian(x[3:])
         F = identity + A * dt + A @ A * half_dt2
@@ -101,7 +100,7 @@ def predict(est: BallEstimate, t: float, model: FlightModel, substep: float = 2e
 def update(est: BallEstimate, z, sigma: float) -> BallEstimate:
     """The belief after a position measurement z (m) with noise sigma (m) per axis (Joseph
     form: the covariance stays symmetric and positive)."""
-    R = sigma ** 2 * I3
+    R = sigma**2 * I3
     S = H @ est.P @ H.T + R
     K = np.linalg.solve(S, H @ est.P).T
     x = est.x + K @ (np.asarray(z, dtype=float) - H @ est.x)
@@ -143,16 +142,16 @@ def rk4_step(y, h: float, k: float, g: float = GRAVITY) -> list[float]:
     k2 = f([a + h / 2 * b for a, b in zip(y, k1)])
     k3 = f([a + h / 2 * b for a, b in zip(y, k2)])
     k4 = f([a + h * b for a, b in zip(y, k3)])
-    return [a + h / 6 * (b1 + 2 * b2 + 2 * b3 + b4)
-            for a, b1, b2, b3, b4 in zip(y, k1, k2, k3, k4)]
+    return [a + h / 6 * (b1 + 2 * b2 + 2 * b3 + b4) for a, b1, b2, b3, b4 in zip(y, k1, k2, k3, k4)]
 
 
-def predicted_crossing(est: BallEstimate, model: FlightModel, plane_y: float,
-                       step: float = 1e-2, horizon: float = 3.0
-                       ) -> tuple[float, np.ndarray, np.ndarray]:
+def predicted_crossing(
+    est: BallEstimate, model: FlightModel, plane_y: float, step: float = 1e-2, horizon: float = 3.0
+) -> tuple[float, np.ndarray, np.ndarray]:
     """(time, position, velocity) where the believed mean path crosses the plane y_W = plane_y
     going towards -y (RK4 steps of `step` s, then the step that ends on the plane found by
     bisection on its length); ValueError if it does not within `horizon` s."""
+
     def rk4(x, h):
         return rk4_step(x, h, model.k, model.g)
 
@@ -171,8 +170,18 @@ def predicted_crossing(est: BallEstimate, model: FlightModel, plane_y: float,
     raise ValueError(f"the believed path does not cross y = {plane_y} m within {horizon} s")
 
 
-def noisy_flight(p0, v0, mass: float, radius: float, drag, seed: int, sigma: float = 0.005,
-                 rate_hz: float = 100.0, lead_s: float = 0.3, plane_y: float = 0.35):
+def noisy_flight(
+    p0,
+    v0,
+    mass: float,
+    radius: float,
+    drag,
+    seed: int,
+    sigma: float = 0.005,
+    rate_hz: float = 100.0,
+    lead_s: float = 0.3,
+    plane_y: float = 0.35,
+):
     """A recorded noisy flight, to test a filter on: the ball's drag flight (drag: a
     catchbot.drag.DragConfig) measured at rate_hz with Gaussian noise sigma (m, per axis; a
     generator seeded with `seed`) until lead_s before it crosses the plane y_W = plane_y.
@@ -187,5 +196,14 @@ def noisy_flight(p0, v0, mass: float, radius: float, drag, seed: int, sigma: flo
     return times, truth + rng.normal(0.0, sigma, truth.shape), truth, v_truth, t_cross, p_cross
 
 
-__all__ = ["BallEstimate", "FlightModel", "initial_estimate", "noisy_flight", "predict",
-           "predicted_crossing", "rk4_step", "track", "update"]
+__all__ = [
+    "BallEstimate",
+    "FlightModel",
+    "initial_estimate",
+    "noisy_flight",
+    "predict",
+    "predicted_crossing",
+    "rk4_step",
+    "track",
+    "update",
+]

@@ -36,8 +36,9 @@ class Throw:
     target: list[float] | None = None  # (x, h) on the catch plane
 
     @staticmethod
-    def at_target(x: float, h: float, speed: float = 5.2, elevation_deg: float = 45.0,
-                  plane_y: float = 0.35) -> "Throw":
+    def at_target(
+        x: float, h: float, speed: float = 5.2, elevation_deg: float = 45.0, plane_y: float = 0.35
+    ) -> "Throw":
         p, v = thesis_throw(x, h, speed, elevation_deg, plane_y)
         return Throw(p.tolist(), v.tolist(), [x, h])
 
@@ -100,9 +101,18 @@ class OutcomeMonitor:
     catch is unreachable, whatever the ball does next). With stop false it only records when
     (decided_at) and lets the run go on."""
 
-    def __init__(self, plant, ball, bin_geometry, floor_z: float, earliest: float,
-                 dwell: float = 0.1, rest_speed: float = 0.01, unreachable=None,
-                 stop: bool = True):
+    def __init__(
+        self,
+        plant,
+        ball,
+        bin_geometry,
+        floor_z: float,
+        earliest: float,
+        dwell: float = 0.1,
+        rest_speed: float = 0.01,
+        unreachable=None,
+        stop: bool = True,
+    ):
         self._stop = stop
         self._plant, self._bin, self._floor_z = plant, bin_geometry, floor_z
         self._unreachable = unreachable
@@ -131,10 +141,12 @@ class OutcomeMonitor:
         p, v = x[4:7], x[10:13]
         trapped = self._bin.contains(p, v)
         resting = math.sqrt(float(v.dot(v))) < self._rest_speed  # (np.linalg.norm's own sum)
-        self._trapped_since = (self._trapped_since if self._trapped_since is not None else t) \
-            if trapped else None
-        self._rest_since = (self._rest_since if self._rest_since is not None else t) \
-            if resting else None
+        self._trapped_since = (
+            (self._trapped_since if self._trapped_since is not None else t) if trapped else None
+        )
+        self._rest_since = (
+            (self._rest_since if self._rest_since is not None else t) if resting else None
+        )
         if self._unreachable is not None and self._unreachable(root_context, p):
             self.decided_at = t
             return EventStatus.ReachedTermination(None, "the catch is unreachable")
@@ -146,8 +158,10 @@ class OutcomeMonitor:
             return EventStatus.ReachedTermination(None, "the ball is on the floor")
         if t < self._earliest:
             return EventStatus.DidNothing()
-        if any(since is not None and t - since >= self._dwell
-               for since in (self._trapped_since, self._rest_since)):
+        if any(
+            since is not None and t - since >= self._dwell
+            for since in (self._trapped_since, self._rest_since)
+        ):
             self.decided_at = t
             return EventStatus.ReachedTermination(None, "the outcome is decided")
         return EventStatus.DidNothing()
@@ -196,8 +210,9 @@ def _unreachable_test(built: CatchDiagram, scenario: Scenario):
 def throw_seed(random_seed: int, throw: Throw) -> int:
     """The seed of one throw's random draws: from the scenario's random_seed and the throw's
     start (so the throws of a batch do not share their noise, and a run repeats exactly)."""
-    words = np.frombuffer(np.asarray([*throw.p_WBall, *throw.v_WBall], dtype=np.float64)
-                          .tobytes(), dtype=np.uint32)
+    words = np.frombuffer(
+        np.asarray([*throw.p_WBall, *throw.v_WBall], dtype=np.float64).tobytes(), dtype=np.uint32
+    )
     return int(np.random.SeedSequence([int(random_seed), *words.tolist()]).generate_state(1)[0])
 
 
@@ -209,8 +224,14 @@ def scenario_for_throw(scenario: Scenario, throw: Throw) -> Scenario:
     return dataclasses.replace(scenario, random_seed=throw_seed(scenario.random_seed, throw))
 
 
-def run_catch(scenario: Scenario, throw: Throw, meshcat=None, html: str | None = None,
-              after_each_step=None, run_to_end: bool = False) -> CatchRun:
+def run_catch(
+    scenario: Scenario,
+    throw: Throw,
+    meshcat=None,
+    html: str | None = None,
+    after_each_step=None,
+    run_to_end: bool = False,
+) -> CatchRun:
     """Simulate one throw. Raises BallFlightError (a ValueError) for a throw that never
     reaches the catch plane; every other outcome is a verdict. after_each_step and
     run_to_end: as simulate_catch's (cached_catch_diagram(scenario_for_throw(scenario,
@@ -219,15 +240,33 @@ def run_catch(scenario: Scenario, throw: Throw, meshcat=None, html: str | None =
     throw.validate(scenario)
     scenario = scenario_for_throw(scenario, throw)
     start = time.perf_counter()
-    built = (cached_catch_diagram(scenario) if meshcat is None
-             else build_catch_diagram(scenario, meshcat=meshcat))
-    return simulate_catch(built, scenario, throw, meshcat, html, start=start,
-                          after_each_step=after_each_step, run_to_end=run_to_end)
+    built = (
+        cached_catch_diagram(scenario)
+        if meshcat is None
+        else build_catch_diagram(scenario, meshcat=meshcat)
+    )
+    return simulate_catch(
+        built,
+        scenario,
+        throw,
+        meshcat,
+        html,
+        start=start,
+        after_each_step=after_each_step,
+        run_to_end=run_to_end,
+    )
 
 
-def simulate_catch(built: CatchDiagram, scenario: Scenario, throw: Throw, meshcat=None,
-                   html: str | None = None, start: float | None = None,
-                   after_each_step=None, run_to_end: bool = False) -> CatchRun:
+def simulate_catch(
+    built: CatchDiagram,
+    scenario: Scenario,
+    throw: Throw,
+    meshcat=None,
+    html: str | None = None,
+    start: float | None = None,
+    after_each_step=None,
+    run_to_end: bool = False,
+) -> CatchRun:
     """Simulate throw on a built catch diagram of scenario (run_catch's recipe, without its
     checks and its diagram cache): a fresh context, the outcome monitor, the simulation (under
     the scenario's simulator_config for a continuous plant), the measurements. start: the
@@ -241,11 +280,15 @@ def simulate_catch(built: CatchDiagram, scenario: Scenario, throw: Throw, meshca
     simulator = new_simulator(built.diagram, scenario, context)
     built.set_initial_state(context, throw.p_WBall, throw.v_WBall)
     duration = duration_for(scenario, crossing.time)
-    monitor = OutcomeMonitor(built.plant, built.ball, load_bin_geometry(scenario),
-                             scenario.floor_z, max(scenario.min_duration_s,
-                                                   scenario.phases(crossing.time).open),
-                             unreachable=_unreachable_test(built, scenario),
-                             stop=not run_to_end)
+    monitor = OutcomeMonitor(
+        built.plant,
+        built.ball,
+        load_bin_geometry(scenario),
+        scenario.floor_z,
+        max(scenario.min_duration_s, scenario.phases(crossing.time).open),
+        unreachable=_unreachable_test(built, scenario),
+        stop=not run_to_end,
+    )
 
     def at_each_step(root_context):
         after_each_step(root_context)
@@ -268,8 +311,9 @@ def simulate_catch(built: CatchDiagram, scenario: Scenario, throw: Throw, meshca
     return measure(built, context, scenario, throw, duration, wall, monitor.decided_at)
 
 
-def measure_palm_restitution(scenario: Scenario, speed: float = 5.0,
-                             duration: float = 0.06) -> float:
+def measure_palm_restitution(
+    scenario: Scenario, speed: float = 5.0, duration: float = 0.06
+) -> float:
     """The ball's coefficient of restitution against the palm: the arm at its home pose (palm
     up) with its joints locked, so that the number is the ball's and the palm's and not the
     PD-held arm's give; gravity off; the ball thrown at `speed` (m/s) along the palm normal from
@@ -280,8 +324,10 @@ def measure_palm_restitution(scenario: Scenario, speed: float = 5.0,
     from catchbot.kinematics import Q_HOME, forward_kinematics
 
     if scenario.continuous:  # (Drake 1.51.1's CENIC cannot lock joints)
-        raise ValueError("measure_palm_restitution needs a discrete plant; for a continuous "
-                         "one use catchbot.bounce")
+        raise ValueError(
+            "measure_palm_restitution needs a discrete plant; for a continuous "
+            "one use catchbot.bounce"
+        )
     held = build_held_scene(scenario)
     plant = held.scene.plant
     plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
@@ -302,5 +348,11 @@ def measure_palm_restitution(scenario: Scenario, speed: float = 5.0,
     return v_out / speed
 
 
-__all__ = ["BallFlightError", "CatchRun", "Throw", "measure_palm_restitution", "new_simulator",
-           "run_catch"]
+__all__ = [
+    "BallFlightError",
+    "CatchRun",
+    "Throw",
+    "measure_palm_restitution",
+    "new_simulator",
+    "run_catch",
+]

@@ -65,8 +65,14 @@ DH_TABLE: tuple[DhRow, ...] = (
 #: reach whatever the joints; the planner says so without trying.
 MAX_REACH_M = float(sum(math.hypot(row.a, row.d) for row in DH_TABLE))
 
-JOINT_NAMES: tuple[str, ...] = ("shoulder_1", "shoulder_2", "shoulder_3", "elbow", "forearm",
-                                "wrist")
+JOINT_NAMES: tuple[str, ...] = (
+    "shoulder_1",
+    "shoulder_2",
+    "shoulder_3",
+    "elbow",
+    "forearm",
+    "wrist",
+)
 NUM_JOINTS = 6
 
 #: Section 5.2.1 / Appendix A: upper arm vertical, forearm horizontal, palm up.
@@ -80,12 +86,14 @@ def dh_transform(a: float, alpha: float, d: float, theta: float) -> np.ndarray:
     """The 4x4 homogeneous transform of one DH row (eq. 5.1)."""
     ct, st = math.cos(theta), math.sin(theta)
     ca, sa = math.cos(alpha), math.sin(alpha)
-    return np.array([
-        [ct, -st * ca, st * sa, a * ct],
-        [st, ct * ca, -ct * sa, a * st],
-        [0.0, sa, ca, d],
-        [0.0, 0.0, 0.0, 1.0],
-    ])
+    return np.array(
+        [
+            [ct, -st * ca, st * sa, a * ct],
+            [st, ct * ca, -ct * sa, a * st],
+            [0.0, sa, ca, d],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
 
 
 def _rz(a: float) -> np.ndarray:
@@ -175,9 +183,13 @@ def _jacobian_from_frames(frames: list[np.ndarray], X: np.ndarray) -> np.ndarray
     # A DH joint turns about the z axis of the frame before its row.
     z = np.array([F[:3, 2] for F in frames])  # (6, 3)
     r = X[:3, 3] - np.array([F[:3, 3] for F in frames])
-    v = np.column_stack([z[:, 1] * r[:, 2] - z[:, 2] * r[:, 1],
-                         z[:, 2] * r[:, 0] - z[:, 0] * r[:, 2],
-                         z[:, 0] * r[:, 1] - z[:, 1] * r[:, 0]])
+    v = np.column_stack(
+        [
+            z[:, 1] * r[:, 2] - z[:, 2] * r[:, 1],
+            z[:, 2] * r[:, 0] - z[:, 0] * r[:, 2],
+            z[:, 0] * r[:, 1] - z[:, 1] * r[:, 0],
+        ]
+    )
     return np.vstack([z.T, v.T])
 
 
@@ -264,8 +276,10 @@ class JointLimits:
 
     def contains(self, q: np.ndarray, margin: float = 0.0) -> bool:
         q = np.asarray(q)
-        return bool(np.all(q >= np.asarray(self.lower) - margin)
-                    and np.all(q <= np.asarray(self.upper) + margin))
+        return bool(
+            np.all(q >= np.asarray(self.lower) - margin)
+            and np.all(q <= np.asarray(self.upper) + margin)
+        )
 
     def clip(self, q: np.ndarray) -> np.ndarray:
         return np.clip(q, self.lower, self.upper)
@@ -305,16 +319,23 @@ def anatomical_angles(q: np.ndarray) -> dict[str, float]:
     normal = z_P - fore_axis * float(fore_axis @ z_P)
     supination = math.atan2(float(_cross3(midline, normal) @ fore_axis), float(midline @ normal))
     extension = math.atan2(float(fore_axis @ z_P), float(fore_axis @ x_P))
-    return {"elbow_flexion": math.degrees(flexion), "forearm_supination": math.degrees(supination),
-            "wrist_extension": math.degrees(extension)}
+    return {
+        "elbow_flexion": math.degrees(flexion),
+        "forearm_supination": math.degrees(supination),
+        "wrist_extension": math.degrees(extension),
+    }
 
 
 #: The shoulder's ranges (deg), the American Academy of Orthopaedic Surgeons' values (the same
 #: source as HUMAN_RANGES_DEG): flexion and abduction 0-180, extension 0-60, medial (internal)
 #: rotation 0-70, lateral (external) rotation 0-90.
-SHOULDER_RANGES_DEG: dict[str, float] = {"flexion": 180.0, "abduction": 180.0,
-                                         "extension": 60.0, "internal_rotation": 70.0,
-                                         "external_rotation": 90.0}
+SHOULDER_RANGES_DEG: dict[str, float] = {
+    "flexion": 180.0,
+    "abduction": 180.0,
+    "extension": 60.0,
+    "internal_rotation": 70.0,
+    "external_rotation": 90.0,
+}
 
 
 def shoulder_angles(q: np.ndarray, frames=None) -> dict[str, float]:
@@ -356,8 +377,9 @@ def _cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a x b for 3-vectors, the same products as np.cross's, without its general-axes set-up
     (measured: 96 us a call, and the shoulder's angles made 3 calls of the planner's fits'
     thousands of evaluations); a (3, n): each column crossed with b (the fits' Jacobians)."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
 
 
 def shoulder_angles_of(upper, fore) -> dict[str, float]:
@@ -416,8 +438,9 @@ def shoulder_excess_of(a: dict[str, float]) -> float:
             limit = r["extension"]
         excess = max(excess, a["elevation"] - limit)
     if not math.isnan(a["rotation"]):
-        excess = max(excess, a["rotation"] - r["internal_rotation"],
-                     -a["rotation"] - r["external_rotation"])
+        excess = max(
+            excess, a["rotation"] - r["internal_rotation"], -a["rotation"] - r["external_rotation"]
+        )
     return excess
 
 
@@ -445,8 +468,7 @@ WIDE_JOINT_LIMITS = JointLimits(
     lower=(-0.5, 1.5, -3.7, -3.0, -1.3, -1.3),
     upper=(2.9, 4.0, -0.9, -0.4, 1.8, 1.9),
 )
-JOINT_LIMIT_SETS: dict[str, JointLimits] = {"human": HUMAN_JOINT_LIMITS,
-                                            "wide": WIDE_JOINT_LIMITS}
+JOINT_LIMIT_SETS: dict[str, JointLimits] = {"human": HUMAN_JOINT_LIMITS, "wide": WIDE_JOINT_LIMITS}
 ARM_JOINT_LIMITS = HUMAN_JOINT_LIMITS
 
 
@@ -490,8 +512,9 @@ class IkConfig:
         if not 1 <= self.max_iterations <= 1000:
             raise ValueError(f"ik max_iterations must be in [1, 1000], got {self.max_iterations}")
         if not 0 <= self.min_iterations <= self.max_iterations:
-            raise ValueError(f"ik min_iterations must be in [0, max_iterations], got "
-                             f"{self.min_iterations}")
+            raise ValueError(
+                f"ik min_iterations must be in [0, max_iterations], got {self.min_iterations}"
+            )
         # >= 1e-6: with none (or one whose square underflows), J J^T is singular wherever the
         # arm is singular (tests/test_hostile_inputs.py found it).
         if not (math.isfinite(self.damping) and 1e-6 <= self.damping <= 1.0):
@@ -570,10 +593,12 @@ def _dls_iterate(X_desired, q, config: IkConfig, limits: JointLimits, max_iterat
     stall = 0
     for it in range(max_iterations + 1):
         frames, X = _joint_frames(q)
-        e = np.concatenate([_rotation_vector(X_desired[:3, :3] @ X[:3, :3].T),
-                            X_desired[:3, 3] - X[:3, 3]])
-        converged = max(float(np.linalg.norm(e[:3])),
-                        float(np.linalg.norm(e[3:]))) <= config.tolerance
+        e = np.concatenate(
+            [_rotation_vector(X_desired[:3, :3] @ X[:3, :3].T), X_desired[:3, 3] - X[:3, 3]]
+        )
+        converged = (
+            max(float(np.linalg.norm(e[:3])), float(np.linalg.norm(e[3:]))) <= config.tolerance
+        )
         if (converged and it >= config.min_iterations) or it == max_iterations:
             return q, X, it, False
         cost = float(e @ e)
@@ -604,8 +629,9 @@ def _dls_iterate(X_desired, q, config: IkConfig, limits: JointLimits, max_iterat
     raise AssertionError("unreachable: the loop returns at it == max_iterations")
 
 
-def _solve_robust(X_desired, q0, config: IkConfig, limits: JointLimits,
-                  diagnose: bool = True) -> IkResult:
+def _solve_robust(
+    X_desired, q0, config: IkConfig, limits: JointLimits, diagnose: bool = True
+) -> IkResult:
     q = np.array(q0, dtype=float)
     if config.respect_joint_limits:
         q = limits.clip(q)
@@ -619,8 +645,9 @@ def _solve_robust(X_desired, q0, config: IkConfig, limits: JointLimits,
         # outside the workspace.
         result.status = IkStatus.UNREACHABLE
         if config.respect_joint_limits and diagnose:
-            free = _solve_robust(X_desired, q, dataclasses.replace(
-                config, respect_joint_limits=False), limits)
+            free = _solve_robust(
+                X_desired, q, dataclasses.replace(config, respect_joint_limits=False), limits
+            )
             if free.success:
                 result.status = IkStatus.JOINT_LIMITS
     return result
@@ -629,8 +656,13 @@ def _solve_robust(X_desired, q0, config: IkConfig, limits: JointLimits,
 IK_METHODS = {"thesis": _solve_thesis, "robust": _solve_robust}
 
 
-def solve_ik(X_desired: np.ndarray, q_seed: np.ndarray, config: IkConfig = IkConfig(),
-             limits: JointLimits = ARM_JOINT_LIMITS, diagnose: bool = True) -> IkResult:
+def solve_ik(
+    X_desired: np.ndarray,
+    q_seed: np.ndarray,
+    config: IkConfig = IkConfig(),
+    limits: JointLimits = ARM_JOINT_LIMITS,
+    diagnose: bool = True,
+) -> IkResult:
     """Joint positions q (rad) that put the palm frame at X_desired (4x4, in T), from q_seed.
 
     Never raises for an unreachable target: the result's ``status`` says what happened.

@@ -152,15 +152,20 @@ def phase_peaks(t, torque, phases, impact_time) -> dict:
     close = phases.close if phases is not None else inf
     release = phases.release if phases is not None else inf
     impact = impact_time if impact_time is not None else inf
-    bounds = {"reach": (-inf, close), "closing": (close, impact),
-              "impact": (impact, impact + IMPACT_PHASE_S),
-              "carry": (impact + IMPACT_PHASE_S, release), "release": (release, inf)}
+    bounds = {
+        "reach": (-inf, close),
+        "closing": (close, impact),
+        "impact": (impact, impact + IMPACT_PHASE_S),
+        "carry": (impact + IMPACT_PHASE_S, release),
+        "release": (release, inf),
+    }
     out = {}
     for phase in PHASES:
         lo, hi = bounds[phase]
         sel = (t >= lo) & (t < hi)
-        out[f"peak_torque_{phase}_nm"] = (np.abs(torque[sel]).max(axis=0).tolist() if sel.any()
-                                          else [0.0] * torque.shape[1])
+        out[f"peak_torque_{phase}_nm"] = (
+            np.abs(torque[sel]).max(axis=0).tolist() if sel.any() else [0.0] * torque.shape[1]
+        )
     return out
 
 
@@ -170,8 +175,15 @@ def torque_limits() -> np.ndarray:
     return np.array([limits[j] for j in JOINT_NAMES])
 
 
-def measure(built: CatchDiagram, context, scenario: Scenario, throw, duration: float,
-            wall: float, outcome_decided_s: float | None = None) -> CatchRun:
+def measure(
+    built: CatchDiagram,
+    context,
+    scenario: Scenario,
+    throw,
+    duration: float,
+    wall: float,
+    outcome_decided_s: float | None = None,
+) -> CatchRun:
     """The CatchRun of a finished simulation of `throw` (catchbot.experiment.Throw;
     outcome_decided_s: when an OutcomeMonitor ended it, if one did). The torques' peaks are
     read from the actuation at every integrator step where the diagram logs it (a continuous
@@ -179,8 +191,7 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw, duration: f
     logs = {name: logger.FindLog(context) for name, logger in built.loggers.items()}
     t = logs["arm_state"].sample_times()
     q = logs["arm_state"].data()[built.arm_q_index].T
-    record = built.trajectory_source.record(
-        built.trajectory_source.GetMyContextFromRoot(context))
+    record = built.trajectory_source.record(built.trajectory_source.GetMyContextFromRoot(context))
     plan = record.plan
     planned = plan is not None and plan.reaches_catch
     catch = record.catch if plan is not None else None  # PredictedCatch
@@ -209,13 +220,15 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw, duration: f
     closed = logs["hand_closed"].data()[0]
     contacts = logs["ball_contacts"].data().T
     digits = built.digits
-    closure = metrics.digit_closure(logs["arm_state"].data()[built.digit_q_index].T,
-                                    [d.open_rad for d in digits], [d.closed_rad for d in digits])
+    closure = metrics.digit_closure(
+        logs["arm_state"].data()[built.digit_q_index].T,
+        [d.open_rad for d in digits],
+        [d.closed_rad for d in digits],
+    )
     p_ball_P = metrics.ball_in_palm_frame(p_ball, X_actual)
     hold = metrics.analyse_hold(t, p_ball_P, contacts, closure)
     impact_speed, rebound = metrics.impact_and_rebound(t, p_ball_P, hold.impact_time)
-    first_touch, arm_touch = metrics.first_touches(t, contacts,
-                                                   built.contact_monitor.group_names)
+    first_touch, arm_touch = metrics.first_touches(t, contacts, built.contact_monitor.group_names)
     prediction_error = None
     if catch is not None and t[0] <= catch.t <= t[-1]:
         p_then = np.array([np.interp(catch.t, t, p_ball[:, k]) for k in range(3)])
@@ -223,8 +236,7 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw, duration: f
     by_lead, predictions = None, ()
     crossing = metrics.plane_crossing_point(t, p_ball, CATCH_PLANE_Y)
     if isinstance(built.predictor, BallFilter):
-        predictions = built.predictor.record(
-            built.predictor.GetMyContextFromRoot(context)).history
+        predictions = built.predictor.record(built.predictor.GetMyContextFromRoot(context)).history
         if hold.impact_time is not None and crossing is not None:
             by_lead = metrics.prediction_errors(predictions, hold.impact_time, crossing[1])
 
@@ -234,8 +246,9 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw, duration: f
     bin_geometry = load_bin_geometry(scenario)
     final_speed = float(np.linalg.norm(v_ball[-1]))
     in_bin = bin_geometry.contains(p_ball[-1], v_ball[-1])
-    verdict = metrics.verdict(planned, hold, release if release else math.inf, in_bin,
-                              scenario.sample_period_s, arm_touch)
+    verdict = metrics.verdict(
+        planned, hold, release if release else math.inf, in_bin, scenario.sample_period_s, arm_touch
+    )
 
     before = t < (min(t_catch, hold.impact_time or math.inf) if t_catch else math.inf)
     iterations = None
@@ -244,33 +257,44 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw, duration: f
         iterations = float(moving.mean()) if len(moving) else 0.0
     note = None
     if plan is None:
-        note = (built.predictor.error(built.predictor.GetMyContextFromRoot(context))
-                or "no catch was predicted")
+        note = (
+            built.predictor.error(built.predictor.GetMyContextFromRoot(context))
+            or "no catch was predicted"
+        )
     elif not plan.success and plan.task.path is None:  # a joint-space plan: two IK poses
-        note = (f"the {'catch point' if not planned else 'drop pose'} is out of the arm's reach "
-                f"within its joint ranges ({scenario.joint_limits})")
+        note = (
+            f"the {'catch point' if not planned else 'drop pose'} is out of the arm's reach "
+            f"within its joint ranges ({scenario.joint_limits})"
+        )
     elif not plan.success:
         where = "to the catch" if not planned else "to the drop pose"
-        note = (f"no IK solution along the path {where} (status {plan.joints.status.value} at "
-                f"t = {plan.joints.failed_at:.3f} s)")
+        note = (
+            f"no IK solution along the path {where} (status {plan.joints.status.value} at "
+            f"t = {plan.joints.failed_at:.3f} s)"
+        )
 
     def deg_max(x):
         return float(np.degrees(np.max(x))) if len(x) else 0.0
 
     result = CatchResult(
-        verdict=verdict, caught=verdict == "caught", in_bin=in_bin,
+        verdict=verdict,
+        caught=verdict == "caught",
+        in_bin=in_bin,
         catch_time_s=t_catch,
         catch_point_m=catch.p_W.tolist() if t_catch is not None else None,
-        impact_time_s=hold.impact_time, release_time_s=release,
-        held_from_s=hold.first_held, held_until_s=hold.held_until,
-        ball_final_position_m=p_ball[-1].tolist(), ball_final_speed_m_s=final_speed,
+        impact_time_s=hold.impact_time,
+        release_time_s=release,
+        held_from_s=hold.first_held,
+        held_until_s=hold.held_until,
+        ball_final_position_m=p_ball[-1].tolist(),
+        ball_final_speed_m_s=final_speed,
         max_position_error_mm=1e3 * float(dp.max()),
         mean_position_error_mm=1e3 * float(dp.mean()),
-        max_position_error_before_catch_mm=1e3 * float(dp[before].max()) if before.any()
-        else 0.0,
+        max_position_error_before_catch_mm=1e3 * float(dp[before].max()) if before.any() else 0.0,
         max_orientation_error_deg=deg_max(np.abs(de).max(axis=1)),
         max_orientation_error_before_catch_deg=deg_max(np.abs(de[before]).max(axis=1))
-        if before.any() else 0.0,
+        if before.any()
+        else 0.0,
         # The thesis's mean (6.3, "the averages of the absolute values of the ... orientation
         # errors"): over the samples and the three Euler angles. And the mean of the error as
         # the maxima define it, the largest of the three angles at each sample.
@@ -279,33 +303,62 @@ def measure(built: CatchDiagram, context, scenario: Scenario, throw, duration: f
         max_geodesic_error_deg=deg_max(dg),
         mean_geodesic_error_deg=float(np.degrees(dg.mean())),
         peak_torque_nm=np.abs(step_torque).max(axis=0).tolist(),
-        **phase_peaks(t_step, step_torque,
-                      scenario.phases(t_catch) if t_catch is not None else None,
-                      hold.impact_time),
+        **phase_peaks(
+            t_step,
+            step_torque,
+            scenario.phases(t_catch) if t_catch is not None else None,
+            hold.impact_time,
+        ),
         peak_torque_over_limit=(np.abs(step_torque).max(axis=0) / torque_limits()).tolist(),
         catch_orientation_shortfall_deg=finite_or_none(
-            float(np.degrees(plan.orientation_shortfall)) if plan is not None else None),
+            float(np.degrees(plan.orientation_shortfall)) if plan is not None else None
+        ),
         impact_speed_m_s=impact_speed,
         rebound_mm=1e3 * rebound if rebound is not None else None,
-        first_touch=first_touch, arm_touch_s=arm_touch,
-        catch_roll_deg=plan.roll_deg if plan is not None else None, replans=record.replans,
-        catch_prediction_error_mm=prediction_error, prediction_error_by_lead_mm=by_lead,
+        first_touch=first_touch,
+        arm_touch_s=arm_touch,
+        catch_roll_deg=plan.roll_deg if plan is not None else None,
+        replans=record.replans,
+        catch_prediction_error_mm=prediction_error,
+        prediction_error_by_lead_mm=by_lead,
         catch_clearance_mm=finite_or_none(1e3 * plan.clearance_m) if plan is not None else None,
         plan_torque_ratio=finite_or_none(plan.torque_ratio) if plan is not None else None,
         shoulder_excess_deg=_shoulder_excess(t, q),
-        ik_method=scenario.ik.method, ik_iterations_mean=iterations,
-        contact_model=scenario.contact.model, time_step_s=scenario.plant.time_step,
+        ik_method=scenario.ik.method,
+        ik_iterations_mean=iterations,
+        contact_model=scenario.contact.model,
+        time_step_s=scenario.plant.time_step,
         accuracy=scenario.simulator_config.accuracy if scenario.continuous else None,
-        sim_time_s=float(duration), wall_time_s=float(wall),
+        sim_time_s=float(duration),
+        wall_time_s=float(wall),
         outcome_decided_s=outcome_decided_s,
-        p_WBall0=list(map(float, throw.p_WBall)), v_WBall0=list(map(float, throw.v_WBall)),
-        target=throw.target, note=note)
+        p_WBall0=list(map(float, throw.p_WBall)),
+        v_WBall0=list(map(float, throw.v_WBall)),
+        target=throw.target,
+        note=note,
+    )
     p_palm = X_actual[:, :3, 3] @ R_W_T.T
     p_palm_desired = X_desired[:, :3, 3] @ R_W_T.T
     q_desired = logs["desired_state"].data()[:6].T
-    return CatchRun(result, t, dp, p_palm - p_palm_desired, de, dg, torque, closed, p_ball, q,
-                    q_desired, p_palm, p_palm_desired, plan, predictions, crossing, closure)
+    return CatchRun(
+        result,
+        t,
+        dp,
+        p_palm - p_palm_desired,
+        de,
+        dg,
+        torque,
+        closed,
+        p_ball,
+        q,
+        q_desired,
+        p_palm,
+        p_palm_desired,
+        plan,
+        predictions,
+        crossing,
+        closure,
+    )
 
 
-__all__ = ["PHASES", "CatchResult", "CatchRun", "measure", "phase_peaks",
-           "torque_limits"]
+__all__ = ["PHASES", "CatchResult", "CatchRun", "measure", "phase_peaks", "torque_limits"]

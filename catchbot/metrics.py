@@ -45,16 +45,23 @@ class BinGeometry:
         """Where a ball's centre rests on the middle of the liner (m, W)."""
         return self.floor_center + [0.0, 0.0, self.liner_thickness + BALL_RADIUS]
 
-    def contains(self, p_WBall: np.ndarray, v_WBall: np.ndarray, gravity: float = 9.81,
-                 tolerance: float = 0.005) -> bool:
+    def contains(
+        self,
+        p_WBall: np.ndarray,
+        v_WBall: np.ndarray,
+        gravity: float = 9.81,
+        tolerance: float = 0.005,
+    ) -> bool:
         """The ball (centre p_WBall, m) is inside the bin and stays there: within the walls, on
         or above the floor, and too slow (v_WBall, m/s) to climb over the rim. (A ball rolling on
         the bin's floor is in the bin; Drake has no rolling resistance to stop it.)"""
         d = np.asarray(p_WBall) - self.floor_center
         half_x, half_y = self.inner_size_xy[0] / 2, self.inner_size_xy[1] / 2
-        if not (abs(d[0]) <= half_x - BALL_RADIUS + tolerance
-                and abs(d[1]) <= half_y - BALL_RADIUS + tolerance
-                and d[2] >= BALL_RADIUS - 0.02):
+        if not (
+            abs(d[0]) <= half_x - BALL_RADIUS + tolerance
+            and abs(d[1]) <= half_y - BALL_RADIUS + tolerance
+            and d[2] >= BALL_RADIUS - 0.02
+        ):
             return False  # (the common case, out of the bin: no speed needed)
         speed2 = float(np.dot(v_WBall, v_WBall))
         return bool(d[2] - BALL_RADIUS + speed2 / (2.0 * gravity) - self.wall_height < 0.0)
@@ -125,7 +132,7 @@ def analyse_hold(t, p_P, contacts, closure) -> HoldAnalysis:
     out = np.flatnonzero(~region[i0:])
     i1 = i0 + (out[0] - 1 if len(out) else len(region) - 1 - i0)
     # The last sample of the hold that still has grip (the ball may leave the region later).
-    gripped = np.flatnonzero(grip[i0:i1 + 1])
+    gripped = np.flatnonzero(grip[i0 : i1 + 1])
     i_last = i0 + gripped[-1]
     return HoldAnalysis(impact_time, float(t[i0]), float(t[i_last]))
 
@@ -179,8 +186,9 @@ def plane_crossing_point(t, p_ball, plane_y: float) -> tuple[float, np.ndarray] 
 PREDICTION_LEADS_S = (0.5, 0.3, 0.1)
 
 
-def prediction_errors(history, t_contact: float, crossing_point, leads=PREDICTION_LEADS_S
-                      ) -> dict[str, float | None]:
+def prediction_errors(
+    history, t_contact: float, crossing_point, leads=PREDICTION_LEADS_S
+) -> dict[str, float | None]:
     """mm, keyed by lead (s, as text): how far from where the ball really crossed the catch
     plane (crossing_point, m) the catch point was predicted `lead` s before the contact (the
     newest prediction made by then; None when there was none yet). history: the predictions
@@ -188,21 +196,29 @@ def prediction_errors(history, t_contact: float, crossing_point, leads=PREDICTIO
     out = {}
     for lead in leads:
         made = [h for h in history if h.made_at <= t_contact - lead + 1e-9]
-        out[f"{lead:g}"] = (1e3 * float(np.linalg.norm(made[-1].p_W - crossing_point))
-                            if made else None)
+        out[f"{lead:g}"] = (
+            1e3 * float(np.linalg.norm(made[-1].p_W - crossing_point)) if made else None
+        )
     return out
 
 
-def verdict(planned: bool, hold: HoldAnalysis, release_time: float, in_bin: bool,
-            time_step: float, arm_touch_time: float | None = None) -> str:
+def verdict(
+    planned: bool,
+    hold: HoldAnalysis,
+    release_time: float,
+    in_bin: bool,
+    time_step: float,
+    arm_touch_time: float | None = None,
+) -> str:
     """caught / hit_arm / dropped / missed / not_in_bin / unreachable (see the README).
     hit_arm: the ball touched the arm's links (first at arm_touch_time, s) before the hand
     touched it (or without the hand touching it): the arm was in its way, whatever happened
     after. (A ball the hand has already met may brush the wrist's end of the forearm.)"""
     if not planned:
         return "unreachable"
-    if arm_touch_time is not None and (hold.impact_time is None
-                                       or arm_touch_time < hold.impact_time):
+    if arm_touch_time is not None and (
+        hold.impact_time is None or arm_touch_time < hold.impact_time
+    ):
         return "hit_arm"
     if hold.first_held is None:
         return "missed"

@@ -44,8 +44,7 @@ class PlanConfig:
     hold_s: float = 0.2  # s at the catch pose after t_catch
     drop_duration_s: float = 1.0  # s of the cubic from the catch pose to the drop pose
     # Drop pose: Euler angles (theta, phi, gamma) of the start pose plus this offset (rad) ...
-    drop_euler_offset: list[float] = dataclasses.field(
-        default_factory=lambda: [0.3, 0.2, -2.5])
+    drop_euler_offset: list[float] = dataclasses.field(default_factory=lambda: [0.3, 0.2, -2.5])
     # ... and this palm position in T (m), i.e. W (0.3, 0.35, -0.3).
     drop_position_T: list[float] = dataclasses.field(default_factory=lambda: [0.3, -0.3, -0.35])
     # The palm's side vector y_P is kept along this direction of T during the catch.
@@ -58,8 +57,21 @@ class PlanConfig:
     path_space: str = "joint"
     # deg; rolls of the palm about its normal from side_T to try. The thesis: [0].
     catch_rolls_deg: list[float] = dataclasses.field(
-        default_factory=lambda: [0.0, 30.0, 60.0, 90.0, 120.0, 150.0, 180.0, -150.0, -120.0,
-                                 -90.0, -60.0, -30.0])
+        default_factory=lambda: [
+            0.0,
+            30.0,
+            60.0,
+            90.0,
+            120.0,
+            150.0,
+            180.0,
+            -150.0,
+            -120.0,
+            -90.0,
+            -60.0,
+            -30.0,
+        ]
+    )
     # Which roll: "best", the one whose palm turns least from facing the ball (the rule's
     # orientation, or the nearest the joint ranges allow) among those whose path is reachable
     # and keeps the ball's path min_clearance_m from the arm's links, the clearance breaking
@@ -113,41 +125,56 @@ class PlanConfig:
                 raise ValueError(f"plan {name} must be 3 finite numbers, got {value}")
         rolls = self.catch_rolls_deg
         if not 1 <= len(rolls) <= 12 or not all(math.isfinite(r) and abs(r) <= 180 for r in rolls):
-            raise ValueError(f"plan catch_rolls_deg must be 1 to 12 angles in [-180, 180] deg, "
-                             f"got {rolls}")
-        for name, low, high in (("path_step_s", 0.005, 0.2), ("path_min_lead_s", 0.05, 2.0),
-                                ("plane_min_lead_s", 0.0, 2.0)):
+            raise ValueError(
+                f"plan catch_rolls_deg must be 1 to 12 angles in [-180, 180] deg, got {rolls}"
+            )
+        for name, low, high in (
+            ("path_step_s", 0.005, 0.2),
+            ("path_min_lead_s", 0.05, 2.0),
+            ("plane_min_lead_s", 0.0, 2.0),
+        ):
             value = getattr(self, name)
             if not (math.isfinite(value) and low <= value <= high):
                 raise ValueError(f"plan {name} must be in [{low:g}, {high:g}] s, got {value}")
         if not 1 <= self.path_candidates <= 50:
-            raise ValueError(f"plan path_candidates must be in [1, 50], got "
-                             f"{self.path_candidates}")
-        for name, allowed in (("path_space", PATH_SPACES), ("roll_choice", ROLL_CHOICES),
-                              ("catch_point", CATCH_POINTS)):
+            raise ValueError(f"plan path_candidates must be in [1, 50], got {self.path_candidates}")
+        for name, allowed in (
+            ("path_space", PATH_SPACES),
+            ("roll_choice", ROLL_CHOICES),
+            ("catch_point", CATCH_POINTS),
+        ):
             if getattr(self, name) not in allowed:
-                raise ValueError(f"plan {name} must be one of {list(allowed)}, got "
-                                 f"{getattr(self, name)!r}")
+                raise ValueError(
+                    f"plan {name} must be one of {list(allowed)}, got {getattr(self, name)!r}"
+                )
         if not (math.isfinite(self.min_clearance_m) and 0.0 <= self.min_clearance_m <= 0.2):
-            raise ValueError(f"plan min_clearance_m must be in [0, 0.2] m, got "
-                             f"{self.min_clearance_m}")
-        if not (math.isfinite(self.cushion_speed_fraction)
-                and 0.0 <= self.cushion_speed_fraction <= 0.9):
-            raise ValueError(f"plan cushion_speed_fraction must be in [0, 0.9], got "
-                             f"{self.cushion_speed_fraction}")
+            raise ValueError(
+                f"plan min_clearance_m must be in [0, 0.2] m, got {self.min_clearance_m}"
+            )
+        if not (
+            math.isfinite(self.cushion_speed_fraction) and 0.0 <= self.cushion_speed_fraction <= 0.9
+        ):
+            raise ValueError(
+                f"plan cushion_speed_fraction must be in [0, 0.9], got "
+                f"{self.cushion_speed_fraction}"
+            )
         for name in ("cushion_stroke_m", "cushion_runup_m"):
             value = getattr(self, name)
             if not (math.isfinite(value) and 0.01 <= value <= 0.3):
                 raise ValueError(f"plan {name} must be in [0.01, 0.3] m, got {value}")
         if self.cushion_speed_fraction > 0.0 and self.path_space != "joint":
-            raise ValueError("a cushioning catch (plan cushion_speed_fraction > 0) needs "
-                             "plan path_space 'joint'; the thesis's task-space path stops at "
-                             "the catch pose")
+            raise ValueError(
+                "a cushioning catch (plan cushion_speed_fraction > 0) needs "
+                "plan path_space 'joint'; the thesis's task-space path stops at "
+                "the catch pose"
+            )
 
 
 PATH_SPACES = ("joint", "task")
 ROLL_CHOICES = ("best", "first")
 CATCH_POINTS = ("plane", "path")
+
+
 def thesis_plan() -> PlanConfig:
     """The thesis's rule and method: the palm's side along side_T (no roll), task-space cubics."""
     return PlanConfig(path_space="task", catch_rolls_deg=[0.0], roll_choice="first")
@@ -202,9 +229,13 @@ def _last_frames():
     return frames_at
 
 
-def nearest_reachable_pose(X_TP: np.ndarray, seeds, ik: IkConfig = IkConfig(),
-                           limits: JointLimits = ARM_JOINT_LIMITS,
-                           position_weight: float = 1000.0) -> tuple[np.ndarray | None, float]:
+def nearest_reachable_pose(
+    X_TP: np.ndarray,
+    seeds,
+    ik: IkConfig = IkConfig(),
+    limits: JointLimits = ARM_JOINT_LIMITS,
+    position_weight: float = 1000.0,
+) -> tuple[np.ndarray | None, float]:
     """The pose nearest X_TP that the arm reaches, with the palm's position exact.
 
     Tries the robust IK from each seed; where the exact pose is out of reach (the thesis's corner
@@ -222,8 +253,9 @@ def nearest_reachable_pose(X_TP: np.ndarray, seeds, ik: IkConfig = IkConfig(),
 
     def residual(q):
         X = frames_at(q)[1]
-        return np.concatenate([position_weight * (X[:3, 3] - p_d),
-                               (X[:3, :3] - R_d).ravel() / math.sqrt(2.0)])
+        return np.concatenate(
+            [position_weight * (X[:3, 3] - p_d), (X[:3, :3] - R_d).ravel() / math.sqrt(2.0)]
+        )
 
     def jacobian(q):  # analytic: d p / dq = J_v, d R / dq_i = [w_i]x R
         frames, X = frames_at(q)
@@ -237,8 +269,16 @@ def nearest_reachable_pose(X_TP: np.ndarray, seeds, ik: IkConfig = IkConfig(),
         if result.success:
             return X_TP, 0.0
         q0 = limits.clip(np.asarray(seed, dtype=float))
-        fit = least_squares(residual, q0, jac=jacobian, bounds=(limits.lower, limits.upper),
-                            xtol=1e-9, ftol=1e-9, gtol=1e-9, max_nfev=300)
+        fit = least_squares(
+            residual,
+            q0,
+            jac=jacobian,
+            bounds=(limits.lower, limits.upper),
+            xtol=1e-9,
+            ftol=1e-9,
+            gtol=1e-9,
+            max_nfev=300,
+        )
         X = forward_kinematics(fit.x)
         dp, dr = pose_error(X, X_TP)
         if dp <= ik.tolerance and dr < best[1]:
@@ -282,9 +322,15 @@ def arm_times(t_catch: float, config: PlanConfig) -> tuple[float, float]:
     return t_hold_end, t_hold_end + config.drop_duration_s
 
 
-def plan_task_path(t0: float, x0: np.ndarray, t_catch: float, X_TP_catch: np.ndarray,
-                   x_drop: np.ndarray, config: PlanConfig,
-                   xdot0: np.ndarray | None = None) -> TaskPlan:
+def plan_task_path(
+    t0: float,
+    x0: np.ndarray,
+    t_catch: float,
+    X_TP_catch: np.ndarray,
+    x_drop: np.ndarray,
+    config: PlanConfig,
+    xdot0: np.ndarray | None = None,
+) -> TaskPlan:
     """The thesis's profile: a cubic from x0 at t0 to the catch pose at t_catch, hold for
     config.hold_s, a cubic to the drop pose over config.drop_duration_s, then hold.
 
@@ -302,8 +348,13 @@ def plan_task_path(t0: float, x0: np.ndarray, t_catch: float, X_TP_catch: np.nda
     if xdot0 is not None:
         dots[:, 0] = xdot0
     path = PiecewisePolynomial.CubicHermite(breaks, samples, dots)
-    return TaskPlan(t_catch=t_catch, X_TP_catch=np.asarray(X_TP_catch),
-                    X_TP_drop=task_to_pose(x_drop), path=path, t_release=t_release)
+    return TaskPlan(
+        t_catch=t_catch,
+        X_TP_catch=np.asarray(X_TP_catch),
+        X_TP_drop=task_to_pose(x_drop),
+        path=path,
+        t_release=t_release,
+    )
 
 
 @dataclasses.dataclass
@@ -339,8 +390,16 @@ class TaskPathFollower:
     (JointPath.trajectory()'s interface: start_time, end_time, value, EvalDerivative, whose
     first derivative is the finite-difference velocity Appendix A feeds the PD law)."""
 
-    def __init__(self, plan: TaskPlan, q_seed: np.ndarray, t0: float, t1: float, dt: float,
-                 ik: IkConfig = IkConfig(), limits: JointLimits = ARM_JOINT_LIMITS):
+    def __init__(
+        self,
+        plan: TaskPlan,
+        q_seed: np.ndarray,
+        t0: float,
+        t1: float,
+        dt: float,
+        ik: IkConfig = IkConfig(),
+        limits: JointLimits = ARM_JOINT_LIMITS,
+    ):
         self.task, self._ik, self._limits = plan, ik, limits
         n = int(round((t1 - t0) / dt)) + 1
         self.times = t0 + dt * np.arange(n)  # s: every step of the path, solved or not
@@ -356,12 +415,12 @@ class TaskPathFollower:
     @property
     def q(self) -> np.ndarray:
         """rad, (solved, 6): the solutions so far."""
-        return self._q[:self.solved]
+        return self._q[: self.solved]
 
     @property
     def iterations(self) -> np.ndarray:
         """IK iterations of each step solved so far (0: a hold, no solve)."""
-        return self._iterations[:self.solved]
+        return self._iterations[: self.solved]
 
     @property
     def success(self) -> bool:
@@ -409,8 +468,11 @@ class TaskPathFollower:
     def _held(self, path, t: float) -> bool:
         """Whether the follower holds its last solution at t: past the last solved step after a
         failure (or on a path of one step)."""
-        return path is None or t > path.end_time() or (
-            self.failed_at is not None and t >= path.end_time())
+        return (
+            path is None
+            or t > path.end_time()
+            or (self.failed_at is not None and t >= path.end_time())
+        )
 
     def value(self, t: float) -> np.ndarray:
         """q(t) (6, 1), held at the ends."""
@@ -428,9 +490,15 @@ class TaskPathFollower:
         return path.EvalDerivative(t, derivative_order)
 
 
-def track_task_path(plan: TaskPlan, q_seed: np.ndarray, t0: float, t1: float, dt: float,
-                    ik: IkConfig = IkConfig(),
-                    limits: JointLimits = ARM_JOINT_LIMITS) -> JointPath:
+def track_task_path(
+    plan: TaskPlan,
+    q_seed: np.ndarray,
+    t0: float,
+    t1: float,
+    dt: float,
+    ik: IkConfig = IkConfig(),
+    limits: JointLimits = ARM_JOINT_LIMITS,
+) -> JointPath:
     """Solve the IK at every step t0, t0 + dt, ..., t1 along the plan, each from the last solution.
 
     Stops at the first step that does not converge (its status is returned); the path up to it
@@ -438,8 +506,13 @@ def track_task_path(plan: TaskPlan, q_seed: np.ndarray, t0: float, t1: float, dt
     follower = TaskPathFollower(plan, q_seed, t0, t1, dt, ik, limits)
     follower.solve_through(len(follower.times) - 1)
     k = follower.solved
-    return JointPath(follower.times[:k].copy(), follower.q.copy(), follower.iterations.copy(),
-                     follower.status, follower.failed_at)
+    return JointPath(
+        follower.times[:k].copy(),
+        follower.q.copy(),
+        follower.iterations.copy(),
+        follower.status,
+        follower.failed_at,
+    )
 
 
 @dataclasses.dataclass
@@ -472,8 +545,11 @@ class CatchPlan:
     def reaches_catch(self) -> bool:
         """The path has IK solutions up to the catch (a failure later, on the way to the drop,
         leaves a catch without the drop; the hold that follows the catch cannot fail)."""
-        return (math.isfinite(self.orientation_shortfall) and len(self.joints.times) > 0
-                and self.joints.times[-1] >= self.task.t_catch)
+        return (
+            math.isfinite(self.orientation_shortfall)
+            and len(self.joints.times) > 0
+            and self.joints.times[-1] >= self.task.t_catch
+        )
 
     def trajectory(self) -> PiecewisePolynomial:
         """q(t) the arm follows: the joint cubics, or the IK's path linear between steps."""
@@ -484,8 +560,9 @@ class CatchPlan:
         if self.joint_cubic is None:
             return self.task.X_TP(t)
         cubic = self.joint_cubic
-        return forward_kinematics(cubic.value(min(max(t, cubic.start_time()),
-                                                  cubic.end_time())).ravel())
+        return forward_kinematics(
+            cubic.value(min(max(t, cubic.start_time()), cubic.end_time())).ravel()
+        )
 
     def X_TP_at(self, times) -> np.ndarray:
         """X_TP(t) (N, 4, 4) at each of the times (s), as X_TP (one FK for all of them on a
@@ -500,15 +577,28 @@ class CatchPlan:
         """(start velocity, drop) for a re-plan at t that continues this plan: the task rates
         and the drop's task components (task space), or q' and the drop's q (joint space)."""
         path = self.joint_cubic if self.joint_cubic is not None else self.task.path
-        return (path.EvalDerivative(min(t, path.end_time()), 1).ravel(),
-                path.value(path.end_time()).ravel())
+        return (
+            path.EvalDerivative(min(t, path.end_time()), 1).ravel(),
+            path.value(path.end_time()).ravel(),
+        )
 
 
-def plan_catch(q_start: np.ndarray, t0: float, t_catch: float, p_WCatch, v_WCatch,
-               config: PlanConfig, ik: IkConfig = IkConfig(), dt: float = 1e-3,
-               limits: JointLimits = ARM_JOINT_LIMITS, start_velocity: np.ndarray | None = None,
-               drop: np.ndarray | None = None, clearance=None, torque_limits=None,
-               position_checked: bool = False) -> CatchPlan:
+def plan_catch(
+    q_start: np.ndarray,
+    t0: float,
+    t_catch: float,
+    p_WCatch,
+    v_WCatch,
+    config: PlanConfig,
+    ik: IkConfig = IkConfig(),
+    dt: float = 1e-3,
+    limits: JointLimits = ARM_JOINT_LIMITS,
+    start_velocity: np.ndarray | None = None,
+    drop: np.ndarray | None = None,
+    clearance=None,
+    torque_limits=None,
+    position_checked: bool = False,
+) -> CatchPlan:
     """Plan the catch and the drop from the arm at q_start at time t0, and sample its joint
     path every dt seconds: in task space (Appendix A's plan, an IK solve at every step) or in
     joint space (config.path_space).
@@ -532,11 +622,22 @@ def plan_catch(q_start: np.ndarray, t0: float, t_catch: float, p_WCatch, v_WCatc
     is out of reach at once if that fit does not reach it."""
     if float(np.linalg.norm(p_WCatch)) > MAX_REACH_M + ik.tolerance:
         # Beyond any palm position: out of reach without an IK solve (the search costs seconds).
-        return _plan_joint_space(np.asarray(q_start, dtype=float), t0, t_catch, None,
-                                 math.inf, None, config, dt, start_velocity)
+        return _plan_joint_space(
+            np.asarray(q_start, dtype=float),
+            t0,
+            t_catch,
+            None,
+            math.inf,
+            None,
+            config,
+            dt,
+            start_velocity,
+        )
     x_start = pose_to_task(forward_kinematics(q_start))
-    poses = [(float(roll), catch_pose(p_WCatch, v_WCatch, config.side_T, math.radians(roll)))
-             for roll in config.catch_rolls_deg]
+    poses = [
+        (float(roll), catch_pose(p_WCatch, v_WCatch, config.side_T, math.radians(roll)))
+        for roll in config.catch_rolls_deg
+    ]
 
     def measured(plan, roll):
         plan.roll_deg = roll
@@ -547,30 +648,65 @@ def plan_catch(q_start: np.ndarray, t0: float, t_catch: float, p_WCatch, v_WCatc
             plan.shoulder_excess_deg = path_shoulder_excess_deg(plan.trajectory())
         if torque_limits is not None and plan.reaches_catch and plan.joint_cubic is not None:
             cubic = plan.joint_cubic
-            plan.torque_ratio = plan_torque_ratio(cubic, cubic.start_time(), cubic.end_time(),
-                                                  torque_limits)
+            plan.torque_ratio = plan_torque_ratio(
+                cubic, cubic.start_time(), cubic.end_time(), torque_limits
+            )
         return plan
 
     if config.path_space == "task":
         x_drop = drop if drop is not None else drop_task(x_start, config)
         candidates = []
         for roll, X_catch in poses:
-            plan = measured(_plan_pose(q_start, t0, x_start, t_catch, X_catch, x_drop, config,
-                                       ik, dt, limits, start_velocity), roll)
+            plan = measured(
+                _plan_pose(
+                    q_start,
+                    t0,
+                    x_start,
+                    t_catch,
+                    X_catch,
+                    x_drop,
+                    config,
+                    ik,
+                    dt,
+                    limits,
+                    start_velocity,
+                ),
+                roll,
+            )
             if config.roll_choice == "first" and plan.success:
                 return plan
             candidates.append(plan)
-        return candidates[0] if config.roll_choice == "first" else min(
-            candidates, key=lambda plan: _roll_cost(plan, config))
+        return (
+            candidates[0]
+            if config.roll_choice == "first"
+            else min(candidates, key=lambda plan: _roll_cost(plan, config))
+        )
 
     q_start = np.asarray(q_start, dtype=float)
-    q_drop = drop if drop is not None else _drop_configuration(
-        drop_task(x_start, config), q_start, ik, limits)
+    q_drop = (
+        drop
+        if drop is not None
+        else _drop_configuration(drop_task(x_start, config), q_start, ik, limits)
+    )
     seeds = [q_start] + ([np.asarray(q_drop)] if q_drop is not None else [])
 
     def joint_plan(q_catch, shortfall, roll):
-        return measured(_plan_joint_space(q_start, t0, t_catch, q_catch, shortfall, q_drop,
-                                          config, dt, start_velocity, v_WCatch, limits), roll)
+        return measured(
+            _plan_joint_space(
+                q_start,
+                t0,
+                t_catch,
+                q_catch,
+                shortfall,
+                q_drop,
+                config,
+                dt,
+                start_velocity,
+                v_WCatch,
+                limits,
+            ),
+            roll,
+        )
 
     # First the rolls whose pose the arm reaches exactly (each IK seeded by the last roll's
     # solution: the rolls are neighbours); the costlier nearest-reachable fits only when none
@@ -579,15 +715,21 @@ def plan_catch(q_start: np.ndarray, t0: float, t_catch: float, p_WCatch, v_WCatc
     scan = dataclasses.replace(ik, max_iterations=min(ik.max_iterations, SCAN_ITERATIONS))
     candidates, last = [], None
     for i, (roll, X_catch) in enumerate(poses):
-        q = _exact_configuration(X_catch, ([last] if last is not None else []) + seeds, scan,
-                                 limits)
-        if (q is None and i == 0 and config.position_check
-                and not position_checked and not _position_reachable(
-                    p_WCatch, [q_start] + ik_seeds(limits)[:1], ik, limits)):
+        q = _exact_configuration(
+            X_catch, ([last] if last is not None else []) + seeds, scan, limits
+        )
+        if (
+            q is None
+            and i == 0
+            and config.position_check
+            and not position_checked
+            and not _position_reachable(p_WCatch, [q_start] + ik_seeds(limits)[:1], ik, limits)
+        ):
             # The rule's pose is out of reach and so, by the quick fit, is the point: out of
             # reach without the search (its fits cost seconds; PlanConfig.position_check).
-            plan = _plan_joint_space(q_start, t0, t_catch, None, math.inf, None, config, dt,
-                                     start_velocity)
+            plan = _plan_joint_space(
+                q_start, t0, t_catch, None, math.inf, None, config, dt, start_velocity
+            )
             plan.roll_deg = math.nan  # (as the search's own failure reports it)
             return plan
         if q is not None:
@@ -612,9 +754,14 @@ def plan_catch(q_start: np.ndarray, t0: float, t_catch: float, p_WCatch, v_WCatc
     # No roll's pose is reachable and clear: the palm at the catch point, its normal as near to
     # facing the ball as the joint ranges allow, the roll free.
     R_rule = poses[0][1][:3, :3]
-    q, shortfall = nearest_facing_configuration(poses[0][1][:3, 3], R_rule[:, 2],
-                                                seeds + ik_seeds(limits)[:1], ik, limits,
-                                                shoulder_ranges=config.shoulder_ranges)
+    q, shortfall = nearest_facing_configuration(
+        poses[0][1][:3, 3],
+        R_rule[:, 2],
+        seeds + ik_seeds(limits)[:1],
+        ik,
+        limits,
+        shoulder_ranges=config.shoulder_ranges,
+    )
     roll = math.nan
     if q is not None:
         y = forward_kinematics(q)[:3, 1]
@@ -632,8 +779,7 @@ PATH_MIN_Y_M = 0.1  # m: the path's points in front of the shoulder only (not th
 PATH_HORIZON_S = 2.0  # s after the prediction: how far along the path candidates are looked for
 
 
-def path_candidates(catch, t_now: float, config: PlanConfig, floor_z: float = FLOOR_Z
-                    ) -> list:
+def path_candidates(catch, t_now: float, config: PlanConfig, floor_z: float = FLOOR_Z) -> list:
     """The points of catch's predicted path (catchbot.prediction.PredictedCatch with a path)
     the planner may catch at, in the order it tries them: the catch itself (the plane's point)
     if it is at least config.plane_min_lead_s ahead; then the path's points every
@@ -648,12 +794,21 @@ def path_candidates(catch, t_now: float, config: PlanConfig, floor_z: float = FL
     ok &= np.abs(times - catch.t) > 0.5 * config.path_step_s  # the plane's point is first
     order = np.flatnonzero(ok)[np.argsort(np.abs(r[ok] - COMFORT_REACH_M), kind="stable")]
     out += [catch.at(float(times[i])) for i in order]
-    return out[:config.path_candidates]
+    return out[: config.path_candidates]
 
 
-def plan_along_path(q_start, t0: float, catch, config: PlanConfig, ik: IkConfig = IkConfig(),
-                    dt: float = 1e-3, limits: JointLimits = ARM_JOINT_LIMITS, clearance=None,
-                    floor_z: float = FLOOR_Z, torque_limits=None):
+def plan_along_path(
+    q_start,
+    t0: float,
+    catch,
+    config: PlanConfig,
+    ik: IkConfig = IkConfig(),
+    dt: float = 1e-3,
+    limits: JointLimits = ARM_JOINT_LIMITS,
+    clearance=None,
+    floor_z: float = FLOOR_Z,
+    torque_limits=None,
+):
     """(plan, the catch it goes to): plan_catch for each of path_candidates in turn, the first
     whose plan reaches its catch with the path clear of the arm (and within torque_limits, if
     given); if none does, the catch
@@ -664,34 +819,71 @@ def plan_along_path(q_start, t0: float, catch, config: PlanConfig, ik: IkConfig 
     for candidate in path_candidates(catch, t0, config, floor_z):
         if candidate is not catch and not _position_reachable(candidate.p_W, seeds, ik, limits):
             continue  # a cheap fit first: a failing plan_catch searches for seconds
-        plan = plan_catch(q_start, t0, candidate.t, candidate.p_W, candidate.v_W, config, ik,
-                          dt, limits, clearance=clearance, torque_limits=torque_limits,
-                          position_checked=candidate is not catch)
+        plan = plan_catch(
+            q_start,
+            t0,
+            candidate.t,
+            candidate.p_W,
+            candidate.v_W,
+            config,
+            ik,
+            dt,
+            limits,
+            clearance=clearance,
+            torque_limits=torque_limits,
+            position_checked=candidate is not catch,
+        )
         if first is None:
             first = (plan, candidate)
         if not any(_roll_cost(plan, config)[:ROLL_COST_CHECKS]):
             return plan, candidate
     if first is not None and first[1] is catch:
         return first
-    return plan_catch(q_start, t0, catch.t, catch.p_W, catch.v_W, config, ik, dt, limits,
-                      clearance=clearance, torque_limits=torque_limits), catch
+    return plan_catch(
+        q_start,
+        t0,
+        catch.t,
+        catch.p_W,
+        catch.v_W,
+        config,
+        ik,
+        dt,
+        limits,
+        clearance=clearance,
+        torque_limits=torque_limits,
+    ), catch
 
 
 def _position_reachable(p_WCatch, seeds, ik: IkConfig, limits: JointLimits) -> bool:
     """Whether the palm's origin reaches p_WCatch within the limits, its orientation free (a
     bounded fit of at most PATH_CHECK_EVALUATIONS evaluations from each seed)."""
     p_T = R_W_T.T @ np.asarray(p_WCatch, dtype=float)
-    q, _ = nearest_facing_configuration(p_T, -p_T / max(float(np.linalg.norm(p_T)), 1e-9),
-                                        seeds, ik, limits, max_nfev=PATH_CHECK_EVALUATIONS)
+    q, _ = nearest_facing_configuration(
+        p_T,
+        -p_T / max(float(np.linalg.norm(p_T)), 1e-9),
+        seeds,
+        ik,
+        limits,
+        max_nfev=PATH_CHECK_EVALUATIONS,
+    )
     return q is not None
 
 
 PATH_CHECK_EVALUATIONS = 40
 
 
-def replan_joint_space(plan: CatchPlan, q_now: np.ndarray, t: float, t_catch: float,
-                       p_WCatch, v_WCatch, config: PlanConfig, ik: IkConfig = IkConfig(),
-                       dt: float = 1e-3, limits: JointLimits = ARM_JOINT_LIMITS) -> CatchPlan:
+def replan_joint_space(
+    plan: CatchPlan,
+    q_now: np.ndarray,
+    t: float,
+    t_catch: float,
+    p_WCatch,
+    v_WCatch,
+    config: PlanConfig,
+    ik: IkConfig = IkConfig(),
+    dt: float = 1e-3,
+    limits: JointLimits = ARM_JOINT_LIMITS,
+) -> CatchPlan:
     """A joint-space plan moved to a new catch (a re-measured ball): from the arm at q_now,
     moving as `plan` moves at t, to the configuration that puts the palm at the new catch point
     facing the ball as well as the ranges allow (one fit from plan's catch configuration, the
@@ -701,18 +893,34 @@ def replan_joint_space(plan: CatchPlan, q_now: np.ndarray, t: float, t_catch: fl
     p_T = R_W_T.T @ np.asarray(p_WCatch, dtype=float)
     n_T = catch_rotation(v_WCatch, config.side_T)[:, 2]
     # (From a near seed a few iterations put the palm on the point; 30 evaluations at most.)
-    q_catch, shortfall = nearest_facing_configuration(p_T, n_T, [q_old], ik, limits,
-                                                      max_nfev=REPLAN_EVALUATIONS,
-                                                      shoulder_ranges=config.shoulder_ranges)
-    new = _plan_joint_space(q_now, t, t_catch, q_catch, shortfall, q_drop, config, dt,
-                            start_velocity, v_WCatch, limits)
+    q_catch, shortfall = nearest_facing_configuration(
+        p_T,
+        n_T,
+        [q_old],
+        ik,
+        limits,
+        max_nfev=REPLAN_EVALUATIONS,
+        shoulder_ranges=config.shoulder_ranges,
+    )
+    new = _plan_joint_space(
+        q_now, t, t_catch, q_catch, shortfall, q_drop, config, dt, start_velocity, v_WCatch, limits
+    )
     new.roll_deg = plan.roll_deg
     return new
 
 
-def replan_task_space(plan: CatchPlan, q_now: np.ndarray, t: float, t_catch: float,
-                      p_WCatch, v_WCatch, config: PlanConfig, ik: IkConfig = IkConfig(),
-                      dt: float = 1e-3, limits: JointLimits = ARM_JOINT_LIMITS) -> CatchPlan:
+def replan_task_space(
+    plan: CatchPlan,
+    q_now: np.ndarray,
+    t: float,
+    t_catch: float,
+    p_WCatch,
+    v_WCatch,
+    config: PlanConfig,
+    ik: IkConfig = IkConfig(),
+    dt: float = 1e-3,
+    limits: JointLimits = ARM_JOINT_LIMITS,
+) -> CatchPlan:
     """A task-space plan moved to a new catch (a re-measured ball): the thesis's cubics from the
     palm's pose at q_now, moving as `plan`'s task path moves at t, to the new catch pose (the
     rule's orientation at plan's roll, or the nearest the arm reaches) and `plan`'s drop,
@@ -723,8 +931,11 @@ def replan_task_space(plan: CatchPlan, q_now: np.ndarray, t: float, t_catch: flo
     robust = dataclasses.replace(ik, method="robust")
     start_velocity, x_drop = plan.continuation(t)
     q_now = np.asarray(q_now, dtype=float)
-    seed = plan.q_catch if plan.q_catch is not None else (
-        plan.trajectory().value(plan.task.t_catch).ravel())
+    seed = (
+        plan.q_catch
+        if plan.q_catch is not None
+        else (plan.trajectory().value(plan.task.t_catch).ravel())
+    )
     X_catch = catch_pose(p_WCatch, v_WCatch, config.side_T, math.radians(plan.roll_deg))
     result = solve_ik(X_catch, seed, robust, limits, diagnose=False)
     shortfall = 0.0
@@ -736,8 +947,13 @@ def replan_task_space(plan: CatchPlan, q_now: np.ndarray, t: float, t_catch: flo
     x_start = pose_to_task(forward_kinematics(q_now))
     task = plan_task_path(t, x_start, t_catch, X_catch, x_drop, config, start_velocity)
     follower = TaskPathFollower(task, q_now, t, task.t_release, dt, ik, limits)
-    new = CatchPlan(task, follower, shortfall, roll_deg=plan.roll_deg,
-                    q_catch=result.q if result.success else None)
+    new = CatchPlan(
+        task,
+        follower,
+        shortfall,
+        roll_deg=plan.roll_deg,
+        q_catch=result.q if result.success else None,
+    )
     return new
 
 
@@ -750,14 +966,24 @@ def _roll_cost(plan: CatchPlan, config: PlanConfig) -> tuple:
     clear = not plan.clearance_m < config.min_clearance_m  # nan (not measured) counts as clear
     over_shoulder = plan.shoulder_excess_deg > SHOULDER_TOLERANCE_DEG  # nan counts as within
     over_torque = plan.torque_ratio > 1.0  # nan (not measured) counts as within
-    shortfall = (round(math.degrees(plan.orientation_shortfall) * 2.0) / 2.0
-                 if math.isfinite(plan.orientation_shortfall) else math.inf)
+    shortfall = (
+        round(math.degrees(plan.orientation_shortfall) * 2.0) / 2.0
+        if math.isfinite(plan.orientation_shortfall)
+        else math.inf
+    )
     travel = math.inf
     if plan.reaches_catch:
         q = plan.trajectory()
         travel = float(np.abs(q.value(plan.task.t_catch) - q.value(q.start_time())).max())
-    return (not plan.success, not plan.reaches_catch, not clear, over_shoulder, over_torque,
-            shortfall, travel)
+    return (
+        not plan.success,
+        not plan.reaches_catch,
+        not clear,
+        over_shoulder,
+        over_torque,
+        shortfall,
+        travel,
+    )
 
 
 ROLL_COST_CHECKS = 5
@@ -815,8 +1041,9 @@ def _ik_seeds(limits: JointLimits, n: int) -> tuple[np.ndarray, ...]:
     return tuple(lower + points * (upper - lower))
 
 
-def _exact_configuration(X_TP: np.ndarray, seeds, ik: IkConfig, limits: JointLimits
-                         ) -> np.ndarray | None:
+def _exact_configuration(
+    X_TP: np.ndarray, seeds, ik: IkConfig, limits: JointLimits
+) -> np.ndarray | None:
     """Joint angles that put the palm exactly at X_TP, from the first seed (then the
     ik_seeds) whose IK converges; None when none does."""
     for seed in list(seeds) + ik_seeds(limits):
@@ -826,8 +1053,9 @@ def _exact_configuration(X_TP: np.ndarray, seeds, ik: IkConfig, limits: JointLim
     return None
 
 
-def _nearest_configuration(X_TP: np.ndarray, seeds, ik: IkConfig, limits: JointLimits
-                           ) -> tuple[np.ndarray | None, float]:
+def _nearest_configuration(
+    X_TP: np.ndarray, seeds, ik: IkConfig, limits: JointLimits
+) -> tuple[np.ndarray | None, float]:
     """Joint angles that put the palm at X_TP's position, turned as near to its orientation
     as the limits allow; and the orientation shortfall (rad; inf, None: no position)."""
     X_reach, shortfall = nearest_reachable_pose(X_TP, seeds, ik, limits)
@@ -860,16 +1088,23 @@ def _shoulder_gradient(q: np.ndarray, h: float = 1e-6, frames=None) -> np.ndarra
         e = np.zeros(6)
         e[j] = h
         up, down = q + e, q - e
-        gradient[j] = (_shoulder_residual(up, shoulder_frames(up, frames[:j + 1]))
-                       - _shoulder_residual(down, shoulder_frames(down, frames[:j + 1]))) / (2 * h)
+        gradient[j] = (
+            _shoulder_residual(up, shoulder_frames(up, frames[: j + 1]))
+            - _shoulder_residual(down, shoulder_frames(down, frames[: j + 1]))
+        ) / (2 * h)
     return gradient
 
 
-def nearest_facing_configuration(p_TP, n_T, seeds, ik: IkConfig = IkConfig(),
-                                 limits: JointLimits = ARM_JOINT_LIMITS,
-                                 position_weight: float = 1000.0, max_nfev: int = 300,
-                                 shoulder_ranges: bool = False
-                                 ) -> tuple[np.ndarray | None, float]:
+def nearest_facing_configuration(
+    p_TP,
+    n_T,
+    seeds,
+    ik: IkConfig = IkConfig(),
+    limits: JointLimits = ARM_JOINT_LIMITS,
+    position_weight: float = 1000.0,
+    max_nfev: int = 300,
+    shoulder_ranges: bool = False,
+) -> tuple[np.ndarray | None, float]:
     """Joint angles that put the palm frame's origin at p_TP (m, T) with its normal z_P as near
     to n_T as the limits allow, the roll about the normal free: a bounded least-squares fit
     (scipy, analytic Jacobian) from each seed. With shoulder_ranges the shoulder's excess past
@@ -903,9 +1138,16 @@ def nearest_facing_configuration(p_TP, n_T, seeds, ik: IkConfig = IkConfig(),
 
     best: tuple[np.ndarray | None, float] = (None, math.inf)
     for seed in seeds:
-        fit = least_squares(residual, limits.clip(np.asarray(seed, dtype=float)), jac=jacobian,
-                            bounds=(limits.lower, limits.upper), xtol=1e-9, ftol=1e-9,
-                            gtol=1e-9, max_nfev=max_nfev)
+        fit = least_squares(
+            residual,
+            limits.clip(np.asarray(seed, dtype=float)),
+            jac=jacobian,
+            bounds=(limits.lower, limits.upper),
+            xtol=1e-9,
+            ftol=1e-9,
+            gtol=1e-9,
+            max_nfev=max_nfev,
+        )
         X = forward_kinematics(fit.x)
         if np.linalg.norm(X[:3, 3] - p_d) <= ik.tolerance:
             angle = math.acos(float(np.clip(X[:3, 2] @ n_d, -1.0, 1.0)))
@@ -914,15 +1156,19 @@ def nearest_facing_configuration(p_TP, n_T, seeds, ik: IkConfig = IkConfig(),
     return best
 
 
-def _drop_configuration(x_drop: np.ndarray, q_seed: np.ndarray, ik: IkConfig,
-                        limits: JointLimits) -> np.ndarray | None:
+def _drop_configuration(
+    x_drop: np.ndarray, q_seed: np.ndarray, ik: IkConfig, limits: JointLimits
+) -> np.ndarray | None:
     """The joint angles of the drop pose (or the nearest reachable orientation at its
     position); None when its position is out of reach. Kept for the same arguments: every
     first plan of a batch starts from the same pose, so has the same drop (0.06-0.1 s of
     IK each)."""
-    q = _cached_drop_configuration(tuple(np.asarray(x_drop, dtype=float).tolist()),
-                                   tuple(np.asarray(q_seed, dtype=float).tolist()),
-                                   dataclasses.astuple(ik), limits)
+    q = _cached_drop_configuration(
+        tuple(np.asarray(x_drop, dtype=float).tolist()),
+        tuple(np.asarray(q_seed, dtype=float).tolist()),
+        dataclasses.astuple(ik),
+        limits,
+    )
     return None if q is None else q.copy()
 
 
@@ -981,8 +1227,9 @@ def _room(q, step, limits: JointLimits) -> float:
     return room
 
 
-def cushion_motion(q_catch: np.ndarray, v_WCatch, config: PlanConfig,
-                   limits: JointLimits = ARM_JOINT_LIMITS) -> Cushion:
+def cushion_motion(
+    q_catch: np.ndarray, v_WCatch, config: PlanConfig, limits: JointLimits = ARM_JOINT_LIMITS
+) -> Cushion:
     """The cushion of config at the catch configuration q_catch for a ball arriving at
     v_WCatch (m/s, W).
 
@@ -1008,8 +1255,9 @@ def cushion_motion(q_catch: np.ndarray, v_WCatch, config: PlanConfig,
     palm_speed = float(np.linalg.norm(J[3:] @ qdot))
     if palm_speed <= 0.0:
         return Cushion.none(q_catch)
-    duration = min(2.0 * config.cushion_stroke_m / palm_speed,
-                   CUSHION_MAX_HOLD_FRACTION * config.hold_s)
+    duration = min(
+        2.0 * config.cushion_stroke_m / palm_speed, CUSHION_MAX_HOLD_FRACTION * config.hold_s
+    )
     runup = 2.0 * config.cushion_runup_m / palm_speed
     stroke_room = _room(q_catch, qdot * duration / 2.0, limits)
     if stroke_room < 0.1:
@@ -1018,8 +1266,9 @@ def cushion_motion(q_catch: np.ndarray, v_WCatch, config: PlanConfig,
     runup *= _room(q_catch, -qdot * runup / 2.0, limits)
     if runup < MIN_CUSHION_PHASE_S:
         runup = 0.0  # no room behind the catch: the palm meets the ball from the reach
-    return Cushion(q_catch - qdot * runup / 2.0, qdot, q_catch + qdot * duration / 2.0, runup,
-                   duration)
+    return Cushion(
+        q_catch - qdot * runup / 2.0, qdot, q_catch + qdot * duration / 2.0, runup, duration
+    )
 
 
 def _within_shoulder_ranges(cubic, rebuild, limits: JointLimits) -> tuple:
@@ -1036,15 +1285,19 @@ def _within_shoulder_ranges(cubic, rebuild, limits: JointLimits) -> tuple:
     vias = []
     excess, t = _path_shoulder_worst(cubic)
     for _ in range(SHOULDER_VIAS):
-        if (excess <= SHOULDER_TOLERANCE_DEG
-                or min(abs(t - k) for k in cubic.get_segment_times()) < SHOULDER_VIA_GAP_S):
+        if (
+            excess <= SHOULDER_TOLERANCE_DEG
+            or min(abs(t - k) for k in cubic.get_segment_times()) < SHOULDER_VIA_GAP_S
+        ):
             break  # within, or at one of the plan's knots (or a via already there)
         q_path = cubic.value(t).ravel()
-        fit = least_squares(lambda q, q_path=q_path: np.concatenate([q - q_path,
-                                                                     [_shoulder_residual(q)]]),
-                            limits.clip(q_path),
-                            jac=lambda q: np.vstack([np.eye(6), _shoulder_gradient(q)]),
-                            bounds=(limits.lower, limits.upper), max_nfev=50)
+        fit = least_squares(
+            lambda q, q_path=q_path: np.concatenate([q - q_path, [_shoulder_residual(q)]]),
+            limits.clip(q_path),
+            jac=lambda q: np.vstack([np.eye(6), _shoulder_gradient(q)]),
+            bounds=(limits.lower, limits.upper),
+            max_nfev=50,
+        )
         vias.append((t, fit.x, cubic.EvalDerivative(t, 1).ravel()))
         candidate = rebuild(vias)
         worst = _path_shoulder_worst(candidate)
@@ -1055,9 +1308,19 @@ def _within_shoulder_ranges(cubic, rebuild, limits: JointLimits) -> tuple:
     return cubic, excess
 
 
-def _plan_joint_space(q_start, t0, t_catch, q_catch, shortfall, q_drop, config, dt,
-                      qdot0, v_WCatch=None, limits: JointLimits = ARM_JOINT_LIMITS
-                      ) -> CatchPlan:
+def _plan_joint_space(
+    q_start,
+    t0,
+    t_catch,
+    q_catch,
+    shortfall,
+    q_drop,
+    config,
+    dt,
+    qdot0,
+    v_WCatch=None,
+    limits: JointLimits = ARM_JOINT_LIMITS,
+) -> CatchPlan:
     """Cubics in the joint angles: from q_start (moving at qdot0) at t0 to q_catch at t_catch,
     a hold of config.hold_s, and to q_drop over config.drop_duration_s, sampled every dt. A
     cubic between two configurations inside the limits, at rest at both ends, stays inside
@@ -1073,11 +1336,22 @@ def _plan_joint_space(q_start, t0, t_catch, q_catch, shortfall, q_drop, config, 
     t_hold_end, t_release = arm_times(t_catch, config)
     if q_catch is None:
         X = forward_kinematics(q_start)
-        return CatchPlan(TaskPlan(t_catch, X, X, None, t_release),
-                         JointPath(np.zeros(0), np.zeros((0, 6)), np.zeros(0, dtype=int),
-                                   IkStatus.MAX_ITERATIONS, t_catch), math.inf)
-    cushion = (cushion_motion(q_catch, v_WCatch, config, limits) if v_WCatch is not None
-               else Cushion.none(q_catch))
+        return CatchPlan(
+            TaskPlan(t_catch, X, X, None, t_release),
+            JointPath(
+                np.zeros(0),
+                np.zeros((0, 6)),
+                np.zeros(0, dtype=int),
+                IkStatus.MAX_ITERATIONS,
+                t_catch,
+            ),
+            math.inf,
+        )
+    cushion = (
+        cushion_motion(q_catch, v_WCatch, config, limits)
+        if v_WCatch is not None
+        else Cushion.none(q_catch)
+    )
     if cushion.runup > CUSHION_MAX_REACH_FRACTION * (t_catch - t0):
         # The run-up would take the reach's time (measured: a fast throw's reach squeezed into
         # 0.1-0.2 s left the palm 0.1-0.5 m off its path): catch at rest.
@@ -1097,14 +1371,16 @@ def _plan_joint_space(q_start, t0, t_catch, q_catch, shortfall, q_drop, config, 
         if q_drop is not None:
             knots.append((t_release, np.asarray(q_drop), rest))
         breaks, q_knots, rates = zip(*sorted(knots + list(vias), key=lambda k: k[0]))
-        return PiecewisePolynomial.CubicHermite(list(breaks), np.column_stack(q_knots),
-                                                np.column_stack(rates))
+        return PiecewisePolynomial.CubicHermite(
+            list(breaks), np.column_stack(q_knots), np.column_stack(rates)
+        )
 
     cubic = cubic_through(cushion)
     times = t0 + dt * np.arange(int(round((cubic.end_time() - t0) / dt)) + 1)
     q = cubic.vector_values(times).T
-    if cushion.duration > 0.0 and not (limits.contains(q.min(axis=0), 1e-9)
-                                       and limits.contains(q.max(axis=0), 1e-9)):
+    if cushion.duration > 0.0 and not (
+        limits.contains(q.min(axis=0), 1e-9) and limits.contains(q.max(axis=0), 1e-9)
+    ):
         # Arriving moving, the moves between the knots leave a range: catch at rest.
         cushion = Cushion.none(q_catch)
         cubic = cubic_through(cushion)
@@ -1112,10 +1388,14 @@ def _plan_joint_space(q_start, t0, t_catch, q_catch, shortfall, q_drop, config, 
     shoulder_excess = math.nan
     if config.shoulder_ranges:
         cubic, shoulder_excess = _within_shoulder_ranges(
-            cubic, lambda vias: cubic_through(cushion, vias), limits)
+            cubic, lambda vias: cubic_through(cushion, vias), limits
+        )
         q = cubic.vector_values(times).T
-    status, failed_at = ((IkStatus.CONVERGED, None) if q_drop is not None
-                         else (IkStatus.MAX_ITERATIONS, float(t_hold_end)))
+    status, failed_at = (
+        (IkStatus.CONVERGED, None)
+        if q_drop is not None
+        else (IkStatus.MAX_ITERATIONS, float(t_hold_end))
+    )
     joints = JointPath(times, q, np.zeros(len(times), dtype=int), status, failed_at)
     X_drop = forward_kinematics(q_drop) if q_drop is not None else forward_kinematics(q_catch)
     task = TaskPlan(t_catch, forward_kinematics(q_catch), X_drop, None, t_release)
@@ -1124,8 +1404,9 @@ def _plan_joint_space(q_start, t0, t_catch, q_catch, shortfall, q_drop, config, 
     return plan
 
 
-def _plan_pose(q_start, t0, x_start, t_catch, X_catch, x_drop, config, ik, dt, limits,
-               xdot0) -> CatchPlan:
+def _plan_pose(
+    q_start, t0, x_start, t_catch, X_catch, x_drop, config, ik, dt, limits, xdot0
+) -> CatchPlan:
     """The task-space plan to one catch pose, or to the nearest reachable one when it is out of
     reach."""
     task = plan_task_path(t0, x_start, t_catch, X_catch, x_drop, config, xdot0)

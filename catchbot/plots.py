@@ -33,8 +33,11 @@ def plot_prediction_error(run, path: Path) -> Path | None:
         ax.axvline(t_lead, color="0.6", lw=0.8)
     ax.axhline(10.0, color="r", lw=0.8, ls=":", label="10 mm")
     ax.invert_xaxis()  # time runs left to right: the lead shrinks to the contact
-    ax.set(xlabel="time left to the hand's first touch (s)", ylabel="error (mm)",
-           title=f"The filter's predicted catch point, {r.replans} re-plans")
+    ax.set(
+        xlabel="time left to the hand's first touch (s)",
+        ylabel="error (mm)",
+        title=f"The filter's predicted catch point, {r.replans} re-plans",
+    )
     ax.legend(loc="upper right", fontsize=8)
     ax.grid(alpha=0.3, which="both")
     fig.savefig(path, dpi=110, bbox_inches="tight")
@@ -55,9 +58,12 @@ def plot_catch(run, out_dir: Path) -> list[Path]:
         ax.plot(t, 1e3 * run.position_error_xyz[:, k], lw=1, label=f"{name}_W")
     ax.plot(t, 1e3 * run.position_error, "k", lw=1.2, label="3-D distance")
     _mark_events(ax, r)
-    ax.set(xlabel="time (s)", ylabel="palm position error (mm)",
-           title=f"Position error (actual - desired), max {r.max_position_error_mm:.1f} mm, "
-                 f"mean {r.mean_position_error_mm:.2f} mm (cf. Fig. 6.15)")
+    ax.set(
+        xlabel="time (s)",
+        ylabel="palm position error (mm)",
+        title=f"Position error (actual - desired), max {r.max_position_error_mm:.1f} mm, "
+        f"mean {r.mean_position_error_mm:.2f} mm (cf. Fig. 6.15)",
+    )
     ax.legend(loc="upper right", fontsize=8)
     ax.grid(alpha=0.3)
     written.append(out_dir / "position_error.png")
@@ -69,16 +75,21 @@ def plot_catch(run, out_dir: Path) -> list[Path]:
         ax.plot(t, np.degrees(run.euler_error[:, k]), lw=1, label=name)
     ax.plot(t, np.degrees(run.geodesic_error), "k", lw=1.2, label="geodesic")
     _mark_events(ax, r)
-    ax.set(xlabel="time (s)", ylabel="orientation error (deg)",
-           title=f"Orientation error (ZXZ Euler angles), max {r.max_orientation_error_deg:.2f} "
-                 f"deg (cf. Fig. 6.16)")
+    ax.set(
+        xlabel="time (s)",
+        ylabel="orientation error (deg)",
+        title=f"Orientation error (ZXZ Euler angles), max {r.max_orientation_error_deg:.2f} "
+        f"deg (cf. Fig. 6.16)",
+    )
     ax.legend(loc="upper right", fontsize=8)
     ax.grid(alpha=0.3)
     written.append(out_dir / "orientation_error.png")
     fig.savefig(written[-1], dpi=110, bbox_inches="tight")
 
-    for name, window, fig_no in (("torques", None, "6.17-6.18"),
-                                 ("torques_catch", 0.25, "6.19-6.20")):
+    for name, window, fig_no in (
+        ("torques", None, "6.17-6.18"),
+        ("torques_catch", 0.25, "6.19-6.20"),
+    ):
         fig = Figure(figsize=(8, 6))
         axes = fig.subplots(2, 1, sharex=True)
         sel = np.ones(len(t), dtype=bool)
@@ -95,8 +106,9 @@ def plot_catch(run, out_dir: Path) -> list[Path]:
         axes[-1].set_xlabel("time (s)")
         if window is not None and sel.any():
             axes[-1].set_xlim(t[sel][0], t[sel][-1])
-        axes[0].set_title(f"Actuator torques{' during the catch' if window else ''} "
-                          f"(cf. Figs. {fig_no})")
+        axes[0].set_title(
+            f"Actuator torques{' during the catch' if window else ''} (cf. Figs. {fig_no})"
+        )
         written.append(out_dir / f"{name}.png")
         fig.savefig(written[-1], dpi=110, bbox_inches="tight")
     prediction = plot_prediction_error(run, out_dir / "prediction_error.png")
@@ -128,8 +140,12 @@ def plot_region(region, out_dir: Path) -> list[Path]:
     region_top.png (over the launch point, seen from above), region_speed_elevation.png and
     region_failures.png (where the throws not caught cross the plane, by verdict)."""
     out_dir = Path(out_dir)
-    rows = [r for r in region.rows if r.get("cross_x_m") not in (None, "")
-            and r.get("verdict") not in (None, "", "invalid_throw")]
+    rows = [
+        r
+        for r in region.rows
+        if r.get("cross_x_m") not in (None, "")
+        and r.get("verdict") not in (None, "", "invalid_throw")
+    ]
     if not rows:
         return []
 
@@ -145,8 +161,9 @@ def plot_region(region, out_dir: Path) -> list[Path]:
     def rate_figure(name, u, v, steps, size, decorate):
         fig = Figure(figsize=size)
         ax = fig.subplots()
-        image = _rate_grid(ax, u, v, caught, _edges(u, steps[0]), _edges(v, steps[1]),
-                           region.min_throws)
+        image = _rate_grid(
+            ax, u, v, caught, _edges(u, steps[0]), _edges(v, steps[1]), region.min_throws
+        )
         fig.colorbar(image, ax=ax, label="catch rate")
         decorate(ax)
         written.append(out_dir / name)
@@ -155,30 +172,50 @@ def plot_region(region, out_dir: Path) -> list[Path]:
     def front(ax):
         ax.add_patch(_thesis_window())
         ax.plot(0.0, 0.0, "k+", ms=10)
-        ax.set(xlabel="x_W where the ball crosses the catch plane (m)", ylabel="z_W (m)",
-               aspect="equal")
-        ax.set_title(f"Catch rate on the plane y_W = 0.35 m ({len(rows)} throws; "
-                     f"{region.area_m2():.2f} m$^2$ at >= 95 %)\n"
-                     f"{region.cell_m:g} m cells of {region.min_throws}+ throws (faded: fewer, "
-                     f"{region.area_m2(too_few=True):.2f} m$^2$ of them at >= 95 %)\n"
-                     "dashed: the thesis's window; +: below the shoulder", fontsize=9)
+        ax.set(
+            xlabel="x_W where the ball crosses the catch plane (m)",
+            ylabel="z_W (m)",
+            aspect="equal",
+        )
+        ax.set_title(
+            f"Catch rate on the plane y_W = 0.35 m ({len(rows)} throws; "
+            f"{region.area_m2():.2f} m$^2$ at >= 95 %)\n"
+            f"{region.cell_m:g} m cells of {region.min_throws}+ throws (faded: fewer, "
+            f"{region.area_m2(too_few=True):.2f} m$^2$ of them at >= 95 %)\n"
+            "dashed: the thesis's window; +: below the shoulder",
+            fontsize=9,
+        )
 
     def top(ax):
         ax.plot(0.0, 0.0, "k^", ms=8, label="the shoulder")
         ax.axhline(0.35, color="k", ls="--", lw=0.8, label="the catch plane")
-        ax.set(xlabel="x_W of the launch point (m)", ylabel="y_W (m)", aspect="equal",
-               title="Catch rate over the launch point, from above (0.25 m cells)")
+        ax.set(
+            xlabel="x_W of the launch point (m)",
+            ylabel="y_W (m)",
+            aspect="equal",
+            title="Catch rate over the launch point, from above (0.25 m cells)",
+        )
         ax.legend(fontsize=8, loc="lower right")
 
     def speed_elevation(ax):
-        ax.set(xlabel="launch speed (m/s)", ylabel="launch elevation (deg)",
-               title="Catch rate over speed and elevation (0.5 m/s x 5 deg cells)")
+        ax.set(
+            xlabel="launch speed (m/s)",
+            ylabel="launch elevation (deg)",
+            title="Catch rate over speed and elevation (0.5 m/s x 5 deg cells)",
+        )
 
     rate_figure("region_front.png", x, h, (region.cell_m, region.cell_m), (7, 6), front)
-    rate_figure("region_top.png", column("launch_x_m"), column("launch_y_m"), (0.25, 0.25),
-                (7, 6), top)
-    rate_figure("region_speed_elevation.png", column("speed_m_s"), column("elevation_deg"),
-                (0.5, 5.0), (7, 5), speed_elevation)
+    rate_figure(
+        "region_top.png", column("launch_x_m"), column("launch_y_m"), (0.25, 0.25), (7, 6), top
+    )
+    rate_figure(
+        "region_speed_elevation.png",
+        column("speed_m_s"),
+        column("elevation_deg"),
+        (0.5, 5.0),
+        (7, 5),
+        speed_elevation,
+    )
 
     fig = Figure(figsize=(7, 6))
     ax = fig.subplots()
@@ -188,8 +225,12 @@ def plot_region(region, out_dir: Path) -> list[Path]:
         sel = np.array([r.get("verdict") == verdict for r in rows]) & ~caught
         ax.scatter(x[sel], h[sel], s=6, label=f"{verdict} ({sel.sum()})")
     ax.add_patch(_thesis_window())
-    ax.set(xlabel="x_W where the ball crosses the catch plane (m)", ylabel="z_W (m)",
-           aspect="equal", title="Where the throws not caught cross the plane, by verdict")
+    ax.set(
+        xlabel="x_W where the ball crosses the catch plane (m)",
+        ylabel="z_W (m)",
+        aspect="equal",
+        title="Where the throws not caught cross the plane, by verdict",
+    )
     ax.legend(fontsize=8, loc="upper right", markerscale=2)
     written.append(out_dir / "region_failures.png")
     fig.savefig(written[-1], dpi=110, bbox_inches="tight")

@@ -32,7 +32,7 @@ class PredictedPath:
         if self.k == 0.0:
             tau = (times - self.t0)[:, None]
             a = np.array([0.0, 0.0, -self.g])
-            return x0[:3] + x0[3:] * tau + 0.5 * a * tau ** 2, x0[3:] + a * tau
+            return x0[:3] + x0[3:] * tau + 0.5 * a * tau**2, x0[3:] + a * tau
         from catchbot.estimation import rk4_step
 
         order = np.argsort(times)
@@ -75,9 +75,14 @@ class PredictedCatch:
         self.v_W.setflags(write=False)
 
     def __eq__(self, other) -> bool:
-        return (isinstance(other, PredictedCatch) and self.t == other.t
-                and self.made_at == other.made_at and self.sigma_m == other.sigma_m
-                and np.array_equal(self.p_W, other.p_W) and np.array_equal(self.v_W, other.v_W))
+        return (
+            isinstance(other, PredictedCatch)
+            and self.t == other.t
+            and self.made_at == other.made_at
+            and self.sigma_m == other.sigma_m
+            and np.array_equal(self.p_W, other.p_W)
+            and np.array_equal(self.v_W, other.v_W)
+        )
 
     def __deepcopy__(self, memo):
         return self  # immutable: Drake's state copies may share it

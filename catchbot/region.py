@@ -43,21 +43,29 @@ class ThrowDistribution:
         for field in dataclasses.fields(self):
             low, high = getattr(self, field.name)
             if not (math.isfinite(low) and math.isfinite(high) and low <= high):
-                raise ValueError(f"{field.name} must be a finite range (min <= max), got "
-                                 f"{low}, {high}")
+                raise ValueError(
+                    f"{field.name} must be a finite range (min <= max), got {low}, {high}"
+                )
         if self.speed_m_s[0] <= 0.0:
             raise ValueError(f"speed_m_s must be positive, got {self.speed_m_s}")
         if self.launch_y_m[0] <= CATCH_PLANE_Y:
-            raise ValueError(f"launch_y_m must be in front of the catch plane (> "
-                             f"{CATCH_PLANE_Y} m), got {self.launch_y_m}")
+            raise ValueError(
+                f"launch_y_m must be in front of the catch plane (> "
+                f"{CATCH_PLANE_Y} m), got {self.launch_y_m}"
+            )
 
     def draw(self, seed: int, i: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Throw i: (p0, v0, aim) with aim = (x, h) on the plane. A draw whose speed cannot
         reach its aim point is drawn again (from the same generator)."""
         rng = np.random.default_rng([int(seed), int(i)])
         for _ in range(1000):
-            p0 = np.array([rng.uniform(*self.launch_x_m), rng.uniform(*self.launch_y_m),
-                           rng.uniform(*self.launch_z_m)])
+            p0 = np.array(
+                [
+                    rng.uniform(*self.launch_x_m),
+                    rng.uniform(*self.launch_y_m),
+                    rng.uniform(*self.launch_z_m),
+                ]
+            )
             speed = rng.uniform(*self.speed_m_s)
             aim = np.array([rng.uniform(*self.aim_x_m), rng.uniform(*self.aim_h_m)])
             v0 = aimed_velocity(p0, np.array([aim[0], CATCH_PLANE_Y, aim[1]]), speed)
@@ -77,8 +85,13 @@ def aimed_velocity(p0, target, speed: float, g: float = GRAVITY) -> np.ndarray |
         return None
     elevation = math.atan2(v2 - math.sqrt(disc), g * horizontal)
     direction = d[:2] / horizontal
-    return speed * np.array([math.cos(elevation) * direction[0],
-                             math.cos(elevation) * direction[1], math.sin(elevation)])
+    return speed * np.array(
+        [
+            math.cos(elevation) * direction[0],
+            math.cos(elevation) * direction[1],
+            math.sin(elevation),
+        ]
+    )
 
 
 def region_throws(n: int, seed: int, distribution: ThrowDistribution = ThrowDistribution()):
@@ -117,10 +130,14 @@ def region_rows(rows: list[dict], throws, k: float) -> list[dict]:
         if throw is not None:
             p0, v0 = np.asarray(throw.p_WBall), np.asarray(throw.v_WBall)
             speed = float(np.linalg.norm(v0))
-            extra = {"speed_m_s": speed,
-                     "elevation_deg": math.degrees(math.asin(v0[2] / speed)),
-                     "azimuth_deg": math.degrees(math.atan2(v0[0], -v0[1])),
-                     "launch_x_m": p0[0], "launch_y_m": p0[1], "launch_z_m": p0[2]}
+            extra = {
+                "speed_m_s": speed,
+                "elevation_deg": math.degrees(math.asin(v0[2] / speed)),
+                "azimuth_deg": math.degrees(math.atan2(v0[0], -v0[1])),
+                "launch_x_m": p0[0],
+                "launch_y_m": p0[1],
+                "launch_z_m": p0[2],
+            }
             c = crossing(p0, v0, k)
             if c is not None:
                 extra.update(cross_t_s=c[0], cross_x_m=c[1][0], cross_h_m=c[1][2])
@@ -164,10 +181,12 @@ class RegionMap:
         with too_few, of the cells with 1 to min_throws - 1 throws at that rate instead: how
         much more a denser map could add (a map is sparse where its throws cannot reach: at one
         speed, far from the launch and high)."""
-        good = [k for k, (n, c) in self.cells().items()
-                if (0 < n < self.min_throws if too_few else n >= self.min_throws)
-                and c >= rate * n]
-        return round(len(good) * self.cell_m ** 2, 9)
+        good = [
+            k
+            for k, (n, c) in self.cells().items()
+            if (0 < n < self.min_throws if too_few else n >= self.min_throws) and c >= rate * n
+        ]
+        return round(len(good) * self.cell_m**2, 9)
 
     def summary(self, wall_time_s: float | None = None) -> dict:
         simulated = [r for r in self.rows if r.get("verdict") not in (None, "", "invalid_throw")]
@@ -187,17 +206,20 @@ class RegionMap:
             n[0] += 1
             n[1] += is_caught(r)
         return {
-            "throws": len(self.rows), "simulated": len(simulated), "caught": caught,
+            "throws": len(self.rows),
+            "simulated": len(simulated),
+            "caught": caught,
             "catch_rate": caught / len(simulated) if simulated else math.nan,
             "area_m2_at_95": self.area_m2(),
             "area_m2_at_95_too_few_throws": self.area_m2(too_few=True),
-            "cell_m": self.cell_m, "min_cell_throws": self.min_throws,
+            "cell_m": self.cell_m,
+            "min_cell_throws": self.min_throws,
             "cells_reported": sum(n >= self.min_throws for n, _ in cells.values()),
             "verdicts": dict(sorted(verdicts.items())),
             "reached_catch_rate_by_speed_m_s": {
                 key: {"throws": n, "catch_rate": c / n}
-                for key, (n, c) in sorted(by_speed.items(), key=lambda kv: int(
-                    kv[0].split("-")[0]))},
+                for key, (n, c) in sorted(by_speed.items(), key=lambda kv: int(kv[0].split("-")[0]))
+            },
             "wall_time_s": wall_time_s,
         }
 
@@ -211,8 +233,10 @@ def rerun_map(map_rows: list[dict], batch_rows: list[dict]) -> list[dict]:
     batch = {r["test"]: r for r in batch_rows}
     stray = sorted(set(batch) - tests, key=int)
     if stray:
-        raise ValueError(f"the batch has {len(stray)} throws the map has not (tests "
-                         f"{', '.join(stray[:5])}{', ...' if len(stray) > 5 else ''})")
+        raise ValueError(
+            f"the batch has {len(stray)} throws the map has not (tests "
+            f"{', '.join(stray[:5])}{', ...' if len(stray) > 5 else ''})"
+        )
     return [{**row, **batch.get(row["test"], {})} for row in map_rows]
 
 
@@ -242,10 +266,10 @@ def compare_maps(rows_a: list[dict], rows_b: list[dict]) -> dict:
         row = {"test": test, "a": va, "b": vb}
         rb = b[test]
         if rb.get("catch_point_m_1") not in (None, "") and rb.get("cross_t_s") not in (None, ""):
-            row["b_catch_point_m"] = [round(float(rb[f"catch_point_m_{k}"]), 3)
-                                      for k in range(3)]
-            row["b_catch_after_plane_s"] = round(float(rb["catch_time_s"])
-                                                 - float(rb["cross_t_s"]), 3)
+            row["b_catch_point_m"] = [round(float(rb[f"catch_point_m_{k}"]), 3) for k in range(3)]
+            row["b_catch_after_plane_s"] = round(
+                float(rb["catch_time_s"]) - float(rb["cross_t_s"]), 3
+            )
         changed.append(row)
     caught_a = [t for t in common if is_caught(a[t])]
     caught_b = [t for t in common if is_caught(b[t])]
@@ -253,20 +277,34 @@ def compare_maps(rows_a: list[dict], rows_b: list[dict]) -> dict:
     # No area for rows without the crossing (a batch's results.csv, not a map's region.csv).
     maps = [RegionMap([rows[t] for t in common]) for rows in (a, b)]
     maps = [m if len(m.points()[0]) else None for m in maps]
-    return {"throws": len(common), "caught_a": len(caught_a), "caught_b": len(caught_b),
-            "verdicts_a": verdicts(a), "verdicts_b": verdicts(b),
-            "area_m2_at_95": [m and m.area_m2() for m in maps],
-            "area_m2_at_95_too_few_throws": [m and m.area_m2(too_few=True) for m in maps],
-            "only_a": sorted(set(caught_a) - set(caught_b), key=int),
-            "only_b": sorted(set(caught_b) - set(caught_a), key=int),
-            "changes": dict(sorted(changes.items())), "changed": changed,
-            "medians_where_both_caught": {name: [_median(rows, both, name) for rows in (a, b)]
-                                          for name in COMPARED_MEDIANS},
-            # How far each verdict's palms were from facing the ball (deg): what drops a ball.
-            "shortfall_deg_by_verdict": [
-                {v: _median(rows, [t for t in common if rows[t].get("verdict") == v],
-                            "catch_orientation_shortfall_deg") for v in verdicts(rows)}
-                for rows in (a, b)]}
+    return {
+        "throws": len(common),
+        "caught_a": len(caught_a),
+        "caught_b": len(caught_b),
+        "verdicts_a": verdicts(a),
+        "verdicts_b": verdicts(b),
+        "area_m2_at_95": [m and m.area_m2() for m in maps],
+        "area_m2_at_95_too_few_throws": [m and m.area_m2(too_few=True) for m in maps],
+        "only_a": sorted(set(caught_a) - set(caught_b), key=int),
+        "only_b": sorted(set(caught_b) - set(caught_a), key=int),
+        "changes": dict(sorted(changes.items())),
+        "changed": changed,
+        "medians_where_both_caught": {
+            name: [_median(rows, both, name) for rows in (a, b)] for name in COMPARED_MEDIANS
+        },
+        # How far each verdict's palms were from facing the ball (deg): what drops a ball.
+        "shortfall_deg_by_verdict": [
+            {
+                v: _median(
+                    rows,
+                    [t for t in common if rows[t].get("verdict") == v],
+                    "catch_orientation_shortfall_deg",
+                )
+                for v in verdicts(rows)
+            }
+            for rows in (a, b)
+        ],
+    }
 
 
 def compare_table(named_rows: dict) -> str:
@@ -275,29 +313,40 @@ def compare_table(named_rows: dict) -> str:
     every one of them caught (so each column's medians are over the same throws)."""
     tables = {name: {r["test"]: r for r in rows} for name, rows in named_rows.items()}
     common = sorted(set.intersection(*(set(t) for t in tables.values())), key=int)
-    all_caught = [t for t in common if all(is_caught(rows[t])
-                                           for rows in tables.values())]
-    verdicts = sorted({rows[t].get("verdict") or "error" for rows in tables.values()
-                       for t in common})
+    all_caught = [t for t in common if all(is_caught(rows[t]) for rows in tables.values())]
+    verdicts = sorted(
+        {rows[t].get("verdict") or "error" for rows in tables.values() for t in common}
+    )
     names = list(tables)
-    lines = [f"| {len(common)} throws | " + " | ".join(names) + " |",
-             "| --- |" + " --- |" * len(names)]
+    lines = [
+        f"| {len(common)} throws | " + " | ".join(names) + " |",
+        "| --- |" + " --- |" * len(names),
+    ]
     for verdict in verdicts:
-        counts = [sum((rows[t].get("verdict") or "error") == verdict for t in common)
-                  for rows in tables.values()]
+        counts = [
+            sum((rows[t].get("verdict") or "error") == verdict for t in common)
+            for rows in tables.values()
+        ]
         lines.append(f"| {verdict} | " + " | ".join(map(str, counts)) + " |")
     for name in COMPARED_MEDIANS:
         values = [_median(rows, all_caught, name) for rows in tables.values()]
-        lines.append(f"| {name} (median, {len(all_caught)} caught by all) | "
-                     + " | ".join("-" if v is None else f"{v:.3g}" for v in values) + " |")
+        lines.append(
+            f"| {name} (median, {len(all_caught)} caught by all) | "
+            + " | ".join("-" if v is None else f"{v:.3g}" for v in values)
+            + " |"
+        )
     return "\n".join(lines)
 
 
 #: What compare_maps sets side by side (medians over the throws both maps caught): the ball's
 #: speed against the palm at the touch, its rebound, the tracking error and the largest joint's
 #: peak torque in the 50 ms after the touch.
-COMPARED_MEDIANS = ("impact_speed_m_s", "rebound_mm", "max_position_error_mm",
-                    "peak_torque_impact_nm")
+COMPARED_MEDIANS = (
+    "impact_speed_m_s",
+    "rebound_mm",
+    "max_position_error_mm",
+    "peak_torque_impact_nm",
+)
 
 
 def _median(rows: dict, tests: list, name: str) -> float | None:
@@ -306,16 +355,18 @@ def _median(rows: dict, tests: list, name: str) -> float | None:
     values = []
     for test in tests:
         row = rows[test]
-        cells = ([row[name]] if name in row
-                 else [v for k, v in row.items() if k.startswith(name + "_")])
+        cells = (
+            [row[name]] if name in row else [v for k, v in row.items() if k.startswith(name + "_")]
+        )
         cells = [float(c) for c in cells if c not in (None, "")]
         if cells:
             values.append(max(cells))
     return round(float(np.median(values)), 3) if values else None
 
 
-def write_region(rows: list[dict], out_dir: Path, wall_time_s: float | None = None,
-                 figures: bool = True) -> dict:
+def write_region(
+    rows: list[dict], out_dir: Path, wall_time_s: float | None = None, figures: bool = True
+) -> dict:
     """region.csv, summary.json and (figures) the maps; returns the summary."""
     import csv
     import json
@@ -336,6 +387,16 @@ def write_region(rows: list[dict], out_dir: Path, wall_time_s: float | None = No
     return summary
 
 
-__all__ = ["AREA_RATE", "CELL_M", "MIN_CELL_THROWS", "RegionMap", "ThrowDistribution",
-           "aimed_velocity", "compare_maps", "crossing", "region_rows", "region_throws",
-           "write_region"]
+__all__ = [
+    "AREA_RATE",
+    "CELL_M",
+    "MIN_CELL_THROWS",
+    "RegionMap",
+    "ThrowDistribution",
+    "aimed_velocity",
+    "compare_maps",
+    "crossing",
+    "region_rows",
+    "region_throws",
+    "write_region",
+]

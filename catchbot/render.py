@@ -25,14 +25,17 @@ def render_vtk(out: Path, q_arm=Q_HOME, width: int = 960, height: int = 720) -> 
     from pydrake.systems.sensors import CameraInfo
 
     diagram, plant, scene_graph, context = _scene(q_arm)
-    core = RenderCameraCore("vtk", CameraInfo(width, height, np.radians(45.0)),
-                            ClippingRange(0.05, 20.0), RigidTransform())
+    core = RenderCameraCore(
+        "vtk",
+        CameraInfo(width, height, np.radians(45.0)),
+        ClippingRange(0.05, 20.0),
+        RigidTransform(),
+    )
     camera = ColorRenderCamera(core, False)
     eye = np.array([0.95, 1.0, 0.15])
     target = np.array([0.1, 0.12, -0.38])
     X_WC = RigidTransform(_look_at(eye, target), eye)
-    query = scene_graph.get_query_output_port().Eval(
-        scene_graph.GetMyContextFromRoot(context))
+    query = scene_graph.get_query_output_port().Eval(scene_graph.GetMyContextFromRoot(context))
     image = query.RenderColorImage(camera, scene_graph.world_frame_id(), X_WC)
     plt.imsave(str(out), np.array(image.data)[:, :, :3])
 
@@ -73,8 +76,7 @@ def render_matplotlib(out: Path, q_arm=Q_HOME) -> None:
     fig.savefig(out, dpi=120)
 
 
-def draw_arm(out="arm.png", html: str | None = None, renderer: str = "vtk",
-             q_arm=Q_HOME) -> Path:
+def draw_arm(out="arm.png", html: str | None = None, renderer: str = "vtk", q_arm=Q_HOME) -> Path:
     """Draw the arm at q_arm (the home pose) to a PNG; optionally a Meshcat static HTML too."""
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)

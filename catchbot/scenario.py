@@ -47,8 +47,11 @@ DEFAULT_MAX_STEP_S = 2e-3
 def default_simulator_config() -> SimulatorConfig:
     """The continuous plant's integrator: CENIC at DEFAULT_ACCURACY, steps of at most
     DEFAULT_MAX_STEP_S."""
-    return SimulatorConfig(integration_scheme=CONTINUOUS_INTEGRATOR, accuracy=DEFAULT_ACCURACY,
-                           max_step_size=DEFAULT_MAX_STEP_S)
+    return SimulatorConfig(
+        integration_scheme=CONTINUOUS_INTEGRATOR,
+        accuracy=DEFAULT_ACCURACY,
+        max_step_size=DEFAULT_MAX_STEP_S,
+    )
 
 
 def _config_text(config: SimulatorConfig) -> str:
@@ -88,8 +91,9 @@ def check_finite(config) -> None:
 def _in_range(name: str, value: float, low: float, high: float, low_open: bool = False) -> None:
     ok = (low < value if low_open else low <= value) and value <= high
     if not ok:
-        raise ValueError(f"{name} is {value}; it must be in {'(' if low_open else '['}"
-                         f"{low:g}, {high:g}]")
+        raise ValueError(
+            f"{name} is {value}; it must be in {'(' if low_open else '['}{low:g}, {high:g}]"
+        )
 
 
 @dataclasses.dataclass
@@ -97,9 +101,11 @@ class ArmGains:
     """PD gains of the six arm joints in joint order (Table 5.2)."""
 
     kp: list[float] = dataclasses.field(  # N m/rad
-        default_factory=lambda: [1200.0, 1000.0, 1500.0, 1000.0, 600.0, 500.0])
+        default_factory=lambda: [1200.0, 1000.0, 1500.0, 1000.0, 600.0, 500.0]
+    )
     kd: list[float] = dataclasses.field(  # N m s/rad
-        default_factory=lambda: [5.0, 3.0, 5.0, 3.0, 2.0, 2.0])
+        default_factory=lambda: [5.0, 3.0, 5.0, 3.0, 2.0, 2.0]
+    )
 
 
 @dataclasses.dataclass
@@ -166,8 +172,11 @@ class Scenario:
     # error-controlled CENIC, which resolves the ball's 3 ms bounce (catchbot bounce); a
     # time_step > 0 makes it discrete, SAP ("lagged") at that step, as the thesis's
     # reproduction runs (`Discrete`, `Thesis`). Its contact_model is set from `contact.model`.
-    plant: MultibodyPlantConfig = dataclasses.field(default_factory=lambda: MultibodyPlantConfig(
-        time_step=0.0, discrete_contact_approximation=DISCRETE_CONTACT_APPROXIMATION))
+    plant: MultibodyPlantConfig = dataclasses.field(
+        default_factory=lambda: MultibodyPlantConfig(
+            time_step=0.0, discrete_contact_approximation=DISCRETE_CONTACT_APPROXIMATION
+        )
+    )
     # Drake's simulator settings, used for a continuous plant only (a discrete plant has no
     # continuous state to integrate, and must leave them at these defaults).
     simulator_config: SimulatorConfig = dataclasses.field(default_factory=default_simulator_config)
@@ -217,12 +226,13 @@ class Scenario:
         field is covered without a line here); then each field's own range."""
         check_finite(self)
         if self.joint_limits not in JOINT_LIMIT_SETS:
-            raise ValueError(f"joint_limits must be one of {list(JOINT_LIMIT_SETS)}, got "
-                             f"{self.joint_limits!r}")
+            raise ValueError(
+                f"joint_limits must be one of {list(JOINT_LIMIT_SETS)}, got {self.joint_limits!r}"
+            )
         self.contact.validate()
         self.drag.validate()
         self.sensing.validate()
-        if not 0 <= self.random_seed < 2 ** 32:
+        if not 0 <= self.random_seed < 2**32:
             raise ValueError(f"random_seed must be in [0, 2^32), got {self.random_seed}")
         self.ik.validate()
         self.plan.validate()
@@ -231,40 +241,55 @@ class Scenario:
         if plant.time_step == 0.0:
             self._validate_continuous()
         elif not MIN_TIME_STEP_S <= plant.time_step <= 0.01:
-            raise ValueError(f"the time step (plant.time_step) must be 0 (a continuous plant) "
-                             f"or in [{MIN_TIME_STEP_S:g}, 0.01] s, got {plant.time_step}")
+            raise ValueError(
+                f"the time step (plant.time_step) must be 0 (a continuous plant) "
+                f"or in [{MIN_TIME_STEP_S:g}, 0.01] s, got {plant.time_step}"
+            )
         elif _config_text(self.simulator_config) != _config_text(default_simulator_config()):
-            raise ValueError(f"simulator_config applies to a continuous plant (plant.time_step: "
-                             f"0) only; this plant is discrete ({plant.time_step:g} s): leave "
-                             f"simulator_config at its defaults, or set plant.time_step to 0")
+            raise ValueError(
+                f"simulator_config applies to a continuous plant (plant.time_step: "
+                f"0) only; this plant is discrete ({plant.time_step:g} s): leave "
+                f"simulator_config at its defaults, or set plant.time_step to 0"
+            )
         if plant.discrete_contact_approximation not in SAP_APPROXIMATIONS:
             raise ValueError(
                 f"plant.discrete_contact_approximation is "
                 f"{plant.discrete_contact_approximation!r}; allowed: "
                 f"{sorted(SAP_APPROXIMATIONS)} (the digits' couplers and the plant's PD "
-                f"actuators need Drake's SAP solver; TAMSI ignores them)")
+                f"actuators need Drake's SAP solver; TAMSI ignores them)"
+            )
         if plant.contact_model != MultibodyPlantConfig().contact_model:
-            raise ValueError("plant.contact_model is set from contact.model; set contact.model "
-                             f"(one of {sorted(CONTACT_MODELS)}) instead")
+            raise ValueError(
+                "plant.contact_model is set from contact.model; set contact.model "
+                f"(one of {sorted(CONTACT_MODELS)}) instead"
+            )
         if plant.contact_surface_representation not in ("polygon", "triangle"):
-            raise ValueError(f"plant.contact_surface_representation is "
-                             f"{plant.contact_surface_representation!r}; allowed: "
-                             f"['polygon', 'triangle']")
+            raise ValueError(
+                f"plant.contact_surface_representation is "
+                f"{plant.contact_surface_representation!r}; allowed: "
+                f"['polygon', 'triangle']"
+            )
         for name in ("penetration_allowance", "stiction_tolerance"):
             _in_range(f"plant.{name}", getattr(plant, name), 0.0, 1.0, low_open=True)
         _in_range("plant.sap_near_rigid_threshold", plant.sap_near_rigid_threshold, 0.0, 10.0)
         # At least the discrete plant's step; on a continuous plant at least MIN_TIME_STEP_S
         # (the control events bound CENIC's steps).
-        _in_range("control_period_s", self.control_period_s,
-                  plant.time_step if plant.time_step > 0.0 else MIN_TIME_STEP_S, 0.1)
+        _in_range(
+            "control_period_s",
+            self.control_period_s,
+            plant.time_step if plant.time_step > 0.0 else MIN_TIME_STEP_S,
+            0.1,
+        )
         for name in ("kp", "kd"):
             value = getattr(self.arm_gains, name)
             if len(value) != 6 or not all(v >= 0.0 for v in value):
                 raise ValueError(f"arm_gains.{name} must be 6 numbers >= 0, got {value}")
         if self.continuous and not all(v > 0.0 for v in self.arm_gains.kp):
             # The CENIC workaround (diagram.build_catch_diagram) brings Kd vd in as qd + Kd vd / Kp.
-            raise ValueError(f"arm_gains.kp must be 6 numbers > 0 on a continuous plant "
-                             f"(plant.time_step 0), got {self.arm_gains.kp}")
+            raise ValueError(
+                f"arm_gains.kp must be 6 numbers > 0 on a continuous plant "
+                f"(plant.time_step 0), got {self.arm_gains.kp}"
+            )
         _in_range("hand_gains.kp", self.hand_gains.kp, 0.0, 100.0, low_open=True)
         _in_range("hand_gains.kd", self.hand_gains.kd, 0.0, 10.0)
         grasp, plan = self.grasp, self.plan
@@ -280,20 +305,26 @@ class Scenario:
         if len(self.bin_position) != 3:
             raise ValueError(f"bin_position must be 3 numbers, got {self.bin_position}")
         if np.linalg.norm(self.bin_position) > MAX_BIN_DISTANCE_M:
-            raise ValueError(f"bin_position {self.bin_position} is more than "
-                             f"{MAX_BIN_DISTANCE_M} m from the shoulder")
+            raise ValueError(
+                f"bin_position {self.bin_position} is more than "
+                f"{MAX_BIN_DISTANCE_M} m from the shoulder"
+            )
         _in_range("floor_z", self.floor_z, -MAX_BIN_DISTANCE_M, self.bin_position[2])
 
     def _validate_continuous(self) -> None:
         config = self.simulator_config
         if config.integration_scheme != CONTINUOUS_INTEGRATOR:
-            raise ValueError(f"a continuous plant (a time step of 0) needs "
-                             f"simulator_config.integration_scheme: {CONTINUOUS_INTEGRATOR} "
-                             f"(the plant's PD actuators and the digits' couplers need it), got "
-                             f"{config.integration_scheme!r}")
+            raise ValueError(
+                f"a continuous plant (a time step of 0) needs "
+                f"simulator_config.integration_scheme: {CONTINUOUS_INTEGRATOR} "
+                f"(the plant's PD actuators and the digits' couplers need it), got "
+                f"{config.integration_scheme!r}"
+            )
         if not config.use_error_control:
-            raise ValueError("simulator_config.use_error_control must be true for a continuous "
-                             "plant: the error control is what resolves the ball's impacts")
+            raise ValueError(
+                "simulator_config.use_error_control must be true for a continuous "
+                "plant: the error control is what resolves the ball's impacts"
+            )
         _in_range("simulator_config.accuracy", config.accuracy, *ACCURACY_RANGE)
         # Drake 1.51.1's CENIC blows up on a step of ~1e-16 s (its constraints divide by the
         # step; fixed in Drake 1.55, #24661). A step limit equal to the 1 ms events' period
@@ -301,11 +332,13 @@ class Scenario:
         # (measured: the held arm, then the catch, jumped at t = 1.001 s); a larger limit lets
         # the events end the steps.
         if not config.max_step_size > 1.5 * self.control_period_s:
-            raise ValueError(f"simulator_config.max_step_size must be more than 1.5 x "
-                             f"control_period_s ({1.5 * self.control_period_s:g} s), got "
-                             f"{config.max_step_size:g}: the control period's events then end "
-                             f"the steps, with no sliver steps (Drake 1.51.1's CENIC fails on "
-                             f"those)")
+            raise ValueError(
+                f"simulator_config.max_step_size must be more than 1.5 x "
+                f"control_period_s ({1.5 * self.control_period_s:g} s), got "
+                f"{config.max_step_size:g}: the control period's events then end "
+                f"the steps, with no sliver steps (Drake 1.51.1's CENIC fails on "
+                f"those)"
+            )
         _in_range("simulator_config.max_step_size", config.max_step_size, 0.0, 0.1)
         if self.sensing.mode == "camera" and not self._camera_events_on_control_events():
             raise ValueError(
@@ -313,7 +346,8 @@ class Scenario:
                 f"{1.0 / self.sensing.rate_hz:g} s) to be a whole number of control periods "
                 f"({self.control_period_s:g} s) whose event times round alike (e.g. 50, 100 or "
                 f"200 Hz with 1 ms): an event a hair from another leaves a sliver step, which "
-                f"Drake 1.51.1's CENIC fails on")
+                f"Drake 1.51.1's CENIC fails on"
+            )
 
     def _camera_events_on_control_events(self) -> bool:
         """Whether every camera event time k / rate_hz, over the longest run, is the very
@@ -354,8 +388,14 @@ class Scenario:
         grasp = self.grasp
         hold_end, at_drop = arm_times(t_catch, self.plan)  # the planner's own times
         release = at_drop + grasp.release_pause_s
-        return CatchPhases(close=t_catch - grasp.close_lead_s, catch=t_catch, hold_end=hold_end,
-                           at_drop=at_drop, release=release, open=release + grasp.open_duration_s)
+        return CatchPhases(
+            close=t_catch - grasp.close_lead_s,
+            catch=t_catch,
+            hold_end=hold_end,
+            at_drop=at_drop,
+            release=release,
+            open=release + grasp.open_duration_s,
+        )
 
     def plant_config(self) -> MultibodyPlantConfig:
         config = copy.copy(self.plant)
@@ -363,8 +403,9 @@ class Scenario:
         return config
 
 
-def load_scenario(name: str = "Defaults", filename: Path | str | None = None,
-                  overrides: str | None = None) -> Scenario:
+def load_scenario(
+    name: str = "Defaults", filename: Path | str | None = None, overrides: str | None = None
+) -> Scenario:
     """The scenario `name` from a YAML file of named scenarios (the package's by default), with
     an optional YAML override string applied on top. Unknown keys raise."""
     import yaml
@@ -373,8 +414,9 @@ def load_scenario(name: str = "Defaults", filename: Path | str | None = None,
     names = list(yaml.safe_load(path.read_text()) or {})
     if name not in names:
         raise ValueError(f"no scenario {name!r} in {path}; there are {names}")
-    scenario = yaml_load_typed(schema=Scenario, filename=str(path), child_name=name,
-                               defaults=Scenario())
+    scenario = yaml_load_typed(
+        schema=Scenario, filename=str(path), child_name=name, defaults=Scenario()
+    )
     if overrides:
         scenario = yaml_load_typed(schema=Scenario, data=overrides, defaults=scenario)
     scenario.validate()

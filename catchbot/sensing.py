@@ -30,18 +30,24 @@ class SensingConfig:
 
     def validate(self) -> None:
         if self.mode not in SENSING_MODES:
-            raise ValueError(f"sensing mode must be one of {list(SENSING_MODES)}, got "
-                             f"{self.mode!r}")
-        checks = (("rate_hz", self.rate_hz, 1.0, 1000.0), ("latency_s", self.latency_s, 0.0, 0.5),
-                  ("noise_m", self.noise_m, 0.0, 0.1), ("dropout", self.dropout, 0.0, 0.9),
-                  ("replan_tolerance_m", self.replan_tolerance_m, 0.0, 0.5),
-                  ("max_catch_sigma_m", self.max_catch_sigma_m, 1e-4, 1.0))
+            raise ValueError(
+                f"sensing mode must be one of {list(SENSING_MODES)}, got {self.mode!r}"
+            )
+        checks = (
+            ("rate_hz", self.rate_hz, 1.0, 1000.0),
+            ("latency_s", self.latency_s, 0.0, 0.5),
+            ("noise_m", self.noise_m, 0.0, 0.1),
+            ("dropout", self.dropout, 0.0, 0.9),
+            ("replan_tolerance_m", self.replan_tolerance_m, 0.0, 0.5),
+            ("max_catch_sigma_m", self.max_catch_sigma_m, 1e-4, 1.0),
+        )
         for name, value, low, high in checks:
             if not (math.isfinite(value) and low <= value <= high):
                 raise ValueError(f"sensing {name} is {value}; it must be in [{low:g}, {high:g}]")
         if not 2 <= self.min_measurements <= 100:
-            raise ValueError(f"sensing min_measurements must be in [2, 100], got "
-                             f"{self.min_measurements}")
+            raise ValueError(
+                f"sensing min_measurements must be in [2, 100], got {self.min_measurements}"
+            )
 
 
 __all__ = ["SENSING_MODES", "SensingConfig"]

@@ -27,8 +27,10 @@ class Sweep:
 
     def table(self) -> str:
         """Markdown: a row per elevation, a column per speed, each cell the verdict."""
-        lines = ["| elevation \\ speed | " + " | ".join(f"{v:g} m/s" for v in self.speeds_m_s)
-                 + " |", "| --- |" + " --- |" * len(self.speeds_m_s)]
+        lines = [
+            "| elevation \\ speed | " + " | ".join(f"{v:g} m/s" for v in self.speeds_m_s) + " |",
+            "| --- |" + " --- |" * len(self.speeds_m_s),
+        ]
         for e in self.elevations_deg:
             cells = [self.rows[(e, v)].get("verdict") or "error" for v in self.speeds_m_s]
             lines.append(f"| {e:g} deg | " + " | ".join(cells) + " |")
@@ -44,13 +46,16 @@ class Sweep:
             if row.get("arm_touch_s") not in (None, ""):
                 why.append(f"the arm's links at {float(row['arm_touch_s']):.3f} s")
             if row.get("catch_orientation_shortfall_deg") not in (None, ""):
-                why.append(f"palm turned {float(row['catch_orientation_shortfall_deg']):.1f} deg "
-                           "from facing the ball")
+                why.append(
+                    f"palm turned {float(row['catch_orientation_shortfall_deg']):.1f} deg "
+                    "from facing the ball"
+                )
             for key in ("note", "error"):
                 if row.get(key):
                     why.append(str(row[key]))
-            out.append(f"{e:g} deg, {v:g} m/s: {row.get('verdict') or 'error'} ("
-                       + "; ".join(why) + ")")
+            out.append(
+                f"{e:g} deg, {v:g} m/s: {row.get('verdict') or 'error'} (" + "; ".join(why) + ")"
+            )
         return out
 
 
@@ -59,29 +64,52 @@ def sweep_throws(target, elevations_deg, speeds_m_s) -> list:
     from catchbot.batch import BatchThrow
     from catchbot.experiment import Throw
 
-    return [BatchThrow(k * len(speeds_m_s) + j + 1,
-                       Throw.at_target(float(target[0]), float(target[1]), float(v), float(e)))
-            for k, e in enumerate(elevations_deg) for j, v in enumerate(speeds_m_s)]
+    return [
+        BatchThrow(
+            k * len(speeds_m_s) + j + 1,
+            Throw.at_target(float(target[0]), float(target[1]), float(v), float(e)),
+        )
+        for k, e in enumerate(elevations_deg)
+        for j, v in enumerate(speeds_m_s)
+    ]
 
 
-def run_sweep(scenario, target, out_dir: Path, elevations_deg=DEFAULT_ELEVATIONS_DEG,
-              speeds_m_s=DEFAULT_SPEEDS_M_S, workers: int | None = None, resume: bool = False,
-              executor=None) -> Sweep:
+def run_sweep(
+    scenario,
+    target,
+    out_dir: Path,
+    elevations_deg=DEFAULT_ELEVATIONS_DEG,
+    speeds_m_s=DEFAULT_SPEEDS_M_S,
+    workers: int | None = None,
+    resume: bool = False,
+    executor=None,
+) -> Sweep:
     """Run the sweep into out_dir (results.csv, sweep.md); ValueError for an impossible throw."""
     from catchbot.batch import run_batch
 
     elevations, speeds = [float(e) for e in elevations_deg], [float(v) for v in speeds_m_s]
     throws = sweep_throws(target, elevations, speeds)
-    rows = {int(r["test"]): r for r in run_batch(throws, scenario, Path(out_dir),
-                                                   executor=executor, workers=workers,
-                                                   resume=resume, progress=False)}
-    by_cell = {(e, v): rows[k * len(speeds) + j + 1]
-               for k, e in enumerate(elevations) for j, v in enumerate(speeds)}
+    rows = {
+        int(r["test"]): r
+        for r in run_batch(
+            throws,
+            scenario,
+            Path(out_dir),
+            executor=executor,
+            workers=workers,
+            resume=resume,
+            progress=False,
+        )
+    }
+    by_cell = {
+        (e, v): rows[k * len(speeds) + j + 1]
+        for k, e in enumerate(elevations)
+        for j, v in enumerate(speeds)
+    }
     sweep = Sweep((float(target[0]), float(target[1])), elevations, speeds, by_cell)
     text = sweep.table() + "\n\n" + "\n".join(f"- {line}" for line in sweep.explanations())
     (Path(out_dir) / "sweep.md").write_text(text.rstrip() + "\n")
     return sweep
 
 
-__all__ = ["DEFAULT_ELEVATIONS_DEG", "DEFAULT_SPEEDS_M_S", "Sweep", "run_sweep",
-           "sweep_throws"]
+__all__ = ["DEFAULT_ELEVATIONS_DEG", "DEFAULT_SPEEDS_M_S", "Sweep", "run_sweep", "sweep_throws"]

@@ -58,8 +58,7 @@ class BallContactForces:
             elif a == self._ball:
                 add(self._names[b], -f, n)
         if results.num_hydroelastic_contacts():
-            p_WBall = self._plant.EvalBodyPoseInWorld(plant_context,
-                                                      self._ball_body).translation()
+            p_WBall = self._plant.EvalBodyPoseInWorld(plant_context, self._ball_body).translation()
         for i in range(results.num_hydroelastic_contacts()):
             info = results.hydroelastic_contact_info(i)
             surface = info.contact_surface()
@@ -106,8 +105,7 @@ class TouchRecorder:
         v_WB = plant.EvalBodySpatialVelocityInWorld(pc, self._ball).translational()
         V_WP = self._palm.CalcSpatialVelocityInWorld(pc)
         # The ball's velocity relative to the palm's point at the ball's centre.
-        v_rel = v_WB - V_WP.translational() - np.cross(V_WP.rotational(),
-                                                       p_WB - X_WP.translation())
+        v_rel = v_WB - V_WP.translational() - np.cross(V_WP.rotational(), p_WB - X_WP.translation())
         r = self.record
         r.t.append(root_context.get_time())
         r.p_PBall.append(X_WP.inverse() @ p_WB)
@@ -134,8 +132,9 @@ class FirstBounce:
     rise_m: float
 
 
-def first_bounce(record: TouchRecord, palm: str = "palm", after_s: float = 0.03
-                 ) -> FirstBounce | None:
+def first_bounce(
+    record: TouchRecord, palm: str = "palm", after_s: float = 0.03
+) -> FirstBounce | None:
     """The FirstBounce of a TouchRecord; None if the palm never touched the ball."""
     t = np.asarray(record.t)
     on_palm = np.array([palm in f for f in record.forces_P])
@@ -156,5 +155,13 @@ def first_bounce(record: TouchRecord, palm: str = "palm", after_s: float = 0.03
     z = np.asarray(record.p_PBall)[:, 2]
     window = z[(t >= t[i0]) & (t <= t[i1] + after_s)]
     lowest = int(np.argmin(window))
-    return FirstBounce(speed_in, speed_out, speed_out / speed_in, float(t[i1] - t[i0]),
-                       peak_palm, peak, part, float(window[lowest:].max() - window[lowest]))
+    return FirstBounce(
+        speed_in,
+        speed_out,
+        speed_out / speed_in,
+        float(t[i1] - t[i0]),
+        peak_palm,
+        peak,
+        part,
+        float(window[lowest:].max() - window[lowest]),
+    )

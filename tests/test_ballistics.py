@@ -53,11 +53,14 @@ def test_bad_throws_are_refused_with_a_reason():
         thesis_throw(0.2, 0.1, speed=-1.0)
 
 
-@pytest.mark.parametrize("p, v, words", [
-    ([0, 30, 0], [0, -10, 5], "at most 20 m"),  # starts too far away
-    ([0, 3, 0], [0, -31, 0], "at most 30 m/s"),  # too fast
-    ([0, 3, 5], [0, -0.5, 25], "at most 5 s"),  # a lob that takes 5.3 s to reach the plane
-])
+@pytest.mark.parametrize(
+    "p, v, words",
+    [
+        ([0, 30, 0], [0, -10, 5], "at most 20 m"),  # starts too far away
+        ([0, 3, 0], [0, -31, 0], "at most 30 m/s"),  # too fast
+        ([0, 3, 5], [0, -0.5, 25], "at most 5 s"),  # a lob that takes 5.3 s to reach the plane
+    ],
+)
 def test_throws_that_would_ask_for_hours_of_simulation_are_bounded(p, v, words):
     with pytest.raises(BallFlightError, match=words):
         plane_crossing(p, v)

@@ -120,8 +120,14 @@ def test_run_batch_on_any_executor_writes_one_row_per_throw(batch_run, quick_sce
         assert float(r["wall_time_s"]) > 0.0
         assert float(r["sim_time_s"]) == pytest.approx(0.05)
         # every measurement is a column: the flattened vectors included
-        for key in ("max_position_error_mm", "mean_orientation_error_deg", "peak_torque_nm_5",
-                    "ball_final_position_m_2", "p_WBall0_1", "v_WBall0_1"):
+        for key in (
+            "max_position_error_mm",
+            "mean_orientation_error_deg",
+            "peak_torque_nm_5",
+            "ball_final_position_m_2",
+            "p_WBall0_1",
+            "v_WBall0_1",
+        ):
             assert r[key] != "", key
     assert rows[1]["p_WBall0_0"] == "0.1"
     # the scenario the batch ran is saved beside its results
@@ -154,8 +160,9 @@ def test_resume_runs_only_the_missing_throws(batch_run, quick_scenario, tmp_path
     _rewrite_without(out / "results.csv", 2)  # "interrupted" before test 2 finished
     executor = CountingExecutor()
     try:
-        resumed = run_batch(THROWS, quick_scenario, out, executor=executor, resume=True,
-                            progress=False)
+        resumed = run_batch(
+            THROWS, quick_scenario, out, executor=executor, resume=True, progress=False
+        )
     finally:
         executor.shutdown()
     # test 2 was missing; test 3 had raised, and a resume tries it again
@@ -176,8 +183,9 @@ def test_resume_with_nothing_left_runs_nothing(batch_run, quick_scenario, tmp_pa
     before = (out / "results.csv").read_text()
     executor = CountingExecutor()
     try:
-        again = run_batch(THROWS[:2], quick_scenario, out, executor=executor, resume=True,
-                          progress=False)
+        again = run_batch(
+            THROWS[:2], quick_scenario, out, executor=executor, resume=True, progress=False
+        )
     finally:
         executor.shutdown()
     assert executor.tests == []
@@ -191,8 +199,7 @@ def test_without_resume_a_batch_starts_over(batch_run, quick_scenario, tmp_path)
     shutil.copytree(source, out)
     executor = CountingExecutor()
     try:
-        rows = run_batch([bad_throw(7)], quick_scenario, out, executor=executor,
-                         progress=False)
+        rows = run_batch([bad_throw(7)], quick_scenario, out, executor=executor, progress=False)
     finally:
         executor.shutdown()
     assert executor.tests == [7]
@@ -205,7 +212,8 @@ def test_run_one_is_deterministic():
     with an impact and a hold, so contact is in it)."""
     scenario = load_scenario(
         overrides="{min_duration_s: 0.3, settle_time_s: 0.05, plan: {hold_s: 0.05, "
-                  "drop_duration_s: 0.05}}")
+        "drop_duration_s: 0.05}}"
+    )
     scenario_yaml = yaml_dump_typed(scenario, schema=Scenario)
     throw = grid_throws()[14]
     first, second = run_one(scenario_yaml, throw), run_one(scenario_yaml, throw)
@@ -247,8 +255,9 @@ def test_a_finer_grid_numbers_len_hs_i_plus_j_plus_1():
     throws = grid_throws(xs, hs, speed=4.0, elevation_deg=30.0)
     assert [t.test for t in throws] == list(range(1, 13))
     assert throws[4 * 2 + 1].throw.target == pytest.approx([0.4, 0.35 / 3])
-    np.testing.assert_allclose(throws[0].throw.v_WBall,
-                               [0.0, -4.0 * math.cos(math.radians(30)), 2.0])
+    np.testing.assert_allclose(
+        throws[0].throw.v_WBall, [0.0, -4.0 * math.cos(math.radians(30)), 2.0]
+    )
     with pytest.raises(ValueError, match="at least 1 x 1"):
         region_grid((0.0, 0.4), (0.0, 0.35), 0, 4)
 
@@ -271,16 +280,20 @@ def test_throws_from_csv(tmp_path):
 
 def test_throws_from_yaml_at_any_speed(tmp_path):
     path = tmp_path / "throws.yaml"
-    path.write_text("throws:\n"
-                    "  - {test: 4, x: 0.1, h: 0.21}\n"
-                    "  - {px: 0.0, py: 3.0, pz: 0.1, vx: 0.0, vy: -5.0, vz: 2.0}\n")
+    path.write_text(
+        "throws:\n"
+        "  - {test: 4, x: 0.1, h: 0.21}\n"
+        "  - {px: 0.0, py: 3.0, pz: 0.1, vx: 0.0, vy: -5.0, vz: 2.0}\n"
+    )
     throws = throws_from_file(path, speed=4.0, elevation_deg=30.0)
     assert [t.test for t in throws] == [4, 2]
-    np.testing.assert_allclose(throws[0].throw.v_WBall,
-                               [0.0, -4.0 * math.cos(math.radians(30)), 2.0])
+    np.testing.assert_allclose(
+        throws[0].throw.v_WBall, [0.0, -4.0 * math.cos(math.radians(30)), 2.0]
+    )
     first = throws[0].throw
-    np.testing.assert_allclose(plane_crossing(first.p_WBall, first.v_WBall).p_WBall,
-                               [0.1, 0.35, 0.21], atol=1e-9)
+    np.testing.assert_allclose(
+        plane_crossing(first.p_WBall, first.v_WBall).p_WBall, [0.1, 0.35, 0.21], atol=1e-9
+    )
     assert throws[1].throw.v_WBall == [0.0, -5.0, 2.0]
 
     plain = tmp_path / "plain.yml"
@@ -288,15 +301,18 @@ def test_throws_from_yaml_at_any_speed(tmp_path):
     assert throws_from_file(plain)[0].throw.target == [0.3, 0.0]
 
 
-@pytest.mark.parametrize("name, text, match", [
-    ("missing.csv", "test,px,py,pz,vx,vy\n1,0,2,0,0,-4\n", "row 1"),
-    ("word.csv", "x,h\n0.1,0.2\n0.1,high\n", "row 2"),
-    ("nan.csv", "x,h\n0.1,0.2\n0.1,0.2\nnan,0.1\n", "row 3"),
-    ("missing.yaml", "- {x: 0.1, h: 0.2}\n- {x: 0.1}\n", "row 2"),
-    ("empty.csv", "x,h\n", "no throws"),
-    ("empty.yaml", "{}\n", "no throws"),
-    ("throws.txt", "x,h\n0.1,0.2\n", ".csv or .yaml"),
-])
+@pytest.mark.parametrize(
+    "name, text, match",
+    [
+        ("missing.csv", "test,px,py,pz,vx,vy\n1,0,2,0,0,-4\n", "row 1"),
+        ("word.csv", "x,h\n0.1,0.2\n0.1,high\n", "row 2"),
+        ("nan.csv", "x,h\n0.1,0.2\n0.1,0.2\nnan,0.1\n", "row 3"),
+        ("missing.yaml", "- {x: 0.1, h: 0.2}\n- {x: 0.1}\n", "row 2"),
+        ("empty.csv", "x,h\n", "no throws"),
+        ("empty.yaml", "{}\n", "no throws"),
+        ("throws.txt", "x,h\n0.1,0.2\n", ".csv or .yaml"),
+    ],
+)
 def test_a_bad_throws_file_is_a_value_error_with_the_row(tmp_path, name, text, match):
     path = tmp_path / name
     path.write_text(text)
@@ -313,9 +329,7 @@ def test_a_yaml_item_that_is_not_a_mapping_is_a_value_error(tmp_path):
 
 def test_a_csv_may_mix_targets_and_full_states(tmp_path):
     path = tmp_path / "mixed.csv"
-    path.write_text("test,x,h,px,py,pz,vx,vy,vz\n"
-                    "1,0.2,0.14,,,,,,\n"
-                    "2,,,0.1,2.0,0.3,0.0,-4.0,1.0\n")
+    path.write_text("test,x,h,px,py,pz,vx,vy,vz\n1,0.2,0.14,,,,,,\n2,,,0.1,2.0,0.3,0.0,-4.0,1.0\n")
     throws = throws_from_file(path)
     assert throws[0].throw.target == [0.2, 0.14]
     assert throws[1].throw.p_WBall == [0.1, 2.0, 0.3]
@@ -334,25 +348,33 @@ def test_write_report_summary_table_and_figures(batch_run, quick_scenario, tmp_p
     assert sum(on_disk["verdicts"].values()) == 3 and on_disk["verdicts"]["error"] == 1
     assert on_disk["errors"] == [{"test": "3", "error": rows[2]["error"]}]
     assert on_disk["total_wall_time_s"] == 12.5 and on_disk["workers"] == 1
-    assert on_disk["scenario"] == {"contact": "point", "ik": "robust", "time_step_s": 0.0,
-                                   "accuracy": 1e-5}
+    assert on_disk["scenario"] == {
+        "contact": "point",
+        "ik": "robust",
+        "time_step_s": 0.0,
+        "accuracy": 1e-5,
+    }
     # the error row is left out of the measurements, the others are in
     expected = max(float(r["max_position_error_mm"]) for r in rows[:2])
     assert on_disk["max_position_error_mm"] == pytest.approx(expected)
     assert list(on_disk["max_peak_torque_nm"]) == list(JOINT_NAMES)
     assert on_disk["max_peak_torque_nm"]["shoulder_1"] == pytest.approx(
-        max(float(r["peak_torque_nm_0"]) for r in rows[:2]))
+        max(float(r["peak_torque_nm_0"]) for r in rows[:2])
+    )
 
     report = (tmp_path / "report.md").read_text()
     table = summary["table_markdown"]
     assert table in report
     assert table.startswith("| measure | thesis (section 6.3) | catchbot |")
     assert "| max position error before the catch | 8.4 mm |" in table
-    assert f"| catch rate | 30 / 30 caught, dropped in the bin | {on_disk['caught']} / 3 " \
-           in table
+    assert f"| catch rate | 30 / 30 caught, dropped in the bin | {on_disk['caught']} / 3 " in table
     assert "## Errors" in report and "- test 3: BallFlightError" in report
-    for name in ("position_error_per_test", "orientation_error_per_test", "peak_torques",
-                 "verdict_map"):
+    for name in (
+        "position_error_per_test",
+        "orientation_error_per_test",
+        "peak_torques",
+        "verdict_map",
+    ):
         png = tmp_path / f"{name}.png"
         assert f"![{name}]({name}.png)" in report
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -369,8 +391,6 @@ def test_write_report_of_nothing_and_without_figures(tmp_path):
 # `catchbot grid`
 
 
-
-
 def test_grid_command_end_to_end_and_resume(tmp_path, capsys):
     """A real caught throw in a process pool (exit 0), then --resume with the same throw and a
     second one that can never reach the catch plane: the caught one is not redone, the other
@@ -385,17 +405,37 @@ def test_grid_command_end_to_end_and_resume(tmp_path, capsys):
     (row,) = read_results(out / "results.csv")
     assert row["test"] == "15" and row["verdict"] == "caught" and row["caught"] == "True"
     assert (row["target_x"], row["target_h"]) == ("0.2", "0.14")
-    for name in ("summary.json", "report.md", "scenario.yaml", "position_error_per_test.png",
-                 "orientation_error_per_test.png", "peak_torques.png", "verdict_map.png"):
+    for name in (
+        "summary.json",
+        "report.md",
+        "scenario.yaml",
+        "position_error_per_test.png",
+        "orientation_error_per_test.png",
+        "peak_torques.png",
+        "verdict_map.png",
+    ):
         assert (out / name).stat().st_size > 0, name
     assert json.loads((out / "summary.json").read_text())["caught"] == 1
 
     both = tmp_path / "both.csv"
     # (a resume refuses another throw under test 15: it is the same one, as x, h)
-    both.write_text("test,x,h,px,py,pz,vx,vy,vz\n15,0.2,0.14,,,,,,\n"
-                    "16,,,0.2,1.0,0.1,0.0,1.0,0.0\n")
-    assert run_cli(["grid", "--throws", str(both), "--out", str(out), "--workers", "1",
-                    "--resume", "--no-figures"]) == 1
+    both.write_text("test,x,h,px,py,pz,vx,vy,vz\n15,0.2,0.14,,,,,,\n16,,,0.2,1.0,0.1,0.0,1.0,0.0\n")
+    assert (
+        run_cli(
+            [
+                "grid",
+                "--throws",
+                str(both),
+                "--out",
+                str(out),
+                "--workers",
+                "1",
+                "--resume",
+                "--no-figures",
+            ]
+        )
+        == 1
+    )
     captured = capsys.readouterr()
     rows = read_results(out / "results.csv")
     assert [r["test"] for r in rows] == ["15", "16"]
@@ -413,10 +453,17 @@ def fake_run_batch(monkeypatch):
     """`catchbot grid` without simulating: records the throws and options it would run."""
     calls = []
 
-    def fake(throws, scenario, out_dir, executor=None, workers=None, resume=False,
-             progress=True, stats=None):
-        calls.append({"throws": throws, "scenario": scenario, "workers": workers,
-                      "resume": resume})
+    def fake(
+        throws,
+        scenario,
+        out_dir,
+        executor=None,
+        workers=None,
+        resume=False,
+        progress=True,
+        stats=None,
+    ):
+        calls.append({"throws": throws, "scenario": scenario, "workers": workers, "resume": resume})
         return []
 
     monkeypatch.setattr(batch, "run_batch", fake)
@@ -424,8 +471,22 @@ def fake_run_batch(monkeypatch):
 
 
 def test_grid_default_is_the_thesis_grid(fake_run_batch, tmp_path, capsys):
-    assert run_cli(["grid", "--out", str(tmp_path), "--workers", "2", "--resume",
-                    "--contact", "hydroelastic", "--no-figures"]) == 1  # nothing was caught
+    assert (
+        run_cli(
+            [
+                "grid",
+                "--out",
+                str(tmp_path),
+                "--workers",
+                "2",
+                "--resume",
+                "--contact",
+                "hydroelastic",
+                "--no-figures",
+            ]
+        )
+        == 1
+    )  # nothing was caught
     (call,) = fake_run_batch
     assert [t.test for t in call["throws"]] == list(range(1, 31))
     assert call["throws"][14].throw.target == pytest.approx([0.2, 0.14])
@@ -434,30 +495,55 @@ def test_grid_default_is_the_thesis_grid(fake_run_batch, tmp_path, capsys):
 
 
 def test_grid_finer_grid_options(fake_run_batch, tmp_path):
-    run_cli(["grid", "--out", str(tmp_path), "--nx", "3", "--nh", "2", "--x-range", "0", "0.2",
-             "--h-range", "0.1", "0.3", "--speed", "4", "--elevation", "30", "--no-figures"])
+    run_cli(
+        [
+            "grid",
+            "--out",
+            str(tmp_path),
+            "--nx",
+            "3",
+            "--nh",
+            "2",
+            "--x-range",
+            "0",
+            "0.2",
+            "--h-range",
+            "0.1",
+            "0.3",
+            "--speed",
+            "4",
+            "--elevation",
+            "30",
+            "--no-figures",
+        ]
+    )
     (call,) = fake_run_batch
     throws = call["throws"]
     assert [t.test for t in throws] == [1, 2, 3, 4, 5, 6]
-    np.testing.assert_allclose([t.throw.target for t in throws],
-                               [[0.0, 0.1], [0.0, 0.3], [0.1, 0.1], [0.1, 0.3], [0.2, 0.1],
-                                [0.2, 0.3]])
-    np.testing.assert_allclose(throws[0].throw.v_WBall,
-                               [0.0, -4.0 * math.cos(math.radians(30)), 2.0])
+    np.testing.assert_allclose(
+        [t.throw.target for t in throws],
+        [[0.0, 0.1], [0.0, 0.3], [0.1, 0.1], [0.1, 0.3], [0.2, 0.1], [0.2, 0.3]],
+    )
+    np.testing.assert_allclose(
+        throws[0].throw.v_WBall, [0.0, -4.0 * math.cos(math.radians(30)), 2.0]
+    )
     # only one of --nx/--nh: the thesis's count for the other
     fake_run_batch.clear()
     run_cli(["grid", "--out", str(tmp_path), "--nx", "2", "--no-figures"])
     assert len(fake_run_batch[0]["throws"]) == 2 * len(GRID_H)
 
 
-@pytest.mark.parametrize("argv, words", [
-    (["--workers", "0"], "--workers"),
-    (["--nx", "-1"], "at least 1 x 1"),
-    (["--throws", "NOFILE.csv"], "NOFILE.csv"),
-    (["--set", "{plan: {bogus: 1}}"], "bogus"),
-    (["--scenario", "Nope"], "Nope"),
-    (["--speed", "-1"], "speed"),
-])
+@pytest.mark.parametrize(
+    "argv, words",
+    [
+        (["--workers", "0"], "--workers"),
+        (["--nx", "-1"], "at least 1 x 1"),
+        (["--throws", "NOFILE.csv"], "NOFILE.csv"),
+        (["--set", "{plan: {bogus: 1}}"], "bogus"),
+        (["--scenario", "Nope"], "Nope"),
+        (["--speed", "-1"], "speed"),
+    ],
+)
 def test_grid_usage_errors(fake_run_batch, tmp_path, capsys, argv, words):
     assert run_cli(["grid", "--out", str(tmp_path), *argv]) == 2
     err = capsys.readouterr().err

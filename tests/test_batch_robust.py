@@ -31,32 +31,61 @@ ROOT = Path(__file__).resolve().parents[1]
 TARGETS = "test,x,h\n1,0.0,0.0\n2,0.2,0.14\n3,0.4,0.35\n"
 
 
-
-
 def fake_row(scenario_yaml, item):
     """What run_one returns for a caught throw, without simulating (wall time 1.0 + test/8)."""
     throw = item.throw
     result = CatchResult(
-        verdict="caught", caught=True, in_bin=True, catch_time_s=0.5,
-        catch_point_m=[0.1, 0.35, 0.1], impact_time_s=0.5, release_time_s=1.7,
-        held_from_s=0.51, held_until_s=1.7, ball_final_position_m=[0.3, 0.4, -0.78],
-        ball_final_speed_m_s=0.0, max_position_error_mm=5.0, mean_position_error_mm=2.0,
-        max_position_error_before_catch_mm=4.0, max_orientation_error_deg=1.0,
-        max_orientation_error_before_catch_deg=0.5, mean_orientation_error_deg=0.1,
-        mean_largest_euler_error_deg=0.2, outcome_decided_s=2.1,
-        max_geodesic_error_deg=1.0, mean_geodesic_error_deg=0.1, peak_torque_nm=[100.0] * 6,
+        verdict="caught",
+        caught=True,
+        in_bin=True,
+        catch_time_s=0.5,
+        catch_point_m=[0.1, 0.35, 0.1],
+        impact_time_s=0.5,
+        release_time_s=1.7,
+        held_from_s=0.51,
+        held_until_s=1.7,
+        ball_final_position_m=[0.3, 0.4, -0.78],
+        ball_final_speed_m_s=0.0,
+        max_position_error_mm=5.0,
+        mean_position_error_mm=2.0,
+        max_position_error_before_catch_mm=4.0,
+        max_orientation_error_deg=1.0,
+        max_orientation_error_before_catch_deg=0.5,
+        mean_orientation_error_deg=0.1,
+        mean_largest_euler_error_deg=0.2,
+        outcome_decided_s=2.1,
+        max_geodesic_error_deg=1.0,
+        mean_geodesic_error_deg=0.1,
+        peak_torque_nm=[100.0] * 6,
         peak_torque_reach_nm=[10.0] * 6,
-        peak_torque_closing_nm=[20.0] * 6, peak_torque_impact_nm=[50.0] * 6,
-        peak_torque_carry_nm=[30.0] * 6, peak_torque_release_nm=[5.0] * 6,
-        peak_torque_over_limit=[0.5] * 6, catch_orientation_shortfall_deg=0.0,
-        impact_speed_m_s=5.0, rebound_mm=2.0, first_touch="palm", arm_touch_s=None,
+        peak_torque_closing_nm=[20.0] * 6,
+        peak_torque_impact_nm=[50.0] * 6,
+        peak_torque_carry_nm=[30.0] * 6,
+        peak_torque_release_nm=[5.0] * 6,
+        peak_torque_over_limit=[0.5] * 6,
+        catch_orientation_shortfall_deg=0.0,
+        impact_speed_m_s=5.0,
+        rebound_mm=2.0,
+        first_touch="palm",
+        arm_touch_s=None,
         catch_roll_deg=0.0,
-        catch_clearance_mm=20.0, plan_torque_ratio=None, shoulder_excess_deg=0.0, replans=0,
-        catch_prediction_error_mm=1.0, prediction_error_by_lead_mm=None, ik_method="robust",
-        ik_iterations_mean=2.0, contact_model="point", time_step_s=0.001, accuracy=None,
+        catch_clearance_mm=20.0,
+        plan_torque_ratio=None,
+        shoulder_excess_deg=0.0,
+        replans=0,
+        catch_prediction_error_mm=1.0,
+        prediction_error_by_lead_mm=None,
+        ik_method="robust",
+        ik_iterations_mean=2.0,
+        contact_model="point",
+        time_step_s=0.001,
+        accuracy=None,
         sim_time_s=2.2,
-        wall_time_s=1.0 + item.test / 8, p_WBall0=list(map(float, throw.p_WBall)),
-        v_WBall0=list(map(float, throw.v_WBall)), target=throw.target)
+        wall_time_s=1.0 + item.test / 8,
+        p_WBall0=list(map(float, throw.p_WBall)),
+        v_WBall0=list(map(float, throw.v_WBall)),
+        target=throw.target,
+    )
     row = {"test": item.test, "target_x": None, "target_h": None}
     if throw.target is not None:
         row["target_x"], row["target_h"] = throw.target
@@ -75,8 +104,9 @@ def fake_sim(monkeypatch):
         return fake_row(scenario_yaml, item)
 
     monkeypatch.setattr(batch, "run_one", fake_run_one)
-    monkeypatch.setattr(batch, "default_executor",
-                        lambda workers=None: concurrent.futures.ThreadPoolExecutor(1))
+    monkeypatch.setattr(
+        batch, "default_executor", lambda workers=None: concurrent.futures.ThreadPoolExecutor(1)
+    )
     return ran
 
 
@@ -84,8 +114,9 @@ def grid(tmp_path, *argv, throws=TARGETS):
     """`catchbot grid` on a throws file (TARGETS by default) into tmp_path/out."""
     path = tmp_path / "throws.csv"
     path.write_text(throws)
-    return run_cli(["grid", "--throws", str(path), "--out", str(tmp_path / "out"),
-                    "--no-figures", *argv])
+    return run_cli(
+        ["grid", "--throws", str(path), "--out", str(tmp_path / "out"), "--no-figures", *argv]
+    )
 
 
 def one_line(err: str) -> str:
@@ -145,11 +176,11 @@ def test_resume_with_the_same_settings_runs_the_rest_and_may_add_throws(fake_sim
     assert grid(tmp_path, "--speed", "6.0") == 0
     out = tmp_path / "out"
     first, second, third = data_lines(out)
-    (out / "results.csv").write_bytes((out / "results.csv").read_bytes().replace(
-        (second + "\r\n").encode(), b""))  # interrupted before test 2 finished
+    (out / "results.csv").write_bytes(
+        (out / "results.csv").read_bytes().replace((second + "\r\n").encode(), b"")
+    )  # interrupted before test 2 finished
     fake_sim.clear()
-    assert grid(tmp_path, "--resume", "--speed", "6.0",
-                throws=TARGETS + "4,0.3,0.21\n") == 0
+    assert grid(tmp_path, "--resume", "--speed", "6.0", throws=TARGETS + "4,0.3,0.21\n") == 0
     assert fake_sim == [2, 4]
     lines = data_lines(out)
     assert lines[:2] == [first, third]  # kept byte for byte
@@ -229,8 +260,11 @@ def _damage(kind: str, header: str, lines: list[str]) -> tuple[str, list[int], l
         "unknown test number": [one, two, three, row99],
         "repeated test": [one, two, three, one.replace("caught", "missed", 1)],
     }[kind]
-    rerun = {"torn last row": [3], "torn row glued to the next": [2, 3],
-             "test that is not a number": [2]}.get(kind, [])
+    rerun = {
+        "torn last row": [3],
+        "torn row glued to the next": [2, 3],
+        "test that is not a number": [2],
+    }.get(kind, [])
     kept = [r for r in lines if int(r.split(",")[0]) not in rerun]
     text = header + "".join(r + "\r\n" for r in body)
     if kind == "torn last row":
@@ -238,11 +272,20 @@ def _damage(kind: str, header: str, lines: list[str]) -> tuple[str, list[int], l
     return text, rerun, kept
 
 
-@pytest.mark.parametrize("kind", ["torn last row", "torn row glued to the next", "garbage line",
-                                  "unbalanced quote", "empty line", "test that is not a number",
-                                  "unknown test number", "repeated test"])
-def test_a_resume_drops_damaged_lines_and_runs_their_tests_again(fake_sim, tmp_path, capsys,
-                                                                 kind):
+@pytest.mark.parametrize(
+    "kind",
+    [
+        "torn last row",
+        "torn row glued to the next",
+        "garbage line",
+        "unbalanced quote",
+        "empty line",
+        "test that is not a number",
+        "unknown test number",
+        "repeated test",
+    ],
+)
+def test_a_resume_drops_damaged_lines_and_runs_their_tests_again(fake_sim, tmp_path, capsys, kind):
     assert grid(tmp_path) == 0
     out = tmp_path / "out"
     header = (out / "results.csv").read_bytes().decode().split("\r\n")[0] + "\r\n"
@@ -255,7 +298,7 @@ def test_a_resume_drops_damaged_lines_and_runs_their_tests_again(fake_sim, tmp_p
     assert "Traceback" not in err and "dropped line" in err
     assert fake_sim == rerun
     lines = data_lines(out)
-    assert lines[:len(kept)] == kept  # every intact row, byte for byte, in its place
+    assert lines[: len(kept)] == kept  # every intact row, byte for byte, in its place
     assert (out / "results.csv").read_bytes().endswith(b"\r\n")
     with (out / "results.csv").open(newline="") as f:
         records = list(csv.reader(f))
@@ -284,8 +327,9 @@ def test_wall_time_of_a_resumed_batch_is_labelled(fake_sim, tmp_path, capsys):
     assert fresh["throws_run"] == 3 and fresh["total_wall_time_s"] == fresh["run_wall_time_s"]
     assert fresh["throw_time_s"] == pytest.approx(3 + 6 / 8)  # 1 + test/8 for tests 1, 2, 3
     one, two, three = data_lines(out)
-    (out / "results.csv").write_bytes((out / "results.csv").read_bytes().replace(
-        (three + "\r\n").encode(), b""))
+    (out / "results.csv").write_bytes(
+        (out / "results.csv").read_bytes().replace((three + "\r\n").encode(), b"")
+    )
     capsys.readouterr()
     assert grid(tmp_path, "--resume") == 0
     table = capsys.readouterr().out
@@ -294,8 +338,10 @@ def test_wall_time_of_a_resumed_batch_is_labelled(fake_sim, tmp_path, capsys):
     assert summary["total_wall_time_s"] is None  # unknown: the earlier run's is not recorded
     assert summary["run_wall_time_s"] > 0.0
     assert summary["throw_time_s"] == pytest.approx(3 + 6 / 8)  # every row's own time
-    assert "| all 3 throws | 22.5 h of CPU for 30 | 3.8 s summed over the throws' own wall " \
-           "times; this run: " in table
+    assert (
+        "| all 3 throws | 22.5 h of CPU for 30 | 3.8 s summed over the throws' own wall "
+        "times; this run: " in table
+    )
     assert "s wall for 1 of them" in table and "earlier runs" in table
 
 
@@ -316,16 +362,36 @@ def test_a_killed_grid_leaves_no_worker_behind(tmp_path):
     psutil = pytest.importorskip("psutil")
     throws = tmp_path / "throws.csv"
     # 40 cheap throws (~0.5 s each): the batch is far from done when it is killed
-    throws.write_text("test,px,py,pz,vx,vy,vz\n" + "".join(
-        f"{k},0.2,0.45,0.14,0.0,-3.0,0.0\n" for k in range(1, 41)))
+    throws.write_text(
+        "test,px,py,pz,vx,vy,vz\n"
+        + "".join(f"{k},0.2,0.45,0.14,0.0,-3.0,0.0\n" for k in range(1, 41))
+    )
     out = tmp_path / "out"
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
-        p for p in (str(ROOT), os.environ.get("PYTHONPATH")) if p)}
+    env = {
+        **os.environ,
+        "PYTHONPATH": os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH")) if p),
+    }
     with (tmp_path / "stderr.txt").open("w") as err:
         proc = subprocess.Popen(
-            [sys.executable, "-m", "catchbot.cli", "grid", "--throws", str(throws), "--out",
-             str(out), "--workers", "1", "--set", QUICK, "--no-figures"],
-            env=env, stdout=subprocess.DEVNULL, stderr=err)
+            [
+                sys.executable,
+                "-m",
+                "catchbot.cli",
+                "grid",
+                "--throws",
+                str(throws),
+                "--out",
+                str(out),
+                "--workers",
+                "1",
+                "--set",
+                QUICK,
+                "--no-figures",
+            ],
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=err,
+        )
     children = []
     try:
         deadline = time.monotonic() + 90
@@ -356,23 +422,38 @@ def test_a_killed_grid_leaves_no_worker_behind(tmp_path):
 # 5-7. Bad throws files and output folders: one line, exit 2, nothing run.
 
 
-@pytest.mark.parametrize("name, text, words", [
-    ("syntax.yaml", "throws:\n  - {x: 0.1, h: 0.2\n  - {x: 0.2, h: 0.1}\n",
-     "not valid YAML at line"),
-    ("binary.csv", b"x,h\n\xff\xfe,\x00\n", "not a text file"),
-    ("dupes.csv", "test,x,h\n15,0.2,0.14\n16,0.1,0.1\n15,0.3,0.1\n",
-     "test 15 is given twice (rows 1 and 3)"),
-    ("dupes.yaml", "- {test: 2, x: 0.1, h: 0.2}\n- {x: 0.2, h: 0.1}\n",
-     "test 2 is given twice (rows 1 and 2)"),
-    ("extra.csv", "x,h\n0.1,0.2\n0.1,0.2,0.3\n", "row 2 has 3 cells, more than the header's 2"),
-    ("columns.csv", "test,x,h,speed\n1,0.1,0.2,5\n",
-     "unknown columns ['speed'] (allowed: test, x, h, px, py, pz, vx, vy, vz)"),
-    ("twice.csv", "x,h,x\n0.1,0.2,0.3\n", "columns ['x'] appear more than once"),
-    ("keys.yaml", "- {x: 0.1, h: 0.2, hieght: 3}\n", "row 1 has unknown keys ['hieght']"),
-    ("top.yaml", "speed: 4\nthrows: [{x: 0.1, h: 0.2}]\n", "unknown top-level keys ['speed']"),
-    ("zero.csv", "test,x,h\n0,0.1,0.2\n", "row 1"),
-    ("half.csv", "test,x,h\n1.5,0.1,0.2\n", "row 1"),
-])
+@pytest.mark.parametrize(
+    "name, text, words",
+    [
+        (
+            "syntax.yaml",
+            "throws:\n  - {x: 0.1, h: 0.2\n  - {x: 0.2, h: 0.1}\n",
+            "not valid YAML at line",
+        ),
+        ("binary.csv", b"x,h\n\xff\xfe,\x00\n", "not a text file"),
+        (
+            "dupes.csv",
+            "test,x,h\n15,0.2,0.14\n16,0.1,0.1\n15,0.3,0.1\n",
+            "test 15 is given twice (rows 1 and 3)",
+        ),
+        (
+            "dupes.yaml",
+            "- {test: 2, x: 0.1, h: 0.2}\n- {x: 0.2, h: 0.1}\n",
+            "test 2 is given twice (rows 1 and 2)",
+        ),
+        ("extra.csv", "x,h\n0.1,0.2\n0.1,0.2,0.3\n", "row 2 has 3 cells, more than the header's 2"),
+        (
+            "columns.csv",
+            "test,x,h,speed\n1,0.1,0.2,5\n",
+            "unknown columns ['speed'] (allowed: test, x, h, px, py, pz, vx, vy, vz)",
+        ),
+        ("twice.csv", "x,h,x\n0.1,0.2,0.3\n", "columns ['x'] appear more than once"),
+        ("keys.yaml", "- {x: 0.1, h: 0.2, hieght: 3}\n", "row 1 has unknown keys ['hieght']"),
+        ("top.yaml", "speed: 4\nthrows: [{x: 0.1, h: 0.2}]\n", "unknown top-level keys ['speed']"),
+        ("zero.csv", "test,x,h\n0,0.1,0.2\n", "row 1"),
+        ("half.csv", "test,x,h\n1.5,0.1,0.2\n", "row 1"),
+    ],
+)
 def test_a_bad_throws_file_is_one_line_exit_2(fake_sim, tmp_path, capsys, name, text, words):
     path = tmp_path / name
     path.write_bytes(text if isinstance(text, bytes) else text.encode())
@@ -399,16 +480,25 @@ def test_usage_errors_under_python_m_are_one_line(fake_sim, tmp_path):
     throws file, a bad scenario and a refused resume are one line and exit 2."""
     assert grid(tmp_path) == 0  # a folder made at 5.2 m/s
     (tmp_path / "syntax.yaml").write_text("- {x: 0.1, h: 0.2\n")
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
-        p for p in (str(ROOT), os.environ.get("PYTHONPATH")) if p)}
+    env = {
+        **os.environ,
+        "PYTHONPATH": os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH")) if p),
+    }
     for argv, words in (
-            (["--throws", str(tmp_path / "syntax.yaml")], "not valid YAML"),
-            (["--throws", str(tmp_path / "throws.csv"), "--scenario", "Nope"], "Nope"),
-            (["--throws", str(tmp_path / "throws.csv"), "--resume", "--speed", "6.0"],
-             "the throws differ")):
-        done = subprocess.run([sys.executable, "-m", "catchbot.cli", "grid", "--out",
-                               str(tmp_path / "out"), *argv], env=env, capture_output=True,
-                              text=True, timeout=120)
+        (["--throws", str(tmp_path / "syntax.yaml")], "not valid YAML"),
+        (["--throws", str(tmp_path / "throws.csv"), "--scenario", "Nope"], "Nope"),
+        (
+            ["--throws", str(tmp_path / "throws.csv"), "--resume", "--speed", "6.0"],
+            "the throws differ",
+        ),
+    ):
+        done = subprocess.run(
+            [sys.executable, "-m", "catchbot.cli", "grid", "--out", str(tmp_path / "out"), *argv],
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
         assert done.returncode == 2, done.stderr
         assert words in one_line(done.stderr)
 
@@ -416,14 +506,17 @@ def test_usage_errors_under_python_m_are_one_line(fake_sim, tmp_path):
 def test_run_batch_refuses_repeated_test_numbers(tmp_path):
     throw = Throw([0.2, 0.45, 0.14], [0.0, -3.0, 0.0])
     with pytest.raises(BatchError, match="test 7 is given more than once"):
-        run_batch([BatchThrow(7, throw), BatchThrow(8, throw), BatchThrow(7, throw)],
-                  load_scenario(), tmp_path, progress=False)
+        run_batch(
+            [BatchThrow(7, throw), BatchThrow(8, throw), BatchThrow(7, throw)],
+            load_scenario(),
+            tmp_path,
+            progress=False,
+        )
     assert list(tmp_path.iterdir()) == []
 
 
 @pytest.mark.parametrize("where", ["under a file", "in /proc"])
-def test_an_output_folder_that_cannot_be_made_is_one_line_exit_2(fake_sim, tmp_path, capsys,
-                                                                 where):
+def test_an_output_folder_that_cannot_be_made_is_one_line_exit_2(fake_sim, tmp_path, capsys, where):
     (tmp_path / "away.csv").write_text("x\n")
     out = tmp_path / "away.csv" / "sub" if where == "under a file" else Path("/proc/x")
     path = tmp_path / "one.csv"
@@ -434,8 +527,7 @@ def test_an_output_folder_that_cannot_be_made_is_one_line_exit_2(fake_sim, tmp_p
     assert fake_sim == []
 
 
-def test_an_output_folder_that_cannot_be_written_is_refused_before_any_throw(tmp_path,
-                                                                             monkeypatch):
+def test_an_output_folder_that_cannot_be_written_is_refused_before_any_throw(tmp_path, monkeypatch):
     def no_write(*args, **kwargs):
         raise PermissionError(13, "Permission denied")
 
@@ -447,14 +539,15 @@ def test_an_output_folder_that_cannot_be_written_is_refused_before_any_throw(tmp
 # ---------------------------------------------------------------------------------------------
 # 8. Throws that can never be caught on the plane.
 
-INVALID = ("test,px,py,pz,vx,vy,vz\n"
-           "1,0.2,0.45,0.14,0.0,-3.0,0.0\n"  # fine
-           "2,0.2,1.0,0.1,0.0,1.0,0.0\n"  # moves away from the catch plane
-           "3,0.2,30.0,0.1,0.0,-1.0,0.0\n")  # lands long before it
+INVALID = (
+    "test,px,py,pz,vx,vy,vz\n"
+    "1,0.2,0.45,0.14,0.0,-3.0,0.0\n"  # fine
+    "2,0.2,1.0,0.1,0.0,1.0,0.0\n"  # moves away from the catch plane
+    "3,0.2,30.0,0.1,0.0,-1.0,0.0\n"
+)  # lands long before it
 
 
-def test_an_invalid_throw_is_a_row_not_simulated_and_the_batch_goes_on(fake_sim, tmp_path,
-                                                                        capsys):
+def test_an_invalid_throw_is_a_row_not_simulated_and_the_batch_goes_on(fake_sim, tmp_path, capsys):
     assert grid(tmp_path, throws=INVALID) == 1
     captured = capsys.readouterr()
     assert fake_sim == [1]
@@ -492,13 +585,18 @@ def test_the_grid_help_says_what_an_invalid_throw_is(capsys):
 
 
 def test_summary_json_has_no_nan_or_infinity(tmp_path):
-    row = {k: str(v) for k, v in batch._flatten(fake_row("", BatchThrow(
-        1, Throw([0.2, 0.45, 0.14], [0.0, -3.0, 0.0])))).items()}
+    row = {
+        k: str(v)
+        for k, v in batch._flatten(
+            fake_row("", BatchThrow(1, Throw([0.2, 0.45, 0.14], [0.0, -3.0, 0.0])))
+        ).items()
+    }
     row.update({f"peak_torque_impact_nm_{k}": "nan" for k in range(6)})  # an all-nan column
     row["wall_time_s"] = "0.0"  # a real-time factor of inf
     row["max_position_error_mm"] = "inf"
-    summary = write_report([row], tmp_path, load_scenario(), wall_time_s=math.nan, workers=1,
-                           figures=False)
+    summary = write_report(
+        [row], tmp_path, load_scenario(), wall_time_s=math.nan, workers=1, figures=False
+    )
     text = (tmp_path / "summary.json").read_text()
 
     def refuse(name):
@@ -521,7 +619,8 @@ def test_the_summary_counts_the_runs_held_at_a_torque_limit():
         r["peak_torque_over_limit_3"], r["peak_torque_over_limit_5"] = elbow, wrist
         return r
 
-    summary = summarize([row(1, "1.0", "0.5", "0.59"), row(2, "1.0", "1.0", "0.3"),
-                         row(3, "0.98", "0.5", "")])
+    summary = summarize(
+        [row(1, "1.0", "0.5", "0.59"), row(2, "1.0", "1.0", "0.3"), row(3, "0.98", "0.5", "")]
+    )
     assert summary["runs_at_torque_limit"] == {"elbow": 1, "wrist": 2}
     assert summary["max_plan_torque_ratio"] == 0.59

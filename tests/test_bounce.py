@@ -30,17 +30,22 @@ def test_point_law_without_dissipation_is_the_harmonic_half_period():
     assert b.contact_time_s == pytest.approx(math.pi * math.sqrt(BALL_MASS / k), rel=1e-4)
     assert b.compression_m == pytest.approx(5.0 * math.sqrt(BALL_MASS / k), rel=1e-4)
     # Hunt-Crossley: more dissipation, less bounce; a faster impact bounces less.
-    assert bounce.point_law_bounce(k, 0.2, 5.0).restitution < \
-        bounce.point_law_bounce(k, 0.1, 5.0).restitution < 1.0
-    assert bounce.point_law_bounce(k, 0.1, 7.0).restitution < \
-        bounce.point_law_bounce(k, 0.1, 3.0).restitution
+    assert (
+        bounce.point_law_bounce(k, 0.2, 5.0).restitution
+        < bounce.point_law_bounce(k, 0.1, 5.0).restitution
+        < 1.0
+    )
+    assert (
+        bounce.point_law_bounce(k, 0.1, 7.0).restitution
+        < bounce.point_law_bounce(k, 0.1, 3.0).restitution
+    )
 
 
 def test_hydroelastic_sphere_force_against_its_integral():
     """F(x) = integral of E (1 - r / R) over the plane cut, by quadrature."""
     E, x = 2e7, 0.004
     h = BALL_RADIUS - x
-    a = math.sqrt(BALL_RADIUS ** 2 - h ** 2)
+    a = math.sqrt(BALL_RADIUS**2 - h**2)
     rho = np.linspace(0.0, a, 20001)
     p = E * (1.0 - np.sqrt(h * h + rho * rho) / BALL_RADIUS)
     expected = np.trapezoid(p * 2.0 * np.pi * rho, rho)
@@ -75,8 +80,10 @@ def test_the_simulated_bounce_converges_to_the_law_as_the_step_shrinks():
     """SAP's step removes rebound energy roughly in proportion to the step: the error halves
     with the step (first order) and falls under 0.05 at 25 us on the rigid surface."""
     reference = bounce.reference_bounce("rigid", "point", 5.0).restitution
-    errors = [reference - bounce.simulate_bounce("rigid", "point", 5.0, h).restitution
-              for h in (1e-4, 5e-5, 2.5e-5)]
+    errors = [
+        reference - bounce.simulate_bounce("rigid", "point", 5.0, h).restitution
+        for h in (1e-4, 5e-5, 2.5e-5)
+    ]
     assert errors[0] > errors[1] > errors[2] > 0.0
     assert errors[0] / errors[1] == pytest.approx(2.0, rel=0.3)
     assert errors[2] < 0.05
@@ -93,14 +100,19 @@ def _parsed_properties(filename: str):
     Parser(plant).AddModels(model_path(filename))
     plant.Finalize()
     inspector = scene_graph.model_inspector()
-    return {inspector.GetName(g).split("::")[-1]: inspector.GetProximityProperties(g)
-            for g in inspector.GetAllGeometryIds() if inspector.GetProximityProperties(g)}
+    return {
+        inspector.GetName(g).split("::")[-1]: inspector.GetProximityProperties(g)
+        for g in inspector.GetAllGeometryIds()
+        if inspector.GetProximityProperties(g)
+    }
 
 
 def _numbers(props):
-    return (props.GetProperty("material", "point_contact_stiffness"),
-            props.GetProperty("material", "hunt_crossley_dissipation"),
-            props.GetPropertyOrDefault("hydroelastic", "hydroelastic_modulus", None))
+    return (
+        props.GetProperty("material", "point_contact_stiffness"),
+        props.GetProperty("material", "hunt_crossley_dissipation"),
+        props.GetPropertyOrDefault("hydroelastic", "hydroelastic_modulus", None),
+    )
 
 
 def test_the_sdfs_carry_the_materials_and_the_diagram_keeps_them():
@@ -108,29 +120,35 @@ def test_the_sdfs_carry_the_materials_and_the_diagram_keeps_them():
     replaces nothing unless the scenario asks for another material."""
     ball = MATERIALS[MODEL_MATERIALS["ball"]]
     parsed = _parsed_properties("ball.sdf")["ball"]
-    assert _numbers(parsed) == (ball.point_stiffness, ball.dissipation,
-                                ball.hydroelastic_modulus)
+    assert _numbers(parsed) == (ball.point_stiffness, ball.dissipation, ball.hydroelastic_modulus)
     liner = MATERIALS[MODEL_MATERIALS["bin_liner"]]
-    assert _numbers(_parsed_properties("bin.sdf")["liner"])[:2] == (liner.point_stiffness,
-                                                                    liner.dissipation)
-    bone, parsed = MATERIALS[MODEL_MATERIALS["digit_bones"]], _parsed_properties(
-        "catchbot_arm.sdf")
+    assert _numbers(_parsed_properties("bin.sdf")["liner"])[:2] == (
+        liner.point_stiffness,
+        liner.dissipation,
+    )
+    bone, parsed = MATERIALS[MODEL_MATERIALS["digit_bones"]], _parsed_properties("catchbot_arm.sdf")
     for name in ("proximal_bone", "middle_bone", "distal_bone"):
         assert _numbers(parsed[name])[:2] == (bone.point_stiffness, bone.dissipation)
-        assert parsed[name].GetProperty("hydroelastic", "resolution_hint") == (
-            bone.resolution_hint)
-    for scenario, expected in ((Scenario(), ball), (load_scenario("Thesis"),
-                                                    MATERIALS["foam_ball"])):
+        assert parsed[name].GetProperty("hydroelastic", "resolution_hint") == (bone.resolution_hint)
+    for scenario, expected in (
+        (Scenario(), ball),
+        (load_scenario("Thesis"), MATERIALS["foam_ball"]),
+    ):
         built = build_catch_diagram(scenario)
         inspector = built.scene_graph.model_inspector()
         (g,) = built.plant.GetCollisionGeometriesForBody(built.plant.GetBodyByName("ball"))
         assert _numbers(inspector.GetProximityProperties(g)) == (
-            expected.point_stiffness, expected.dissipation, expected.hydroelastic_modulus)
+            expected.point_stiffness,
+            expected.dissipation,
+            expected.hydroelastic_modulus,
+        )
         palm = built.plant.GetBodyByName("palm", built.arm)
         (g,) = built.plant.GetCollisionGeometriesForBody(palm)
         hand = scenario.contact.replaced("hand") or MATERIALS[MODEL_MATERIALS["hand"]]
-        assert _numbers(inspector.GetProximityProperties(g))[:2] == (hand.point_stiffness,
-                                                                     hand.dissipation)
+        assert _numbers(inspector.GetProximityProperties(g))[:2] == (
+            hand.point_stiffness,
+            hand.dissipation,
+        )
 
 
 def test_the_digit_shape_is_the_models_distal_phalanx():
@@ -166,14 +184,16 @@ def test_a_hydroelastic_digit_of_pad_alone_lets_the_ball_through_and_a_bone_stop
     (at 3 m/s it stops, pressed past the axis); the mesh does not change that. Around a rigid
     3.5 mm bone the ball bounces, near point contact's bounce on the same cored digit."""
     for hint in (0.01, 0.0025):
-        through = bounce.simulate_bounce("padding", "hydroelastic", 5.0, 0.0, accuracy=1e-5,
-                                         shape="digit", resolution_hint=hint)
+        through = bounce.simulate_bounce(
+            "padding", "hydroelastic", 5.0, 0.0, accuracy=1e-5, shape="digit", resolution_hint=hint
+        )
         assert through.restitution < 0.0 and through.compression_m > 2 * bounce.BALL_RADIUS
-    slow = bounce.simulate_bounce("padding", "hydroelastic", 3.0, 0.0, accuracy=1e-5,
-                                  shape="digit")
+    slow = bounce.simulate_bounce("padding", "hydroelastic", 3.0, 0.0, accuracy=1e-5, shape="digit")
     assert DIGIT_PAD_RADIUS_M < slow.compression_m < 2 * DIGIT_PAD_RADIUS_M
-    cored = {m: bounce.simulate_bounce("padding", m, 5.0, 0.0, accuracy=1e-5,
-                                       shape="cored_digit") for m in ("point", "hydroelastic")}
+    cored = {
+        m: bounce.simulate_bounce("padding", m, 5.0, 0.0, accuracy=1e-5, shape="cored_digit")
+        for m in ("point", "hydroelastic")
+    }
     for b in cored.values():
         assert 0.3 < b.restitution < 0.6 and b.compression_m < bounce.BALL_RADIUS
     assert abs(cored["point"].restitution - cored["hydroelastic"].restitution) < 0.05
@@ -187,7 +207,8 @@ def test_the_digit_calibration_meets_hertzs_ratio():
     from pathlib import Path
 
     spec = importlib.util.spec_from_file_location(
-        "calibrate_digits", Path(__file__).parents[1] / "tools" / "calibrate_digits.py")
+        "calibrate_digits", Path(__file__).parents[1] / "tools" / "calibrate_digits.py"
+    )
     tool = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(tool)
     for model, softer in (("point", True), ("hydroelastic", False)):

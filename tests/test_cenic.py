@@ -25,8 +25,12 @@ def test_the_default_is_a_continuous_plant_under_cenic_and_discrete_names_the_ol
     assert scenario.simulator_config.integration_scheme == "cenic"
     assert scenario.sample_period_s == scenario.control_period_s
     assert scenario.integration_label() == "cenic, accuracy 1e-05"
-    for name, step in (("Discrete", 0.001), ("Thesis", 0.001), ("ThesisIk", 0.001),
-                       ("FineStep", 0.00025)):
+    for name, step in (
+        ("Discrete", 0.001),
+        ("Thesis", 0.001),
+        ("ThesisIk", 0.001),
+        ("FineStep", 0.00025),
+    ):
         discrete = load_scenario(name)
         assert not discrete.continuous
         assert discrete.integration_label() == f"time step {step:g} s"
@@ -35,19 +39,25 @@ def test_the_default_is_a_continuous_plant_under_cenic_and_discrete_names_the_ol
         assert load_scenario(name).continuous
 
 
-@pytest.mark.parametrize("overrides, words", [
-    # A continuous plant under an integrator that ignores the PD actuators and couplers.
-    ("{simulator_config: {integration_scheme: runge_kutta3}}", "integration_scheme: cenic"),
-    # An integrator's setting on a discrete plant, which has nothing to integrate.
-    ("{plant: {time_step: 0.001}, simulator_config: {accuracy: 1.0e-6}}",
-     "applies to a continuous plant"),
-    # A step limit equal to the control period: the sliver steps that blow CENIC up.
-    ("{simulator_config: {max_step_size: 0.001}}", "max_step_size"),
-    ("{simulator_config: {accuracy: 0.5}}", "accuracy"),
-    ("{simulator_config: {use_error_control: false}}", "use_error_control"),
-])
+@pytest.mark.parametrize(
+    "overrides, words",
+    [
+        # A continuous plant under an integrator that ignores the PD actuators and couplers.
+        ("{simulator_config: {integration_scheme: runge_kutta3}}", "integration_scheme: cenic"),
+        # An integrator's setting on a discrete plant, which has nothing to integrate.
+        (
+            "{plant: {time_step: 0.001}, simulator_config: {accuracy: 1.0e-6}}",
+            "applies to a continuous plant",
+        ),
+        # A step limit equal to the control period: the sliver steps that blow CENIC up.
+        ("{simulator_config: {max_step_size: 0.001}}", "max_step_size"),
+        ("{simulator_config: {accuracy: 0.5}}", "accuracy"),
+        ("{simulator_config: {use_error_control: false}}", "use_error_control"),
+    ],
+)
 def test_a_continuous_plant_needs_cenic_with_error_control_and_a_step_limit_above_the_events(
-        overrides, words):
+    overrides, words
+):
     with pytest.raises(ValueError, match=words):
         load_scenario(overrides=overrides).validate()
 
@@ -67,8 +77,9 @@ def test_a_continuous_plant_takes_a_camera_only_if_its_events_fall_on_control_ev
 
 
 def test_the_command_line_refuses_a_bad_cenic_setting_in_one_line(capsys):
-    code = run_cli(["catch", "--target", "0.2", "0.14",
-                    "--set", "{simulator_config: {max_step_size: 0.001}}"])
+    code = run_cli(
+        ["catch", "--target", "0.2", "0.14", "--set", "{simulator_config: {max_step_size: 0.001}}"]
+    )
     err = capsys.readouterr().err
     assert code == 2
     assert "max_step_size" in err and "Traceback" not in err
@@ -102,13 +113,16 @@ def test_under_cenic_the_pd_gets_no_desired_velocity_and_its_torque_is_still_the
     actuators = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices(arm)]
     # The desired state as its sources give it: the arm's plan (JOINT_NAMES order), the hand's
     # sequencer (its digits' order), each actuator's by its joint's name.
-    arm_desired = built.diagram.GetSubsystemByName("trajectory_source").GetOutputPort(
-        "desired_state").Eval(built.trajectory_source.GetMyContextFromRoot(context))
+    arm_desired = (
+        built.diagram.GetSubsystemByName("trajectory_source")
+        .GetOutputPort("desired_state")
+        .Eval(built.trajectory_source.GetMyContextFromRoot(context))
+    )
     grasp = built.diagram.GetSubsystemByName("grasp")
     hand = grasp.GetOutputPort("hand_desired_state").Eval(grasp.GetMyContextFromRoot(context))
     digits = [d.joint for d in built.digits]
-    qd = {**dict(zip(JOINT_NAMES, arm_desired[:6])), **dict(zip(digits, hand[:len(digits)]))}
-    vd = {**dict(zip(JOINT_NAMES, arm_desired[6:])), **dict(zip(digits, hand[len(digits):]))}
+    qd = {**dict(zip(JOINT_NAMES, arm_desired[:6])), **dict(zip(digits, hand[: len(digits)]))}
+    vd = {**dict(zip(JOINT_NAMES, arm_desired[6:])), **dict(zip(digits, hand[len(digits) :]))}
     assert np.abs(arm_desired[6:]).max() > 0.1  # rad/s: the reach is under way
     expected = []
     for a in actuators:
@@ -124,8 +138,9 @@ def test_under_cenic_the_pd_gets_no_desired_velocity_and_its_torque_is_still_the
     applied = plant.get_net_actuation_output_port(arm).Eval(plant_context)
     np.testing.assert_allclose(applied, np.asarray(expected) + tau_ff, rtol=1e-9, atol=1e-9)
     # The negative control: the plant's PD with vd = 0 and the sources' own qd is another torque.
-    without = [e - a.get_controller_gains().d * vd[a.joint().name()]
-               for e, a in zip(expected, actuators)]
+    without = [
+        e - a.get_controller_gains().d * vd[a.joint().name()] for e, a in zip(expected, actuators)
+    ]
     assert np.abs(np.asarray(applied) - tau_ff - without).max() > 1.0  # N m
 
 
@@ -157,8 +172,7 @@ def test_the_cenic_catch_tracks_as_the_discrete_plant_does(centre_catch, discret
     assert run.time_step_s == 0.0 and discrete.accuracy is None
     assert discrete.time_step_s == pytest.approx(1e-3)
     assert run.max_position_error_mm == pytest.approx(discrete.max_position_error_mm, rel=0.05)
-    assert run.mean_position_error_mm == pytest.approx(discrete.mean_position_error_mm,
-                                                       rel=0.05)
+    assert run.mean_position_error_mm == pytest.approx(discrete.mean_position_error_mm, rel=0.05)
     # The resolved bounce: the ball rises higher from the palm (19.5 mm against 15.6).
     assert run.rebound_mm > 1.1 * discrete.rebound_mm
 
@@ -169,19 +183,27 @@ def test_without_the_desired_velocity_workaround_the_forearm_lags(monkeypatch, c
     workaround.)"""
     monkeypatch.setattr(diagram_module, "CENIC_DESIRED_VELOCITY_WORKAROUND", False)
     scenario = load_scenario()
-    lagging = simulate_catch(diagram_module.build_catch_diagram(scenario), scenario,
-                             Throw.at_target(0.2, 0.14))
+    lagging = simulate_catch(
+        diagram_module.build_catch_diagram(scenario), scenario, Throw.at_target(0.2, 0.14)
+    )
     assert lagging.result.verdict == "caught"
-    assert (lagging.result.max_position_error_mm
-            > 1.4 * centre_catch.result.max_position_error_mm)
+    assert lagging.result.max_position_error_mm > 1.4 * centre_catch.result.max_position_error_mm
 
 
 def test_a_study_of_a_continuous_plant_labels_its_accuracies():
-    row = {"target_x": "0.2", "target_h": "0.14", "verdict": "caught",
-           "max_position_error_mm": "6.0", "mean_position_error_mm": "2.0"}
-    study = Study([1e-5, 2.5e-6], ["point"], {("point", 1e-5): {15: row},
-                                             ("point", 2.5e-6): {15: row}},
-                  parameter="accuracy")
+    row = {
+        "target_x": "0.2",
+        "target_h": "0.14",
+        "verdict": "caught",
+        "max_position_error_mm": "6.0",
+        "mean_position_error_mm": "2.0",
+    }
+    study = Study(
+        [1e-5, 2.5e-6],
+        ["point"],
+        {("point", 1e-5): {15: row}, ("point", 2.5e-6): {15: row}},
+        parameter="accuracy",
+    )
     assert "verdict at accuracy 1e-05 / 2.5e-06 |" in study.table()
     assert study.summary()["accuracies"] == [1e-5, 2.5e-6]
     assert study.converged()

@@ -24,8 +24,10 @@ def _forearm_axis(clearance):
         joint.set_angle(context, q)
     X = plant.EvalBodyPoseInWorld(context, plant.GetBodyByName("forearm_link"))
     half = FOREARM["length"] / 2
-    return (X.multiply([0.0, 0.0, FOREARM["z"] - half]),
-            X.multiply([0.0, 0.0, FOREARM["z"] + half]))
+    return (
+        X.multiply([0.0, 0.0, FOREARM["z"] - half]),
+        X.multiply([0.0, 0.0, FOREARM["z"] + half]),
+    )
 
 
 @pytest.mark.parametrize("offset", [0.2, 0.08, 0.04, 0.0])

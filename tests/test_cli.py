@@ -19,19 +19,37 @@ from helpers import QUICK, run_cli
 
 from catchbot.ballistics import plane_crossing
 
-QUICK_BALL = ["--ball-position", "0.2", "0.45", "0.14", "--ball-velocity", "0", "-3", "0",
-              "--set", QUICK]
+QUICK_BALL = [
+    "--ball-position",
+    "0.2",
+    "0.45",
+    "0.14",
+    "--ball-velocity",
+    "0",
+    "-3",
+    "0",
+    "--set",
+    QUICK,
+]
 
 FIELDS = {  # at least these, with these types (None where the contract allows it)
-    "verdict": str, "caught": bool, "in_bin": bool, "catch_time_s": float,
-    "catch_point_m": list, "max_position_error_mm": float, "mean_position_error_mm": float,
-    "max_position_error_before_catch_mm": float, "max_orientation_error_deg": float,
-    "mean_orientation_error_deg": float, "max_geodesic_error_deg": float,
-    "peak_torque_nm": list, "ball_final_position_m": list, "held_until_s": float,
-    "sim_time_s": float, "wall_time_s": float,
+    "verdict": str,
+    "caught": bool,
+    "in_bin": bool,
+    "catch_time_s": float,
+    "catch_point_m": list,
+    "max_position_error_mm": float,
+    "mean_position_error_mm": float,
+    "max_position_error_before_catch_mm": float,
+    "max_orientation_error_deg": float,
+    "mean_orientation_error_deg": float,
+    "max_geodesic_error_deg": float,
+    "peak_torque_nm": list,
+    "ball_final_position_m": list,
+    "held_until_s": float,
+    "sim_time_s": float,
+    "wall_time_s": float,
 }
-
-
 
 
 def one_json_object(out: str) -> dict:
@@ -71,12 +89,19 @@ def test_catch_json_fields_and_types(centre_catch):
         assert isinstance(r[key], kind), (key, r[key])
     assert len(r["catch_point_m"]) == 3 and len(r["ball_final_position_m"]) == 3
     assert len(r["peak_torque_nm"]) == 6
-    assert all(isinstance(x, float) and math.isfinite(x) for x in
-               r["catch_point_m"] + r["ball_final_position_m"] + r["peak_torque_nm"])
+    assert all(
+        isinstance(x, float) and math.isfinite(x)
+        for x in r["catch_point_m"] + r["ball_final_position_m"] + r["peak_torque_nm"]
+    )
     assert all(x > 0.0 for x in r["peak_torque_nm"])
-    for key in ("max_position_error_mm", "mean_position_error_mm",
-                "max_position_error_before_catch_mm", "max_orientation_error_deg",
-                "mean_orientation_error_deg", "max_geodesic_error_deg"):
+    for key in (
+        "max_position_error_mm",
+        "mean_position_error_mm",
+        "max_position_error_before_catch_mm",
+        "max_orientation_error_deg",
+        "mean_orientation_error_deg",
+        "max_geodesic_error_deg",
+    ):
         assert 0.0 <= r[key] < 1e3, key
     assert r["mean_position_error_mm"] <= r["max_position_error_mm"]
     assert r["max_position_error_before_catch_mm"] <= r["max_position_error_mm"]
@@ -138,26 +163,58 @@ def test_missed_ball_position_throw_exits_1(capsys):
     assert r["verdict"] != "caught" and r["caught"] is False and r["in_bin"] is False
     assert r["held_until_s"] is None
     assert r["p_WBall0"] == [0.2, 0.45, 0.14] and r["v_WBall0"] == [0.0, -3.0, 0.0]
-    np.testing.assert_allclose(r["catch_point_m"], plane_crossing(r["p_WBall0"],
-                                                                  r["v_WBall0"]).p_WBall)
+    np.testing.assert_allclose(
+        r["catch_point_m"], plane_crossing(r["p_WBall0"], r["v_WBall0"]).p_WBall
+    )
     assert r["sim_time_s"] == pytest.approx(0.05)
 
 
 def test_simulation_options_reach_the_scenario(capsys):
-    assert run_cli(["catch", *QUICK_BALL, "--json", "--contact", "hydroelastic", "--ik",
-                    "thesis", "--time-step", "0.0005"]) == 1
+    assert (
+        run_cli(
+            [
+                "catch",
+                *QUICK_BALL,
+                "--json",
+                "--contact",
+                "hydroelastic",
+                "--ik",
+                "thesis",
+                "--time-step",
+                "0.0005",
+            ]
+        )
+        == 1
+    )
     r = one_json_object(capsys.readouterr().out)
-    assert (r["contact_model"], r["ik_method"], r["time_step_s"]) == \
-        ("hydroelastic", "thesis", 0.0005)
+    assert (r["contact_model"], r["ik_method"], r["time_step_s"]) == (
+        "hydroelastic",
+        "thesis",
+        0.0005,
+    )
 
 
 def test_speed_and_elevation_change_the_throw_not_the_target(capsys):
-    run_cli(["catch", "--target", "0.1", "0.21", "--speed", "4", "--elevation", "30",
-             "--set", QUICK, "--json"])
+    run_cli(
+        [
+            "catch",
+            "--target",
+            "0.1",
+            "0.21",
+            "--speed",
+            "4",
+            "--elevation",
+            "30",
+            "--set",
+            QUICK,
+            "--json",
+        ]
+    )
     r = one_json_object(capsys.readouterr().out)
     np.testing.assert_allclose(r["v_WBall0"], [0.0, -4.0 * math.cos(math.radians(30)), 2.0])
-    np.testing.assert_allclose(plane_crossing(r["p_WBall0"], r["v_WBall0"]).p_WBall,
-                               [0.1, 0.35, 0.21], atol=1e-9)
+    np.testing.assert_allclose(
+        plane_crossing(r["p_WBall0"], r["v_WBall0"]).p_WBall, [0.1, 0.35, 0.21], atol=1e-9
+    )
     np.testing.assert_allclose(r["catch_point_m"], [0.1, 0.35, 0.21], atol=1e-6)
 
 
@@ -174,27 +231,49 @@ def test_html_recording(tmp_path, capsys):
 
 
 USAGE_ERRORS = {
-    "moving away": (["--ball-position", "0.2", "1.0", "0.1", "--ball-velocity", "0", "1", "0"],
-                    "moves away"),
-    "behind the plane": (["--ball-position", "0.2", "0.2", "0.1", "--ball-velocity", "0", "-1",
-                          "0"], "not in front of the catch plane"),
-    "lands first": (["--ball-position", "0.2", "5.0", "0.1", "--ball-velocity", "0", "-0.5",
-                     "0"], "lands"),
+    "moving away": (
+        ["--ball-position", "0.2", "1.0", "0.1", "--ball-velocity", "0", "1", "0"],
+        "moves away",
+    ),
+    "behind the plane": (
+        ["--ball-position", "0.2", "0.2", "0.1", "--ball-velocity", "0", "-1", "0"],
+        "not in front of the catch plane",
+    ),
+    "lands first": (
+        ["--ball-position", "0.2", "5.0", "0.1", "--ball-velocity", "0", "-0.5", "0"],
+        "lands",
+    ),
     "speed -1": (["--target", "0.2", "0.14", "--speed", "-1"], "speed"),
     "speed 0": (["--target", "0.2", "0.14", "--speed", "0"], "speed"),
     "elevation 90": (["--target", "0.2", "0.14", "--elevation", "90"], "elevation"),
-    "target and ball": (["--target", "0.2", "0.14", "--ball-position", "0.2", "1", "0.1",
-                         "--ball-velocity", "0", "-1", "0"], "either --target"),
+    "target and ball": (
+        [
+            "--target",
+            "0.2",
+            "0.14",
+            "--ball-position",
+            "0.2",
+            "1",
+            "0.1",
+            "--ball-velocity",
+            "0",
+            "-1",
+            "0",
+        ],
+        "either --target",
+    ),
     "no throw": ([], "--target"),
     "position only": (["--ball-position", "0.2", "1", "0.1"], "--ball-velocity"),
-    "bad --set key": (["--target", "0.2", "0.14", "--set", "{plan: {hold_ss: 0.3}}"],
-                      "hold_ss"),
-    "bad --set value": (["--target", "0.2", "0.14", "--set", "{plan: {hold_s: -1}}"],
-                        "hold_s"),
-    "unknown scenario": (["--target", "0.2", "0.14", "--scenario", "NoSuchScenario"],
-                         "NoSuchScenario"),
-    "missing scenario file": (["--target", "0.2", "0.14", "--scenario-file",
-                               "/nonexistent/s.yaml"], "/nonexistent/s.yaml"),
+    "bad --set key": (["--target", "0.2", "0.14", "--set", "{plan: {hold_ss: 0.3}}"], "hold_ss"),
+    "bad --set value": (["--target", "0.2", "0.14", "--set", "{plan: {hold_s: -1}}"], "hold_s"),
+    "unknown scenario": (
+        ["--target", "0.2", "0.14", "--scenario", "NoSuchScenario"],
+        "NoSuchScenario",
+    ),
+    "missing scenario file": (
+        ["--target", "0.2", "0.14", "--scenario-file", "/nonexistent/s.yaml"],
+        "/nonexistent/s.yaml",
+    ),
     "time step 1 s": (["--target", "0.2", "0.14", "--time-step", "1"], "time step"),
     "time step < 0": (["--target", "0.2", "0.14", "--time-step", "-0.001"], "time step"),
 }
@@ -219,8 +298,10 @@ def test_usage_error(argv, words, capsys):
 
 ARGPARSE_ERRORS = {
     "nan": (["--target", "nan", "0.1"], "finite"),
-    "inf velocity": (["--ball-position", "0.2", "1", "0.1", "--ball-velocity", "0", "inf",
-                      "0"], "finite"),
+    "inf velocity": (
+        ["--ball-position", "0.2", "1", "0.1", "--ball-velocity", "0", "inf", "0"],
+        "finite",
+    ),
     "not a number": (["--target", "0.2", "abc"], "must be a number"),
     "unknown contact": (["--target", "0.2", "0.14", "--contact", "soft"], "soft"),
 }
@@ -251,17 +332,21 @@ def test_malformed_set_yaml_is_a_usage_error(overrides, capsys):
 def test_console_script_help_and_usage_error():
     script = Path(sys.executable).with_name("catchbot")
     assert script.exists(), script
-    help_run = subprocess.run([str(script), "--help"], capture_output=True, text=True,
-                              timeout=120)
+    help_run = subprocess.run([str(script), "--help"], capture_output=True, text=True, timeout=120)
     assert help_run.returncode == 0, help_run.stderr
     for command in ("catch", "grid", "show-arm"):
         assert command in help_run.stdout
-    bad = subprocess.run([str(script), "catch", "--target", "0.2", "0.14", "--speed", "-1"],
-                         capture_output=True, text=True, timeout=120)
+    bad = subprocess.run(
+        [str(script), "catch", "--target", "0.2", "0.14", "--speed", "-1"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert bad.returncode == 2
     assert bad.stdout == ""
     assert bad.stderr.strip().splitlines() == [
-        "catchbot catch: error: the throw speed must be in (0, 30] m/s, got -1"]
+        "catchbot catch: error: the throw speed must be in (0, 30] m/s, got -1"
+    ]
 
 
 def test_no_command_prints_help_and_exits_2(capsys):

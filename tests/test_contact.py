@@ -1,7 +1,6 @@
 """The contact configuration: its validation, its properties and its YAML form. (The
 restitution it gives on the palm is measured in tests/test_diagram.py.)"""
 
-
 import pytest
 from pydrake.multibody.plant import MultibodyPlantConfig
 
@@ -21,8 +20,7 @@ def test_drake_default_contact_approximation_is_sap_based():
     assert DISCRETE_CONTACT_APPROXIMATION == "lagged"
     plant_config = make_plant_config(ContactConfig(model="hydroelastic"), time_step=1e-3)
     assert plant_config.contact_model == "hydroelastic_with_fallback"
-    assert make_plant_config(
-        ContactConfig(model="point"), 1e-3).contact_model == "point"
+    assert make_plant_config(ContactConfig(model="point"), 1e-3).contact_model == "point"
 
 
 def test_validate_accepts_defaults():
@@ -68,7 +66,8 @@ def test_loads_from_yaml_and_rejects_typos():
     from pydrake.common.yaml import yaml_load_typed
 
     config = yaml_load_typed(
-        schema=ContactConfig, data="{model: point, ball: {point_stiffness: 8000}}")
+        schema=ContactConfig, data="{model: point, ball: {point_stiffness: 8000}}"
+    )
     assert config.model == "point" and config.ball.point_stiffness == 8000.0
     with pytest.raises(RuntimeError, match="unknown"):
         yaml_load_typed(schema=ContactConfig, data="{modle: point}")

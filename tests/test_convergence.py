@@ -18,15 +18,18 @@ from catchbot.scenario import load_scenario
 
 
 def quick_throws():
-    return [BatchThrow(1, Throw([0.2, 0.45, 0.14], [0.0, -3.0, 0.0])),
-            BatchThrow(2, Throw([0.1, 0.45, 0.07], [0.0, -3.0, 0.0]))]
+    return [
+        BatchThrow(1, Throw([0.2, 0.45, 0.14], [0.0, -3.0, 0.0])),
+        BatchThrow(2, Throw([0.1, 0.45, 0.07], [0.0, -3.0, 0.0])),
+    ]
 
 
 def test_a_study_runs_every_step_and_model_and_compares_against_the_finest(tmp_path):
     scenario = load_scenario("Discrete", overrides=QUICK)
     with concurrent.futures.ThreadPoolExecutor(max_workers=1) as executor:
-        study = run_study(scenario, quick_throws(), tmp_path, models=("point", "hydroelastic"),
-                          executor=executor)
+        study = run_study(
+            scenario, quick_throws(), tmp_path, models=("point", "hydroelastic"), executor=executor
+        )
     assert study.steps == pytest.approx([1e-3, 5e-4, 2.5e-4])
     assert set(study.rows) == {(m, h) for m in ("point", "hydroelastic") for h in study.steps}
     for (model, h), rows in study.rows.items():
@@ -42,12 +45,18 @@ def test_a_study_runs_every_step_and_model_and_compares_against_the_finest(tmp_p
 
 
 def _study(verdicts_fine, error_coarse):
-    row = {"target_x": "0.2", "target_h": "0.14", "verdict": "caught",
-           "max_position_error_mm": "6.0", "mean_position_error_mm": "2.0"}
+    row = {
+        "target_x": "0.2",
+        "target_h": "0.14",
+        "verdict": "caught",
+        "max_position_error_mm": "6.0",
+        "mean_position_error_mm": "2.0",
+    }
     coarse = dict(row, max_position_error_mm=str(error_coarse))
     fine = dict(row, verdict=verdicts_fine)
-    return Study([1e-3, 5e-4], ["point"], {("point", 1e-3): {15: coarse},
-                                           ("point", 5e-4): {15: fine}})
+    return Study(
+        [1e-3, 5e-4], ["point"], {("point", 1e-3): {15: coarse}, ("point", 5e-4): {15: fine}}
+    )
 
 
 def test_the_study_judges_verdicts_and_errors():
@@ -70,8 +79,13 @@ def test_the_command_refuses_a_step_whose_quarter_is_too_fine(capsys):
 
 def test_a_run_that_raised_is_never_converged():
     study = _study("caught", 6.0)
-    study.rows[("point", 5e-4)][15] = {"target_x": "0.2", "target_h": "0.14", "verdict": "error",
-                                       "max_position_error_mm": "", "mean_position_error_mm": ""}
+    study.rows[("point", 5e-4)][15] = {
+        "target_x": "0.2",
+        "target_h": "0.14",
+        "verdict": "error",
+        "max_position_error_mm": "",
+        "mean_position_error_mm": "",
+    }
     assert not study.converged()
     assert "nan" in study.table()
 
@@ -99,8 +113,23 @@ def test_the_command_takes_its_throws_from_a_file_and_refuses_a_bad_name(tmp_pat
     throws = tmp_path / "throws.csv"
     throws.write_text("test,px,py,pz,vx,vy,vz\n7,0.2,0.45,0.14,0.0,-3.0,0.0\n")
     out = tmp_path / "study"
-    assert main(["convergence", "--scenario", "Discrete", "--contact", "point", "--set", QUICK,
-                 "--throws", str(throws), "--out", str(out), "--workers", "1"]) in (0, 1)
+    assert main(
+        [
+            "convergence",
+            "--scenario",
+            "Discrete",
+            "--contact",
+            "point",
+            "--set",
+            QUICK,
+            "--throws",
+            str(throws),
+            "--out",
+            str(out),
+            "--workers",
+            "1",
+        ]
+    ) in (0, 1)
     summary = json.loads((out / "convergence.json").read_text())
     assert summary["tests"] == [7] and summary["models"] == ["point"]
     capsys.readouterr()

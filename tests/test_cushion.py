@@ -32,10 +32,10 @@ def _palm_W(q):
 
 def test_the_palm_meets_the_ball_moving_with_it_and_brakes_over_the_stroke():
     c = _centre()
-    plain = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, PlanConfig(),
-                       limits=HUMAN_JOINT_LIMITS)
-    plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, CUSHION,
-                      limits=HUMAN_JOINT_LIMITS)
+    plain = plan_catch(
+        Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, PlanConfig(), limits=HUMAN_JOINT_LIMITS
+    )
+    plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, CUSHION, limits=HUMAN_JOINT_LIMITS)
     assert plain.success and plan.success
     q = plan.trajectory()
     q_catch = q.value(c.time).ravel()
@@ -66,17 +66,23 @@ def test_the_palm_meets_the_ball_moving_with_it_and_brakes_over_the_stroke():
     behind = c.p_WBall - _palm_W(q.value(t_run))
     assert behind @ v_ball / speed == pytest.approx(0.05, abs=0.02)
     assert all(HUMAN_JOINT_LIMITS.contains(qi, 1e-9) for qi in plan.joints.q)
-    np.testing.assert_allclose(q.value(plan.task.t_release), plain.trajectory().value(
-        plain.task.t_release), atol=1e-9)
+    np.testing.assert_allclose(
+        q.value(plan.task.t_release), plain.trajectory().value(plain.task.t_release), atol=1e-9
+    )
     # Negative control: the plain plan is at rest at the catch.
-    np.testing.assert_allclose(plain.trajectory().EvalDerivative(c.time, 1).ravel(), 0.0,
-                               atol=1e-9)
+    np.testing.assert_allclose(plain.trajectory().EvalDerivative(c.time, 1).ravel(), 0.0, atol=1e-9)
 
 
 def test_no_cushion_where_the_joint_ranges_leave_no_room():
     c = _centre()
-    q_catch = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, PlanConfig(),
-                         limits=HUMAN_JOINT_LIMITS).trajectory().value(c.time).ravel()
+    q_catch = (
+        plan_catch(
+            Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, PlanConfig(), limits=HUMAN_JOINT_LIMITS
+        )
+        .trajectory()
+        .value(c.time)
+        .ravel()
+    )
     free = cushion_motion(q_catch, c.v_WBall, CUSHION, HUMAN_JOINT_LIMITS)
     assert free.duration > 0.0
     # Ranges that end at the catch configuration in the direction the stroke would go.

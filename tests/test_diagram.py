@@ -22,10 +22,10 @@ def _held_scene(scenario, q_arm=Q_HOME):
     return held.scene, simulator, held.plant_context, held.actuator_joints
 
 
-@pytest.mark.parametrize("model,drake_model", [("point", "point"),
-                                               ("hydroelastic", "hydroelastic_with_fallback")])
-def test_plant_is_continuous_or_discrete_sap_with_the_configured_contact_model(model,
-                                                                              drake_model):
+@pytest.mark.parametrize(
+    "model,drake_model", [("point", "point"), ("hydroelastic", "hydroelastic_with_fallback")]
+)
+def test_plant_is_continuous_or_discrete_sap_with_the_configured_contact_model(model, drake_model):
     """The default plant is continuous (CENIC integrates it); `Discrete`'s is SAP at 1 ms."""
     for scenario, step in ((Scenario(), 0.0), (load_scenario("Discrete"), 1e-3)):
         scenario.contact.model = model
@@ -34,8 +34,9 @@ def test_plant_is_continuous_or_discrete_sap_with_the_configured_contact_model(m
         assert plant.time_step() == pytest.approx(step)
         # PD actuators and coupler constraints need SAP ("lagged" is SAP's default flavour).
         if step > 0:
-            assert (plant.get_discrete_contact_approximation()
-                    == DiscreteContactApproximation.kLagged)
+            assert (
+                plant.get_discrete_contact_approximation() == DiscreteContactApproximation.kLagged
+            )
         assert scenario.plant_config().contact_model == drake_model
         assert plant.num_constraints() == 9  # the digits' coupled joints
         assert plant.num_actuators() == 11  # six arm joints, one per digit
@@ -54,10 +55,10 @@ def test_pd_law_on_a_known_error():
     simulator.AdvanceTo(1e-3)
     tau = plant.get_net_actuation_output_port(scene.arm).Eval(plant_context)
     tau = np.array([tau[names.index(j)] for j in JOINT_NAMES])
-    q = np.array([plant.GetJointByName(j, scene.arm).get_angle(plant_context)
-                  for j in JOINT_NAMES])
-    v = np.array([plant.GetJointByName(j, scene.arm).get_angular_rate(plant_context)
-                  for j in JOINT_NAMES])
+    q = np.array([plant.GetJointByName(j, scene.arm).get_angle(plant_context) for j in JOINT_NAMES])
+    v = np.array(
+        [plant.GetJointByName(j, scene.arm).get_angular_rate(plant_context) for j in JOINT_NAMES]
+    )
     kp, kd = np.array([1200, 1000, 1500, 1000, 600, 500]), np.array([5, 3, 5, 3, 2, 2])
     np.testing.assert_allclose(tau, -kp * (q - Q_HOME) - kd * v, rtol=1e-9, atol=1e-9)
     # The heavy shoulder joints barely move in one step: there tau is -kp e itself.
@@ -215,8 +216,12 @@ def test_one_diagram_serves_every_throw_as_a_new_one_would():
     scenario = load_scenario("Camera", overrides="{plant: {time_step: 0.001}}")
     first = run_catch(scenario, Throw.at_target(0.2, 0.14)).result.to_dict()
     reused = experiment.cached_catch_diagram(scenario)
-    assert experiment.cached_catch_diagram(
-        load_scenario("Camera", overrides="{plant: {time_step: 0.001}}")) is reused
+    assert (
+        experiment.cached_catch_diagram(
+            load_scenario("Camera", overrides="{plant: {time_step: 0.001}}")
+        )
+        is reused
+    )
     again = run_catch(scenario, Throw.at_target(0.2, 0.14)).result.to_dict()
     experiment._DIAGRAMS.clear()  # a diagram built anew for the next run
     fresh = run_catch(scenario, Throw.at_target(0.2, 0.14)).result.to_dict()

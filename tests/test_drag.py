@@ -23,7 +23,7 @@ AIR = DragConfig(enabled=True)
 def test_the_force_is_the_quadratic_law():
     v = np.array([0.0, -3.0, 4.0])  # 5 m/s
     f = drag_force(v, AIR, BALL_RADIUS)
-    area = math.pi * BALL_RADIUS ** 2
+    area = math.pi * BALL_RADIUS**2
     assert np.linalg.norm(f) == pytest.approx(0.5 * 1.204 * 0.47 * area * 25.0, rel=1e-12)
     np.testing.assert_allclose(np.cross(f, v), 0.0, atol=1e-15)
     assert f @ v < 0.0  # against the motion
@@ -107,8 +107,7 @@ def _continuous_flight(with_drag, hold=None, damping=False):
 
     from catchbot.scenario import default_simulator_config
 
-    diagram, plant, ball, body = _ball_in_a_plant(with_drag and not damping, 0.0, hold,
-                                                  tick_s=1e-3)
+    diagram, plant, ball, body = _ball_in_a_plant(with_drag and not damping, 0.0, hold, tick_s=1e-3)
     context = diagram.CreateDefaultContext()
     plant_context = plant.GetMyMutableContextFromRoot(context)
     set_ball(plant, plant_context, ball, *thesis_throw(0.2, 0.14))
@@ -189,18 +188,25 @@ def test_the_catch_diagram_applies_drag_only_when_the_scenario_asks():
     air = load_scenario(overrides="{drag: {enabled: true}}")
     built = build_catch_diagram(air)
     assert air.continuous and "air_drag" not in names(built) and built.drag_damping is not None
-    assert "air_drag" in names(build_catch_diagram(load_scenario(
-        overrides="{drag: {enabled: true, on_continuous_plant: applied_force}}")))
-    assert "air_drag" in names(build_catch_diagram(load_scenario(
-        overrides="{drag: {enabled: true}, plant: {time_step: 0.001}}")))
+    assert "air_drag" in names(
+        build_catch_diagram(
+            load_scenario(overrides="{drag: {enabled: true, on_continuous_plant: applied_force}}")
+        )
+    )
+    assert "air_drag" in names(
+        build_catch_diagram(
+            load_scenario(overrides="{drag: {enabled: true}, plant: {time_step: 0.001}}")
+        )
+    )
     with pytest.raises(ValueError, match="drag_coefficient"):
         load_scenario(overrides="{drag: {enabled: true, drag_coefficient: 5}}")
     with pytest.raises(ValueError, match="on_continuous_plant must be"):
         load_scenario(overrides="{drag: {on_continuous_plant: wind}}")
 
 
-def test_a_catch_in_air_sets_the_drag_from_the_balls_speed_to_its_end(camera_catch,
-                                                                      camera_drag_trace):
+def test_a_catch_in_air_sets_the_drag_from_the_balls_speed_to_its_end(
+    camera_catch, camera_drag_trace
+):
     """Through a camera's catch in air (simulate_catch's loop), to its end in the bin, the
     ball joint's damping over each control period is 1/2 rho Cd A |v| of the ball's speed at
     the period's start (its steps end on the periods' ticks, so the trace has that speed).
@@ -214,10 +220,15 @@ def test_a_catch_in_air_sets_the_drag_from_the_balls_speed_to_its_end(camera_cat
     speed = np.linalg.norm(v, axis=1)
     np.testing.assert_array_equal(damping[:, 0], damping[:, 1])
     np.testing.assert_array_equal(damping[:, 0], damping[:, 2])
-    at_tick = {int(round(x / period)): i for i, x in enumerate(t)
-               if abs(x / period - round(x / period)) < 1e-6}
-    speed_at_tick = {0: np.linalg.norm(Throw.at_target(0.2, 0.14).v_WBall),
-                     **{k: speed[i] for k, i in at_tick.items()}}
+    at_tick = {
+        int(round(x / period)): i
+        for i, x in enumerate(t)
+        if abs(x / period - round(x / period)) < 1e-6
+    }
+    speed_at_tick = {
+        0: np.linalg.norm(Throw.at_target(0.2, 0.14).v_WBall),
+        **{k: speed[i] for k, i in at_tick.items()},
+    }
     started = np.ceil(t / period - 1e-6).astype(int) - 1  # the tick each step's period began
     expected = np.array([speed_at_tick.get(k, np.nan) for k in started])
     assert np.isfinite(expected).mean() > 0.99 and t[-1] > 1.5  # the whole catch, to the bin
@@ -250,7 +261,8 @@ def test_advance_to_sets_the_drag_from_the_balls_speed_where_a_plain_advance_doe
         plant_context = built.plant.GetMyContextFromRoot(context)
         joint = built.plant.get_joint(built.plant.GetJointIndices(built.ball)[0])
         v = built.plant.EvalBodySpatialVelocityInWorld(
-            plant_context, built.plant.GetBodyByName("ball", built.ball)).translational()
+            plant_context, built.plant.GetBodyByName("ball", built.ball)
+        ).translational()
         assert context.get_time() == pytest.approx(0.3, abs=1e-12)
         return joint.GetDampingVector(plant_context)[3:], float(np.linalg.norm(v))
 

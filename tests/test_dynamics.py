@@ -24,8 +24,9 @@ def dynamics():
 @pytest.fixture(scope="module")
 def centre_plan():
     c = plane_crossing(*thesis_throw(0.2, 0.14))
-    return plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, PlanConfig(),
-                      limits=HUMAN_JOINT_LIMITS)
+    return plan_catch(
+        Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, PlanConfig(), limits=HUMAN_JOINT_LIMITS
+    )
 
 
 def test_holding_a_pose_takes_the_gravity_torque_the_simulation_applies(dynamics, centre_plan):
@@ -40,8 +41,7 @@ def test_holding_a_pose_takes_the_gravity_torque_the_simulation_applies(dynamics
     simulator = new_simulator(held.diagram, scenario, held.context)
     simulator.AdvanceTo(1.0)
     plant, arm = held.scene.plant, held.scene.arm
-    q = np.array([plant.GetJointByName(n, arm).get_angle(held.plant_context)
-                  for n in JOINT_NAMES])
+    q = np.array([plant.GetJointByName(n, arm).get_angle(held.plant_context) for n in JOINT_NAMES])
     actuation = plant.get_net_actuation_output_port(arm).Eval(held.plant_context)
     applied = np.array([actuation[held.actuator_joints.index(n)] for n in JOINT_NAMES])
     gravity = dynamics.torques(q, np.zeros(6), np.zeros(6))[0]
@@ -76,21 +76,43 @@ def test_the_torques_do_the_work_the_energy_changes_by(dynamics, centre_plan):
 
 def test_the_planner_ranks_plans_over_the_torque_limits_after_those_within(centre_plan):
     limits = np.array([150.0, 120.0, 100.0, 70.0, 20.0, 15.0])
-    ratio = plan_torque_ratio(centre_plan.trajectory(), 0.0, centre_plan.task.t_release,
-                              limits)
+    ratio = plan_torque_ratio(centre_plan.trajectory(), 0.0, centre_plan.task.t_release, limits)
     assert 0.0 < ratio < 1.0  # the centre catch's motion is well within the motors' limits
     c = plane_crossing(*thesis_throw(0.2, 0.14))
-    checked = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, PlanConfig(),
-                         limits=HUMAN_JOINT_LIMITS, torque_limits=limits)
+    checked = plan_catch(
+        Q_HOME,
+        0.0,
+        c.time,
+        c.p_WBall,
+        c.v_WBall,
+        PlanConfig(),
+        limits=HUMAN_JOINT_LIMITS,
+        torque_limits=limits,
+    )
     assert checked.torque_ratio == pytest.approx(ratio, rel=1e-9)
     assert checked.roll_deg == centre_plan.roll_deg  # within the limits: the same choice
     assert math.isnan(centre_plan.torque_ratio)  # not measured without limits
     # A plan over the limits ranks after one within them, whatever its facing and travel.
-    over = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, PlanConfig(),
-                      limits=HUMAN_JOINT_LIMITS, torque_limits=0.5 * ratio * limits)
+    over = plan_catch(
+        Q_HOME,
+        0.0,
+        c.time,
+        c.p_WBall,
+        c.v_WBall,
+        PlanConfig(),
+        limits=HUMAN_JOINT_LIMITS,
+        torque_limits=0.5 * ratio * limits,
+    )
     assert over.torque_ratio == pytest.approx(2.0, rel=1e-6)
-    worse = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall,
-                       PlanConfig(catch_rolls_deg=[90.0]), limits=HUMAN_JOINT_LIMITS)
+    worse = plan_catch(
+        Q_HOME,
+        0.0,
+        c.time,
+        c.p_WBall,
+        c.v_WBall,
+        PlanConfig(catch_rolls_deg=[90.0]),
+        limits=HUMAN_JOINT_LIMITS,
+    )
     worse.torque_ratio = 0.9
     config = PlanConfig()
     assert _roll_cost(worse, config) < _roll_cost(over, config)

@@ -28,8 +28,7 @@ def test_the_prediction_is_the_model_flight():
     p, v = ballistic_state(p0, v0, 0.5)
     np.testing.assert_allclose(predict(start, 0.5, VACUUM).x, np.concatenate([p, v]), atol=1e-10)
     (p_d,), (v_d,) = drag_flight(p0, v0, [0.5], MASS, BALL_RADIUS, AIR)
-    np.testing.assert_allclose(predict(start, 0.5, DRAG).x, np.concatenate([p_d, v_d]),
-                               atol=1e-8)
+    np.testing.assert_allclose(predict(start, 0.5, DRAG).x, np.concatenate([p_d, v_d]), atol=1e-8)
     # The covariance grows, and stays symmetric.
     P = predict(start, 0.5, DRAG).P
     assert np.all(np.diag(P) > np.diag(start.P)) and np.allclose(P, P.T)

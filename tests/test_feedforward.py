@@ -30,17 +30,25 @@ def test_feedforward_is_the_plans_inverse_dynamics_in_actuator_order():
     assert tau[0] == tau[-1] == 0.0
     # A plan: its q, q' and q'' at the context's time.
     c = plane_crossing(*thesis_throw(0.2, 0.14))
-    plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, PlanConfig(),
-                      limits=HUMAN_JOINT_LIMITS)
+    plan = plan_catch(
+        Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, PlanConfig(), limits=HUMAN_JOINT_LIMITS
+    )
     q_of_t = plan.trajectory()
     system.GetInputPort("plan").FixValue(context, PlanRecord(None, None, plan, 0.0, q_of_t))
     context.SetTime(0.3)
-    expected = dynamics.torques(q_of_t.value(0.3).ravel(), q_of_t.EvalDerivative(0.3, 1).ravel(),
-                                q_of_t.EvalDerivative(0.3, 2).ravel())[0]
+    expected = dynamics.torques(
+        q_of_t.value(0.3).ravel(),
+        q_of_t.EvalDerivative(0.3, 1).ravel(),
+        q_of_t.EvalDerivative(0.3, 2).ravel(),
+    )[0]
     np.testing.assert_allclose(_output(system, context)[arm], expected)
     # The motion's own torques differ from holding still (negative control).
-    assert np.abs(expected - dynamics.torques(q_of_t.value(0.3).ravel(), np.zeros(6),
-                                              np.zeros(6))[0]).max() > 0.5
+    assert (
+        np.abs(
+            expected - dynamics.torques(q_of_t.value(0.3).ravel(), np.zeros(6), np.zeros(6))[0]
+        ).max()
+        > 0.5
+    )
 
 
 def test_with_feedforward_the_pd_tracks_the_plan_far_closer(centre_catch):

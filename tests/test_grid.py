@@ -8,9 +8,13 @@ from catchbot.batch import grid_throws, run_batch
 from catchbot.report import summarize
 from catchbot.scenario import load_scenario
 
-THESIS = {"max_position_error_mm": 13.6, "max_position_error_before_catch_mm": 8.4,
-          "mean_position_error_mm": 3.5, "max_orientation_error_deg": 4.3,
-          "mean_orientation_error_deg": 0.3}
+THESIS = {
+    "max_position_error_mm": 13.6,
+    "max_position_error_before_catch_mm": 8.4,
+    "mean_position_error_mm": 3.5,
+    "max_orientation_error_deg": 4.3,
+    "mean_orientation_error_deg": 0.3,
+}
 HAND = {"palm", "index", "middle", "ring", "little", "thumb"}
 
 
@@ -73,10 +77,18 @@ def test_the_same_batch_runs_on_a_dask_cluster(tmp_path):
     tested; the default plant's catches are test_corners_and_centre_of_the_grid's)."""
     distributed = pytest.importorskip("dask.distributed")
     throws = [t for t in grid_throws() if t.test in (15, 16)]
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster, \
-            distributed.Client(cluster) as client:
-        rows = run_batch(throws, load_scenario("Discrete"), tmp_path,
-                         executor=client.get_executor(), progress=False)
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        rows = run_batch(
+            throws,
+            load_scenario("Discrete"),
+            tmp_path,
+            executor=client.get_executor(),
+            progress=False,
+        )
     assert sorted(int(r["test"]) for r in rows) == [15, 16]
     assert all(r["caught"] == "True" for r in rows)

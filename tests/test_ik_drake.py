@@ -45,8 +45,7 @@ def drake_ik(plant, instance, X_TP, q_seed):
     palm = plant.GetFrameByName("palm_frame", instance)
     p = X_TP[:3, 3]
     ik.AddPositionConstraint(palm, np.zeros(3), base, p - 1e-6, p + 1e-6)
-    ik.AddOrientationConstraint(palm, RotationMatrix(), base, RotationMatrix(X_TP[:3, :3]),
-                                1e-6)
+    ik.AddOrientationConstraint(palm, RotationMatrix(), base, RotationMatrix(X_TP[:3, :3]), 1e-6)
     q = ik.q()
     prog = ik.prog()
     index = [plant.GetJointByName(j, instance).position_start() for j in JOINT_NAMES]
@@ -92,8 +91,9 @@ def _jac(q):
 def test_drake_ik_reaches_the_thesis_catch_poses_like_ours(arm, x, h):
     plant, instance = arm
     c = plane_crossing(*thesis_throw(x, h))
-    plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, THESIS_RULE,
-                      limits=WIDE_JOINT_LIMITS)
+    plan = plan_catch(
+        Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, THESIS_RULE, limits=WIDE_JOINT_LIMITS
+    )
     q_ours = plan.joints.q[int(round(c.time / 1e-3))]
     X = catch_pose(c.p_WBall, c.v_WBall)
     ok, q_drake = drake_ik(plant, instance, X, q_ours + 0.05)
@@ -107,8 +107,9 @@ def test_drake_ik_also_finds_the_corner_catch_pose_out_of_reach(arm):
     plant, instance = arm
     c = plane_crossing(*thesis_throw(0.4, 0.35))
     X = catch_pose(c.p_WBall, c.v_WBall)
-    plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, THESIS_RULE,
-                      limits=WIDE_JOINT_LIMITS)
+    plan = plan_catch(
+        Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, THESIS_RULE, limits=WIDE_JOINT_LIMITS
+    )
     for seed in (Q_HOME, plan.joints.q[int(round(c.time / 1e-3))]):
         ok, _ = drake_ik(plant, instance, X, seed)
         assert not ok

@@ -57,9 +57,13 @@ def test_euler_angles_round_trip_and_match_appendix_a_formulas():
         q = rng.normal(size=4)
         q /= np.linalg.norm(q)
         w, x, y, z = q
-        R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                      [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+        R = np.array(
+            [
+                [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+            ]
+        )
         theta, phi, gamma = euler_from_rotation(R)
         assert theta == pytest.approx(math.acos(R[2, 2]))
         assert phi == pytest.approx(math.atan2(R[2, 0], R[2, 1]))
@@ -152,12 +156,15 @@ def test_the_human_joint_ranges_are_the_clinical_angles_they_claim():
     (anatomical_angles, from the DH frames): at home, the elbow at 90 deg, the palm up (90 deg
     of supination), the wrist straight; at each limit, the clinical number."""
     home = anatomical_angles(Q_HOME)
-    assert home == pytest.approx({"elbow_flexion": 90.0, "forearm_supination": 90.0,
-                                  "wrist_extension": 0.0}, abs=1e-9)
+    assert home == pytest.approx(
+        {"elbow_flexion": 90.0, "forearm_supination": 90.0, "wrist_extension": 0.0}, abs=1e-9
+    )
     lower, upper = ARM_JOINT_LIMITS.lower, ARM_JOINT_LIMITS.upper
     for joint, name, at_lower, at_upper in (
-            (3, "elbow_flexion", 0, 1), (4, "forearm_supination", 0, 1),
-            (5, "wrist_extension", 1, 0)):  # q6 grows as the wrist flexes
+        (3, "elbow_flexion", 0, 1),
+        (4, "forearm_supination", 0, 1),
+        (5, "wrist_extension", 1, 0),
+    ):  # q6 grows as the wrist flexes
         for bound, index in ((lower, at_lower), (upper, at_upper)):
             q = np.array(Q_HOME)
             q[joint] = bound[joint]
@@ -213,8 +220,10 @@ def test_no_palm_position_is_beyond_max_reach():
 
     rng = np.random.default_rng(0)
     lower, upper = np.asarray(WIDE_JOINT_LIMITS.lower), np.asarray(WIDE_JOINT_LIMITS.upper)
-    reach = max(np.linalg.norm(forward_kinematics(lower + rng.uniform(size=6) * (upper - lower))
-                               [:3, 3]) for _ in range(20_000))
+    reach = max(
+        np.linalg.norm(forward_kinematics(lower + rng.uniform(size=6) * (upper - lower))[:3, 3])
+        for _ in range(20_000)
+    )
     assert 0.9 * MAX_REACH_M < reach <= MAX_REACH_M
 
 
@@ -223,8 +232,9 @@ def test_batched_forward_kinematics_is_the_single_one_row_by_row():
 
     rng = np.random.default_rng(1)
     q = rng.uniform(-math.pi, math.pi, size=(50, 6))
-    np.testing.assert_allclose(forward_kinematics_batch(q),
-                               np.array([forward_kinematics(qi) for qi in q]), atol=1e-14)
+    np.testing.assert_allclose(
+        forward_kinematics_batch(q), np.array([forward_kinematics(qi) for qi in q]), atol=1e-14
+    )
     assert forward_kinematics_batch(q[:0]).shape == (0, 4, 4)
 
 
@@ -269,8 +279,9 @@ def test_the_fits_shared_frames_give_the_same_numbers_as_each_function_alone():
     for q in rng.uniform(-3.0, 3.0, size=(20, 6)):
         frames, X = joint_frames(q)
         np.testing.assert_array_equal(X, forward_kinematics(q))
-        np.testing.assert_array_equal(geometric_jacobian_of_frames(frames, X),
-                                      geometric_jacobian(q))
+        np.testing.assert_array_equal(
+            geometric_jacobian_of_frames(frames, X), geometric_jacobian(q)
+        )
         excesses.append(shoulder_excess_deg(q))
         assert shoulder_excess_deg(q, frames) == excesses[-1]
     assert max(excesses) > 1.0  # some of the poses are past the ranges (the check has teeth)

@@ -42,10 +42,24 @@ from catchbot.kinematics import (  # noqa: E402
 SDF = REPO / "sdf"
 GENERATOR = REPO / "tools" / "make_models.py"
 THESIS_DATA = Path(__file__).resolve().parents[1].parent / "shared/reference/thesis_data.yaml"
-GENERATED = ("catchbot_arm.sdf", "ball.sdf", "bin.sdf", "room.sdf", "hand.yaml", "bin.yaml",
-             "actuator_limits.yaml")
-ARM_BODIES = ("shoulder_link_1", "shoulder_link_2", "shoulder_link_3", "upper_arm",
-              "elbow_link", "forearm_link", "palm")
+GENERATED = (
+    "catchbot_arm.sdf",
+    "ball.sdf",
+    "bin.sdf",
+    "room.sdf",
+    "hand.yaml",
+    "bin.yaml",
+    "actuator_limits.yaml",
+)
+ARM_BODIES = (
+    "shoulder_link_1",
+    "shoulder_link_2",
+    "shoulder_link_3",
+    "upper_arm",
+    "elbow_link",
+    "forearm_link",
+    "palm",
+)
 # Table 3.2 name -> body name (the SDFormat frame graph forbids a link and a joint both named
 # "forearm", so the link is forearm_link).
 TABLE_TO_BODY = {"forearm": "forearm_link"}
@@ -88,8 +102,8 @@ class Scene:
     def __init__(self):
         builder = DiagramBuilder()
         self.plant, self.scene_graph = AddMultibodyPlant(
-            MultibodyPlantConfig(time_step=1e-3, discrete_contact_approximation="lagged"),
-            builder)
+            MultibodyPlantConfig(time_step=1e-3, discrete_contact_approximation="lagged"), builder
+        )
         plant = self.plant
         parser = Parser(plant)
         parser.SetStrictParsing()  # any parser warning (e.g. an ignored drake:mimic) fails
@@ -97,12 +111,21 @@ class Scene:
         (self.ball,) = parser.AddModels(str(SDF / "ball.sdf"))
         (self.bin,) = parser.AddModels(str(SDF / "bin.sdf"))
         (self.room,) = parser.AddModels(str(SDF / "room.sdf"))
-        plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("arm_base"),
-                         RigidTransform(RotationMatrix(R_W_T), np.zeros(3)))
-        plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("bin", self.bin),
-                         RigidTransform([0.35, 0.35, -1.2]))
-        plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("room", self.room),
-                         RigidTransform([0.0, 0.0, -1.2]))
+        plant.WeldFrames(
+            plant.world_frame(),
+            plant.GetFrameByName("arm_base"),
+            RigidTransform(RotationMatrix(R_W_T), np.zeros(3)),
+        )
+        plant.WeldFrames(
+            plant.world_frame(),
+            plant.GetFrameByName("bin", self.bin),
+            RigidTransform([0.35, 0.35, -1.2]),
+        )
+        plant.WeldFrames(
+            plant.world_frame(),
+            plant.GetFrameByName("room", self.room),
+            RigidTransform([0.0, 0.0, -1.2]),
+        )
         plant.Finalize()
         self.diagram = builder.Build()
         self.context = self.diagram.CreateDefaultContext()
@@ -122,8 +145,7 @@ class Scene:
             a = digit[key]
             self.plant.GetJointByName(digit["proximal_joint"]).set_angle(self.plant_context, a)
             for name, dep in digit["dependent_joints"].items():
-                self.plant.GetJointByName(name).set_angle(self.plant_context,
-                                                          dep["multiplier"] * a)
+                self.plant.GetJointByName(name).set_angle(self.plant_context, dep["multiplier"] * a)
 
     def query_object(self) -> QueryObject:
         sg_context = self.scene_graph.GetMyContextFromRoot(self.context)
@@ -142,8 +164,9 @@ def test_plant_is_discrete_sap(scene):
 
 def test_actuators_six_arm_plus_one_per_digit(scene):
     plant = scene.plant
-    actuators = [plant.get_joint_actuator(JointActuatorIndex(i))
-                 for i in range(plant.num_actuators())]
+    actuators = [
+        plant.get_joint_actuator(JointActuatorIndex(i)) for i in range(plant.num_actuators())
+    ]
     joints = [a.joint().name() for a in actuators]
     digits = [d["proximal_joint"] for d in hand_data().values()]
     assert len(actuators) == 11
@@ -155,12 +178,17 @@ def test_actuators_six_arm_plus_one_per_digit(scene):
 
 def test_dependent_digit_joints_are_coupled_and_unactuated(scene):
     plant = scene.plant
-    dependent = {name: (d["proximal_joint"], dep["multiplier"])
-                 for d in hand_data().values() for name, dep in d["dependent_joints"].items()}
+    dependent = {
+        name: (d["proximal_joint"], dep["multiplier"])
+        for d in hand_data().values()
+        for name, dep in d["dependent_joints"].items()
+    }
     assert len(dependent) == 9
     assert plant.num_constraints() == len(dependent)  # the couplers are all there is
-    actuated = {plant.get_joint_actuator(JointActuatorIndex(i)).joint().name()
-                for i in range(plant.num_actuators())}
+    actuated = {
+        plant.get_joint_actuator(JointActuatorIndex(i)).joint().name()
+        for i in range(plant.num_actuators())
+    }
     assert not actuated & set(dependent)
 
 
@@ -175,8 +203,9 @@ def test_mimic_is_dropped_by_a_tamsi_plant():
 
 
 def test_arm_joint_limits_are_the_kinematics_limits(scene):
-    for joint, lo, hi in zip(scene.joints, ARM_JOINT_LIMITS.lower, ARM_JOINT_LIMITS.upper,
-                             strict=True):
+    for joint, lo, hi in zip(
+        scene.joints, ARM_JOINT_LIMITS.lower, ARM_JOINT_LIMITS.upper, strict=True
+    ):
         assert joint.position_lower_limits()[0] == pytest.approx(lo, abs=1e-12)
         assert joint.position_upper_limits()[0] == pytest.approx(hi, abs=1e-12)
 
@@ -225,8 +254,13 @@ def test_jacobian_matches_dh(scene):
     for q in random_q(rng, 50):
         scene.set_arm(q)
         J = plant.CalcJacobianSpatialVelocity(
-            scene.plant_context, JacobianWrtVariable.kV, scene.palm, np.zeros(3), scene.base,
-            scene.base)[:, cols]
+            scene.plant_context,
+            JacobianWrtVariable.kV,
+            scene.palm,
+            np.zeros(3),
+            scene.base,
+            scene.base,
+        )[:, cols]
         np.testing.assert_allclose(J, fd_jacobian(q), atol=1e-6)
         np.testing.assert_allclose(J, geometric_jacobian(q), atol=1e-9)
 
@@ -238,14 +272,23 @@ def body_mass(plant, name: str, model) -> float:
 def test_link_masses_are_table_3_2(scene):
     links = thesis_links()
     plant = scene.plant
-    for table_name in ("shoulder_link_1", "shoulder_link_2", "shoulder_link_3", "upper_arm",
-                       "elbow_link", "forearm", "palm"):
+    for table_name in (
+        "shoulder_link_1",
+        "shoulder_link_2",
+        "shoulder_link_3",
+        "upper_arm",
+        "elbow_link",
+        "forearm",
+        "palm",
+    ):
         body = TABLE_TO_BODY.get(table_name, table_name)
-        assert body_mass(plant, body, scene.arm) == pytest.approx(links[table_name]["mass"],
-                                                                  abs=1e-12)
+        assert body_mass(plant, body, scene.arm) == pytest.approx(
+            links[table_name]["mass"], abs=1e-12
+        )
     for digit, d in hand_data().items():
-        phalanges = [j.replace(digit + "_", "") for j in
-                     [d["proximal_joint"], *d["dependent_joints"]]]
+        phalanges = [
+            j.replace(digit + "_", "") for j in [d["proximal_joint"], *d["dependent_joints"]]
+        ]
         mass = sum(body_mass(plant, f"{digit}_{p}_phalanx", scene.arm) for p in phalanges)
         expected = links["thumb" if digit == "thumb" else "finger"]["mass"]
         assert mass == pytest.approx(expected, abs=1e-12)
@@ -253,13 +296,21 @@ def test_link_masses_are_table_3_2(scene):
 
 def test_link_inertias_are_table_3_2_principal_moments(scene):
     links = thesis_links()
-    for table_name in ("shoulder_link_1", "shoulder_link_2", "shoulder_link_3", "upper_arm",
-                       "elbow_link", "forearm", "palm"):
+    for table_name in (
+        "shoulder_link_1",
+        "shoulder_link_2",
+        "shoulder_link_3",
+        "upper_arm",
+        "elbow_link",
+        "forearm",
+        "palm",
+    ):
         body = scene.plant.GetBodyByName(TABLE_TO_BODY.get(table_name, table_name), scene.arm)
         M = body.default_spatial_inertia()
         I_cm = M.Shift(M.get_com()).CalcRotationalInertia().CopyToFullMatrix3()
-        np.testing.assert_allclose(np.linalg.eigvalsh(I_cm),
-                                   sorted(links[table_name]["inertia_xx_yy_zz"]), rtol=1e-9)
+        np.testing.assert_allclose(
+            np.linalg.eigvalsh(I_cm), sorted(links[table_name]["inertia_xx_yy_zz"]), rtol=1e-9
+        )
 
 
 def test_smallest_moment_is_about_the_link_length(scene):
@@ -288,17 +339,23 @@ def test_total_mass(scene):
 
 def test_home_palm_in_world(scene):
     scene.set_arm(Q_HOME)
-    X_WP = scene.plant.CalcRelativeTransform(scene.plant_context, scene.plant.world_frame(),
-                                             scene.palm)
+    X_WP = scene.plant.CalcRelativeTransform(
+        scene.plant_context, scene.plant.world_frame(), scene.palm
+    )
     np.testing.assert_allclose(X_WP.translation(), HOME_PALM_W, atol=1e-3)
     np.testing.assert_allclose(X_WP.rotation().matrix()[:, 2], [0, 0, 1], atol=1e-9)
 
 
 def test_generated_files_are_up_to_date(tmp_path):
-    subprocess.run([sys.executable, str(GENERATOR), "--out", str(tmp_path)], check=True,
-                   capture_output=True, text=True)
-    stale = [name for name in GENERATED
-             if (tmp_path / name).read_text() != (SDF / name).read_text()]
+    subprocess.run(
+        [sys.executable, str(GENERATOR), "--out", str(tmp_path)],
+        check=True,
+        capture_output=True,
+        text=True,
+    )
+    stale = [
+        name for name in GENERATED if (tmp_path / name).read_text() != (SDF / name).read_text()
+    ]
     assert not stale, f"{stale} differ from tools/make_models.py's output: run it and commit"
 
 
@@ -312,15 +369,17 @@ def test_digit_limits_allow_open_and_closed(scene):
         for name, multiplier in joints.items():
             joint = plant.GetJointByName(name, scene.arm)
             for a in angles:
-                assert (joint.position_lower_limits()[0] <= multiplier * a
-                        <= joint.position_upper_limits()[0]), (name, a)
+                assert (
+                    joint.position_lower_limits()[0]
+                    <= multiplier * a
+                    <= joint.position_upper_limits()[0]
+                ), (name, a)
 
 
 def test_readme_documents_the_open_and_closed_angles():
     readme = (SDF / "README.md").read_text()
     for digit, d in hand_data().items():
-        row = next((line for line in readme.splitlines() if line.startswith(f"| {digit} ")),
-                   None)
+        row = next((line for line in readme.splitlines() if line.startswith(f"| {digit} ")), None)
         assert row is not None, f"no row for {digit} in sdf/README.md"
         assert f"{d['open_rad']:g}" in row and f"{d['closed_rad']:g}" in row, row
 
@@ -335,8 +394,11 @@ def test_self_collisions_filtered_but_ball_collides_with_hand(scene):
     pairs = inspector.GetCollisionCandidates()
     assert not [p for p in pairs if p[0] in arm_geoms and p[1] in arm_geoms]
     (ball_geom,) = plant.GetCollisionGeometriesForBody(plant.GetBodyByName("ball"))
-    hand_bodies = ["palm"] + [plant.get_body(b).name() for b in plant.GetBodyIndices(scene.arm)
-                              if plant.get_body(b).name().endswith("_phalanx")]
+    hand_bodies = ["palm"] + [
+        plant.get_body(b).name()
+        for b in plant.GetBodyIndices(scene.arm)
+        if plant.get_body(b).name().endswith("_phalanx")
+    ]
     assert len(hand_bodies) == 1 + 4 * 3 + 2
     for name in hand_bodies:
         for g in plant.GetCollisionGeometriesForBody(plant.GetBodyByName(name, scene.arm)):
@@ -355,12 +417,16 @@ def test_contact_properties_for_both_contact_models(scene):
             mesh = inspector.maybe_get_hydroelastic_mesh(g)
             body = plant.get_body(b).name()
             padded = (body == "palm" or "phalanx" in body) and not (
-                inspector.GetName(g).endswith("_bone"))  # a digit's bone is rigid
-            assert isinstance(mesh, VolumeMesh if padded else TriangleSurfaceMesh), \
+                inspector.GetName(g).endswith("_bone")
+            )  # a digit's bone is rigid
+            assert isinstance(mesh, VolumeMesh if padded else TriangleSurfaceMesh), (
                 inspector.GetName(g)
-            for group, name in (("material", "point_contact_stiffness"),
-                                ("material", "hunt_crossley_dissipation"),
-                                ("material", "coulomb_friction")):
+            )
+            for group, name in (
+                ("material", "point_contact_stiffness"),
+                ("material", "hunt_crossley_dissipation"),
+                ("material", "coulomb_friction"),
+            ):
                 assert props.HasProperty(group, name), (inspector.GetName(g), name)
     (ball_geom,) = plant.GetCollisionGeometriesForBody(plant.GetBodyByName("ball"))
     props = inspector.GetProximityProperties(ball_geom)
@@ -377,11 +443,14 @@ def ball_clearances(scene, centre_W, radius) -> dict:
     """Signed distance (m) from a sphere at centre_W to each hand/arm collision geometry."""
     query = scene.query_object()
     inspector = query.inspector()
-    arm_frames = {scene.plant.GetBodyFrameIdOrThrow(b) for b in
-                  scene.plant.GetBodyIndices(scene.arm)}
-    return {r.id_G: r.distance - radius
-            for r in query.ComputeSignedDistanceToPoint(centre_W, 1.0)
-            if inspector.GetFrameId(r.id_G) in arm_frames}
+    arm_frames = {
+        scene.plant.GetBodyFrameIdOrThrow(b) for b in scene.plant.GetBodyIndices(scene.arm)
+    }
+    return {
+        r.id_G: r.distance - radius
+        for r in query.ComputeSignedDistanceToPoint(centre_W, 1.0)
+        if inspector.GetFrameId(r.id_G) in arm_frames
+    }
 
 
 def fibonacci_directions(n: int) -> np.ndarray:
@@ -414,8 +483,9 @@ def test_closed_hand_cages_a_resting_ball(scene):
     (ball_geom,) = scene.plant.GetCollisionGeometriesForBody(scene.plant.GetBodyByName("ball"))
     radius = scene.query_object().inspector().GetShape(ball_geom).radius()
     scene.set_arm(Q_HOME)
-    X_WP = scene.plant.CalcRelativeTransform(scene.plant_context, scene.plant.world_frame(),
-                                             scene.palm)
+    X_WP = scene.plant.CalcRelativeTransform(
+        scene.plant_context, scene.plant.world_frame(), scene.palm
+    )
     centre = X_WP.translation()
 
     scene.set_hand("open_rad")
@@ -437,8 +507,11 @@ def test_the_models_are_the_package_data_of_catchbot_models():
 
     from catchbot.diagram import MODELS_DIR, model_path
 
-    packaged = {p.name for p in Path(str(files("catchbot.models"))).iterdir()
-                if p.suffix in (".sdf", ".yaml")}
+    packaged = {
+        p.name
+        for p in Path(str(files("catchbot.models"))).iterdir()
+        if p.suffix in (".sdf", ".yaml")
+    }
     assert packaged == {p.name for p in SDF.iterdir() if p.suffix in (".sdf", ".yaml")}
     assert Path(model_path("catchbot_arm.sdf")).parent == MODELS_DIR
     with pytest.raises(FileNotFoundError, match="package data"):

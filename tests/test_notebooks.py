@@ -20,8 +20,9 @@ NOTEBOOKS = sorted(NOTEBOOKS_DIR.glob("*.ipynb"))
 
 def _make_notebooks():
     """tools/make_notebooks.py as a module (tools/ is not a package)."""
-    spec = importlib.util.spec_from_file_location("make_notebooks",
-                                                  REPO / "tools" / "make_notebooks.py")
+    spec = importlib.util.spec_from_file_location(
+        "make_notebooks", REPO / "tools" / "make_notebooks.py"
+    )
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -55,7 +56,8 @@ def test_up_to_date_with_the_generator(tmp_path):
         assert committed.exists(), f"{name} is missing; run tools/make_notebooks.py"
         generated = json.loads((tmp_path / name).read_text(encoding="utf-8"))
         assert json.loads(committed.read_text(encoding="utf-8")) == generated, (
-            f"notebooks/{name} differs from what tools/make_notebooks.py writes; re-run it")
+            f"notebooks/{name} differs from what tools/make_notebooks.py writes; re-run it"
+        )
 
 
 # ---------------------------------------------------------------------------------------------
@@ -72,9 +74,12 @@ def python3_kernel(tmp_path_factory):
     prefix = tmp_path_factory.mktemp("jupyter")
     install(kernel_name="python3", prefix=str(prefix))
     with pytest.MonkeyPatch.context() as mp:
-        mp.setenv("JUPYTER_PATH", os.pathsep.join(
-            [str(prefix / "share" / "jupyter"), os.environ.get("JUPYTER_PATH", "")]).rstrip(
-                os.pathsep))
+        mp.setenv(
+            "JUPYTER_PATH",
+            os.pathsep.join(
+                [str(prefix / "share" / "jupyter"), os.environ.get("JUPYTER_PATH", "")]
+            ).rstrip(os.pathsep),
+        )
         spec = KernelSpecManager().get_kernel_spec("python3")
         assert Path(spec.argv[0]) == Path(sys.executable), spec.argv
         yield spec
@@ -90,8 +95,9 @@ def test_runs_headless(path, python3_kernel, tmp_path, monkeypatch):
     nb = nbformat.read(path, as_version=4)
     # Which Python ran it: printed by one more cell at the end.
     nb.cells.append(nbformat.v4.new_code_cell("import sys; print(sys.executable)"))
-    client = NotebookClient(nb, timeout=600, kernel_name="python3",
-                            resources={"metadata": {"path": str(NOTEBOOKS_DIR)}})
+    client = NotebookClient(
+        nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(NOTEBOOKS_DIR)}}
+    )
     start = time.perf_counter()
     client.execute()  # raises CellExecutionError, with the cell and its traceback
     print(f"{path.name}: {time.perf_counter() - start:.1f} s")

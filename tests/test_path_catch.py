@@ -2,7 +2,6 @@
 against the ballistics and the drag flight, the candidate points, and a throw the plane's rule
 cannot catch that the path's can."""
 
-
 import numpy as np
 import pytest
 
@@ -16,8 +15,9 @@ from catchbot.prediction import PredictedCatch, PredictedPath
 
 def _catch(p0, v0, k=0.0):
     c = plane_crossing(p0, v0)
-    return PredictedCatch(c.time, c.p_WBall, c.v_WBall,
-                          path=PredictedPath(0.0, np.concatenate([p0, v0]), k))
+    return PredictedCatch(
+        c.time, c.p_WBall, c.v_WBall, path=PredictedPath(0.0, np.concatenate([p0, v0]), k)
+    )
 
 
 def test_the_path_is_the_parabola_and_with_drag_the_drag_flight():
@@ -60,13 +60,12 @@ def test_the_candidates_are_the_plane_point_then_points_in_reach_nearest_a_comfo
     assert all(c.t >= config.path_min_lead_s for c in rest)
     # Less than plane_min_lead_s ahead, the plane's point is not a candidate.
     late = path_candidates(catch, catch.t - 0.1, config)
-    assert catch not in late and all(c.t >= catch.t - 0.1 + config.path_min_lead_s
-                                     for c in late)
+    assert catch not in late and all(c.t >= catch.t - 0.1 + config.path_min_lead_s for c in late)
     # By default (plane_min_lead_s 0) the plane's point comes first while it is ahead at all,
     # the path's points after it as before.
     default = PlanConfig(catch_point="path", path_candidates=50)
     eager = path_candidates(catch, catch.t - 0.1, default)
-    assert eager[0] is catch and eager[1:] == late[:len(eager) - 1]
+    assert eager[0] is catch and eager[1:] == late[: len(eager) - 1]
     assert catch not in path_candidates(catch, catch.t + 0.01, default)
     assert len(path_candidates(catch, 0.0, PlanConfig(path_candidates=2))) == 2
 

@@ -79,8 +79,17 @@ def test_task_path_ends_at_the_catch_and_drop_poses_with_zero_velocity():
 @pytest.mark.parametrize("x,h", GRID)
 def test_every_thesis_catch_is_reached_by_ik_at_1khz_within_the_limits(x, h):
     c = plane_crossing(*thesis_throw(x, h))
-    plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, THESIS_RULE,
-                      IkConfig(method="robust"), dt=1e-3, limits=WIDE)
+    plan = plan_catch(
+        Q_HOME,
+        0.0,
+        c.time,
+        c.p_WBall,
+        c.v_WBall,
+        THESIS_RULE,
+        IkConfig(method="robust"),
+        dt=1e-3,
+        limits=WIDE,
+    )
     assert plan.success, (plan.joints.status, plan.joints.failed_at)
     q = plan.joints.q
     assert len(q) == round(plan.task.t_release / 1e-3) + 1
@@ -105,8 +114,17 @@ def test_every_thesis_catch_is_reached_by_ik_at_1khz_within_the_limits(x, h):
 @pytest.mark.parametrize("x,h", [(0.0, 0.0), (0.2, 0.14), (0.4, 0.0)])
 def test_thesis_ik_follows_the_path_too(x, h):
     c = plane_crossing(*thesis_throw(x, h))
-    plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, THESIS_RULE,
-                      IkConfig(method="thesis"), dt=1e-3, limits=WIDE)
+    plan = plan_catch(
+        Q_HOME,
+        0.0,
+        c.time,
+        c.p_WBall,
+        c.v_WBall,
+        THESIS_RULE,
+        IkConfig(method="thesis"),
+        dt=1e-3,
+        limits=WIDE,
+    )
     assert plan.success, (plan.joints.status, plan.joints.failed_at)
 
 
@@ -135,8 +153,9 @@ def test_the_planner_takes_the_first_roll_whose_whole_path_is_reachable():
 
 def _within_human_ranges(q, margin_deg=1e-6):
     angles = anatomical_angles(q)
-    return all(lo - margin_deg <= angles[k] <= hi + margin_deg
-               for k, (lo, hi) in HUMAN_RANGES_DEG.items())
+    return all(
+        lo - margin_deg <= angles[k] <= hi + margin_deg for k, (lo, hi) in HUMAN_RANGES_DEG.items()
+    )
 
 
 @pytest.mark.parametrize("x,h", [(0.2, 0.14), (0.0, 0.0), (0.4, 0.35), (0.1, 0.07)])
@@ -149,8 +168,16 @@ def test_the_default_plan_faces_the_ball_within_human_ranges_and_clear_of_the_ar
     clearance = ArmClearance()
     c = plane_crossing(*thesis_throw(x, h))
     config = PlanConfig()
-    plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, config,
-                      limits=HUMAN_JOINT_LIMITS, clearance=clearance.path_clearance)
+    plan = plan_catch(
+        Q_HOME,
+        0.0,
+        c.time,
+        c.p_WBall,
+        c.v_WBall,
+        config,
+        limits=HUMAN_JOINT_LIMITS,
+        clearance=clearance.path_clearance,
+    )
     assert plan.success
     q = plan.trajectory()
     q_catch = q.value(c.time).ravel()
@@ -162,8 +189,9 @@ def test_the_default_plan_faces_the_ball_within_human_ranges_and_clear_of_the_ar
     # The measured clearance is the arm's: recomputed from the plan, the same.
     assert clearance.path_clearance(q, c.time, c.p_WBall, c.v_WBall) == plan.clearance_m
     # How far the palm's normal is from facing the ball (the shortfall) is what it says.
-    facing = math.acos(np.clip(-(R_W_T @ X[:3, 2]) @ c.v_WBall / np.linalg.norm(c.v_WBall),
-                               -1.0, 1.0))
+    facing = math.acos(
+        np.clip(-(R_W_T @ X[:3, 2]) @ c.v_WBall / np.linalg.norm(c.v_WBall), -1.0, 1.0)
+    )
     assert facing == pytest.approx(plan.orientation_shortfall, abs=1e-3)
     for t in (0.0, c.time, c.time + config.hold_s, plan.task.t_release):
         np.testing.assert_allclose(q.EvalDerivative(t, 1).ravel(), 0.0, atol=1e-9)
@@ -180,8 +208,9 @@ def test_the_thesis_rule_needs_a_wrist_no_human_has():
     assert anatomical_angles(q)["wrist_extension"] > 90.0  # measured: 142 deg
     assert not _within_human_ranges(q)
     rule_in_human = PlanConfig(catch_rolls_deg=[0.0], roll_choice="first")
-    human = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, rule_in_human,
-                       limits=HUMAN_JOINT_LIMITS)
+    human = plan_catch(
+        Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, rule_in_human, limits=HUMAN_JOINT_LIMITS
+    )
     assert human.orientation_shortfall > math.radians(20.0)  # measured: 68 deg
 
 
@@ -191,8 +220,9 @@ def _thesis_task_path(x=0.2, h=0.14, t0=0.0, q_start=Q_HOME, p_offset=(0.0, 0.0,
     c = plane_crossing(*thesis_throw(x, h))
     x_start = pose_to_task(forward_kinematics(q_start))
     X_catch = catch_pose(c.p_WBall + np.asarray(p_offset), c.v_WBall)
-    return c, plan_task_path(t0, x_start, c.time, X_catch, drop_task(x_start, THESIS_RULE),
-                             THESIS_RULE)
+    return c, plan_task_path(
+        t0, x_start, c.time, X_catch, drop_task(x_start, THESIS_RULE), THESIS_RULE
+    )
 
 
 def test_the_follower_solves_the_path_step_by_step_as_appendix_a_does():
@@ -252,14 +282,16 @@ def test_a_task_space_replan_is_one_ik_check_and_the_path_the_whole_solve_gives(
     p_new = c.p_WBall + np.array([0.03, 0.0, -0.02])
     solves = []
     real_solve = planning.solve_ik
-    monkeypatch.setattr(planning, "solve_ik",
-                        lambda *a, **k: solves.append(1) or real_solve(*a, **k))
+    monkeypatch.setattr(
+        planning, "solve_ik", lambda *a, **k: solves.append(1) or real_solve(*a, **k)
+    )
     new = replan_task_space(first, q_now, t, t_new, p_new, c.v_WBall, THESIS_RULE, ik, 1e-3, WIDE)
     assert len(solves) == 1 and new.reaches_catch and new.orientation_shortfall == 0.0
     assert isinstance(new.joints, TaskPathFollower) and new.joints.solved == 0
     del solves[:]
-    whole = plan_catch(q_now, t, t_new, p_new, c.v_WBall, THESIS_RULE, ik, 1e-3, WIDE,
-                       *first.continuation(t))
+    whole = plan_catch(
+        q_now, t, t_new, p_new, c.v_WBall, THESIS_RULE, ik, 1e-3, WIDE, *first.continuation(t)
+    )
     assert len(solves) > 1000  # negative control: the whole path, one solve a step
     monkeypatch.undo()
     new.joints.solve_through(len(new.joints.times) - 1)
@@ -326,8 +358,18 @@ def test_a_point_the_quick_fit_cannot_reach_is_out_of_reach_without_the_search(m
     assert math.isnan(plans["quick"].roll_deg) and math.isnan(plans["full"].roll_deg)
 
     crossing = plane_crossing(*thesis_throw(0.2, 0.14))
-    reached = [plan_catch(Q_HOME, 0.1, crossing.time, crossing.p_WBall, crossing.v_WBall, c,
-                          limits=HUMAN_JOINT_LIMITS) for c in (quick, full)]
+    reached = [
+        plan_catch(
+            Q_HOME,
+            0.1,
+            crossing.time,
+            crossing.p_WBall,
+            crossing.v_WBall,
+            c,
+            limits=HUMAN_JOINT_LIMITS,
+        )
+        for c in (quick, full)
+    ]
     for plan in reached:
         assert plan.reaches_catch
     q = [plan.trajectory() for plan in reached]

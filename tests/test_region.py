@@ -83,15 +83,29 @@ def _rows(cells):
     """Rows of a map: {(x, h): (throws, caught)} with the throws at the cell's centre."""
     rows = []
     for (x, h), (n, c) in cells.items():
-        rows += [{"test": str(len(rows) + k + 1), "verdict": "caught" if k < c else "missed",
-                  "caught": str(k < c), "cross_x_m": str(x), "cross_h_m": str(h)}
-                 for k in range(n)]
+        rows += [
+            {
+                "test": str(len(rows) + k + 1),
+                "verdict": "caught" if k < c else "missed",
+                "caught": str(k < c),
+                "cross_x_m": str(x),
+                "cross_h_m": str(h),
+            }
+            for k in range(n)
+        ]
     return rows
 
 
 def test_the_area_counts_the_cells_caught_at_95_percent_from_five_throws_on():
-    rows = _rows({(0.05, 0.05): (5, 5), (0.15, 0.05): (20, 19), (0.25, 0.05): (20, 18),
-                  (0.05, 0.15): (4, 4), (0.15, 0.15): (5, 4)})
+    rows = _rows(
+        {
+            (0.05, 0.05): (5, 5),
+            (0.15, 0.05): (20, 19),
+            (0.25, 0.05): (20, 18),
+            (0.05, 0.15): (4, 4),
+            (0.15, 0.15): (5, 4),
+        }
+    )
     region = RegionMap(rows)
     assert region.area_m2() == pytest.approx(2 * 0.01)  # the 5/5 and the 19/20 cells
     assert region.area_m2(too_few=True) == pytest.approx(0.01)  # the 4/4 cell
@@ -110,8 +124,7 @@ def test_region_rows_add_the_launch_and_the_crossing():
         c = plane_crossing(t.throw.p_WBall, t.throw.v_WBall)
         assert float(row["cross_x_m"]) == pytest.approx(c.p_WBall[0], abs=1e-5)
         assert float(row["cross_h_m"]) == pytest.approx(c.p_WBall[2], abs=1e-5)
-        assert float(row["speed_m_s"]) == pytest.approx(np.linalg.norm(t.throw.v_WBall),
-                                                        rel=1e-5)
+        assert float(row["speed_m_s"]) == pytest.approx(np.linalg.norm(t.throw.v_WBall), rel=1e-5)
         # The aim is where the vacuum parabola crosses.
         assert float(row["cross_x_m"]) == pytest.approx(t.throw.target[0], abs=1e-5)
 
@@ -123,8 +136,9 @@ def small_map(tmp_path_factory):
     from catchbot.cli import main
 
     out = tmp_path_factory.mktemp("region")
-    status = main(["region", "--throws", "4", "--workers", "2", "--time-step", "0.001",
-                   "--out", str(out)])
+    status = main(
+        ["region", "--throws", "4", "--workers", "2", "--time-step", "0.001", "--out", str(out)]
+    )
     return status, out
 
 
@@ -132,16 +146,23 @@ def test_a_small_map_writes_its_table_summary_and_figures(small_map):
     status, out = small_map
     assert status == 0
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["throws"] == 4 and summary["simulated"] + summary["verdicts"].get(
-        "invalid_throw", 0) == 4
+    assert (
+        summary["throws"] == 4
+        and summary["simulated"] + summary["verdicts"].get("invalid_throw", 0) == 4
+    )
     assert 0.0 <= summary["catch_rate"] <= 1.0 and math.isfinite(summary["wall_time_s"])
     reached = summary["reached_catch_rate_by_speed_m_s"]
     assert sum(b["throws"] for b in reached.values()) == summary["simulated"] - summary[
-        "verdicts"].get("unreachable", 0)
+        "verdicts"
+    ].get("unreachable", 0)
     lines = (out / "region.csv").read_text().splitlines()
     assert len(lines) == 5 and "cross_x_m" in lines[0] and "verdict" in lines[0]
-    for name in ("region_front.png", "region_top.png", "region_speed_elevation.png",
-                 "region_failures.png"):
+    for name in (
+        "region_front.png",
+        "region_top.png",
+        "region_speed_elevation.png",
+        "region_failures.png",
+    ):
         assert (out / name).stat().st_size > 10_000, name
 
 
@@ -152,13 +173,31 @@ def test_a_map_on_a_local_dask_cluster_equals_the_process_pools(small_map, tmp_p
     from catchbot.cli import main
 
     _, pool_out = small_map
-    assert main(["region", "--throws", "4", "--workers", "2", "--dask", "--no-figures",
-                 "--time-step", "0.001", "--out", str(tmp_path)]) == 0
+    assert (
+        main(
+            [
+                "region",
+                "--throws",
+                "4",
+                "--workers",
+                "2",
+                "--dask",
+                "--no-figures",
+                "--time-step",
+                "0.001",
+                "--out",
+                str(tmp_path),
+            ]
+        )
+        == 0
+    )
 
     def rows(folder):
         with (folder / "region.csv").open() as f:
-            return {r["test"]: {k: v for k, v in r.items() if k != "wall_time_s"}
-                    for r in csv.DictReader(f)}
+            return {
+                r["test"]: {k: v for k, v in r.items() if k != "wall_time_s"}
+                for r in csv.DictReader(f)
+            }
 
     assert rows(tmp_path) == rows(pool_out)
 
@@ -166,39 +205,78 @@ def test_a_map_on_a_local_dask_cluster_equals_the_process_pools(small_map, tmp_p
 def test_two_maps_are_compared_throw_by_throw():
     from catchbot.region import compare_maps
 
-    a = [{"test": "1", "verdict": "caught", "caught": "True"},
-         {"test": "2", "verdict": "unreachable", "caught": "False"},
-         {"test": "3", "verdict": "caught", "caught": "True"},
-         {"test": "9", "verdict": "caught", "caught": "True"}]  # not in b: not compared
-    b = [{"test": "1", "verdict": "caught", "caught": "True"},
-         {"test": "2", "verdict": "caught", "caught": "True"},
-         {"test": "3", "verdict": "dropped", "caught": "False"}]
+    a = [
+        {"test": "1", "verdict": "caught", "caught": "True"},
+        {"test": "2", "verdict": "unreachable", "caught": "False"},
+        {"test": "3", "verdict": "caught", "caught": "True"},
+        {"test": "9", "verdict": "caught", "caught": "True"},
+    ]  # not in b: not compared
+    b = [
+        {"test": "1", "verdict": "caught", "caught": "True"},
+        {"test": "2", "verdict": "caught", "caught": "True"},
+        {"test": "3", "verdict": "dropped", "caught": "False"},
+    ]
     # Medians of the impact over the throws both caught (only test 1); a per-joint column
     # counts by its largest joint; a column neither has is None.
     b[2]["catch_orientation_shortfall_deg"] = "21.5"
-    a[0].update({"catch_orientation_shortfall_deg": "0.5", "impact_speed_m_s": "5.6",
-                 "peak_torque_impact_nm_0": "17.6", "peak_torque_impact_nm_1": "30.5"})
-    b[0].update({"impact_speed_m_s": "4.0", "peak_torque_impact_nm_0": "40.0",
-                 "peak_torque_impact_nm_1": "2.0"})
-    b[1].update({"catch_point_m_0": "0.1", "catch_point_m_1": "0.2", "catch_point_m_2": "0.0",
-                 "catch_time_s": "0.75", "cross_t_s": "0.7"})
+    a[0].update(
+        {
+            "catch_orientation_shortfall_deg": "0.5",
+            "impact_speed_m_s": "5.6",
+            "peak_torque_impact_nm_0": "17.6",
+            "peak_torque_impact_nm_1": "30.5",
+        }
+    )
+    b[0].update(
+        {
+            "impact_speed_m_s": "4.0",
+            "peak_torque_impact_nm_0": "40.0",
+            "peak_torque_impact_nm_1": "2.0",
+        }
+    )
+    b[1].update(
+        {
+            "catch_point_m_0": "0.1",
+            "catch_point_m_1": "0.2",
+            "catch_point_m_2": "0.0",
+            "catch_time_s": "0.75",
+            "cross_t_s": "0.7",
+        }
+    )
     result = compare_maps(a, b)
     changed = result.pop("changed")
     assert result.pop("shortfall_deg_by_verdict") == [
-        {"caught": 0.5, "unreachable": None}, {"caught": None, "dropped": 21.5}]
+        {"caught": 0.5, "unreachable": None},
+        {"caught": None, "dropped": 21.5},
+    ]
     assert result.pop("medians_where_both_caught") == {
-        "impact_speed_m_s": [5.6, 4.0], "rebound_mm": [None, None],
-        "max_position_error_mm": [None, None], "peak_torque_impact_nm": [30.5, 40.0]}
+        "impact_speed_m_s": [5.6, 4.0],
+        "rebound_mm": [None, None],
+        "max_position_error_mm": [None, None],
+        "peak_torque_impact_nm": [30.5, 40.0],
+    }
     assert result.pop("area_m2_at_95") == [None, None]  # no row has its crossing
     assert result.pop("area_m2_at_95_too_few_throws") == [None, None]
-    assert result == {"throws": 3, "caught_a": 2, "caught_b": 2,
-                      "verdicts_a": {"caught": 2, "unreachable": 1},
-                      "verdicts_b": {"caught": 2, "dropped": 1}, "only_a": ["3"],
-                      "only_b": ["2"], "changes": {"caught -> dropped": 1,
-                                                   "unreachable -> caught": 1}}
-    assert changed == [{"test": "2", "a": "unreachable", "b": "caught",
-                        "b_catch_point_m": [0.1, 0.2, 0.0], "b_catch_after_plane_s": 0.05},
-                       {"test": "3", "a": "caught", "b": "dropped"}]
+    assert result == {
+        "throws": 3,
+        "caught_a": 2,
+        "caught_b": 2,
+        "verdicts_a": {"caught": 2, "unreachable": 1},
+        "verdicts_b": {"caught": 2, "dropped": 1},
+        "only_a": ["3"],
+        "only_b": ["2"],
+        "changes": {"caught -> dropped": 1, "unreachable -> caught": 1},
+    }
+    assert changed == [
+        {
+            "test": "2",
+            "a": "unreachable",
+            "b": "caught",
+            "b_catch_point_m": [0.1, 0.2, 0.0],
+            "b_catch_after_plane_s": 0.05,
+        },
+        {"test": "3", "a": "caught", "b": "dropped"},
+    ]
 
 
 def test_a_comparison_gives_each_maps_areas_on_the_throws_both_have():
@@ -213,12 +291,15 @@ def test_a_comparison_gives_each_maps_areas_on_the_throws_both_have():
     assert result["area_m2_at_95_too_few_throws"] == pytest.approx([0.01, 0.01])
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["--throws", "0"], "--throws must be in"),
-    (["--speed-range", "9", "3"], "speed_m_s must be a finite range"),
-    (["--speed-range", "0", "3"], "speed_m_s must be positive"),
-    (["--workers", "0"], "--workers must be >= 1"),
-])
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--throws", "0"], "--throws must be in"),
+        (["--speed-range", "9", "3"], "speed_m_s must be a finite range"),
+        (["--speed-range", "0", "3"], "speed_m_s must be positive"),
+        (["--workers", "0"], "--workers must be >= 1"),
+    ],
+)
 def test_the_region_command_refuses_bad_values_before_running(argv, message, capsys, tmp_path):
     from catchbot.cli import main
 
@@ -232,13 +313,24 @@ def test_several_batches_side_by_side_over_the_same_throws():
     from catchbot.region import compare_table
 
     def row(test, verdict, speed):
-        return {"test": test, "verdict": verdict, "caught": str(verdict == "caught"),
-                "impact_speed_m_s": speed}
+        return {
+            "test": test,
+            "verdict": verdict,
+            "caught": str(verdict == "caught"),
+            "impact_speed_m_s": speed,
+        }
 
-    table = compare_table({
-        "A": [row("1", "caught", "6.0"), row("2", "caught", "8.0"), row("3", "dropped", "7")],
-        "B": [row("1", "caught", "4.0"), row("2", "dropped", "5.0"), row("3", "caught", "3"),
-              row("4", "caught", "1.0")]})  # test 4: only B has it, not compared
+    table = compare_table(
+        {
+            "A": [row("1", "caught", "6.0"), row("2", "caught", "8.0"), row("3", "dropped", "7")],
+            "B": [
+                row("1", "caught", "4.0"),
+                row("2", "dropped", "5.0"),
+                row("3", "caught", "3"),
+                row("4", "caught", "1.0"),
+            ],
+        }
+    )  # test 4: only B has it, not compared
     lines = table.splitlines()
     assert lines[0] == "| 3 throws | A | B |"
     assert "| caught | 2 | 2 |" in lines and "| dropped | 1 | 1 |" in lines
@@ -257,14 +349,21 @@ def test_map_throws_writes_a_maps_sampled_throws_and_refuses_another_maps_seed(t
     from catchbot.batch import throws_from_file
 
     spec = importlib.util.spec_from_file_location(
-        "map_throws", Path(__file__).parents[1] / "tools" / "map_throws.py")
+        "map_throws", Path(__file__).parents[1] / "tools" / "map_throws.py"
+    )
     tool = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(tool)
     throws = region_throws(12, seed=4, distribution=ThrowDistribution(speed_m_s=(5.0, 6.0)))
     verdicts = ["caught", "dropped"] * 5 + ["missed", "unreachable"]
     planes = [0.35, 0.2, 0.35, 0.1] * 3  # where each throw's catch ended (y_W, m)
-    rows = region_rows([{"test": t.test, "verdict": v, "catch_point_m_1": y}
-                        for t, v, y in zip(throws, verdicts, planes)], throws, 0.0)
+    rows = region_rows(
+        [
+            {"test": t.test, "verdict": v, "catch_point_m_1": y}
+            for t, v, y in zip(throws, verdicts, planes)
+        ],
+        throws,
+        0.0,
+    )
     folder = tmp_path / "map"
     folder.mkdir()
     with (folder / "verdicts.csv").open("w", newline="") as f:
@@ -272,13 +371,25 @@ def test_map_throws_writes_a_maps_sampled_throws_and_refuses_another_maps_seed(t
         writer.writeheader()
         writer.writerows(rows)
     out = tmp_path / "sample.csv"
-    args = [str(folder), "--speed-range", "5", "6", "--map-seed", "4", "--per-verdict", "3",
-            "--out", str(out)]
+    args = [
+        str(folder),
+        "--speed-range",
+        "5",
+        "6",
+        "--map-seed",
+        "4",
+        "--per-verdict",
+        "3",
+        "--out",
+        str(out),
+    ]
     assert tool.main(args) == 0
     sampled = throws_from_file(out)
     by_test = {t.test: t.throw for t in throws}
-    picked = {v: [t.test for t in sampled if verdicts[t.test - 1] == v]
-              for v in ("caught", "dropped", "missed")}
+    picked = {
+        v: [t.test for t in sampled if verdicts[t.test - 1] == v]
+        for v in ("caught", "dropped", "missed")
+    }
     assert [len(picked[v]) for v in ("caught", "dropped", "missed")] == [3, 3, 1]
     for t in sampled:  # the map's own throws, to the bit
         assert t.throw.p_WBall == by_test[t.test].p_WBall
@@ -289,8 +400,23 @@ def test_map_throws_writes_a_maps_sampled_throws_and_refuses_another_maps_seed(t
     assert tool.main([*args[:5], "5", *args[6:]]) == 2  # another seed: not this map's throws
     assert tool.main([str(folder), "--map-seed", "4", "--out", str(out)]) == 2  # other speeds
     # Every caught or dropped throw of the first 8 whose catch ended off the plane.
-    assert tool.main([*args[:6], "--verdicts", "caught", "dropped", "--all", "--off-plane",
-                      "--first", "8", "--out", str(out)]) == 0
+    assert (
+        tool.main(
+            [
+                *args[:6],
+                "--verdicts",
+                "caught",
+                "dropped",
+                "--all",
+                "--off-plane",
+                "--first",
+                "8",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     assert [t.test for t in throws_from_file(out)] == [2, 4, 6, 8]
     # --shuffle: the same throws, in a seeded order that is not the test order.
     all_args = [*args[:6], "--all", "--out", str(out)]
@@ -305,8 +431,7 @@ def test_map_throws_writes_a_maps_sampled_throws_and_refuses_another_maps_seed(t
     assert [t.test for t in throws_from_file(out)] != shuffled  # another seed, another order
 
 
-def test_a_map_with_some_of_its_throws_run_again_is_compared_and_written_whole(tmp_path,
-                                                                               capsys):
+def test_a_map_with_some_of_its_throws_run_again_is_compared_and_written_whole(tmp_path, capsys):
     """tools/compare_regions.py --over: a batch that re-ran 3 of a 12-throw map's throws (as
     `catchbot grid --throws` writes it: no crossing columns) is compared as a whole map, the
     other 9 keeping the map's verdicts; without --over only the 3 shared throws are.
@@ -317,13 +442,15 @@ def test_a_map_with_some_of_its_throws_run_again_is_compared_and_written_whole(t
     from pathlib import Path
 
     spec = importlib.util.spec_from_file_location(
-        "compare_regions", Path(__file__).parents[1] / "tools" / "compare_regions.py")
+        "compare_regions", Path(__file__).parents[1] / "tools" / "compare_regions.py"
+    )
     tool = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(tool)
     throws = region_throws(12, seed=4, distribution=ThrowDistribution(speed_m_s=(5.0, 6.0)))
     verdicts = ["caught"] * 8 + ["dropped", "missed", "unreachable", "unreachable"]
-    rows = region_rows([{"test": t.test, "verdict": v} for t, v in zip(throws, verdicts)],
-                       throws, 0.0)
+    rows = region_rows(
+        [{"test": t.test, "verdict": v} for t, v in zip(throws, verdicts)], throws, 0.0
+    )
 
     def write(folder, name, table):
         folder.mkdir()
@@ -334,9 +461,11 @@ def test_a_map_with_some_of_its_throws_run_again_is_compared_and_written_whole(t
         return str(folder)
 
     a = write(tmp_path / "map", "verdicts.csv", rows)
-    rerun = [{"test": "1", "verdict": "dropped", "caught": "False"},
-             {"test": "9", "verdict": "caught", "caught": "True"},
-             {"test": "10", "verdict": "missed", "caught": "False"}]
+    rerun = [
+        {"test": "1", "verdict": "dropped", "caught": "False"},
+        {"test": "9", "verdict": "caught", "caught": "True"},
+        {"test": "10", "verdict": "missed", "caught": "False"},
+    ]
     b = write(tmp_path / "rerun", "results.csv", rerun)
     assert tool.main([a, b, "--over"]) == 0
     whole = json.loads(capsys.readouterr().out)
@@ -351,7 +480,8 @@ def test_a_map_with_some_of_its_throws_run_again_is_compared_and_written_whole(t
 
     # tools/merge_map.py writes that whole map as a docs/region* folder.
     spec = importlib.util.spec_from_file_location(
-        "merge_map", Path(__file__).parents[1] / "tools" / "merge_map.py")
+        "merge_map", Path(__file__).parents[1] / "tools" / "merge_map.py"
+    )
     merge = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(merge)
     out = tmp_path / "merged"
@@ -360,7 +490,11 @@ def test_a_map_with_some_of_its_throws_run_again_is_compared_and_written_whole(t
         merged = list(csv.DictReader(f))
     assert list(merged[0]) == merge.VERDICT_COLUMNS
     assert [r["verdict"] for r in merged] == ["dropped"] + verdicts[1:8] + [
-        "caught", "missed", "unreachable", "unreachable"]
+        "caught",
+        "missed",
+        "unreachable",
+        "unreachable",
+    ]
     assert [r["cross_x_m"] for r in merged] == [str(r["cross_x_m"]) for r in rows]
     summary = json.loads((out / "summary.json").read_text())
     assert summary["caught"] == 8 and summary["made_from"]["throws_run_again"] == 3

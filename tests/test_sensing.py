@@ -74,14 +74,20 @@ def test_the_filter_on_a_camera_predicts_the_catch_of_a_ball_in_air():
     builder.Connect(drag.get_output_port(), plant.get_applied_spatial_force_input_port())
     camera = builder.AddSystem(BallCamera(100.0, 0.03, 0.005, 0.0, seed=0))
     builder.Connect(plant.get_state_output_port(ball), camera.get_input_port())
-    ball_filter = builder.AddSystem(BallFilter(FlightModel(k=AIR.k(MASS, BALL_RADIUS)), 0.005,
-                                               1e-3))
+    ball_filter = builder.AddSystem(
+        BallFilter(FlightModel(k=AIR.k(MASS, BALL_RADIUS)), 0.005, 1e-3)
+    )
     builder.Connect(camera.get_output_port(), ball_filter.get_input_port())
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
     p0, v0 = thesis_throw(0.2, 0.14)
-    set_ball(plant, plant.GetMyMutableContextFromRoot(context), ball, p0,
-             v0 - 0.5e-3 * np.array([0.0, 0.0, -9.81]))
+    set_ball(
+        plant,
+        plant.GetMyMutableContextFromRoot(context),
+        ball,
+        p0,
+        v0 - 0.5e-3 * np.array([0.0, 0.0, -9.81]),
+    )
     t_cross, p_cross = drag_plane_crossing(p0, v0, MASS, BALL_RADIUS, AIR, 0.35)
     simulator = Simulator(diagram, context)
     simulator.AdvanceTo(t_cross - 0.3)
@@ -117,8 +123,10 @@ def test_the_prediction_errors_are_read_from_the_predictions_and_the_logged_path
     time, point = plane_crossing_point(t, p, 0.35)
     assert time == pytest.approx(0.15) and point == pytest.approx([0.0, 0.35, 0.15])
     assert plane_crossing_point(t, p, 0.1) is None
-    history = [PredictedCatch(0.7, [0.0, 0.35, 0.17], [0, -4, 0], made_at=0.05),
-               PredictedCatch(0.7, [0.0, 0.35, 0.152], [0, -4, 0], made_at=0.45)]
+    history = [
+        PredictedCatch(0.7, [0.0, 0.35, 0.17], [0, -4, 0], made_at=0.05),
+        PredictedCatch(0.7, [0.0, 0.35, 0.152], [0, -4, 0], made_at=0.45),
+    ]
     errors = prediction_errors(history, 0.7, point)
     assert errors["0.5"] == pytest.approx(20.0) and errors["0.1"] == pytest.approx(2.0)
     assert prediction_errors([], 0.7, point) == {"0.5": None, "0.3": None, "0.1": None}
@@ -147,9 +155,9 @@ def test_the_filter_waits_for_a_sure_catch_and_its_deviation_shrinks(camera_catc
     assert all(c.estimate is not None and c.made_at >= c.estimate.t for c in predictions)
 
 
-def test_a_camera_catch_has_its_prediction_figure_and_an_exact_one_none(camera_catch,
-                                                                         centre_catch,
-                                                                         tmp_path):
+def test_a_camera_catch_has_its_prediction_figure_and_an_exact_one_none(
+    camera_catch, centre_catch, tmp_path
+):
     from catchbot.plots import plot_catch
 
     written = {p.name for p in plot_catch(camera_catch, tmp_path / "camera")}

@@ -36,18 +36,20 @@ from catchbot.planning import (
 X, Y, Z = np.eye(3)
 
 
-@pytest.mark.parametrize("upper, fore, elevation, plane, rotation", [
-    (Y, Z, 90.0, 90.0, 0.0),  # flexed forward 90, the forearm up: neutral
-    (X, Y, 90.0, 0.0, 0.0),  # abducted 90, the forearm forward: the clinical test's neutral
-    (X, Z, 90.0, 0.0, -90.0),  # ... the forearm up: external rotation 90
-    (X, -Z, 90.0, 0.0, 90.0),  # ... the forearm down: internal rotation 90
-    (-Z, -X, 0.0, math.nan, 90.0),  # hanging, the forearm across the belly: internal 90
-    # Raised forwards to 150 deg, the forearm carried along the same great circle: neutral.
-    (0.5 * Y + math.sqrt(0.75) * Z, -math.sqrt(0.75) * Y + 0.5 * Z, 150.0, 90.0, 0.0),
-    (-Y - Z, Y - Z, 45.0, -90.0, 0.0),  # extended back 45
-])
-def test_the_clinical_positions_have_their_clinical_angles(upper, fore, elevation, plane,
-                                                           rotation):
+@pytest.mark.parametrize(
+    "upper, fore, elevation, plane, rotation",
+    [
+        (Y, Z, 90.0, 90.0, 0.0),  # flexed forward 90, the forearm up: neutral
+        (X, Y, 90.0, 0.0, 0.0),  # abducted 90, the forearm forward: the clinical test's neutral
+        (X, Z, 90.0, 0.0, -90.0),  # ... the forearm up: external rotation 90
+        (X, -Z, 90.0, 0.0, 90.0),  # ... the forearm down: internal rotation 90
+        (-Z, -X, 0.0, math.nan, 90.0),  # hanging, the forearm across the belly: internal 90
+        # Raised forwards to 150 deg, the forearm carried along the same great circle: neutral.
+        (0.5 * Y + math.sqrt(0.75) * Z, -math.sqrt(0.75) * Y + 0.5 * Z, 150.0, 90.0, 0.0),
+        (-Y - Z, Y - Z, 45.0, -90.0, 0.0),  # extended back 45
+    ],
+)
+def test_the_clinical_positions_have_their_clinical_angles(upper, fore, elevation, plane, rotation):
     a = shoulder_angles_of(3.0 * upper, 0.5 * fore)
     assert a["elevation"] == pytest.approx(elevation, abs=1e-9)
     if math.isnan(plane):
@@ -83,9 +85,16 @@ def test_the_excess_is_how_far_past_a_range():
 def _plan(test, shoulder_ranges):
     throw = next(t.throw for t in grid_throws() if t.test == test)
     c = plane_crossing(throw.p_WBall, throw.v_WBall)
-    return plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall,
-                      PlanConfig(shoulder_ranges=shoulder_ranges), limits=HUMAN_JOINT_LIMITS,
-                      clearance=shared_arm_clearance().path_clearance)
+    return plan_catch(
+        Q_HOME,
+        0.0,
+        c.time,
+        c.p_WBall,
+        c.v_WBall,
+        PlanConfig(shoulder_ranges=shoulder_ranges),
+        limits=HUMAN_JOINT_LIMITS,
+        clearance=shared_arm_clearance().path_clearance,
+    )
 
 
 @pytest.mark.parametrize("test", [4, 5, 6])
@@ -107,8 +116,9 @@ def test_the_inner_top_throws_keep_the_shoulder_within_its_ranges_when_asked(tes
     assert max(shoulder_excess_deg(q.value(t).ravel()) for t in times) <= SHOULDER_TOLERANCE_DEG
     throw = next(t.throw for t in grid_throws() if t.test == test)
     c = plane_crossing(throw.p_WBall, throw.v_WBall)
-    np.testing.assert_allclose(R_W_T @ forward_kinematics(q.value(c.time).ravel())[:3, 3],
-                               c.p_WBall, atol=2.5e-4)
+    np.testing.assert_allclose(
+        R_W_T @ forward_kinematics(q.value(c.time).ravel())[:3, 3], c.p_WBall, atol=2.5e-4
+    )
     for t in (q.start_time(), asked.task.t_release):
         np.testing.assert_allclose(q.EvalDerivative(t, 1).ravel(), 0.0, atol=1e-9)
     assert HUMAN_JOINT_LIMITS.contains(q.vector_values(times).min(axis=1), 1e-9)
@@ -131,8 +141,10 @@ def test_a_plan_outside_the_shoulder_ranges_ranks_after_one_within():
 def test_the_batch_summary_counts_the_runs_outside_the_shoulder_ranges():
     from catchbot.report import summarize
 
-    rows = [{"test": k, "verdict": "caught", "caught": "True", "shoulder_excess_deg": excess}
-            for k, excess in ((1, "0.0"), (2, "0.4"), (3, "10.2"), (4, "2.6"), (5, ""))]
+    rows = [
+        {"test": k, "verdict": "caught", "caught": "True", "shoulder_excess_deg": excess}
+        for k, excess in ((1, "0.0"), (2, "0.4"), (3, "10.2"), (4, "2.6"), (5, ""))
+    ]
     summary = summarize(rows)
     assert summary["runs_outside_shoulder_ranges"] == 2  # over the 0.5 deg tolerance
     assert summary["max_shoulder_excess_deg"] == 10.2
@@ -147,8 +159,9 @@ def test_a_catch_reports_the_shoulder_excess_of_its_measured_motion():
     from catchbot.experiment import Throw, run_catch
     from catchbot.scenario import load_scenario
 
-    free = run_catch(load_scenario(overrides="{plan: {shoulder_ranges: false}}"),
-                     Throw.at_target(0.0, 0.35))
+    free = run_catch(
+        load_scenario(overrides="{plan: {shoulder_ranges: false}}"), Throw.at_target(0.0, 0.35)
+    )
     run = run_catch(load_scenario(), Throw.at_target(0.0, 0.35))
     for r in (free.result, run.result):
         assert r.verdict == "caught"
@@ -195,8 +208,16 @@ def test_the_shoulder_rotation_does_not_flip_across_a_straight_elbow():
     the same rotation and the same excess. Measured on the forearm's direction (the negative
     control, the measure before the mend) it read 25 deg internal bent 1 deg, within, and
     155 deg external 1 deg past straight, 65 past (a run reported that 66 deg)."""
-    q = np.array([1.8075191547349914, 2.3380835077137032, -2.9964220922851008,
-                  -np.pi, -1.2173412147209560e-11, 0.84963061892858904])
+    q = np.array(
+        [
+            1.8075191547349914,
+            2.3380835077137032,
+            -2.9964220922851008,
+            -np.pi,
+            -1.2173412147209560e-11,
+            0.84963061892858904,
+        ]
+    )
     bent, past = q.copy(), q.copy()
     bent[3] += np.radians(1.0)
     past[3] -= np.radians(1.0)
@@ -271,11 +292,11 @@ def test_the_shoulder_gradient_goes_on_from_the_unchanged_frames():
         for j in range(SHOULDER_JOINTS):
             moved = q.copy()
             moved[j] += 1e-3
-            chained, X = _joint_frames(moved, prefix=frames[:j + 1])
+            chained, X = _joint_frames(moved, prefix=frames[: j + 1])
             direct, X_direct = _joint_frames(moved)
             assert all(np.array_equal(a, b) for a, b in zip(chained, direct))
             assert np.array_equal(X, X_direct)
-            wrong, _ = _joint_frames(moved, prefix=frames[:j + 2])
+            wrong, _ = _joint_frames(moved, prefix=frames[: j + 2])
             assert not np.array_equal(wrong[j + 1], direct[j + 1])
             e = np.zeros(6)
             e[j] = 1e-6

@@ -33,8 +33,14 @@ def _catch(t, p, v):
 
 
 def _plan_with_phases(close, release, open_):
-    phases = CatchPhases(close=close, catch=close + 0.02, hold_end=close + 0.3,
-                         at_drop=release - 0.2, release=release, open=open_)
+    phases = CatchPhases(
+        close=close,
+        catch=close + 0.02,
+        hold_end=close + 0.3,
+        at_drop=release - 0.2,
+        release=release,
+        open=open_,
+    )
     return PlanRecord(None, None, None, 0.0, trajectory=object(), phases=phases)
 
 
@@ -43,8 +49,9 @@ def test_sensor_reads_position_and_velocity_from_the_plant_state():
     context = sensor.CreateDefaultContext()
     state = np.r_[1, 0, 0, 0, 0.1, 0.2, 0.3, 9, 9, 9, -1.0, -2.0, 3.0]
     _fix(sensor, context, "ball_state", state)
-    np.testing.assert_array_equal(sensor.GetOutputPort("measurement").Eval(context),
-                                  [0.1, 0.2, 0.3, -1.0, -2.0, 3.0])
+    np.testing.assert_array_equal(
+        sensor.GetOutputPort("measurement").Eval(context), [0.1, 0.2, 0.3, -1.0, -2.0, 3.0]
+    )
 
 
 def test_predictor_matches_the_closed_form_parabola():
@@ -78,8 +85,15 @@ def test_grasp_closes_and_opens_at_the_plans_phases():
     grasp = GraspSequencer(open_q, closed_q)
     context = grasp.CreateDefaultContext()
     _fix(grasp, context, "plan", _plan_with_phases(0.73, 1.95, 1.95))  # Appendix A's steps
-    for t, closed in ((0.0, False), (0.7299, False), (0.7301, True), (1.0, True),
-                      (1.9499, True), (1.9501, False), (3.0, False)):
+    for t, closed in (
+        (0.0, False),
+        (0.7299, False),
+        (0.7301, True),
+        (1.0, True),
+        (1.9499, True),
+        (1.9501, False),
+        (3.0, False),
+    ):
         context.SetTime(t)
         desired = grasp.GetOutputPort("hand_desired_state").Eval(context)
         np.testing.assert_array_equal(desired[:5], closed_q if closed else open_q)
@@ -87,8 +101,9 @@ def test_grasp_closes_and_opens_at_the_plans_phases():
         assert grasp.GetOutputPort("closed").Eval(context)[0] == float(closed)
     _fix(grasp, context, "plan", None)
     context.SetTime(1.0)
-    np.testing.assert_array_equal(grasp.GetOutputPort("hand_desired_state").Eval(context)[:5],
-                                  open_q)
+    np.testing.assert_array_equal(
+        grasp.GetOutputPort("hand_desired_state").Eval(context)[:5], open_q
+    )
 
 
 def test_grasp_opens_along_a_cubic_when_asked():
@@ -137,8 +152,7 @@ def test_trajectory_source_ends_at_the_catch_and_drop_poses_at_rest():
     np.testing.assert_allclose(desired.Eval(context)[:6], Q_HOME, atol=1e-9)
     context.SetTime(c.time)
     d = desired.Eval(context)
-    assert max(pose_error(forward_kinematics(d[:6]),
-                          catch_pose(c.p_WBall, c.v_WBall))) <= 2.5e-4
+    assert max(pose_error(forward_kinematics(d[:6]), catch_pose(c.p_WBall, c.v_WBall))) <= 2.5e-4
     np.testing.assert_allclose(d[6:], 0.0, atol=0.05)  # cubic ends at rest (FD over 1 ms)
     t_end = record.plan.task.t_release
     context.SetTime(t_end + 0.5)

@@ -80,7 +80,8 @@ def _bounce_impulses(model: str, slip: float):
     from catchbot.bounce import bounce_simulator, cenic_config
 
     simulator, plant, plant_context, body = bounce_simulator(
-        "padding", model, 5.0, 0.0, simulator_config=cenic_config(1e-5))
+        "padding", model, 5.0, 0.0, simulator_config=cenic_config(1e-5)
+    )
     v0 = np.array([slip, 0.0, -5.0])
     plant.SetFreeBodySpatialVelocity(plant_context, body, SpatialVelocity(np.zeros(3), v0))
     forces = BallContactForces(plant, body)
@@ -88,8 +89,13 @@ def _bounce_impulses(model: str, slip: float):
 
     def monitor(context):
         whole, normal = forces(plant_context), forces(plant_context, normal=True)
-        samples.append((context.get_time(), sum(whole.values(), np.zeros(3)),
-                        sum(normal.values(), np.zeros(3))))
+        samples.append(
+            (
+                context.get_time(),
+                sum(whole.values(), np.zeros(3)),
+                sum(normal.values(), np.zeros(3)),
+            )
+        )
         return EventStatus.Succeeded()
 
     simulator.Initialize()
@@ -103,8 +109,11 @@ def _bounce_impulses(model: str, slip: float):
         return np.sum(0.5 * (f[1:] + f[:-1]) * dt, axis=0)
 
     v1 = plant.EvalBodySpatialVelocityInWorld(plant_context, body).translational()
-    return (impulse(np.array([s[1] for s in samples])),
-            impulse(np.array([s[2] for s in samples])), BALL_MASS * (v1 - v0))
+    return (
+        impulse(np.array([s[1] for s in samples])),
+        impulse(np.array([s[2] for s in samples])),
+        BALL_MASS * (v1 - v0),
+    )
 
 
 @pytest.mark.parametrize("model", ["point", "hydroelastic"])
@@ -156,8 +165,10 @@ def test_every_phalanx_has_a_bone_that_contact_digit_bones_can_take_out():
         inspector = plant.get_geometry_query_input_port().Eval(held.plant_context).inspector()
         found = []
         for body in hand_bodies(plant, arm):
-            shapes = {inspector.GetName(g): inspector.GetShape(g)
-                      for g in plant.GetCollisionGeometriesForBody(body)}
+            shapes = {
+                inspector.GetName(g): inspector.GetShape(g)
+                for g in plant.GetCollisionGeometriesForBody(body)
+            }
             bone = [s for n, s in shapes.items() if n.endswith("_bone")]
             if body.name() == "palm":
                 assert not bone
@@ -168,13 +179,18 @@ def test_every_phalanx_has_a_bone_that_contact_digit_bones_can_take_out():
             assert bone[0].length() == pad[0].length()
             found.append(bone[0])
         assert len(found) == 14
-        arm_geometries = [g for b in plant.GetBodyIndices(arm)
-                          for g in plant.GetCollisionGeometriesForBody(plant.get_body(b))]
-        ball = plant.GetCollisionGeometriesForBody(
-            plant.GetBodyByName("ball", held.scene.ball))[0]
+        arm_geometries = [
+            g
+            for b in plant.GetBodyIndices(arm)
+            for g in plant.GetCollisionGeometriesForBody(plant.get_body(b))
+        ]
+        ball = plant.GetCollisionGeometriesForBody(plant.GetBodyByName("ball", held.scene.ball))[0]
         bones_ = [g for g in arm_geometries if inspector.GetName(g).endswith("_bone")]
-        pads = [g for g in arm_geometries if inspector.GetName(g).split("::")[-1] in
-                ("proximal", "middle", "distal")]
+        pads = [
+            g
+            for g in arm_geometries
+            if inspector.GetName(g).split("::")[-1] in ("proximal", "middle", "distal")
+        ]
         assert len(bones_) == 14 and len(pads) == 14
         for g in bones_:
             assert all(inspector.CollisionFiltered(g, h) for h in arm_geometries if h != g)
@@ -187,7 +203,8 @@ def _touch_forces_tool():
     from pathlib import Path
 
     spec = importlib.util.spec_from_file_location(
-        "touch_forces", Path(__file__).parents[1] / "tools" / "touch_forces.py")
+        "touch_forces", Path(__file__).parents[1] / "tools" / "touch_forces.py"
+    )
     tool = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(tool)
     return tool
@@ -201,11 +218,18 @@ def test_the_touch_forces_tool_prints_a_catchs_first_touch(tmp_path, capsys):
 
     throw = Throw.at_target(0.2, 0.14)
     throws = tmp_path / "throws.csv"
-    throws.write_text("test,px,py,pz,vx,vy,vz\n1," + ",".join(
-        f"{v!r}" for v in (*throw.p_WBall, *throw.v_WBall)) + "\n")
+    throws.write_text(
+        "test,px,py,pz,vx,vy,vz\n1,"
+        + ",".join(f"{v!r}" for v in (*throw.p_WBall, *throw.v_WBall))
+        + "\n"
+    )
     tool = _touch_forces_tool()
-    assert tool.main([str(throws), "--scenario", "Defaults", "--catch-point", "plane",
-                      "--contact", "point"]) == 0
+    assert (
+        tool.main(
+            [str(throws), "--scenario", "Defaults", "--catch-point", "plane", "--contact", "point"]
+        )
+        == 0
+    )
     rows = [r for r in capsys.readouterr().out.splitlines() if r.startswith("| 1 |")]
     assert len(rows) == 1
     cells = [c.strip() for c in rows[0].strip("|").split("|")]
@@ -223,16 +247,21 @@ def test_the_touch_forces_tool_prints_a_catchs_first_touch(tmp_path, capsys):
 def test_the_digits_override_changes_the_phalanges_pads_only():
     """contact.digits: the phalanges' pads take its numbers over the hand's; the palm and the
     digits' bones keep theirs."""
-    scenario = load_scenario("Defaults", overrides=(
-        "{contact: {digits: {point_stiffness: 1.48e4, hydroelastic_modulus: 9.5e5}}}"))
+    scenario = load_scenario(
+        "Defaults",
+        overrides=("{contact: {digits: {point_stiffness: 1.48e4, hydroelastic_modulus: 9.5e5}}}"),
+    )
     held = build_held_scene(scenario)
     plant, arm = held.scene.plant, held.scene.arm
     inspector = plant.get_geometry_query_input_port().Eval(held.plant_context).inspector()
 
     def numbers(g):
         props = inspector.GetProximityProperties(g)
-        modulus = (props.GetProperty("hydroelastic", "hydroelastic_modulus")
-                   if props.HasProperty("hydroelastic", "hydroelastic_modulus") else None)
+        modulus = (
+            props.GetProperty("hydroelastic", "hydroelastic_modulus")
+            if props.HasProperty("hydroelastic", "hydroelastic_modulus")
+            else None
+        )
         return props.GetProperty("material", "point_contact_stiffness"), modulus
 
     palm = plant.GetCollisionGeometriesForBody(plant.GetBodyByName("palm", arm))
@@ -243,8 +272,7 @@ def test_the_digits_override_changes_the_phalanges_pads_only():
             for g in plant.GetCollisionGeometriesForBody(body):
                 if inspector.GetName(g).endswith("_bone"):
                     assert numbers(g)[0] == 1.0e7  # the bone's (rigid) material
-                    assert isinstance(inspector.maybe_get_hydroelastic_mesh(g),
-                                      TriangleSurfaceMesh)
+                    assert isinstance(inspector.maybe_get_hydroelastic_mesh(g), TriangleSurfaceMesh)
                 else:
                     assert numbers(g) == (1.48e4, 9.5e5)
                     seen += 1

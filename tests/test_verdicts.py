@@ -35,7 +35,8 @@ def test_free_flight_is_the_predicted_parabola_at_every_step(time_step):
     assert np.abs(p - expected).max() < 1e-4
     # The predictor saw the throw's own velocity (the sensor undoes the half-step offset).
     catch = built.predictor.GetOutputPort("catch").Eval(
-        built.predictor.GetMyContextFromRoot(context))
+        built.predictor.GetMyContextFromRoot(context)
+    )
     np.testing.assert_allclose(catch.p_W, crossing.p_WBall, atol=1e-9)
     # Negative control: started at v0 itself the ball falls g h t / 2 below (3.7 mm at 1 ms).
     built = build_catch_diagram(scenario)
@@ -94,8 +95,9 @@ def test_a_caught_run_ends_once_the_ball_is_trapped_in_the_bin(centre_catch):
     assert r.release_time_s < r.outcome_decided_s < r.release_time_s + Scenario().settle_time_s
     # Trapped: inside the walls and with too little energy to climb over the rim.
     bin_geometry = load_bin_geometry(Scenario())
-    assert bin_geometry.contains(np.array(r.ball_final_position_m),
-                                 np.array([0.0, 0.0, r.ball_final_speed_m_s]))
+    assert bin_geometry.contains(
+        np.array(r.ball_final_position_m), np.array([0.0, 0.0, r.ball_final_speed_m_s])
+    )
 
 
 def test_the_run_reads_the_ball_and_the_torques_at_every_integrator_step():
@@ -115,10 +117,17 @@ def test_the_run_reads_the_ball_and_the_torques_at_every_integrator_step():
     def record(root_context):
         context = plant.GetMyContextFromRoot(root_context)
         x = plant.GetPositionsAndVelocities(context, built.ball)
-        seen.append([root_context.get_time(), *x[4:7], *x[10:13],
-                     *plant.EvalBodyPoseInWorld(context, body).translation(),
-                     *plant.EvalBodySpatialVelocityInWorld(context, body).translational(),
-                     *joint.get_translational_velocity(context), *port.Eval(context)])
+        seen.append(
+            [
+                root_context.get_time(),
+                *x[4:7],
+                *x[10:13],
+                *plant.EvalBodyPoseInWorld(context, body).translation(),
+                *plant.EvalBodySpatialVelocityInWorld(context, body).translational(),
+                *joint.get_translational_velocity(context),
+                *port.Eval(context),
+            ]
+        )
         roots[:] = [root_context]
 
     run = run_catch(scenario, Throw.at_target(0.2, 0.14), after_each_step=record)
@@ -185,8 +194,11 @@ def test_torques_are_split_by_phase_at_the_catch_times():
 def test_torque_limits_are_applied_only_when_the_scenario_says_so():
     from catchbot.measurement import torque_limits
 
-    limits = dict(zip(["shoulder_1", "shoulder_2", "shoulder_3", "elbow", "forearm", "wrist"],
-                      torque_limits()))
+    limits = dict(
+        zip(
+            ["shoulder_1", "shoulder_2", "shoulder_3", "elbow", "forearm", "wrist"], torque_limits()
+        )
+    )
     assert limits["wrist"] == 15.0 and limits["shoulder_1"] == 150.0
     for apply in (False, True):
         scenario = Scenario()
@@ -242,10 +254,10 @@ def test_a_ball_that_meets_the_forearm_first_is_not_caught(centre_catch):
 
     throw = Throw.at_target(0.1, 0.14)
     c = plane_crossing(throw.p_WBall, throw.v_WBall)
-    plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, thesis_plan(),
-                      limits=WIDE_JOINT_LIMITS)
-    assert ArmClearance().path_clearance(plan.trajectory(), c.time, c.p_WBall,
-                                         c.v_WBall) < 0.0
+    plan = plan_catch(
+        Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, thesis_plan(), limits=WIDE_JOINT_LIMITS
+    )
+    assert ArmClearance().path_clearance(plan.trajectory(), c.time, c.p_WBall, c.v_WBall) < 0.0
     r = run_catch(load_scenario("Thesis"), throw).result
     assert r.verdict == "hit_arm" and r.first_touch == "arm"
     assert r.arm_touch_s < r.impact_time_s and r.held_from_s is not None and r.in_bin

@@ -26,8 +26,15 @@ FIELDS = {"point": "point_stiffness", "hydroelastic": "hydroelastic_modulus"}
 def digit_compression(model: str, value: float, speed: float) -> float:
     """m; the ball's compression of a digit whose pad has `value` in the model's field."""
     override = MaterialOverride(**{FIELDS[model]: value})
-    return simulate_bounce("padding", model, speed, 0.0, accuracy=DEFAULT_ACCURACY,
-                           shape="digit", surface_override=override).compression_m
+    return simulate_bounce(
+        "padding",
+        model,
+        speed,
+        0.0,
+        accuracy=DEFAULT_ACCURACY,
+        shape="digit",
+        surface_override=override,
+    ).compression_m
 
 
 def calibrate(model: str, speed: float, trials: int = 10) -> float:
@@ -37,8 +44,10 @@ def calibrate(model: str, speed: float, trials: int = 10) -> float:
     target = hertz_digit_ratio() * flat.compression_m
     base = getattr(MATERIALS["padding"], FIELDS[model])
     low, high = base / 4.0, base * 4.0  # a stiffer pad compresses less
-    print(f"{model}: the flat pad {1e3 * flat.compression_m:.2f} mm at {speed:g} m/s, Hertz's "
-          f"digit {1e3 * target:.2f} mm ({FIELDS[model]} of the pads: {base:g})")
+    print(
+        f"{model}: the flat pad {1e3 * flat.compression_m:.2f} mm at {speed:g} m/s, Hertz's "
+        f"digit {1e3 * target:.2f} mm ({FIELDS[model]} of the pads: {base:g})"
+    )
     for _ in range(trials):
         mid = math.sqrt(low * high)
         x = digit_compression(model, mid, speed)
@@ -55,9 +64,11 @@ def main(argv=None) -> int:
     parser.add_argument("--speed", type=float, default=3.0, help="m/s (default 3)")
     args = parser.parse_args(argv)
     if not 0.5 <= args.speed <= 4.0:
-        print(f"calibrate_digits: --speed must be in [0.5, 4] m/s (faster, a digit of pad "
-              f"alone lets the ball through under hydroelastic contact), got {args.speed}",
-              file=sys.stderr)
+        print(
+            f"calibrate_digits: --speed must be in [0.5, 4] m/s (faster, a digit of pad "
+            f"alone lets the ball through under hydroelastic contact), got {args.speed}",
+            file=sys.stderr,
+        )
         return 2
     for model in FIELDS:
         print(f"=> {model}: {FIELDS[model]} {calibrate(model, args.speed):.3g}")

@@ -24,18 +24,31 @@ from catchbot.region import compare_maps, compare_table, rerun_map
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("folders", type=Path, nargs="+", metavar="FOLDER",
-                        help="two or more maps' folders (region.csv), grids' (results.csv) or "
-                             "docs/region*'s (verdicts.csv)")
-    parser.add_argument("--table", action="store_true",
-                        help="a markdown table of them all (the default for three or more)")
-    parser.add_argument("--over", action="store_true",
-                        help="the second re-ran some of the first map's throws: compare whole "
-                             "maps, the throws it lacks keeping the map's rows")
+    parser.add_argument(
+        "folders",
+        type=Path,
+        nargs="+",
+        metavar="FOLDER",
+        help="two or more maps' folders (region.csv), grids' (results.csv) or "
+        "docs/region*'s (verdicts.csv)",
+    )
+    parser.add_argument(
+        "--table",
+        action="store_true",
+        help="a markdown table of them all (the default for three or more)",
+    )
+    parser.add_argument(
+        "--over",
+        action="store_true",
+        help="the second re-ran some of the first map's throws: compare whole "
+        "maps, the throws it lacks keeping the map's rows",
+    )
     args = parser.parse_args(argv)
     if args.over and len(args.folders) != 2:
-        print("compare_regions: --over takes two folders, a map and a batch of its throws",
-              file=sys.stderr)
+        print(
+            "compare_regions: --over takes two folders, a map and a batch of its throws",
+            file=sys.stderr,
+        )
         return 2
     if len(args.folders) < 2:
         print("compare_regions: give at least two folders", file=sys.stderr)
@@ -49,8 +62,11 @@ def main(argv=None) -> int:
             with path.open() as f:
                 rows.append(list(csv.DictReader(f)))
         except OSError as e:
-            print(f"compare_regions: cannot read {folder}/region.csv, results.csv or "
-                  f"verdicts.csv ({e.strerror})", file=sys.stderr)
+            print(
+                f"compare_regions: cannot read {folder}/region.csv, results.csv or "
+                f"verdicts.csv ({e.strerror})",
+                file=sys.stderr,
+            )
             return 2
     if args.table or len(rows) > 2:
         print(compare_table({folder.name: r for folder, r in zip(args.folders, rows)}))
@@ -58,8 +74,7 @@ def main(argv=None) -> int:
     if args.over:
         rows[1] = rerun_map(*rows)
     result = compare_maps(*rows)
-    print(json.dumps({"a": str(args.folders[0]), "b": str(args.folders[1]), **result},
-                     indent=1))
+    print(json.dumps({"a": str(args.folders[0]), "b": str(args.folders[1]), **result}, indent=1))
     return 0
 
 

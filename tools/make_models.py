@@ -64,8 +64,15 @@ THUMB_MASS = 0.068  # kg, Table 3.2
 # Arm bodies in chain order and the DH row (index into DH_TABLE) whose variable moves each one.
 # The SDFormat frame graph needs link and joint names to be distinct, so Table 3.2's "Forearm"
 # link is `forearm_link` (the joint is `forearm`, JOINT_NAMES[4]).
-ARM_BODIES: tuple[str, ...] = ("shoulder_link_1", "shoulder_link_2", "shoulder_link_3",
-                               "upper_arm", "elbow_link", "forearm_link", "palm")
+ARM_BODIES: tuple[str, ...] = (
+    "shoulder_link_1",
+    "shoulder_link_2",
+    "shoulder_link_3",
+    "upper_arm",
+    "elbow_link",
+    "forearm_link",
+    "palm",
+)
 JOINT_ROWS: tuple[int, ...] = tuple(i for i, row in enumerate(DH_TABLE) if row.joint is not None)
 
 # --- Arm visual / collision sizes (human-like; Table 3.1: A = 333 mm shoulder-elbow,
@@ -160,10 +167,17 @@ def material_contact(name: str) -> Contact:
     """The SDF contact of a material of catchbot.contact.MATERIALS."""
     m = MATERIALS[name]
     if m.hydroelastic_modulus is None:
-        return Contact(m.friction, m.point_stiffness, m.dissipation, "rigid",
-                       resolution_hint=m.resolution_hint)
-    return Contact(m.friction, m.point_stiffness, m.dissipation, "compliant",
-                   modulus=m.hydroelastic_modulus, resolution_hint=m.resolution_hint)
+        return Contact(
+            m.friction, m.point_stiffness, m.dissipation, "rigid", resolution_hint=m.resolution_hint
+        )
+    return Contact(
+        m.friction,
+        m.point_stiffness,
+        m.dissipation,
+        "compliant",
+        modulus=m.hydroelastic_modulus,
+        resolution_hint=m.resolution_hint,
+    )
 
 
 BALL_MASS = 0.12  # kg, section 6.1
@@ -292,8 +306,9 @@ def capsule_inertia(mass: float, radius: float, length: float) -> tuple[float, f
     m_cyl = mass * v_cyl / (v_cyl + v_sph)
     m_sph = mass - m_cyl
     axial = m_cyl * r * r / 2 + m_sph * 2 * r * r / 5
-    transverse = (m_cyl * (L * L / 12 + r * r / 4)
-                  + m_sph * (2 * r * r / 5 + L * L / 4 + 3 * L * r / 8))
+    transverse = m_cyl * (L * L / 12 + r * r / 4) + m_sph * (
+        2 * r * r / 5 + L * L / 4 + 3 * L * r / 8
+    )
     return axial, transverse
 
 
@@ -351,8 +366,7 @@ def pose_el(X: np.ndarray, relative_to: str | None = None) -> El:
 
 
 def document(model: El, header: str) -> str:
-    lines = ['<?xml version="1.0"?>', f"<!-- {header} -->",
-             f'<sdf version="{SDF_VERSION}">']
+    lines = ['<?xml version="1.0"?>', f"<!-- {header} -->", f'<sdf version="{SDF_VERSION}">']
     lines.extend(model.lines(1))
     lines.append("</sdf>")
     return "\n".join(lines) + "\n"
@@ -371,8 +385,10 @@ def shape_el(shape: tuple) -> El:
 
 def visual_el(name: str, X: np.ndarray, shape: tuple, rgba) -> El:
     return El("visual", {"name": name}).add(
-        pose_el(X), shape_el(shape),
-        El("material").add(leaf("diffuse", vec(rgba)), leaf("ambient", vec(rgba))))
+        pose_el(X),
+        shape_el(shape),
+        El("material").add(leaf("diffuse", vec(rgba)), leaf("ambient", vec(rgba))),
+    )
 
 
 @dataclass(frozen=True)
@@ -390,13 +406,15 @@ def collision_el(name: str, X: np.ndarray, shape: tuple, c: Contact) -> El:
     if c.hydro == "rigid":
         props.add(El("drake:rigid_hydroelastic"))
     else:
-        props.add(El("drake:compliant_hydroelastic"),
-                  leaf("drake:hydroelastic_modulus", c.modulus))
+        props.add(El("drake:compliant_hydroelastic"), leaf("drake:hydroelastic_modulus", c.modulus))
     if c.resolution_hint is not None:
         props.add(leaf("drake:mesh_resolution_hint", c.resolution_hint))
-    props.add(leaf("drake:mu_dynamic", c.mu), leaf("drake:mu_static", c.mu),
-              leaf("drake:hunt_crossley_dissipation", c.dissipation),
-              leaf("drake:point_contact_stiffness", c.stiffness))
+    props.add(
+        leaf("drake:mu_dynamic", c.mu),
+        leaf("drake:mu_static", c.mu),
+        leaf("drake:hunt_crossley_dissipation", c.dissipation),
+        leaf("drake:point_contact_stiffness", c.stiffness),
+    )
     return El("collision", {"name": name}).add(pose_el(X), shape_el(shape), props)
 
 
@@ -404,21 +422,36 @@ def inertial_el(mass: float, X_B_I: np.ndarray, moments) -> El:
     """<inertial> with the COM and principal axes at X_B_I (pose of the inertia frame)."""
     ixx, iyy, izz = moments
     return El("inertial").add(
-        pose_el(X_B_I), leaf("mass", mass),
-        El("inertia").add(leaf("ixx", ixx), leaf("ixy", 0.0), leaf("ixz", 0.0),
-                          leaf("iyy", iyy), leaf("iyz", 0.0), leaf("izz", izz)))
+        pose_el(X_B_I),
+        leaf("mass", mass),
+        El("inertia").add(
+            leaf("ixx", ixx),
+            leaf("ixy", 0.0),
+            leaf("ixz", 0.0),
+            leaf("iyy", iyy),
+            leaf("iyz", 0.0),
+            leaf("izz", izz),
+        ),
+    )
 
 
-def revolute_el(name: str, parent: str, child: str, axis, limits, effort: float | None,
-                mimic: tuple[str, float] | None = None) -> El:
+def revolute_el(
+    name: str,
+    parent: str,
+    child: str,
+    axis,
+    limits,
+    effort: float | None,
+    mimic: tuple[str, float] | None = None,
+) -> El:
     limit = El("limit").add(leaf("lower", limits[0]), leaf("upper", limits[1]))
     if effort is not None:
         limit.add(leaf("effort", effort))
-    j = El("joint", {"name": name, "type": "revolute"}).add(leaf("parent", parent),
-                                                            leaf("child", child))
+    j = El("joint", {"name": name, "type": "revolute"}).add(
+        leaf("parent", parent), leaf("child", child)
+    )
     if mimic is not None:
-        j.add(El("drake:mimic", {"joint": mimic[0], "multiplier": fmt(mimic[1]),
-                                 "offset": "0"}))
+        j.add(El("drake:mimic", {"joint": mimic[0], "multiplier": fmt(mimic[1]), "offset": "0"}))
     j.add(El("axis").add(leaf("xyz", vec(axis)), limit))
     return j
 
@@ -508,45 +541,96 @@ def arm_geometry(body: str, X_TB: np.ndarray) -> list[El]:
     if body == "shoulder_link_1":
         # The q1 motor's stator: a housing on the q1 axis (x_T), medial of shoulder_link_2.
         X = transform(rot_y(math.pi / 2), (-SHOULDER_HOUSING_LENGTH / 2 - 0.005, 0.0, 0.0))
-        out.append(visual_el("q1_housing", X, ("cylinder", SHOULDER_HOUSING_RADIUS,
-                                                SHOULDER_HOUSING_LENGTH), DARK_GREY))
+        out.append(
+            visual_el(
+                "q1_housing",
+                X,
+                ("cylinder", SHOULDER_HOUSING_RADIUS, SHOULDER_HOUSING_LENGTH),
+                DARK_GREY,
+            )
+        )
         return out
     o = np.zeros(3)
     nxt = (X_BT @ np.append(next_joint_origin(body), 1.0))[:3]
     if body == "shoulder_link_2":
-        out.append(visual_el("link", segment_pose(o, nxt), ("capsule", SHOULDER_LINK_RADIUS,
-                                                             np.linalg.norm(nxt)), GREY))
+        out.append(
+            visual_el(
+                "link",
+                segment_pose(o, nxt),
+                ("capsule", SHOULDER_LINK_RADIUS, np.linalg.norm(nxt)),
+                GREY,
+            )
+        )
         # q2 motor housing at the next joint, along its axis (the z of the next DH frame).
-        out.append(joint_housing("q2_housing", body, X_TB, SHOULDER_HOUSING_RADIUS,
-                                 SHOULDER_HOUSING_LENGTH))
+        out.append(
+            joint_housing(
+                "q2_housing", body, X_TB, SHOULDER_HOUSING_RADIUS, SHOULDER_HOUSING_LENGTH
+            )
+        )
     elif body == "shoulder_link_3":
-        out.append(visual_el("link", segment_pose(o, nxt), ("capsule", SHOULDER_LINK_RADIUS,
-                                                             np.linalg.norm(nxt)), GREY))
+        out.append(
+            visual_el(
+                "link",
+                segment_pose(o, nxt),
+                ("capsule", SHOULDER_LINK_RADIUS, np.linalg.norm(nxt)),
+                GREY,
+            )
+        )
     elif body == "upper_arm":
         L = np.linalg.norm(nxt)
-        out.append(visual_el("upper_arm", segment_pose(o, nxt), ("capsule", UPPER_ARM_RADIUS,
-                                                                  L), GREY))
+        out.append(
+            visual_el("upper_arm", segment_pose(o, nxt), ("capsule", UPPER_ARM_RADIUS, L), GREY)
+        )
         # Collision: shortened so that it stays clear of the shoulder and elbow housings.
         p0, p1 = 0.03 * nxt / L, (L - 0.04) * nxt / L
-        out.append(collision_el("upper_arm", segment_pose(p0, p1),
-                                ("capsule", UPPER_ARM_COLLISION_RADIUS,
-                                 np.linalg.norm(p1 - p0)), ARM_CONTACT))
-        out.append(joint_housing("q4_housing", body, X_TB, ELBOW_HOUSING_RADIUS,
-                                 ELBOW_HOUSING_LENGTH))
+        out.append(
+            collision_el(
+                "upper_arm",
+                segment_pose(p0, p1),
+                ("capsule", UPPER_ARM_COLLISION_RADIUS, np.linalg.norm(p1 - p0)),
+                ARM_CONTACT,
+            )
+        )
+        out.append(
+            joint_housing("q4_housing", body, X_TB, ELBOW_HOUSING_RADIUS, ELBOW_HOUSING_LENGTH)
+        )
     elif body == "elbow_link":
-        out.append(visual_el("link", segment_pose(o, nxt), ("capsule", ELBOW_LINK_RADIUS,
-                                                             np.linalg.norm(nxt)), GREY))
+        out.append(
+            visual_el(
+                "link",
+                segment_pose(o, nxt),
+                ("capsule", ELBOW_LINK_RADIUS, np.linalg.norm(nxt)),
+                GREY,
+            )
+        )
     elif body == "forearm_link":
         L = np.linalg.norm(nxt)
-        out.append(visual_el("forearm", segment_pose(o, nxt),
-                             ("capsule", FOREARM_RADIUS, L - FOREARM_RADIUS), GREY))
+        out.append(
+            visual_el(
+                "forearm",
+                segment_pose(o, nxt),
+                ("capsule", FOREARM_RADIUS, L - FOREARM_RADIUS),
+                GREY,
+            )
+        )
         p0, p1 = 0.01 * z, (L - FOREARM_COLLISION_END_GAP) * z
-        out.append(collision_el("forearm", segment_pose(p0, p1),
-                                ("capsule", FOREARM_COLLISION_RADIUS,
-                                 np.linalg.norm(p1 - p0)), ARM_CONTACT))
+        out.append(
+            collision_el(
+                "forearm",
+                segment_pose(p0, p1),
+                ("capsule", FOREARM_COLLISION_RADIUS, np.linalg.norm(p1 - p0)),
+                ARM_CONTACT,
+            )
+        )
     elif body == "palm":
-        out.append(visual_el("wrist_housing", np.eye(4), ("cylinder", WRIST_HOUSING_RADIUS,
-                                                           WRIST_HOUSING_LENGTH), DARK_GREY))
+        out.append(
+            visual_el(
+                "wrist_housing",
+                np.eye(4),
+                ("cylinder", WRIST_HOUSING_RADIUS, WRIST_HOUSING_LENGTH),
+                DARK_GREY,
+            )
+        )
         X_B_box = palm_frame_in_palm() @ palm_box_pose_P()
         out.append(visual_el("palm", X_B_box, ("box", PALM_SIZE), SKIN))
         out.append(collision_el("palm", X_B_box, ("box", PALM_SIZE), HAND_CONTACT))
@@ -576,8 +660,9 @@ class Digit:
 
     @property
     def phalanges(self) -> tuple[str, ...]:
-        return ("proximal", "middle", "distal") if len(self.lengths) == 3 else ("proximal",
-                                                                                "distal")
+        return (
+            ("proximal", "middle", "distal") if len(self.lengths) == 3 else ("proximal", "distal")
+        )
 
     def joint(self, phalanx: str) -> str:
         return f"{self.name}_{phalanx}"
@@ -591,14 +676,33 @@ def digits() -> list[Digit]:
     for i, name in enumerate(FINGER_ORDER):
         y = (i - 1.5) * FINGER_SPACING
         X = transform(None, (PALM_FRONT_X, y, FINGER_KNUCKLE_Z))
-        out.append(Digit(name, X, FINGER_LENGTHS[name], FINGER_RADIUS, FINGER_MASS,
-                         (FINGER_MIDDLE_MULTIPLIER, FINGER_DISTAL_MULTIPLIER),
-                         FINGER_JOINT_LIMITS, FINGER_DEPENDENT_LIMITS))
+        out.append(
+            Digit(
+                name,
+                X,
+                FINGER_LENGTHS[name],
+                FINGER_RADIUS,
+                FINGER_MASS,
+                (FINGER_MIDDLE_MULTIPLIER, FINGER_DISTAL_MULTIPLIER),
+                FINGER_JOINT_LIMITS,
+                FINGER_DEPENDENT_LIMITS,
+            )
+        )
     # The thumb points along -y_P (out of the side of the palm) and flexes towards +z_P, over the
     # palm face: x_D = -y_P, y_D = +x_P, z_D = +z_P.
     X = transform(rot_z(-math.pi / 2), THUMB_BASE)
-    out.append(Digit("thumb", X, THUMB_LENGTHS, THUMB_RADIUS, THUMB_MASS,
-                     (THUMB_DISTAL_MULTIPLIER,), THUMB_JOINT_LIMITS, THUMB_DEPENDENT_LIMITS))
+    out.append(
+        Digit(
+            "thumb",
+            X,
+            THUMB_LENGTHS,
+            THUMB_RADIUS,
+            THUMB_MASS,
+            (THUMB_DISTAL_MULTIPLIER,),
+            THUMB_JOINT_LIMITS,
+            THUMB_DEPENDENT_LIMITS,
+        )
+    )
     return out
 
 
@@ -626,15 +730,22 @@ def digit_elements(d: Digit) -> list[El]:
             visual_el(ph, X_cap, ("capsule", d.radius, cyl), SKIN),
             collision_el(ph, X_cap, ("capsule", d.radius, cyl), HAND_CAPSULE_CONTACT),
             # The phalanx's bone: a rigid capsule on the pad's axis and as long.
-            collision_el(f"{ph}_bone", X_cap, ("capsule", DIGIT_CORE_RADIUS_M, cyl),
-                         BONE_CONTACT))
+            collision_el(f"{ph}_bone", X_cap, ("capsule", DIGIT_CORE_RADIUS_M, cyl), BONE_CONTACT),
+        )
         if k == 0:
-            joint = revolute_el(d.joint(ph), parent_link, d.link(ph), (0, -1, 0),
-                                d.proximal_limits, effort=None)
+            joint = revolute_el(
+                d.joint(ph), parent_link, d.link(ph), (0, -1, 0), d.proximal_limits, effort=None
+            )
         else:
-            joint = revolute_el(d.joint(ph), parent_link, d.link(ph), (0, -1, 0),
-                                d.dependent_limits, effort=0.0,
-                                mimic=(d.joint("proximal"), d.multipliers[k - 1]))
+            joint = revolute_el(
+                d.joint(ph),
+                parent_link,
+                d.link(ph),
+                (0, -1, 0),
+                d.dependent_limits,
+                effort=0.0,
+                mimic=(d.joint("proximal"), d.multipliers[k - 1]),
+            )
         out.extend([link, joint])
         parent_link = parent_frame = d.link(ph)
         X_parent = transform(None, (d.lengths[k], 0.0, 0.0))
@@ -644,8 +755,12 @@ def digit_elements(d: Digit) -> list[El]:
 def arm_model() -> El:
     poses = arm_body_poses()
     model = El("model", {"name": "catchbot_arm", "canonical_link": "shoulder_link_1"})
-    model.add(Comment("Generated by tools/make_models.py from catchbot.kinematics.DH_TABLE; "
-                      "do not edit. Model frame = thesis frame T (DH base, y up)."))
+    model.add(
+        Comment(
+            "Generated by tools/make_models.py from catchbot.kinematics.DH_TABLE; "
+            "do not edit. Model frame = thesis frame T (DH base, y up)."
+        )
+    )
     model.add(Comment("Not welded: weld frame arm_base to the world with R_W_T (sdf/README.md)."))
     model.add(El("frame", {"name": "arm_base", "attached_to": "shoulder_link_1"}))
     for i, body in enumerate(ARM_BODIES):
@@ -654,17 +769,39 @@ def arm_model() -> El:
             row = JOINT_ROWS[i - 1]
             name = JOINT_NAMES[DH_TABLE[row].joint]
             k = DH_TABLE[row].joint
-            model.add(Comment(f"q{k + 1}: DH row {row}; the child frame is the DH frame "
-                              "before that row at q = 0, so q = the DH variable."))
-            model.add(revolute_el(name, ARM_BODIES[i - 1], body, (0, 0, 1),
-                                  (ARM_JOINT_LIMITS.lower[k], ARM_JOINT_LIMITS.upper[k]),
-                                  effort=None))
-    model.add(Comment("Palm frame P = the last DH frame: z_P palm normal, y_P side of the palm, "
-                      "x_P towards the fingertips."))
-    model.add(El("frame", {"name": "palm_frame", "attached_to": "palm"}).add(
-        pose_el(palm_frame_in_palm(), relative_to="palm")))
-    model.add(Comment("Digits: proximal joints actuated; the others follow by drake:mimic "
-                      "(coupler constraints, SAP solver only) and have no actuator."))
+            model.add(
+                Comment(
+                    f"q{k + 1}: DH row {row}; the child frame is the DH frame "
+                    "before that row at q = 0, so q = the DH variable."
+                )
+            )
+            model.add(
+                revolute_el(
+                    name,
+                    ARM_BODIES[i - 1],
+                    body,
+                    (0, 0, 1),
+                    (ARM_JOINT_LIMITS.lower[k], ARM_JOINT_LIMITS.upper[k]),
+                    effort=None,
+                )
+            )
+    model.add(
+        Comment(
+            "Palm frame P = the last DH frame: z_P palm normal, y_P side of the palm, "
+            "x_P towards the fingertips."
+        )
+    )
+    model.add(
+        El("frame", {"name": "palm_frame", "attached_to": "palm"}).add(
+            pose_el(palm_frame_in_palm(), relative_to="palm")
+        )
+    )
+    model.add(
+        Comment(
+            "Digits: proximal joints actuated; the others follow by drake:mimic "
+            "(coupler constraints, SAP solver only) and have no actuator."
+        )
+    )
     for d in digits():
         for el in digit_elements(d):
             model.add(el)
@@ -701,9 +838,11 @@ def ball_model() -> El:
     link = El("link", {"name": "ball"}).add(
         inertial_el(BALL_MASS, np.eye(4), (i, i, i)),
         visual_el("ball", np.eye(4), ("sphere", r), BALL_COLOUR),
-        collision_el("ball", np.eye(4), ("sphere", r), contact))
+        collision_el("ball", np.eye(4), ("sphere", r), contact),
+    )
     return El("model", {"name": "ball"}).add(
-        Comment("Generated by tools/make_models.py; a free body (section 6.1 ball)."), link)
+        Comment("Generated by tools/make_models.py; a free body (section 6.1 ball)."), link
+    )
 
 
 def bin_model() -> El:
@@ -719,19 +858,33 @@ def bin_model() -> El:
     }
     outer = (ix + 2 * t, iy + 2 * t, h + t)
     link = El("link", {"name": "bin"}).add(
-        inertial_el(BIN_MASS, transform(None, (0.0, 0.0, (h - t) / 2)), box_inertia(BIN_MASS,
-                                                                                    outer)))
+        inertial_el(
+            BIN_MASS, transform(None, (0.0, 0.0, (h - t) / 2)), box_inertia(BIN_MASS, outer)
+        )
+    )
     for name, (size, p) in parts.items():
         X = transform(None, p)
-        link.add(visual_el(name, X, ("box", size), BIN_COLOUR),
-                 collision_el(name, X, ("box", size), contact))
+        link.add(
+            visual_el(name, X, ("box", size), BIN_COLOUR),
+            collision_el(name, X, ("box", size), contact),
+        )
     X_liner = transform(None, (0.0, 0.0, liner / 2))
-    link.add(visual_el("liner", X_liner, ("box", (ix, iy, liner)), LINER_COLOUR),
-             collision_el("liner", X_liner, ("box", (ix, iy, liner)),
-                          material_contact(MODEL_MATERIALS["bin_liner"])))
+    link.add(
+        visual_el("liner", X_liner, ("box", (ix, iy, liner)), LINER_COLOUR),
+        collision_el(
+            "liner",
+            X_liner,
+            ("box", (ix, iy, liner)),
+            material_contact(MODEL_MATERIALS["bin_liner"]),
+        ),
+    )
     return El("model", {"name": "bin"}).add(
-        Comment("Generated by tools/make_models.py. An open box; model frame at the centre of "
-                "the floor's top face. Weld it where the drop should land."), link)
+        Comment(
+            "Generated by tools/make_models.py. An open box; model frame at the centre of "
+            "the floor's top face. Weld it where the drop should land."
+        ),
+        link,
+    )
 
 
 def room_model() -> El:
@@ -742,8 +895,11 @@ def room_model() -> El:
     X_col = transform(None, (cx, cy, MOUNT_TOP / 2))
     col = (sx, sy, MOUNT_TOP)
     beam_y = (cy, 0.0)  # from the column to above the shoulder
-    beam = (MOUNT_BEAM_X[1] - MOUNT_BEAM_X[0], beam_y[1] - beam_y[0],
-            MOUNT_BEAM_Z[1] - MOUNT_BEAM_Z[0])
+    beam = (
+        MOUNT_BEAM_X[1] - MOUNT_BEAM_X[0],
+        beam_y[1] - beam_y[0],
+        MOUNT_BEAM_Z[1] - MOUNT_BEAM_Z[0],
+    )
     X_beam = transform(None, (sum(MOUNT_BEAM_X) / 2, sum(beam_y) / 2, sum(MOUNT_BEAM_Z) / 2))
     thin_col = (sx / 2, sy / 2, MOUNT_TOP)
     link = El("link", {"name": "room"}).add(
@@ -755,10 +911,15 @@ def room_model() -> El:
         collision_el("floor", X_floor, ("box", ROOM_COLLISION_FLOOR_SIZE), contact),
         visual_el("mount_column", X_col, ("box", col), MOUNT_COLOUR),
         collision_el("mount_column", X_col, ("box", thin_col), contact),
-        visual_el("mount_beam", X_beam, ("box", beam), MOUNT_COLOUR))
+        visual_el("mount_beam", X_beam, ("box", beam), MOUNT_COLOUR),
+    )
     return El("model", {"name": "room"}).add(
-        Comment("Generated by tools/make_models.py. Model frame on the floor's top face, "
-                "below the shoulder: weld it at W (0, 0, -1.2) (sdf/README.md)."), link)
+        Comment(
+            "Generated by tools/make_models.py. Model frame on the floor's top face, "
+            "below the shoulder: weld it at W (0, 0, -1.2) (sdf/README.md)."
+        ),
+        link,
+    )
 
 
 # =============================================================================================
@@ -767,39 +928,51 @@ def room_model() -> El:
 
 
 def hand_yaml() -> str:
-    lines = ["# Generated by tools/make_models.py; do not edit.",
-             "# One actuator per digit, on its proximal joint (rad; positive = flexion).",
-             "# The other joints of a digit follow: q_dependent = multiplier * q_proximal.",
-             "digits:"]
+    lines = [
+        "# Generated by tools/make_models.py; do not edit.",
+        "# One actuator per digit, on its proximal joint (rad; positive = flexion).",
+        "# The other joints of a digit follow: q_dependent = multiplier * q_proximal.",
+        "digits:",
+    ]
     for d in digits():
         open_rad, closed_rad = DIGIT_OPEN_CLOSED[d.name]
-        lines += [f"  {d.name}:",
-                  f"    proximal_joint: {d.joint('proximal')}",
-                  f"    open_rad: {fmt(open_rad)}",
-                  f"    closed_rad: {fmt(closed_rad)}",
-                  "    dependent_joints:"]
+        lines += [
+            f"  {d.name}:",
+            f"    proximal_joint: {d.joint('proximal')}",
+            f"    open_rad: {fmt(open_rad)}",
+            f"    closed_rad: {fmt(closed_rad)}",
+            "    dependent_joints:",
+        ]
         for ph, m in zip(d.phalanges[1:], d.multipliers, strict=True):
             lines.append(f"      {d.joint(ph)}: {{multiplier: {fmt(m)}}}")
     return "\n".join(lines) + "\n"
 
 
 def bin_yaml() -> str:
-    return "\n".join([
-        "# Generated by tools/make_models.py; do not edit.",
-        "# The bin's inside (m); its model frame is the top face of its floor, at the centre.",
-        f"inner_size_xy: [{fmt(BIN_INNER_SIZE[0])}, {fmt(BIN_INNER_SIZE[1])}]",
-        f"wall_height: {fmt(BIN_WALL_HEIGHT)}",
-        f"floor_thickness: {fmt(BIN_WALL_THICKNESS)}",
-        f"liner_thickness: {fmt(BIN_LINER_THICKNESS)}",
-    ]) + "\n"
+    return (
+        "\n".join(
+            [
+                "# Generated by tools/make_models.py; do not edit.",
+                "# The bin's inside (m); its model frame is the top face of its floor, at the"
+                " centre.",
+                f"inner_size_xy: [{fmt(BIN_INNER_SIZE[0])}, {fmt(BIN_INNER_SIZE[1])}]",
+                f"wall_height: {fmt(BIN_WALL_HEIGHT)}",
+                f"floor_thickness: {fmt(BIN_WALL_THICKNESS)}",
+                f"liner_thickness: {fmt(BIN_LINER_THICKNESS)}",
+            ]
+        )
+        + "\n"
+    )
 
 
 def actuator_limits_yaml() -> str:
-    lines = ["# Generated by tools/make_models.py; do not edit. NOT in the SDF: the arm joints",
-             "# have no <effort> (unlimited actuators, as the thesis ran; Drake 1.51 clamps to",
-             "# any effort given). Proposed torque limits for a later issue (N m); the sizing",
-             "# argument is in tools/make_models.py next to ACTUATOR_EFFORT_LIMITS.",
-             "effort_limits_Nm:"]
+    lines = [
+        "# Generated by tools/make_models.py; do not edit. NOT in the SDF: the arm joints",
+        "# have no <effort> (unlimited actuators, as the thesis ran; Drake 1.51 clamps to",
+        "# any effort given). Proposed torque limits for a later issue (N m); the sizing",
+        "# argument is in tools/make_models.py next to ACTUATOR_EFFORT_LIMITS.",
+        "effort_limits_Nm:",
+    ]
     lines += [f"  {k}: {fmt(v)}  # {why}" for k, (v, why) in ACTUATOR_EFFORT_LIMITS.items()]
     return "\n".join(lines) + "\n"
 

@@ -1004,10 +1004,12 @@ NOTEBOOKS = {
 
 def build_notebook(name: str) -> nbformat.NotebookNode:
     """The notebook `name` (a key of NOTEBOOKS), without outputs, with stable cell ids."""
-    nb = new_notebook(metadata={
-        "kernelspec": dict(KERNELSPEC),
-        "language_info": {"name": "python"},
-    })
+    nb = new_notebook(
+        metadata={
+            "kernelspec": dict(KERNELSPEC),
+            "language_info": {"name": "python"},
+        }
+    )
     nb.cells = NOTEBOOKS[name]()
     stem = name.removesuffix(".ipynb")
     for k, cell in enumerate(nb.cells):
@@ -1034,18 +1036,27 @@ def write_notebooks(out_dir: Path = NOTEBOOKS_DIR) -> list[Path]:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=NOTEBOOKS_DIR,
-                        help=f"folder to write to (default {NOTEBOOKS_DIR})")
-    parser.add_argument("--check", action="store_true",
-                        help="write nothing; exit 1 if a notebook in --out differs")
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=NOTEBOOKS_DIR,
+        help=f"folder to write to (default {NOTEBOOKS_DIR})",
+    )
+    parser.add_argument(
+        "--check", action="store_true", help="write nothing; exit 1 if a notebook in --out differs"
+    )
     args = parser.parse_args(argv)
     if args.check:
-        stale = [name for name in NOTEBOOKS
-                 if not (args.out / name).exists()
-                 or (args.out / name).read_text(encoding="utf-8") != notebook_text(name)]
+        stale = [
+            name
+            for name in NOTEBOOKS
+            if not (args.out / name).exists()
+            or (args.out / name).read_text(encoding="utf-8") != notebook_text(name)
+        ]
         for name in stale:
-            print(f"{args.out / name} is not up to date; run tools/make_notebooks.py",
-                  file=sys.stderr)
+            print(
+                f"{args.out / name} is not up to date; run tools/make_notebooks.py", file=sys.stderr
+            )
         return 1 if stale else 0
     for path in write_notebooks(args.out):
         print(f"wrote {path}")

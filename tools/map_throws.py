@@ -44,18 +44,28 @@ def sample(rows: list[dict], verdicts, per_verdict: int, seed: int) -> list[int]
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("folder", type=Path, help="a map's folder (region.csv or verdicts.csv)")
-    parser.add_argument("--speed-range", nargs=2, type=float, default=[3.0, 9.0],
-                        metavar=("MIN", "MAX"), help="the map's --speed-range (default 3 9)")
+    parser.add_argument(
+        "--speed-range",
+        nargs=2,
+        type=float,
+        default=[3.0, 9.0],
+        metavar=("MIN", "MAX"),
+        help="the map's --speed-range (default 3 9)",
+    )
     parser.add_argument("--map-seed", type=int, default=0, help="the map's --seed (default 0)")
     parser.add_argument("--verdicts", nargs="+", default=["caught", "dropped", "missed"])
     parser.add_argument("--per-verdict", type=int, default=10)
     parser.add_argument("--seed", type=int, default=0, help="of the draw (default 0)")
     parser.add_argument("--all", action="store_true", help="every throw of the verdicts")
-    parser.add_argument("--off-plane", action="store_true",
-                        help="only throws whose catch point is off the catch plane")
+    parser.add_argument(
+        "--off-plane",
+        action="store_true",
+        help="only throws whose catch point is off the catch plane",
+    )
     parser.add_argument("--first", type=int, help="only the map's first N throws")
-    parser.add_argument("--shuffle", action="store_true",
-                        help="write the throws in an order drawn from --seed")
+    parser.add_argument(
+        "--shuffle", action="store_true", help="write the throws in an order drawn from --seed"
+    )
     parser.add_argument("--out", type=Path, required=True)
     args = parser.parse_args(argv)
 
@@ -72,28 +82,41 @@ def main(argv=None) -> int:
     if args.first is not None:
         rows = [r for r in rows if int(r["test"]) <= args.first]
     if args.off_plane:
-        rows = [r for r in rows if r.get("catch_point_m_1") not in (None, "")
-                and abs(float(r["catch_point_m_1"]) - CATCH_PLANE_Y) > OFF_PLANE_M]
+        rows = [
+            r
+            for r in rows
+            if r.get("catch_point_m_1") not in (None, "")
+            and abs(float(r["catch_point_m_1"]) - CATCH_PLANE_Y) > OFF_PLANE_M
+        ]
     if not rows:
         print("map_throws: no throw of the map is left to choose from", file=sys.stderr)
         return 2
     by_test = {int(r["test"]): r for r in rows}
-    throws = region_throws(max(by_test), args.map_seed,
-                           ThrowDistribution(speed_m_s=tuple(args.speed_range)))
+    throws = region_throws(
+        max(by_test), args.map_seed, ThrowDistribution(speed_m_s=tuple(args.speed_range))
+    )
     for item in throws:
         row = by_test.get(item.test)
         if row is None:
             continue
         launch = np.array([float(row[f"launch_{a}_m"]) for a in "xyz"])
         speed = float(np.linalg.norm(item.throw.v_WBall))
-        if (np.abs(launch - np.asarray(item.throw.p_WBall)).max() > LAUNCH_TOLERANCE_M
-                or abs(float(row["speed_m_s"]) - speed) > SPEED_TOLERANCE_M_S):
-            print(f"map_throws: test {item.test} of {path} was not launched where and as fast "
-                  f"as seed {args.map_seed} and speeds {args.speed_range} put it: not this "
-                  "map's --seed or --speed-range", file=sys.stderr)
+        if (
+            np.abs(launch - np.asarray(item.throw.p_WBall)).max() > LAUNCH_TOLERANCE_M
+            or abs(float(row["speed_m_s"]) - speed) > SPEED_TOLERANCE_M_S
+        ):
+            print(
+                f"map_throws: test {item.test} of {path} was not launched where and as fast "
+                f"as seed {args.map_seed} and speeds {args.speed_range} put it: not this "
+                "map's --seed or --speed-range",
+                file=sys.stderr,
+            )
             return 2
-    chosen = (sorted(int(r["test"]) for r in rows if r["verdict"] in args.verdicts) if args.all
-              else sample(rows, args.verdicts, args.per_verdict, args.seed))
+    chosen = (
+        sorted(int(r["test"]) for r in rows if r["verdict"] in args.verdicts)
+        if args.all
+        else sample(rows, args.verdicts, args.per_verdict, args.seed)
+    )
     written = [item for item in throws if item.test in chosen]
     if args.shuffle:
         # A generator of its own, so that the draw above is the same with or without it.
@@ -103,11 +126,18 @@ def main(argv=None) -> int:
         writer = csv.writer(f)
         writer.writerow(["test", "px", "py", "pz", "vx", "vy", "vz"])
         for item in written:
-            writer.writerow([item.test, *[repr(float(x)) for x in item.throw.p_WBall],
-                             *[repr(float(x)) for x in item.throw.v_WBall]])
+            writer.writerow(
+                [
+                    item.test,
+                    *[repr(float(x)) for x in item.throw.p_WBall],
+                    *[repr(float(x)) for x in item.throw.v_WBall],
+                ]
+            )
     counts = {v: sum(by_test[t]["verdict"] == v for t in chosen) for v in args.verdicts}
-    print(f"{len(chosen)} throws of {path} ({', '.join(f'{n} {v}' for v, n in counts.items())}) "
-          f"to {args.out}")
+    print(
+        f"{len(chosen)} throws of {path} ({', '.join(f'{n} {v}' for v, n in counts.items())}) "
+        f"to {args.out}"
+    )
     return 0
 
 

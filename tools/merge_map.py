@@ -24,10 +24,27 @@ from catchbot.region import RegionMap, rerun_map
 #: The columns a docs/region*/verdicts.csv keeps: what the maps, their figures and the tools
 #: read.
 VERDICT_COLUMNS = [
-    "test", "verdict", "target_x", "target_h", "target_0", "target_1", "speed_m_s",
-    "elevation_deg", "launch_x_m", "launch_y_m", "launch_z_m", "cross_t_s", "cross_x_m",
-    "cross_h_m", "catch_time_s", "catch_point_m_0", "catch_point_m_1", "catch_point_m_2",
-    "catch_orientation_shortfall_deg", "first_touch"]
+    "test",
+    "verdict",
+    "target_x",
+    "target_h",
+    "target_0",
+    "target_1",
+    "speed_m_s",
+    "elevation_deg",
+    "launch_x_m",
+    "launch_y_m",
+    "launch_z_m",
+    "cross_t_s",
+    "cross_x_m",
+    "cross_h_m",
+    "catch_time_s",
+    "catch_point_m_0",
+    "catch_point_m_1",
+    "catch_point_m_2",
+    "catch_orientation_shortfall_deg",
+    "first_touch",
+]
 
 
 def _table(folder: Path, names) -> tuple[Path, list[dict]]:
@@ -59,13 +76,18 @@ def main(argv=None) -> int:
     region = RegionMap(rows)
     summary = region.summary()
     del summary["wall_time_s"]  # two runs' parts: no one wall time
-    summary["made_from"] = {"map": str(map_path), "batch": str(batch_path),
-                            "throws_run_again": len(batch_rows)}
+    summary["made_from"] = {
+        "map": str(map_path),
+        "batch": str(batch_path),
+        "throws_run_again": len(batch_rows),
+    }
     (args.out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
     figures = plot_region(region, args.out)
-    print(f"{len(rows)} throws ({len(batch_rows)} from {batch_path}): {summary['caught']} "
-          f"caught, {summary['area_m2_at_95']} m^2 at >= 95 %; {args.out}/verdicts.csv, "
-          f"summary.json, {', '.join(p.name for p in figures)}")
+    print(
+        f"{len(rows)} throws ({len(batch_rows)} from {batch_path}): {summary['caught']} "
+        f"caught, {summary['area_m2_at_95']} m^2 at >= 95 %; {args.out}/verdicts.csv, "
+        f"summary.json, {', '.join(p.name for p in figures)}"
+    )
     return 0
 
 

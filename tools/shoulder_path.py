@@ -23,24 +23,42 @@ from catchbot.scenario import load_scenario
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", default="Defaults")
-    parser.add_argument("--set", default=None, metavar="YAML",
-                        help="YAML applied on top, e.g. '{plan: {shoulder_ranges: false}}'")
-    parser.add_argument("--simulate", action="store_true",
-                        help="simulate each throw listed and print its measured excess")
+    parser.add_argument(
+        "--set",
+        default=None,
+        metavar="YAML",
+        help="YAML applied on top, e.g. '{plan: {shoulder_ranges: false}}'",
+    )
+    parser.add_argument(
+        "--simulate",
+        action="store_true",
+        help="simulate each throw listed and print its measured excess",
+    )
     args = parser.parse_args(argv)
     scenario = load_scenario(args.scenario, overrides=args.set)
-    clearance = (shared_arm_clearance().path_clearance
-                 if scenario.plan.roll_choice == "best" else None)
+    clearance = (
+        shared_arm_clearance().path_clearance if scenario.plan.roll_choice == "best" else None
+    )
     simulated = (" measured in the simulation |", " --- |") if args.simulate else ("", "")
-    print("| target (x, h) m | excess at the catch pose (deg) | largest on the path (deg) | at "
-          "(s before the catch) | elevation / plane / rotation there (deg) |" + simulated[0])
+    print(
+        "| target (x, h) m | excess at the catch pose (deg) | largest on the path (deg) | at "
+        "(s before the catch) | elevation / plane / rotation there (deg) |" + simulated[0]
+    )
     print("| --- | --- | --- | --- | --- |" + simulated[1])
     for x in GRID_X:
         for h in GRID_H:
             c = plane_crossing(*thesis_throw(x, h))
-            plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, scenario.plan,
-                              scenario.ik, limits=scenario.arm_joint_limits(),
-                              clearance=clearance)
+            plan = plan_catch(
+                Q_HOME,
+                0.0,
+                c.time,
+                c.p_WBall,
+                c.v_WBall,
+                scenario.plan,
+                scenario.ik,
+                limits=scenario.arm_joint_limits(),
+                clearance=clearance,
+            )
             if not plan.reaches_catch:
                 continue
             q = plan.trajectory()
@@ -50,15 +68,19 @@ def main(argv=None) -> int:
             if excess[i] <= 0.0:
                 continue
             a = shoulder_angles(q.value(times[i]).ravel())
-            line = (f"| ({x:g}, {h:g}) | {shoulder_excess_deg(q.value(c.time).ravel()):.2f} | "
-                    f"{excess[i]:.2f} | {c.time - times[i]:.3f} | {a['elevation']:.0f} / "
-                    f"{a['plane']:.0f} / {a['rotation']:.0f} |")
+            line = (
+                f"| ({x:g}, {h:g}) | {shoulder_excess_deg(q.value(c.time).ravel()):.2f} | "
+                f"{excess[i]:.2f} | {c.time - times[i]:.3f} | {a['elevation']:.0f} / "
+                f"{a['plane']:.0f} / {a['rotation']:.0f} |"
+            )
             if args.simulate:
                 run = run_catch(scenario, Throw.at_target(x, h))
                 measured = [shoulder_excess_deg(qk) for qk in run.q]
                 k = int(np.argmax(measured))
-                line += (f" {run.result.verdict}, {measured[k]:.2f} deg at "
-                         f"{run.t[k] - run.result.catch_time_s:+.3f} s from the catch |")
+                line += (
+                    f" {run.result.verdict}, {measured[k]:.2f} deg at "
+                    f"{run.t[k] - run.result.catch_time_s:+.3f} s from the catch |"
+                )
             print(line)
     return 0
 

@@ -31,8 +31,11 @@ def touch_row(scenario, throw) -> dict:
     built = cached_catch_diagram(scenario_for_throw(scenario, throw))  # what run_catch runs
     recorder = TouchRecorder(built.plant, built.ball, built.arm)
     result = run_catch(scenario, throw, after_each_step=recorder).result
-    return {"verdict": result.verdict, "rebound_mm": result.rebound_mm,
-            "bounce": first_bounce(recorder.record)}
+    return {
+        "verdict": result.verdict,
+        "rebound_mm": result.rebound_mm,
+        "bounce": first_bounce(recorder.record),
+    }
 
 
 def main(argv=None) -> int:
@@ -40,10 +43,15 @@ def main(argv=None) -> int:
     parser.add_argument("throws", type=Path)
     parser.add_argument("--scenario", default="Camera")
     parser.add_argument("--catch-point", choices=("plane", "path"), default="path")
-    parser.add_argument("--set", dest="overrides", metavar="YAML",
-                        help="YAML applied over the scenario, as catchbot's --set")
-    parser.add_argument("--contact", nargs="+", choices=("point", "hydroelastic"),
-                        default=["point", "hydroelastic"])
+    parser.add_argument(
+        "--set",
+        dest="overrides",
+        metavar="YAML",
+        help="YAML applied over the scenario, as catchbot's --set",
+    )
+    parser.add_argument(
+        "--contact", nargs="+", choices=("point", "hydroelastic"), default=["point", "hydroelastic"]
+    )
     args = parser.parse_args(argv)
     try:
         throws = throws_from_file(args.throws)
@@ -51,8 +59,10 @@ def main(argv=None) -> int:
     except (ValueError, KeyError, FileNotFoundError) as e:
         print(f"touch_forces: {e}", file=sys.stderr)
         return 2
-    print("| test | contact | verdict | rebound (mm) | in (m/s) | out (m/s) | e | contact (ms) "
-          "| palm peak (N) | digit part | its peak (N) | rise in 30 ms (mm) |")
+    print(
+        "| test | contact | verdict | rebound (mm) | in (m/s) | out (m/s) | e | contact (ms) "
+        "| palm peak (N) | digit part | its peak (N) | rise in 30 ms (mm) |"
+    )
     print("| --- |" + " --- |" * 11)
     for item in throws:
         for model in args.contact:
@@ -65,10 +75,13 @@ def main(argv=None) -> int:
             if b is None:
                 print(f"| {item.test} | {model} | {row['verdict']} | {rebound} |" + " - |" * 8)
                 continue
-            print(f"| {item.test} | {model} | {row['verdict']} | {rebound} | {b.speed_in:.2f} "
-                  f"| {b.speed_out:.2f} | {b.restitution:.3f} | {1e3 * b.contact_s:.2f} "
-                  f"| {b.peak_palm_force_N:.0f} | {b.peak_digit or '-'} "
-                  f"| {b.peak_digit_force_N:.0f} | {1e3 * b.rise_m:.1f} |", flush=True)
+            print(
+                f"| {item.test} | {model} | {row['verdict']} | {rebound} | {b.speed_in:.2f} "
+                f"| {b.speed_out:.2f} | {b.restitution:.3f} | {1e3 * b.contact_s:.2f} "
+                f"| {b.peak_palm_force_N:.0f} | {b.peak_digit or '-'} "
+                f"| {b.peak_digit_force_N:.0f} | {1e3 * b.rise_m:.1f} |",
+                flush=True,
+            )
     return 0
 
 

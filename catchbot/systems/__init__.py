@@ -8,5 +8,13 @@ from catchbot.systems.feedforward import ArmFeedforward
 from catchbot.systems.grasp import GraspSequencer
 from catchbot.systems.trajectory_source import CatchTrajectorySource
 
-__all__ = ["ArmFeedforward", "BallCamera", "BallContactMonitor", "BallFilter", "BallPredictor",
-           "BallSensor", "CatchTrajectorySource", "GraspSequencer"]
+__all__ = [
+    "ArmFeedforward",
+    "BallCamera",
+    "BallContactMonitor",
+    "BallFilter",
+    "BallPredictor",
+    "BallSensor",
+    "CatchTrajectorySource",
+    "GraspSequencer",
+]

@@ -54,9 +54,15 @@ class BallFilter(LeafSystem):
     velocity from their difference), each later one is predicted to and fused, until the
     believed ball is past the plane."""
 
-    def __init__(self, model: FlightModel, noise_m: float, period: float,
-                 min_measurements: int = 5, plane_y: float = CATCH_PLANE_Y,
-                 max_sigma_m: float = math.inf):
+    def __init__(
+        self,
+        model: FlightModel,
+        noise_m: float,
+        period: float,
+        min_measurements: int = 5,
+        plane_y: float = CATCH_PLANE_Y,
+        max_sigma_m: float = math.inf,
+    ):
         super().__init__()
         self._model, self._sigma = model, max(noise_m, 1e-4)  # (an exact camera: 0.1 mm)
         self._min, self._plane_y, self._max_sigma = min_measurements, plane_y, max_sigma_m
@@ -64,8 +70,11 @@ class BallFilter(LeafSystem):
         self._record = self.DeclareAbstractState(AbstractValue.Make(FilterRecord()))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
         self.DeclareAbstractOutputPort(
-            "catch", lambda: AbstractValue.Make(None), self._calc,
-            prerequisites_of_calc={self.abstract_state_ticket(self._record)})
+            "catch",
+            lambda: AbstractValue.Make(None),
+            self._calc,
+            prerequisites_of_calc={self.abstract_state_ticket(self._record)},
+        )
 
     def record(self, context) -> FilterRecord:
         return context.get_abstract_state(self._record).get_value()
@@ -109,10 +118,19 @@ class BallFilter(LeafSystem):
             return None, str(e)
         sigma = crossing_sigma(est, self._model, t, v)
         if sigma > self._max_sigma:
-            return None, (f"the predicted catch point's deviation {1e3 * sigma:.0f} mm is over "
-                          f"{1e3 * self._max_sigma:.0f} mm")
-        return PredictedCatch(t, p, v, made_at=now, sigma_m=sigma, estimate=est,
-                              path=PredictedPath(est.t, est.x, self._model.k, self._model.g)), None
+            return None, (
+                f"the predicted catch point's deviation {1e3 * sigma:.0f} mm is over "
+                f"{1e3 * self._max_sigma:.0f} mm"
+            )
+        return PredictedCatch(
+            t,
+            p,
+            v,
+            made_at=now,
+            sigma_m=sigma,
+            estimate=est,
+            path=PredictedPath(est.t, est.x, self._model.k, self._model.g),
+        ), None
 
     def _calc(self, context, output):
         output.set_value(self.record(context).catch)

@@ -42,8 +42,13 @@ class BallPredictor(LeafSystem):
     initialization event); with ``period`` > 0 it is measured again every period seconds and
     the catch updated."""
 
-    def __init__(self, plane_y: float = CATCH_PLANE_Y, gravity: float = GRAVITY,
-                 floor_z: float = FLOOR_Z, period: float = 0.0):
+    def __init__(
+        self,
+        plane_y: float = CATCH_PLANE_Y,
+        gravity: float = GRAVITY,
+        floor_z: float = FLOOR_Z,
+        period: float = 0.0,
+    ):
         super().__init__()
         self._plane_y, self._g, self._floor_z = plane_y, gravity, floor_z
         self._measurement = self.DeclareVectorInputPort("measurement", 6)
@@ -58,17 +63,23 @@ class BallPredictor(LeafSystem):
         """Why the last prediction gave no catch (None when it gave one)."""
         return context.get_abstract_state(self._error).get_value()
 
-    def predict(self, t: float, measurement: np.ndarray) -> tuple[PredictedCatch | None,
-                                                                   str | None]:
+    def predict(
+        self, t: float, measurement: np.ndarray
+    ) -> tuple[PredictedCatch | None, str | None]:
         """(the catch, None) for a measurement taken at time t, or (None, why not)."""
         try:
-            c = plane_crossing(measurement[:3], measurement[3:], self._plane_y, self._g,
-                               self._floor_z)
+            c = plane_crossing(
+                measurement[:3], measurement[3:], self._plane_y, self._g, self._floor_z
+            )
         except BallFlightError as e:
             return None, str(e)
-        return PredictedCatch(t + c.time, c.p_WBall, c.v_WBall, made_at=t,
-                              path=PredictedPath(t, np.asarray(measurement[:6], dtype=float),
-                                                 0.0, self._g)), None
+        return PredictedCatch(
+            t + c.time,
+            c.p_WBall,
+            c.v_WBall,
+            made_at=t,
+            path=PredictedPath(t, np.asarray(measurement[:6], dtype=float), 0.0, self._g),
+        ), None
 
     def _update(self, context, state):
         catch, error = self.predict(context.get_time(), self._measurement.Eval(context))

@@ -30,8 +30,7 @@ class BallCamera(LeafSystem):
     both drawn from numpy's generator seeded with (seed, k): the same seed, the same samples,
     whatever else the run does. The seed is a numeric parameter of the context (set_seed)."""
 
-    def __init__(self, rate_hz: float, latency_s: float, noise_m: float, dropout: float,
-                 seed: int):
+    def __init__(self, rate_hz: float, latency_s: float, noise_m: float, dropout: float, seed: int):
         super().__init__()
         self._period, self._latency = 1.0 / rate_hz, latency_s
         self._noise, self._dropout = noise_m, dropout
@@ -42,12 +41,15 @@ class BallCamera(LeafSystem):
         self._samples = self.DeclareAbstractState(AbstractValue.Make(Samples()))
         self.DeclarePeriodicUnrestrictedUpdateEvent(self._period, 0.0, self._take)
         self.DeclareVectorOutputPort(
-            "measurement", MEASUREMENT_SIZE, self._calc,
-            prerequisites_of_calc={self.time_ticket(), self.abstract_state_ticket(self._samples)})
+            "measurement",
+            MEASUREMENT_SIZE,
+            self._calc,
+            prerequisites_of_calc={self.time_ticket(), self.abstract_state_ticket(self._samples)},
+        )
 
     def set_seed(self, context, seed: int) -> None:
         """The seed of the samples drawn in this (the camera's) context; 0 <= seed < 2^53."""
-        if not 0 <= int(seed) < 2 ** 53:
+        if not 0 <= int(seed) < 2**53:
             raise ValueError(f"a camera's seed must be in [0, 2^53), got {seed}")
         context.get_mutable_numeric_parameter(self._seed).SetAtIndex(0, float(int(seed)))
 

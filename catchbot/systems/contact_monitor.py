@@ -29,7 +29,8 @@ class BallContactMonitor(LeafSystem):
                     self._group_of_geometry[geometry] = g
         self._other = len(groups)
         self._results = self.DeclareAbstractInputPort(
-            "contact_results", AbstractValue.Make(ContactResults()))
+            "contact_results", AbstractValue.Make(ContactResults())
+        )
         self.DeclareVectorOutputPort("ball_contacts", len(self.group_names), self._calc)
 
     def _calc(self, context, output):

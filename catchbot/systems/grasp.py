@@ -26,15 +26,19 @@ class GraspSequencer(LeafSystem):
         super().__init__()
         self._open = np.asarray(open_q, dtype=float)
         self._closed = np.asarray(closed_q, dtype=float)
-        self._preshape = (self._open if preshape_q is None
-                          else np.asarray(preshape_q, dtype=float))
+        self._preshape = self._open if preshape_q is None else np.asarray(preshape_q, dtype=float)
         if not self._open.shape == self._closed.shape == self._preshape.shape:
-            raise ValueError("open, closed and pre-shape digit positions must have the same "
-                             "size")
+            raise ValueError("open, closed and pre-shape digit positions must have the same size")
         n = self._open.size
         # The held states' outputs, [q; 0], made once (they are most of the calls).
-        self._held = {name: np.concatenate([q, np.zeros(n)]) for name, q in (
-            ("open", self._open), ("closed", self._closed), ("preshape", self._preshape))}
+        self._held = {
+            name: np.concatenate([q, np.zeros(n)])
+            for name, q in (
+                ("open", self._open),
+                ("closed", self._closed),
+                ("preshape", self._preshape),
+            )
+        }
         self._plan = self.DeclareAbstractInputPort("plan", AbstractValue.Make(None))
         self.DeclareVectorOutputPort("hand_desired_state", 2 * n, self._calc_desired)
         self.DeclareVectorOutputPort("closed", 1, self._calc_closed)
@@ -45,8 +49,7 @@ class GraspSequencer(LeafSystem):
         return plan is not None and plan.phases.close <= t <= plan.phases.release
 
     def _calc_closed(self, context, output):
-        output.SetAtIndex(0, float(self.is_closed(context.get_time(),
-                                                  self._plan.Eval(context))))
+        output.SetAtIndex(0, float(self.is_closed(context.get_time(), self._plan.Eval(context))))
 
     def _calc_desired(self, context, output):
         t, plan = context.get_time(), self._plan.Eval(context)

@@ -72,16 +72,28 @@ class CatchTrajectorySource(LeafSystem):
     re-plan that finds no path leaves the current plan in place; after a first plan that
     found none, a catch is tried again once it has moved by RETRY_AFTER_FAILURE tolerances."""
 
-    def __init__(self, q_start, plan_config: PlanConfig = PlanConfig(),
-                 ik_config: IkConfig = IkConfig(), period: float = 1e-3,
-                 limits: JointLimits = ARM_JOINT_LIMITS, clearance=None,
-                 replan_tolerance_m: float = 0.0, phases=None, floor_z: float = FLOOR_Z,
-                 torque_limits=None):
+    def __init__(
+        self,
+        q_start,
+        plan_config: PlanConfig = PlanConfig(),
+        ik_config: IkConfig = IkConfig(),
+        period: float = 1e-3,
+        limits: JointLimits = ARM_JOINT_LIMITS,
+        clearance=None,
+        replan_tolerance_m: float = 0.0,
+        phases=None,
+        floor_z: float = FLOOR_Z,
+        torque_limits=None,
+    ):
         super().__init__()
         self._q_start = np.asarray(q_start, dtype=float)
         self._held = np.concatenate([self._q_start, np.zeros(NUM_JOINTS)])  # (q_start at rest)
         self._plan_config, self._ik, self._period, self._limits = (
-            plan_config, ik_config, period, limits)
+            plan_config,
+            ik_config,
+            period,
+            limits,
+        )
         # phases(t_catch) -> CatchPhases; by default a scenario's with this plan's settings.
         self._phases = phases or Scenario(plan=plan_config).phases
         # clearance(q_of_t, t_catch, p_WCatch, v_WCatch) -> m, for the planner's choice of the
@@ -94,15 +106,22 @@ class CatchTrajectorySource(LeafSystem):
         # N m (JOINT_NAMES order): plans whose motion needs more rank last (None: no check).
         self._torque_limits = torque_limits
         self._catch = self.DeclareAbstractInputPort("catch", AbstractValue.Make(None))
-        self._record = self.DeclareAbstractState(AbstractValue.Make(
-            PlanRecord(seen=None, catch=None, plan=None, planned_at=-math.inf)))
+        self._record = self.DeclareAbstractState(
+            AbstractValue.Make(PlanRecord(seen=None, catch=None, plan=None, planned_at=-math.inf))
+        )
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._maybe_replan)
-        self.DeclareVectorOutputPort("desired_state", 2 * NUM_JOINTS, self._calc_desired,
-                                     prerequisites_of_calc={self.time_ticket(),
-                                                            self.abstract_state_ticket(self._record)})
-        self.DeclareAbstractOutputPort("plan", lambda: AbstractValue.Make(None), self._calc_plan,
-                                       prerequisites_of_calc={
-                                           self.abstract_state_ticket(self._record)})
+        self.DeclareVectorOutputPort(
+            "desired_state",
+            2 * NUM_JOINTS,
+            self._calc_desired,
+            prerequisites_of_calc={self.time_ticket(), self.abstract_state_ticket(self._record)},
+        )
+        self.DeclareAbstractOutputPort(
+            "plan",
+            lambda: AbstractValue.Make(None),
+            self._calc_plan,
+            prerequisites_of_calc={self.abstract_state_ticket(self._record)},
+        )
 
     def record(self, context) -> PlanRecord:
         return context.get_abstract_state(self._record).get_value()
@@ -130,41 +149,95 @@ class CatchTrajectorySource(LeafSystem):
             catch = catch.at(record.catch.t)
         q0, start_velocity, drop = self._q_start, None, None
         on_plane = record.on_plane if record.following else True
-        if (record.plan is not None and not record.following and self._replan_tolerance > 0.0
-                and catch.moved_from(record.catch) <= RETRY_AFTER_FAILURE * self._replan_tolerance):
+        if (
+            record.plan is not None
+            and not record.following
+            and self._replan_tolerance > 0.0
+            and catch.moved_from(record.catch) <= RETRY_AFTER_FAILURE * self._replan_tolerance
+        ):
             # The last catch was out of reach; one so near it is too (a failing search costs
             # seconds: retried at every prediction, an unreachable throw cost 113 s).
             return EventStatus.DidNothing()
         if record.following:
-            if (self._replan_tolerance > 0.0
-                    and catch.moved_from(record.catch) <= self._replan_tolerance):
+            if (
+                self._replan_tolerance > 0.0
+                and catch.moved_from(record.catch) <= self._replan_tolerance
+            ):
                 return EventStatus.DidNothing()
             # Re-plan from where the current plan is, moving as it moves, to the same drop.
             q0 = record.trajectory.value(t).ravel()
             start_velocity, drop = record.plan.continuation(t)
         if record.following and record.plan.joint_cubic is not None:
-            plan = replan_joint_space(record.plan, q0, t, catch.t, catch.p_W, catch.v_W,
-                                      config, self._ik, self._period, self._limits)
+            plan = replan_joint_space(
+                record.plan,
+                q0,
+                t,
+                catch.t,
+                catch.p_W,
+                catch.v_W,
+                config,
+                self._ik,
+                self._period,
+                self._limits,
+            )
         elif record.following:
             # One cubic and one IK check; the arm's follower solves the path step by step.
             # (Solving the whole path again at each re-plan, as plan_catch does, cost a camera
             # catch of the thesis's task-space plan 18 of its 25 s: 12 plans of 1,465 solves.)
-            plan = replan_task_space(record.plan, q0, t, catch.t, catch.p_W, catch.v_W,
-                                     config, self._ik, self._period, self._limits)
+            plan = replan_task_space(
+                record.plan,
+                q0,
+                t,
+                catch.t,
+                catch.p_W,
+                catch.v_W,
+                config,
+                self._ik,
+                self._period,
+                self._limits,
+            )
         elif along_path and not record.following:
-            plan, catch = plan_along_path(q0, t, catch, config, self._ik, self._period,
-                                          self._limits, self.clearance, self._floor_z,
-                                          self._torque_limits)
+            plan, catch = plan_along_path(
+                q0,
+                t,
+                catch,
+                config,
+                self._ik,
+                self._period,
+                self._limits,
+                self.clearance,
+                self._floor_z,
+                self._torque_limits,
+            )
             on_plane = catch is seen
         else:
-            plan = plan_catch(q0, t, catch.t, catch.p_W, catch.v_W, config, self._ik,
-                              self._period, self._limits, start_velocity, drop,
-                              self.clearance, self._torque_limits)
+            plan = plan_catch(
+                q0,
+                t,
+                catch.t,
+                catch.p_W,
+                catch.v_W,
+                config,
+                self._ik,
+                self._period,
+                self._limits,
+                start_velocity,
+                drop,
+                self.clearance,
+                self._torque_limits,
+            )
         if plan.reaches_catch:
             # (A path that fails on the way to the drop is followed to its last solution.)
-            new = PlanRecord(seen, catch, plan, t, plan.trajectory(),
-                             record.replans + record.following, self._phases(catch.t),
-                             on_plane)
+            new = PlanRecord(
+                seen,
+                catch,
+                plan,
+                t,
+                plan.trajectory(),
+                record.replans + record.following,
+                self._phases(catch.t),
+                on_plane,
+            )
         elif record.following:
             new = dataclasses.replace(record, seen=seen)  # keep following the old plan
         else:
@@ -182,6 +255,9 @@ class CatchTrajectorySource(LeafSystem):
             output.SetFromVector(self._held)
             return
         t = min(max(context.get_time(), trajectory.start_time()), trajectory.end_time())
-        v = (trajectory.EvalDerivative(t, 1).ravel() if t < trajectory.end_time()
-             else np.zeros(NUM_JOINTS))
+        v = (
+            trajectory.EvalDerivative(t, 1).ravel()
+            if t < trajectory.end_time()
+            else np.zeros(NUM_JOINTS)
+        )
         output.SetFromVector(np.concatenate([trajectory.value(t).ravel(), v]))
