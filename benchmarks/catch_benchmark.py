@@ -28,12 +28,15 @@ from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import TrajectorySource, ZeroOrderHold
 from pydrake.trajectories import PiecewisePolynomial
 
+from catchbot.arm_model import set_ball, set_hand
 from catchbot.ballistics import plane_crossing
-from catchbot.diagram import add_scene, build_catch_diagram, build_held_scene, set_ball, set_hand
+from catchbot.diagram import build_catch_diagram
 from catchbot.experiment import Throw, new_simulator, run_catch, simulate_catch
 from catchbot.kinematics import JOINT_NAMES, Q_HOME, WIDE_JOINT_LIMITS, IkConfig
 from catchbot.planning import plan_catch, thesis_plan
+from catchbot.prediction import PredictedCatch
 from catchbot.scenario import load_scenario
+from catchbot.scene import add_scene, build_held_scene
 
 
 def plant_alone(scenario, throw, duration, zero_force=False):
@@ -205,9 +208,7 @@ def main():
         plan = plan_catch(
             Q_HOME,
             0.0,
-            c.time,
-            c.p_WBall,
-            c.v_WBall,
+            PredictedCatch(c.time, c.p_WBall, c.v_WBall),
             thesis_plan(),
             IkConfig(method=method),
             limits=WIDE_JOINT_LIMITS,

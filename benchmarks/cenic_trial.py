@@ -20,10 +20,10 @@ import time
 import numpy as np
 
 from catchbot.bounce import reference_bounce, simulate_bounce
-from catchbot.diagram import build_held_scene
 from catchbot.experiment import new_simulator
 from catchbot.kinematics import JOINT_NAMES, Q_HOME
 from catchbot.scenario import load_scenario
+from catchbot.scene import build_held_scene
 
 SAMPLE_S = 1e-3  # s, how often the held arm is advanced to (the catch's control period)
 

@@ -46,8 +46,8 @@ def bare_curve(scenario, duration: float, repeat: int):
     (Its cost per simulated second is not constant: the ball flies free, then lands.)"""
     from pydrake.systems.framework import EventStatus
 
-    from catchbot.diagram import build_held_scene
     from catchbot.experiment import new_simulator
+    from catchbot.scene import build_held_scene
 
     best = None
     for _ in range(repeat):

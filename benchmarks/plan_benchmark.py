@@ -32,6 +32,7 @@ from catchbot.kinematics import (
     shoulder_angles_of,
 )
 from catchbot.planning import PlanConfig, plan_catch, thesis_plan
+from catchbot.prediction import PredictedCatch
 from catchbot.region import region_throws
 from catchbot.scenario import load_scenario
 
@@ -52,9 +53,7 @@ def main():
     plan_catch(
         Q_HOME,
         0.0,
-        c.time,
-        c.p_WBall,
-        c.v_WBall,
+        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
         PlanConfig(),
         limits=scenario.arm_joint_limits(),
         clearance=clearance.path_clearance,
@@ -74,9 +73,7 @@ def main():
             plan = plan_catch(
                 Q_HOME,
                 0.0,
-                c.time,
-                c.p_WBall,
-                c.v_WBall,
+                PredictedCatch(c.time, c.p_WBall, c.v_WBall),
                 config,
                 dt=scenario.control_period_s,
                 limits=limits,
@@ -136,9 +133,7 @@ def region_plans(n: int, clearance) -> None:
             plan = plan_catch(
                 Q_HOME,
                 0.1,
-                t,
-                p,
-                v,
+                PredictedCatch(t, p, v),
                 config,
                 dt=camera.control_period_s,
                 limits=camera.arm_joint_limits(),

@@ -17,16 +17,26 @@ import dataclasses
 import math
 
 import numpy as np
+from pydrake.geometry import Box, Capsule, Sphere
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.math import SpatialVelocity
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+from pydrake.multibody.tree import SpatialInertia, UnitInertia
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.framework import DiagramBuilder, EventStatus
 from scipy.integrate import solve_ivp
 
 from catchbot.contact import (
     BALL_MASS,
     BALL_RADIUS,
+    CONTACT_MODELS,
     DIGIT_CORE_RADIUS_M,
     DIGIT_PAD_RADIUS_M,
+    DISCRETE_CONTACT_APPROXIMATION,
     MATERIALS,
     combine,
 )
+from catchbot.scenario import default_simulator_config
 
 
 @dataclasses.dataclass(frozen=True)
@@ -100,9 +110,9 @@ DIGIT_LENGTH_M = 0.013
 
 #: The surfaces' shapes: "slab", a flat pad (the palm's 25 mm, 0.3 m wide; 10 cm of a rigid
 #: material); "digit", a welded capsule of DIGIT_PAD_RADIUS_M lying across the ball's path,
-#: hit on its side at its middle, all pad (as the models' digits were until 2026-12-21, and are
-#: with contact.digit_bones false); "cored_digit", that capsule around a rigid one of
-#: DIGIT_CORE_RADIUS_M, the material "bone" (the models' digits).
+#: hit on its side at its middle, all pad (the models' digits with contact.digit_bones false);
+#: "cored_digit", that capsule around a rigid one of DIGIT_CORE_RADIUS_M, the material "bone"
+#: (the models' digits).
 SHAPES = ("slab", "digit", "cored_digit")
 
 
@@ -135,15 +145,6 @@ def bounce_simulator(
     `time_step` (s; 0: a continuous plant, for simulator_config's integrator) with `model`
     "point" or "hydroelastic"; resolution_hint (m) replaces the surface's mesh size, and
     surface_override (a catchbot.contact.MaterialOverride) some of its numbers."""
-    from pydrake.geometry import Box, Capsule, Sphere
-    from pydrake.math import RigidTransform, RotationMatrix
-    from pydrake.multibody.math import SpatialVelocity
-    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
-    from pydrake.multibody.tree import SpatialInertia, UnitInertia
-    from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
-    from pydrake.systems.framework import DiagramBuilder
-
-    from catchbot.contact import CONTACT_MODELS, DISCRETE_CONTACT_APPROXIMATION
 
     builder = DiagramBuilder()
     plant, _ = AddMultibodyPlant(
@@ -213,8 +214,6 @@ CENIC_SAMPLE_S = 1e-3
 def cenic_config(accuracy: float):
     """The default scenario's SimulatorConfig (the catch's: its step limit above the sampling,
     so that the samples' times end the steps) at `accuracy`."""
-    from catchbot.scenario import default_simulator_config
-
     config = default_simulator_config()
     config.accuracy = accuracy
     return config
@@ -237,7 +236,6 @@ def simulate_bounce(
     that accuracy instead (time_step is then not used), advanced every CENIC_SAMPLE_S as a
     catch is and measured at every step the integrator takes. shape, resolution_hint and
     surface_override: as bounce_simulator's."""
-    from pydrake.systems.framework import EventStatus
 
     config = cenic_config(accuracy) if accuracy is not None else None
     h = CENIC_SAMPLE_S if config else time_step

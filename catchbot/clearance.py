@@ -10,8 +10,11 @@ import functools
 
 import numpy as np
 from pydrake.math import RigidTransform
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
+from catchbot.arm_model import hand_bodies, model_path, weld_arm
 from catchbot.ballistics import GRAVITY
 from catchbot.kinematics import JOINT_NAMES
 
@@ -26,15 +29,10 @@ class ArmClearance:
     """Signed distances (m) between the ball and the arm's links other than the hand.
 
     Built from the models the catch simulates (sdf/catchbot_arm.sdf and sdf/ball.sdf, the arm
-    welded as catchbot.diagram.add_scene welds it); the digits are at their model positions
+    welded as catchbot.scene.add_scene welds it); the digits are at their model positions
     (open) and do not count."""
 
     def __init__(self):
-        from pydrake.multibody.parsing import Parser
-        from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
-
-        from catchbot.diagram import hand_bodies, model_path, weld_arm
-
         builder = DiagramBuilder()
         self._plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
         parser = Parser(self._plant)

@@ -2,57 +2,19 @@
 
 ``tools/make_models.py`` writes these into the SDFs, so a plain ``Parser`` load of
 ``sdf/ball.sdf`` onto ``sdf/bin.sdf`` bounces as the catch diagram does; the diagram replaces
-nothing unless a scenario asks for it explicitly (``ContactConfig``'s ``ball_material``,
-``hand_material``, ``ball``, ``hand``, ``digits``, ``digit_bones``).
+nothing unless a scenario asks for it (``ContactConfig``'s ``ball_material``, ``hand_material``,
+``ball``, ``hand``, ``digits``, ``digit_bones``).
 
-The materials (their numbers and where they come from):
-
-- ``rubber_ball``: the thesis's ball (0.12 kg, 50 mm, friction 0.3, section 6.1) as a solid
-  rubber ball of Shore A 75. Young's modulus from the hardness by Gent's relation (A. N. Gent,
-  Trans. Inst. Rubber Ind. 34, 46, 1958): E = 7.0 MPa, nu = 0.5, so E* = 9.4 MPa. Hertz's impact
-  of a sphere on a rigid half-space (K. L. Johnson, Contact Mechanics, 1985, sec. 11.4) at 5 m/s
-  then gives 5.1 mm of compression, 3.0 ms of contact and 730 N. The point contact is the linear
-  spring with the same contact time at 5 m/s, k = m (pi / t_c)^2 = 1.3e5 N/m; the hydroelastic
-  modulus (not Young's modulus: Drake's sphere field is p = E_h (1 - r / R)), 2.0e7 Pa, gives a
-  bounce within 0.01 of the point model's and a 2.6 ms contact. Hunt-Crossley dissipation 0.12
-  s/m makes the restitution on a rigid surface 0.70 at 5 m/s (solid rubber balls: 0.6-0.8),
-  falling with speed as real balls do. ``catchbot bounce`` prints all of these, simulated and
-  without a time step.
-- ``padding``: the hand's pads (palm and digits) and the bin's floor liner: a soft silicone
-  rubber of Shore A 20 (E = 0.73 MPa by Gent's relation). In the models the palm is a 25 mm
-  slab of it with no rigid plate under it, a phalanx 5.5 mm of it on its bone (``bone``), the
-  liner 20 mm; the stiffness treats the pad as a half-space. Hertz's secant stiffness of a
-  25 mm ball pressed 8 mm into it, (4/3) E* sqrt(R) x^0.5, is 1.8e4 N/m; we use 2.0e4. Its
-  dissipation, 0.4 s/m, gives the loss a human finger pad has: the fingertip pulp dissipated
-  81 % of the energy of rapid taps on a rigid load cell, varying under 3 % across speeds and
-  forces (D. L. Jindrich, Y. Zhou, T. Becker, J. T. Dennerlein, "Non-linear
-  viscoelastic models predict fingertip pulp force-displacement characteristics during
-  voluntary tapping", J. Biomech. 36, 497, 2003), a restitution of sqrt(0.19) = 0.436; the
-  ball's on the pads is 0.437 at 5 m/s without a time step (``catchbot bounce``). The measured
-  loss hardly depends on speed, Hunt-Crossley's grows with it: the law gives 0.57 at 3 m/s and
-  0.35 at 7 m/s, so the pads match the tissue at the thesis's throw speed (5.2 m/s), not over
-  the whole range. With the ball's stiffness in series, a catch compresses ball and pad about
-  9 mm over 9 ms.
-- ``rigid``: the arm's links, the bin's walls and the room: stiff (1e7 N/m, rigid hydroelastic),
-  so that the ball's own compliance sets its bounce on them.
-- ``bone``: the digits' bones, a rigid 3.5 mm capsule inside each phalanx's 9 mm pad
-  (``DIGIT_CORE_RADIUS_M`` gives the sizes' sources): rigid as the links, on a finer mesh. Without
-  them a hard throw at 5-7 m/s pushes the ball through a hydroelastic digit (``catchbot bounce
-  --shapes digit cored_digit``).
-
-Drake combines two bodies' point stiffnesses in series and weights each Hunt-Crossley
-dissipation by the other body's stiffness (``combine``); friction as 2 mu1 mu2 / (mu1 + mu2).
-
-What limits the step: Drake's discrete solver (SAP) is implicit, so the step itself removes
-rebound energy, roughly in proportion to the step over the contact time. The ball's 3 ms
-impact on a rigid surface needs a discrete step of tens of microseconds to bounce within 0.05
-of the law solved without a step; on the pads (9 ms) a step of 0.25 ms gets within 0.05. The
-default plant is therefore continuous, under Drake's error-controlled CENIC, which puts its
-steps where the impact is: at its default accuracy (1e-5) the bounce is within 0.05 of the law
-on a rigid surface at 3-7 m/s and within 0.021 on the pads (point contact). ``catchbot bounce``
-measures all of it.
+The materials: ``rubber_ball`` (the thesis's 0.12 kg, 50 mm ball as solid Shore A 75 rubber),
+``padding`` (the palm's and digits' pads and the bin's liner: Shore A 20 silicone, its loss a
+human finger pad's), ``rigid`` (links, walls, room) and ``bone`` (the digits' 3.5 mm bones).
+Each number's derivation and source, and the bounces they give against the contact law solved
+without a time step (``catchbot bounce``), are on docs/materials.md. Drake combines two bodies'
+point stiffnesses in series and weights each Hunt-Crossley dissipation by the other body's
+stiffness (``combine``); friction as 2 mu1 mu2 / (mu1 + mu2).
 """
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -192,7 +154,6 @@ class MaterialOverride:
         return all(getattr(self, f) is None for f in self.__dataclass_fields__)
 
     def apply(self, material: Material) -> Material:
-        import dataclasses
 
         changes = {
             f: getattr(self, f) for f in self.__dataclass_fields__ if getattr(self, f) is not None
@@ -225,8 +186,8 @@ class ContactConfig:
     digits: MaterialOverride = field(default_factory=MaterialOverride)
     # True: the digits' bones (a rigid capsule inside each phalanx's pad, sdf/catchbot_arm.sdf,
     # DIGIT_CORE_RADIUS_M) take part in contact, as a finger's do. False: they are kept out of
-    # every collision, so that the digits are pad all through, as the models were until
-    # 2026-12-21 (the maps in docs/ were made so; docs/convergence_map.md, "What the hand does").
+    # every collision, so that the digits are pad all through, as the maps in docs/ were made
+    # (docs/convergence_map.md, "What the hand does").
     digit_bones: bool = True
 
     def validate(self) -> None:

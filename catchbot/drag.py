@@ -19,6 +19,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.framework import LeafSystem
+from scipy.integrate import solve_ivp
 
 from catchbot.ballistics import GRAVITY
 
@@ -74,7 +75,6 @@ def drag_flight(
 ) -> tuple[np.ndarray, np.ndarray]:
     """(positions, velocities) (len(times), 3) of the ball's free flight with drag, solved
     without a time step (scipy's solve_ivp, tolerances 1e-12): the reference."""
-    from scipy.integrate import solve_ivp
 
     k = config.k(mass, radius)
     gravity = np.array([0.0, 0.0, -g])

@@ -10,8 +10,11 @@ in the hand (0.12 kg, under 1 N m at any joint) are not in it."""
 import functools
 
 import numpy as np
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import MultibodyForces
 
+from catchbot.arm_model import load_hand, model_path, set_hand, weld_arm
 from catchbot.kinematics import JOINT_NAMES
 
 #: How many instants of a plan the torque check samples (the reach's peak lies between a
@@ -23,11 +26,6 @@ class ArmDynamics:
     """Inverse dynamics of the arm (its six joints; the digits held open, at rest)."""
 
     def __init__(self):
-        from pydrake.multibody.parsing import Parser
-        from pydrake.multibody.plant import MultibodyPlant
-
-        from catchbot.diagram import load_hand, model_path, set_hand, weld_arm
-
         self._plant = MultibodyPlant(0.0)
         self._arm = Parser(self._plant).AddModels(model_path("catchbot_arm.sdf"))[0]
         weld_arm(self._plant, self._arm)

@@ -13,6 +13,7 @@ import math
 import numpy as np
 
 from catchbot.ballistics import GRAVITY
+from catchbot.drag import drag_flight, drag_plane_crossing
 
 I3 = np.eye(3)
 H = np.hstack([I3, np.zeros((3, 3))])  # a camera measures the position
@@ -187,7 +188,6 @@ def noisy_flight(
     generator seeded with `seed`) until lead_s before it crosses the plane y_W = plane_y.
     Returns (times, measurements, true positions, true velocities, crossing time, crossing
     point)."""
-    from catchbot.drag import drag_flight, drag_plane_crossing
 
     t_cross, p_cross = drag_plane_crossing(p0, v0, mass, radius, drag, plane_y)
     times = np.arange(0.0, t_cross - lead_s, 1.0 / rate_hz)

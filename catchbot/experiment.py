@@ -7,8 +7,11 @@ import math
 import time
 
 import numpy as np
-from pydrake.systems.analysis import Simulator
+from pydrake.common.yaml import yaml_dump_typed
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.framework import EventStatus
 
+from catchbot.arm_model import load_bin_geometry
 from catchbot.ballistics import (
     CATCH_PLANE_Y,
     BallFlightError,
@@ -17,14 +20,11 @@ from catchbot.ballistics import (
     thesis_throw,
 )
 from catchbot.contact import BALL_RADIUS
-from catchbot.diagram import (
-    CatchDiagram,
-    build_catch_diagram,
-    load_bin_geometry,
-)
-from catchbot.kinematics import JOINT_NAMES, R_W_T
+from catchbot.diagram import CatchDiagram, build_catch_diagram
+from catchbot.kinematics import JOINT_NAMES, Q_HOME, R_W_T, forward_kinematics
 from catchbot.measurement import CatchRun, measure
 from catchbot.scenario import Scenario
+from catchbot.scene import build_held_scene
 
 
 @dataclasses.dataclass
@@ -67,8 +67,6 @@ def new_simulator(diagram, scenario: Scenario, context=None):
     """A Drake Simulator of `diagram` (a catch diagram or a held scene of `scenario`) under the
     scenario's integrator: its simulator_config (CENIC) for a continuous plant; a discrete
     plant has no continuous state to integrate."""
-    from pydrake.systems.analysis import ApplySimulatorConfig
-
     simulator = Simulator(diagram, context) if context is not None else Simulator(diagram)
     if scenario.continuous:
         ApplySimulatorConfig(scenario.simulator_config, simulator)
@@ -122,7 +120,6 @@ class OutcomeMonitor:
         self.decided_at: float | None = None  # s, when the outcome was decided
 
     def __call__(self, root_context):
-        from pydrake.systems.framework import EventStatus
 
         if self.decided_at is not None:  # (only when not stopping: a run that stops has ended)
             return EventStatus.DidNothing()
@@ -130,7 +127,6 @@ class OutcomeMonitor:
         return status if self._stop else EventStatus.DidNothing()
 
     def _decide(self, root_context):
-        from pydrake.systems.framework import EventStatus
 
         t = root_context.get_time()
         context = self._plant.GetMyContextFromRoot(root_context)
@@ -174,8 +170,6 @@ def cached_catch_diagram(scenario: Scenario) -> CatchDiagram:
     """The catch diagram of the scenario, built once per process for each scenario (its
     random_seed aside: a camera's seed is set in each run's context): a batch worker builds its
     diagram once, not once a throw (0.4 s of a 3 s throw). The last two scenarios are kept."""
-    from pydrake.common.yaml import yaml_dump_typed
-
     key = yaml_dump_typed(dataclasses.replace(scenario, random_seed=0), schema=Scenario)
     if key not in _DIAGRAMS:
         while len(_DIAGRAMS) >= 2:
@@ -283,7 +277,7 @@ def simulate_catch(
     monitor = OutcomeMonitor(
         built.plant,
         built.ball,
-        load_bin_geometry(scenario),
+        load_bin_geometry(scenario.bin_position),
         scenario.floor_z,
         max(scenario.min_duration_s, scenario.phases(crossing.time).open),
         unreachable=_unreachable_test(built, scenario),
@@ -318,10 +312,6 @@ def measure_palm_restitution(
     up) with its joints locked, so that the number is the ball's and the palm's and not the
     PD-held arm's give; gravity off; the ball thrown at `speed` (m/s) along the palm normal from
     10 mm above its resting place. Returns v_out / v_in along the normal."""
-    from pydrake.systems.analysis import Simulator
-
-    from catchbot.diagram import build_held_scene
-    from catchbot.kinematics import Q_HOME, forward_kinematics
 
     if scenario.continuous:  # (Drake 1.51.1's CENIC cannot lock joints)
         raise ValueError(

@@ -8,9 +8,10 @@ import math
 import numpy as np
 
 from catchbot import metrics
+from catchbot.arm_model import actuator_limits, load_bin_geometry
 from catchbot.ballistics import CATCH_PLANE_Y
-from catchbot.diagram import CatchDiagram, actuator_limits, load_bin_geometry
-from catchbot.kinematics import JOINT_NAMES, R_W_T
+from catchbot.diagram import CatchDiagram
+from catchbot.kinematics import JOINT_NAMES, R_W_T, shoulder_excess_deg
 from catchbot.metrics import finite_or_none
 from catchbot.scenario import Scenario
 from catchbot.systems import BallFilter
@@ -132,7 +133,6 @@ SHOULDER_SAMPLE_S = 0.01
 
 
 def _shoulder_excess(t: np.ndarray, q: np.ndarray) -> float:
-    from catchbot.kinematics import shoulder_excess_deg
 
     if len(t) < 2:
         return float(max((shoulder_excess_deg(qk) for qk in q), default=0.0))
@@ -243,7 +243,7 @@ def measure(
     t_catch = float(catch.t) if catch is not None else None
     # (An unreachable catch has no release: the arm never planned for one.)
     release = scenario.phases(t_catch).release if planned else None
-    bin_geometry = load_bin_geometry(scenario)
+    bin_geometry = load_bin_geometry(scenario.bin_position)
     final_speed = float(np.linalg.norm(v_ball[-1]))
     in_bin = bin_geometry.contains(p_ball[-1], v_ball[-1])
     verdict = metrics.verdict(

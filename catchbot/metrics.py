@@ -210,7 +210,7 @@ def verdict(
     time_step: float,
     arm_touch_time: float | None = None,
 ) -> str:
-    """caught / hit_arm / dropped / missed / not_in_bin / unreachable (see the README).
+    """caught / hit_arm / dropped / missed / not_in_bin / unreachable (docs/grid.md).
     hit_arm: the ball touched the arm's links (first at arm_touch_time, s) before the hand
     touched it (or without the hand touching it): the arm was in its way, whatever happened
     after. (A ball the hand has already met may brush the wrist's end of the forearm.)"""

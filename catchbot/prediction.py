@@ -8,6 +8,7 @@ import dataclasses
 import numpy as np
 
 from catchbot.ballistics import GRAVITY
+from catchbot.estimation import rk4_step
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -33,7 +34,6 @@ class PredictedPath:
             tau = (times - self.t0)[:, None]
             a = np.array([0.0, 0.0, -self.g])
             return x0[:3] + x0[3:] * tau + 0.5 * a * tau**2, x0[3:] + a * tau
-        from catchbot.estimation import rk4_step
 
         order = np.argsort(times)
         out = np.empty((len(times), 6))

@@ -3,27 +3,26 @@
 from pathlib import Path
 
 import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.image import imsave
+from pydrake.geometry import ClippingRange, ColorRenderCamera, Meshcat, RenderCameraCore
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.systems.sensors import CameraInfo
 
 from catchbot.kinematics import Q_HOME, R_W_T, dh_frames
+from catchbot.scenario import Scenario
+from catchbot.scene import build_held_scene
 
 
 def _scene(q_arm=Q_HOME, meshcat=None):
     """The default scene (arm, ball in the bin, room) held at the arm pose q_arm, with a VTK
     renderer."""
-    from catchbot.diagram import build_held_scene
-    from catchbot.scenario import Scenario
-
     held = build_held_scene(Scenario(), q_arm, meshcat=meshcat, renderer=True)
     return held.diagram, held.scene.plant, held.scene.scene_graph, held.context
 
 
 def render_vtk(out: Path, q_arm=Q_HOME, width: int = 960, height: int = 720) -> None:
     """A colour image of the scene from the front right, written as PNG."""
-    import matplotlib.pyplot as plt
-    from pydrake.geometry import ClippingRange, ColorRenderCamera, RenderCameraCore
-    from pydrake.math import RigidTransform
-    from pydrake.systems.sensors import CameraInfo
-
     diagram, plant, scene_graph, context = _scene(q_arm)
     core = RenderCameraCore(
         "vtk",
@@ -37,13 +36,11 @@ def render_vtk(out: Path, q_arm=Q_HOME, width: int = 960, height: int = 720) -> 
     X_WC = RigidTransform(_look_at(eye, target), eye)
     query = scene_graph.get_query_output_port().Eval(scene_graph.GetMyContextFromRoot(context))
     image = query.RenderColorImage(camera, scene_graph.world_frame_id(), X_WC)
-    plt.imsave(str(out), np.array(image.data)[:, :, :3])
+    imsave(str(out), np.array(image.data)[:, :, :3])
 
 
 def _look_at(eye, target):
     """R_WC of a camera at eye looking at target (Drake cameras: +z forward, +y down)."""
-    from pydrake.math import RotationMatrix
-
     z = target - eye
     z /= np.linalg.norm(z)
     x = np.cross(z, [0.0, 0.0, 1.0])
@@ -54,8 +51,6 @@ def _look_at(eye, target):
 
 def render_matplotlib(out: Path, q_arm=Q_HOME) -> None:
     """A sketch of the DH chain (joint origins and the palm frame) in W."""
-    from matplotlib.figure import Figure
-
     frames = [np.block([[R_W_T, np.zeros((3, 1))], [0, 0, 0, 1]]) @ F for F in dh_frames(q_arm)]
     p = np.array([F[:3, 3] for F in frames])
     fig = Figure(figsize=(6, 6))
@@ -85,8 +80,6 @@ def draw_arm(out="arm.png", html: str | None = None, renderer: str = "vtk", q_ar
     else:
         render_matplotlib(out, q_arm)
     if html:
-        from pydrake.geometry import Meshcat
-
         meshcat = Meshcat()
         diagram, _, _, context = _scene(q_arm, meshcat=meshcat)
         diagram.ForcedPublish(context)

@@ -11,11 +11,13 @@ import math
 from pathlib import Path
 
 import numpy as np
+import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 
 from catchbot.contact import CONTACT_MODELS, DISCRETE_CONTACT_APPROXIMATION, ContactConfig
+from catchbot.contract import CatchPhases
 from catchbot.drag import DragConfig
 from catchbot.kinematics import JOINT_LIMIT_SETS, IkConfig, JointLimits
 from catchbot.planning import PlanConfig, arm_times
@@ -36,8 +38,8 @@ CONTINUOUS_INTEGRATOR = "cenic"
 ACCURACY_RANGE = (1e-8, 1e-2)
 #: The default accuracy: the bounce within 0.05 of the contact law without a time step on a rigid
 #: surface at 3-7 m/s and within 0.021 on the pads (catchbot bounce); the grid's verdicts and
-#: errors the same at a quarter and a sixteenth of it (docs/convergence_cenic.md). 5e-6 brings
-#: the rigid bounce 0.01 closer at 1.4 times the wall time of a catch (measured, rejected).
+#: errors the same at a quarter and a sixteenth of it (docs/convergence_cenic.md; the finer
+#: accuracies tried: docs/HISTORY.md).
 DEFAULT_ACCURACY = 1e-5
 #: s; CENIC's step limit: above the 1 ms control period, so that the control events end the
 #: steps (Scenario._validate_continuous says why).
@@ -140,28 +142,9 @@ class GraspConfig:
     # The hand's shape while it waits for the ball, once the arm has a plan: each digit this
     # fraction of the way from open (0, a flat hand: Appendix A's) to closed round the ball (1),
     # a cupped hand that meets a bounce and has less far to close. 0.3: at the inner column's
-    # bottom, where the palm cannot face the ball within the human ranges, a camera's grids
-    # dropped 6 of 20 balls with a flat hand and 1 of 20 cupped (README, "In air").
+    # bottom, where the palm cannot face the ball within the human ranges, the cupped hand
+    # drops fewer balls (docs/catcher.md).
     preshape_fraction: float = 0.3
-
-
-@dataclasses.dataclass(frozen=True)
-class CatchPhases:
-    """When each phase of a catch starts (s, simulation time), from one scenario and one
-    predicted catch time: the hand closes, the ball arrives, the arm stops holding the catch
-    pose, reaches the drop pose, the hand starts to open and is open."""
-
-    close: float
-    catch: float
-    hold_end: float
-    at_drop: float
-    release: float
-    open: float
-
-    @property
-    def release_delay(self) -> float:
-        """s from the catch to the release (the hand's own clock)."""
-        return self.release - self.catch
 
 
 @dataclasses.dataclass
@@ -383,7 +366,7 @@ class Scenario:
             return f"{CONTINUOUS_INTEGRATOR}, accuracy {self.simulator_config.accuracy:g}"
         return f"time step {self.plant.time_step:g} s"
 
-    def phases(self, t_catch: float) -> "CatchPhases":
+    def phases(self, t_catch: float) -> CatchPhases:
         """The times of the catch's phases for a catch at t_catch (s): their one owner."""
         grasp = self.grasp
         hold_end, at_drop = arm_times(t_catch, self.plan)  # the planner's own times
@@ -408,7 +391,6 @@ def load_scenario(
 ) -> Scenario:
     """The scenario `name` from a YAML file of named scenarios (the package's by default), with
     an optional YAML override string applied on top. Unknown keys raise."""
-    import yaml
 
     path = Path(filename) if filename else SCENARIOS_FILE
     names = list(yaml.safe_load(path.read_text()) or {})

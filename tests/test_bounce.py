@@ -11,6 +11,7 @@ from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.framework import DiagramBuilder
 
 from catchbot import bounce
+from catchbot.arm_model import model_path
 from catchbot.contact import (
     BALL_MASS,
     BALL_RADIUS,
@@ -19,7 +20,7 @@ from catchbot.contact import (
     MATERIALS,
     MODEL_MATERIALS,
 )
-from catchbot.diagram import build_catch_diagram, model_path
+from catchbot.diagram import build_catch_diagram
 from catchbot.scenario import Scenario, load_scenario
 
 

@@ -17,6 +17,7 @@ from catchbot.kinematics import (
 )
 from catchbot.metrics import impact_and_rebound
 from catchbot.planning import PlanConfig, cushion_motion, plan_catch
+from catchbot.prediction import PredictedCatch
 from catchbot.scenario import load_scenario
 
 CUSHION = PlanConfig(cushion_speed_fraction=0.3, cushion_stroke_m=0.1, cushion_runup_m=0.05)
@@ -33,9 +34,19 @@ def _palm_W(q):
 def test_the_palm_meets_the_ball_moving_with_it_and_brakes_over_the_stroke():
     c = _centre()
     plain = plan_catch(
-        Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, PlanConfig(), limits=HUMAN_JOINT_LIMITS
+        Q_HOME,
+        0.0,
+        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+        PlanConfig(),
+        limits=HUMAN_JOINT_LIMITS,
     )
-    plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, CUSHION, limits=HUMAN_JOINT_LIMITS)
+    plan = plan_catch(
+        Q_HOME,
+        0.0,
+        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+        CUSHION,
+        limits=HUMAN_JOINT_LIMITS,
+    )
     assert plain.success and plan.success
     q = plan.trajectory()
     q_catch = q.value(c.time).ravel()
@@ -67,7 +78,7 @@ def test_the_palm_meets_the_ball_moving_with_it_and_brakes_over_the_stroke():
     assert behind @ v_ball / speed == pytest.approx(0.05, abs=0.02)
     assert all(HUMAN_JOINT_LIMITS.contains(qi, 1e-9) for qi in plan.joints.q)
     np.testing.assert_allclose(
-        q.value(plan.task.t_release), plain.trajectory().value(plain.task.t_release), atol=1e-9
+        q.value(plan.task.t_drop), plain.trajectory().value(plain.task.t_drop), atol=1e-9
     )
     # Negative control: the plain plan is at rest at the catch.
     np.testing.assert_allclose(plain.trajectory().EvalDerivative(c.time, 1).ravel(), 0.0, atol=1e-9)
@@ -77,7 +88,11 @@ def test_no_cushion_where_the_joint_ranges_leave_no_room():
     c = _centre()
     q_catch = (
         plan_catch(
-            Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, PlanConfig(), limits=HUMAN_JOINT_LIMITS
+            Q_HOME,
+            0.0,
+            PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+            PlanConfig(),
+            limits=HUMAN_JOINT_LIMITS,
         )
         .trajectory()
         .value(c.time)

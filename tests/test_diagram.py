@@ -9,10 +9,12 @@ from pydrake.multibody.plant import DiscreteContactApproximation
 from pydrake.systems.analysis import Simulator
 
 from catchbot import metrics
-from catchbot.diagram import build_catch_diagram, build_held_scene, load_bin_geometry
+from catchbot.arm_model import load_bin_geometry
+from catchbot.diagram import build_catch_diagram
 from catchbot.experiment import Throw, measure_palm_restitution, run_catch
 from catchbot.kinematics import JOINT_NAMES, Q_HOME, R_W_T, forward_kinematics
 from catchbot.scenario import Scenario, load_scenario
+from catchbot.scene import build_held_scene
 
 
 def _held_scene(scenario, q_arm=Q_HOME):
@@ -127,7 +129,7 @@ def test_verdict_evidence_is_consistent(centre_catch):
     t, r = run.t, run.result
     holding = (t >= r.held_from_s) & (t <= r.release_time_s)
     assert np.all(run.hand_closed[holding] == 1.0)
-    bin_geometry = load_bin_geometry(Scenario())
+    bin_geometry = load_bin_geometry(Scenario().bin_position)
     assert bin_geometry.inner_size_xy == (0.30, 0.30) and bin_geometry.wall_height == 0.25
     assert bin_geometry.contains(run.p_WBall[-1], np.zeros(3))
     # ... and a ball beside the bin, or above its rim, is not in it.
@@ -264,3 +266,73 @@ def test_a_log_period_whose_events_leave_sliver_steps_is_refused():
         built = build_catch_diagram(scenario, log_period=good)
         assert built.loggers["ball_state"].get_input_port().size() == 13
     build_catch_diagram(load_scenario("Discrete"), log_period=0.05)
+
+
+def test_a_users_controller_wired_to_the_station_holds_the_arm():
+    """The station's ports (catchbot.scene.build_station, as hardware_sim's): a user's own
+    controller, a constant desired state on ``arm.desired_state``, holds the home pose within a
+    few mm on the continuous plant under CENIC; the same controller asking for another pose
+    moves the arm there (the port really drives the PD). The station's outputs are exported by
+    name, and an unknown name is refused with the names there are."""
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource
+
+    from catchbot.experiment import new_simulator
+    from catchbot.scene import STATION_OUTPUTS, add_scene
+
+    scenario = Scenario()
+    reached = {}
+    for name, q_target in (("home", Q_HOME), ("moved", Q_HOME + np.r_[0.2, 0, 0, -0.2, 0, 0])):
+        builder = DiagramBuilder()
+        scene = add_scene(builder, scenario)
+        names = scene.actuator_joints
+        q_d = dict(zip(JOINT_NAMES, q_target))
+        q_d.update({d.joint: d.open_rad for d in scene.digits})
+        desired = np.concatenate([[q_d[n] for n in names], np.zeros(len(names))])
+        controller = builder.AddSystem(ConstantVectorSource(desired))
+        builder.Connect(controller.get_output_port(), scene.port("arm.desired_state"))
+        diagram = builder.Build()
+        simulator = new_simulator(diagram, scenario)
+        context = simulator.get_mutable_context()
+        plant_context = scene.plant.GetMyMutableContextFromRoot(context)
+        for joint, q in zip(JOINT_NAMES, Q_HOME):
+            scene.plant.GetJointByName(joint, scene.arm).set_angle(plant_context, q)
+        simulator.AdvanceTo(0.5)
+        joints = [scene.plant.GetJointByName(j, scene.arm) for j in JOINT_NAMES]
+        q_arm = [joint.get_angle(plant_context) for joint in joints]
+        reached[name] = forward_kinematics(np.array(q_arm))[:3, 3]
+        np.testing.assert_allclose(q_arm, q_target, atol=0.02)
+    assert np.linalg.norm(reached["moved"] - reached["home"]) > 0.02  # it moved the arm
+    built = build_catch_diagram(scenario)
+    exported = {
+        built.diagram.get_output_port(i).get_name() for i in range(built.diagram.num_output_ports())
+    }
+    assert set(STATION_OUTPUTS) | {"catch", "plan"} <= exported
+    with pytest.raises(KeyError, match="no port 'arm.torque'; it has"):
+        built.scene.port("arm.torque")
+
+
+def test_the_catch_diagrams_ports_carry_typed_values():
+    """The exported ``catch`` and ``plan`` outputs: NoCatch and NO_PLAN before anything is
+    measured, then the predictor's PredictedCatch and the source's PlanRecord of the plan the
+    arm follows, whose phases are the scenario's (Scenario.phases) for its catch time."""
+    from catchbot.contract import NO_PLAN, NoCatch, PlanRecord
+    from catchbot.experiment import new_simulator
+    from catchbot.prediction import PredictedCatch
+
+    scenario = Scenario()
+    built = build_catch_diagram(scenario)
+    context = built.new_context(0)
+    throw = Throw.at_target(0.2, 0.14)
+    built.set_initial_state(context, throw.p_WBall, throw.v_WBall)
+    catch_port = built.diagram.GetOutputPort("catch")
+    plan_port = built.diagram.GetOutputPort("plan")
+    assert isinstance(catch_port.Eval(context), NoCatch)
+    assert plan_port.Eval(context) is NO_PLAN
+    simulator = new_simulator(built.diagram, scenario, context)
+    simulator.AdvanceTo(0.01)
+    catch, record = catch_port.Eval(context), plan_port.Eval(context)
+    assert isinstance(catch, PredictedCatch) and isinstance(record, PlanRecord)
+    assert record.following and record.catch == catch
+    assert record.phases == scenario.phases(catch.t)
+    assert record.plan.task.t_drop == pytest.approx(record.phases.at_drop)

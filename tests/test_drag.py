@@ -10,9 +10,9 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
+from catchbot.arm_model import model_path, set_ball
 from catchbot.ballistics import thesis_throw
 from catchbot.contact import BALL_RADIUS
-from catchbot.diagram import model_path, set_ball
 from catchbot.drag import AirDrag, DragConfig, JointDampingDrag, drag_flight, drag_force
 from catchbot.experiment import Throw
 

@@ -2,18 +2,21 @@
 simulated plant's PD holding a pose (its actuation is the gravity torque), and the
 work-energy theorem along a planned motion; and the planner's use of them."""
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
 from catchbot.ballistics import plane_crossing, thesis_throw
-from catchbot.diagram import build_held_scene
 from catchbot.dynamics import ArmDynamics, plan_torque_ratio
 from catchbot.experiment import new_simulator
 from catchbot.kinematics import HUMAN_JOINT_LIMITS, JOINT_NAMES, Q_HOME
-from catchbot.planning import PlanConfig, _roll_cost, plan_catch
+from catchbot.planning import PlanConfig, plan_catch
+from catchbot.planning.search import _roll_cost
+from catchbot.prediction import PredictedCatch
 from catchbot.scenario import load_scenario
+from catchbot.scene import build_held_scene
 
 
 @pytest.fixture(scope="module")
@@ -25,7 +28,11 @@ def dynamics():
 def centre_plan():
     c = plane_crossing(*thesis_throw(0.2, 0.14))
     return plan_catch(
-        Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, PlanConfig(), limits=HUMAN_JOINT_LIMITS
+        Q_HOME,
+        0.0,
+        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+        PlanConfig(),
+        limits=HUMAN_JOINT_LIMITS,
     )
 
 
@@ -76,15 +83,13 @@ def test_the_torques_do_the_work_the_energy_changes_by(dynamics, centre_plan):
 
 def test_the_planner_ranks_plans_over_the_torque_limits_after_those_within(centre_plan):
     limits = np.array([150.0, 120.0, 100.0, 70.0, 20.0, 15.0])
-    ratio = plan_torque_ratio(centre_plan.trajectory(), 0.0, centre_plan.task.t_release, limits)
+    ratio = plan_torque_ratio(centre_plan.trajectory(), 0.0, centre_plan.task.t_drop, limits)
     assert 0.0 < ratio < 1.0  # the centre catch's motion is well within the motors' limits
     c = plane_crossing(*thesis_throw(0.2, 0.14))
     checked = plan_catch(
         Q_HOME,
         0.0,
-        c.time,
-        c.p_WBall,
-        c.v_WBall,
+        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
         PlanConfig(),
         limits=HUMAN_JOINT_LIMITS,
         torque_limits=limits,
@@ -96,9 +101,7 @@ def test_the_planner_ranks_plans_over_the_torque_limits_after_those_within(centr
     over = plan_catch(
         Q_HOME,
         0.0,
-        c.time,
-        c.p_WBall,
-        c.v_WBall,
+        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
         PlanConfig(),
         limits=HUMAN_JOINT_LIMITS,
         torque_limits=0.5 * ratio * limits,
@@ -107,12 +110,10 @@ def test_the_planner_ranks_plans_over_the_torque_limits_after_those_within(centr
     worse = plan_catch(
         Q_HOME,
         0.0,
-        c.time,
-        c.p_WBall,
-        c.v_WBall,
+        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
         PlanConfig(catch_rolls_deg=[90.0]),
         limits=HUMAN_JOINT_LIMITS,
     )
-    worse.torque_ratio = 0.9
+    worse = dataclasses.replace(worse, torque_ratio=0.9)
     config = PlanConfig()
     assert _roll_cost(worse, config) < _roll_cost(over, config)

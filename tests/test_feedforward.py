@@ -4,12 +4,13 @@ dynamics added to the PD. Its output against catchbot.dynamics, and its effect e
 import numpy as np
 
 from catchbot.ballistics import plane_crossing, thesis_throw
+from catchbot.contract import NO_CATCH, NO_PLAN, PlanRecord
 from catchbot.dynamics import shared_arm_dynamics
 from catchbot.kinematics import HUMAN_JOINT_LIMITS, JOINT_NAMES, Q_HOME
 from catchbot.planning import PlanConfig, plan_catch
+from catchbot.prediction import PredictedCatch
 from catchbot.scenario import load_scenario
 from catchbot.systems import ArmFeedforward
-from catchbot.systems.trajectory_source import PlanRecord
 
 ACTUATORS = ["index_proximal", *reversed(JOINT_NAMES), "thumb_proximal"]  # any order
 
@@ -24,17 +25,21 @@ def test_feedforward_is_the_plans_inverse_dynamics_in_actuator_order():
     dynamics = shared_arm_dynamics()
     arm = [ACTUATORS.index(n) for n in JOINT_NAMES]
     # No plan: the gravity torque of the start pose; nothing for the digits.
-    system.GetInputPort("plan").FixValue(context, None)
+    system.GetInputPort("plan").FixValue(context, NO_PLAN)
     tau = _output(system, context)
     np.testing.assert_allclose(tau[arm], dynamics.torques(Q_HOME, np.zeros(6), np.zeros(6))[0])
     assert tau[0] == tau[-1] == 0.0
     # A plan: its q, q' and q'' at the context's time.
     c = plane_crossing(*thesis_throw(0.2, 0.14))
     plan = plan_catch(
-        Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, PlanConfig(), limits=HUMAN_JOINT_LIMITS
+        Q_HOME,
+        0.0,
+        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+        PlanConfig(),
+        limits=HUMAN_JOINT_LIMITS,
     )
     q_of_t = plan.trajectory()
-    system.GetInputPort("plan").FixValue(context, PlanRecord(None, None, plan, 0.0, q_of_t))
+    system.GetInputPort("plan").FixValue(context, PlanRecord(NO_CATCH, NO_CATCH, plan, 0.0, q_of_t))
     context.SetTime(0.3)
     expected = dynamics.torques(
         q_of_t.value(0.3).ravel(),

@@ -8,8 +8,8 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.solvers import Solve
 
+from catchbot.arm_model import model_path
 from catchbot.ballistics import plane_crossing, thesis_throw
-from catchbot.diagram import model_path
 from catchbot.kinematics import (
     JOINT_NAMES,
     Q_HOME,
@@ -20,6 +20,7 @@ from catchbot.kinematics import (
     solve_ik,
 )
 from catchbot.planning import catch_pose, plan_catch, thesis_plan
+from catchbot.prediction import PredictedCatch
 
 #: The thesis's catch-pose rule, roll and all (section 5.2.2).
 THESIS_RULE = thesis_plan()
@@ -92,7 +93,11 @@ def test_drake_ik_reaches_the_thesis_catch_poses_like_ours(arm, x, h):
     plant, instance = arm
     c = plane_crossing(*thesis_throw(x, h))
     plan = plan_catch(
-        Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, THESIS_RULE, limits=WIDE_JOINT_LIMITS
+        Q_HOME,
+        0.0,
+        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+        THESIS_RULE,
+        limits=WIDE_JOINT_LIMITS,
     )
     q_ours = plan.joints.q[int(round(c.time / 1e-3))]
     X = catch_pose(c.p_WBall, c.v_WBall)
@@ -108,7 +113,11 @@ def test_drake_ik_also_finds_the_corner_catch_pose_out_of_reach(arm):
     c = plane_crossing(*thesis_throw(0.4, 0.35))
     X = catch_pose(c.p_WBall, c.v_WBall)
     plan = plan_catch(
-        Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, THESIS_RULE, limits=WIDE_JOINT_LIMITS
+        Q_HOME,
+        0.0,
+        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+        THESIS_RULE,
+        limits=WIDE_JOINT_LIMITS,
     )
     for seed in (Q_HOME, plan.joints.q[int(round(c.time / 1e-3))]):
         ok, _ = drake_ik(plant, instance, X, seed)

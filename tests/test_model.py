@@ -505,7 +505,7 @@ def test_the_models_are_the_package_data_of_catchbot_models():
     there. (A wheel built from the repository holds them as catchbot/models/*.)"""
     from importlib.resources import files
 
-    from catchbot.diagram import MODELS_DIR, model_path
+    from catchbot.arm_model import MODELS_DIR, model_path
 
     packaged = {
         p.name

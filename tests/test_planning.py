@@ -27,6 +27,7 @@ from catchbot.planning import (
     plan_catch,
     thesis_plan,
 )
+from catchbot.prediction import PredictedCatch
 
 #: The thesis's catch-pose rule, roll and all (section 5.2.2), and its task-space cubics.
 THESIS_RULE = thesis_plan()
@@ -55,20 +56,22 @@ def test_catch_rotation_with_a_sideways_ball_keeps_the_side_as_near_as_it_can():
 def test_task_path_ends_at_the_catch_and_drop_poses_with_zero_velocity():
     c = plane_crossing(*thesis_throw(0.2, 0.14))
     config = THESIS_RULE
-    plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, config, limits=WIDE).task
+    plan = plan_catch(
+        Q_HOME, 0.0, PredictedCatch(c.time, c.p_WBall, c.v_WBall), config, limits=WIDE
+    ).task
     X0 = forward_kinematics(Q_HOME)
     assert max(pose_error(plan.X_TP(0.0), X0)) < 1e-12
     X_catch = catch_pose(c.p_WBall, c.v_WBall)
     for t in (c.time, c.time + 0.1, c.time + config.hold_s):  # at the catch, then held
         assert max(pose_error(plan.X_TP(t), X_catch)) < 1e-12
-    assert plan.t_release == pytest.approx(c.time + config.hold_s + config.drop_duration_s)
+    assert plan.t_drop == pytest.approx(c.time + config.hold_s + config.drop_duration_s)
     # The drop pose: start Euler angles + (0.3, 0.2, -2.5), position (0.3, -0.3, -0.35) in T.
-    x_drop = pose_to_task(plan.X_TP(plan.t_release))
+    x_drop = pose_to_task(plan.X_TP(plan.t_drop))
     np.testing.assert_allclose(x_drop[3:], [0.3, -0.3, -0.35], atol=1e-12)
     expected = pose_to_task(X0)[:3] + [0.3, 0.2, -2.5]
     np.testing.assert_allclose(np.angle(np.exp(1j * (x_drop[:3] - expected))), 0, atol=1e-12)
-    assert max(pose_error(plan.X_TP(plan.t_release + 5.0), plan.X_TP(plan.t_release))) < 1e-12
-    for t in (0.0, c.time, c.time + config.hold_s, plan.t_release):
+    assert max(pose_error(plan.X_TP(plan.t_drop + 5.0), plan.X_TP(plan.t_drop))) < 1e-12
+    for t in (0.0, c.time, c.time + config.hold_s, plan.t_drop):
         np.testing.assert_allclose(plan.path.EvalDerivative(t, 1).ravel(), 0, atol=1e-9)
     # A cubic: half way, each component is half way (the profile is symmetric).
     mid = plan.path.value(c.time / 2).ravel()
@@ -82,9 +85,7 @@ def test_every_thesis_catch_is_reached_by_ik_at_1khz_within_the_limits(x, h):
     plan = plan_catch(
         Q_HOME,
         0.0,
-        c.time,
-        c.p_WBall,
-        c.v_WBall,
+        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
         THESIS_RULE,
         IkConfig(method="robust"),
         dt=1e-3,
@@ -92,7 +93,7 @@ def test_every_thesis_catch_is_reached_by_ik_at_1khz_within_the_limits(x, h):
     )
     assert plan.success, (plan.joints.status, plan.joints.failed_at)
     q = plan.joints.q
-    assert len(q) == round(plan.task.t_release / 1e-3) + 1
+    assert len(q) == round(plan.task.t_drop / 1e-3) + 1
     assert all(WIDE.contains(qi) for qi in q)
     for i in range(0, len(q), 50):  # every step converged: the palm is on the path
         dp, dr = pose_error(forward_kinematics(q[i]), plan.task.X_TP(plan.joints.times[i]))
@@ -117,9 +118,7 @@ def test_thesis_ik_follows_the_path_too(x, h):
     plan = plan_catch(
         Q_HOME,
         0.0,
-        c.time,
-        c.p_WBall,
-        c.v_WBall,
+        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
         THESIS_RULE,
         IkConfig(method="thesis"),
         dt=1e-3,
@@ -142,13 +141,17 @@ def test_the_planner_takes_the_first_roll_whose_whole_path_is_reachable():
     config = PlanConfig(path_space="task", catch_rolls_deg=[35.0, 0.0], roll_choice="first")
     for (x, h), roll in (((0.2, 0.14), 35.0), ((0.4, 0.0), 0.0)):
         c = plane_crossing(*thesis_throw(x, h))
-        plan = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, config, limits=WIDE)
+        plan = plan_catch(
+            Q_HOME, 0.0, PredictedCatch(c.time, c.p_WBall, c.v_WBall), config, limits=WIDE
+        )
         assert plan.success and plan.roll_deg == roll
         expected = catch_pose(c.p_WBall, c.v_WBall, roll=math.radians(roll))
         assert max(pose_error(plan.task.X_TP_catch, expected)) < 1e-12
     only = PlanConfig(path_space="task", catch_rolls_deg=[35.0], roll_choice="first")
     c = plane_crossing(*thesis_throw(0.4, 0.0))  # negative control: no fallback
-    assert not plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, only, limits=WIDE).success
+    assert not plan_catch(
+        Q_HOME, 0.0, PredictedCatch(c.time, c.p_WBall, c.v_WBall), only, limits=WIDE
+    ).success
 
 
 def _within_human_ranges(q, margin_deg=1e-6):
@@ -171,9 +174,7 @@ def test_the_default_plan_faces_the_ball_within_human_ranges_and_clear_of_the_ar
     plan = plan_catch(
         Q_HOME,
         0.0,
-        c.time,
-        c.p_WBall,
-        c.v_WBall,
+        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
         config,
         limits=HUMAN_JOINT_LIMITS,
         clearance=clearance.path_clearance,
@@ -193,7 +194,7 @@ def test_the_default_plan_faces_the_ball_within_human_ranges_and_clear_of_the_ar
         np.clip(-(R_W_T @ X[:3, 2]) @ c.v_WBall / np.linalg.norm(c.v_WBall), -1.0, 1.0)
     )
     assert facing == pytest.approx(plan.orientation_shortfall, abs=1e-3)
-    for t in (0.0, c.time, c.time + config.hold_s, plan.task.t_release):
+    for t in (0.0, c.time, c.time + config.hold_s, plan.task.t_drop):
         np.testing.assert_allclose(q.EvalDerivative(t, 1).ravel(), 0.0, atol=1e-9)
 
 
@@ -202,14 +203,20 @@ def test_the_thesis_rule_needs_a_wrist_no_human_has():
     roll, the palm facing the ball) folds the wrist back past 90 deg; within the human ranges
     the same roll cannot face the ball (the planner turns the roll instead)."""
     c = plane_crossing(*thesis_throw(0.2, 0.14))
-    wide = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, THESIS_RULE, limits=WIDE)
+    wide = plan_catch(
+        Q_HOME, 0.0, PredictedCatch(c.time, c.p_WBall, c.v_WBall), THESIS_RULE, limits=WIDE
+    )
     q = wide.joints.q[int(round(c.time / 1e-3))]
     assert wide.orientation_shortfall == 0.0
     assert anatomical_angles(q)["wrist_extension"] > 90.0  # measured: 142 deg
     assert not _within_human_ranges(q)
     rule_in_human = PlanConfig(catch_rolls_deg=[0.0], roll_choice="first")
     human = plan_catch(
-        Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, rule_in_human, limits=HUMAN_JOINT_LIMITS
+        Q_HOME,
+        0.0,
+        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+        rule_in_human,
+        limits=HUMAN_JOINT_LIMITS,
     )
     assert human.orientation_shortfall > math.radians(20.0)  # measured: 68 deg
 
@@ -237,7 +244,7 @@ def test_the_follower_solves_the_path_step_by_step_as_appendix_a_does():
 
     _, task = _thesis_task_path()
     ik = IkConfig(method="robust")
-    steps = np.arange(int(round(task.t_release / 1e-3)) + 1) * 1e-3
+    steps = np.arange(int(round(task.t_drop / 1e-3)) + 1) * 1e-3
     q, qs, targets = Q_HOME, [], []
     for t in steps:
         X_d = task.X_TP(t)
@@ -249,17 +256,17 @@ def test_the_follower_solves_the_path_step_by_step_as_appendix_a_does():
         targets.append(X_d)
     qs = np.array(qs)
     reference = PiecewisePolynomial.FirstOrderHold(steps, qs.T)
-    follower = TaskPathFollower(task, Q_HOME, 0.0, task.t_release, 1e-3, ik, WIDE)
+    follower = TaskPathFollower(task, Q_HOME, 0.0, task.t_drop, 1e-3, ik, WIDE)
     follower.value(0.1)
     assert follower.solved == 102  # the steps to the end of 0.1 s's segment only
-    for t in np.random.default_rng(0).uniform(0.0, task.t_release, 300):
+    for t in np.random.default_rng(0).uniform(0.0, task.t_drop, 300):
         np.testing.assert_array_equal(follower.value(t), reference.value(t))
         np.testing.assert_array_equal(follower.EvalDerivative(t, 1), reference.EvalDerivative(t, 1))
     follower.solve_through(len(follower.times) - 1)
     np.testing.assert_array_equal(follower.q, qs)
-    np.testing.assert_array_equal(follower.value(task.t_release + 1.0).ravel(), qs[-1])
-    np.testing.assert_array_equal(follower.EvalDerivative(task.t_release, 2), np.zeros((6, 1)))
-    whole = track_task_path(task, Q_HOME, 0.0, task.t_release, 1e-3, ik, WIDE)
+    np.testing.assert_array_equal(follower.value(task.t_drop + 1.0).ravel(), qs[-1])
+    np.testing.assert_array_equal(follower.EvalDerivative(task.t_drop, 2), np.zeros((6, 1)))
+    whole = track_task_path(task, Q_HOME, 0.0, task.t_drop, 1e-3, ik, WIDE)
     assert whole.success
     np.testing.assert_array_equal(whole.q, qs)  # the whole-path solve: the same steps
     np.testing.assert_array_equal(whole.iterations, follower.iterations)
@@ -270,27 +277,38 @@ def test_a_task_space_replan_is_one_ik_check_and_the_path_the_whole_solve_gives(
     IK solve (the catch pose's check), where plan_catch solves the whole remaining path; its
     follower then gives plan_catch's path from the same start to the bit, which puts the palm
     on the new catch pose at the catch time."""
-    import catchbot.planning as planning
-    from catchbot.planning import TaskPathFollower, replan_task_space
+    from catchbot.planning import TaskPathFollower, poses, replan_task_space, search, task_path
 
     c, _ = _thesis_task_path()
     ik = IkConfig(method="robust")
-    first = plan_catch(Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, THESIS_RULE, ik, 1e-3, WIDE)
+    first = plan_catch(
+        Q_HOME, 0.0, PredictedCatch(c.time, c.p_WBall, c.v_WBall), THESIS_RULE, ik, 1e-3, WIDE
+    )
     assert first.success and first.joint_cubic is None
     t, t_new = 0.3, c.time + 0.01
     q_now = first.trajectory().value(t).ravel()
     p_new = c.p_WBall + np.array([0.03, 0.0, -0.02])
     solves = []
-    real_solve = planning.solve_ik
-    monkeypatch.setattr(
-        planning, "solve_ik", lambda *a, **k: solves.append(1) or real_solve(*a, **k)
+    real_solve = search.solve_ik
+    for module in (search, task_path, poses):  # every planning module that solves IK
+        monkeypatch.setattr(
+            module, "solve_ik", lambda *a, **k: solves.append(1) or real_solve(*a, **k)
+        )
+    new = replan_task_space(
+        first, q_now, t, PredictedCatch(t_new, p_new, c.v_WBall), THESIS_RULE, ik, 1e-3, WIDE
     )
-    new = replan_task_space(first, q_now, t, t_new, p_new, c.v_WBall, THESIS_RULE, ik, 1e-3, WIDE)
     assert len(solves) == 1 and new.reaches_catch and new.orientation_shortfall == 0.0
     assert isinstance(new.joints, TaskPathFollower) and new.joints.solved == 0
     del solves[:]
     whole = plan_catch(
-        q_now, t, t_new, p_new, c.v_WBall, THESIS_RULE, ik, 1e-3, WIDE, *first.continuation(t)
+        q_now,
+        t,
+        PredictedCatch(t_new, p_new, c.v_WBall),
+        THESIS_RULE,
+        ik,
+        1e-3,
+        WIDE,
+        *first.continuation(t),
     )
     assert len(solves) > 1000  # negative control: the whole path, one solve a step
     monkeypatch.undo()
@@ -312,8 +330,8 @@ def test_the_follower_holds_its_last_solution_where_the_ik_fails():
 
     c, task = _thesis_task_path(p_offset=(0.6, 0.0, 0.0))
     ik = IkConfig(method="robust")
-    whole = track_task_path(task, Q_HOME, 0.0, task.t_release, 1e-3, ik, WIDE)
-    follower = TaskPathFollower(task, Q_HOME, 0.0, task.t_release, 1e-3, ik, WIDE)
+    whole = track_task_path(task, Q_HOME, 0.0, task.t_drop, 1e-3, ik, WIDE)
+    follower = TaskPathFollower(task, Q_HOME, 0.0, task.t_drop, 1e-3, ik, WIDE)
     assert follower.success  # nothing solved yet
     q_late = follower.value(c.time).ravel()
     assert not follower.success and follower.status is not IkStatus.CONVERGED
@@ -332,29 +350,32 @@ def test_a_point_the_quick_fit_cannot_reach_is_out_of_reach_without_the_search(m
     within the human ranges) the check passes and the plan is the search's, to the bit."""
     import dataclasses
 
-    import catchbot.planning as planning
     from catchbot.kinematics import MAX_REACH_M
+    from catchbot.planning import poses, search
 
     config = PlanConfig()
     quick = dataclasses.replace(config, position_check=True)
     full = dataclasses.replace(config, position_check=False)
     calls = []
-    fit = planning.nearest_facing_configuration
+    fit = poses.nearest_facing_configuration
 
     def counted(*args, **kwargs):
         calls.append(kwargs.get("max_nfev", 300))
         return fit(*args, **kwargs)
 
-    monkeypatch.setattr(planning, "nearest_facing_configuration", counted)
+    for module in (search, poses):  # its callers: the free-roll fit and the quick check
+        monkeypatch.setattr(module, "nearest_facing_configuration", counted)
     p = np.array([0.7326, 0.35, 0.2226])
     assert np.linalg.norm(p) < MAX_REACH_M
     v = np.array([-0.5, -6.3, -2.0])
     plans = {}
     for name, c in (("quick", quick), ("full", full)):
         calls.clear()
-        plans[name] = plan_catch(Q_HOME, 0.1, 0.55, p, v, c, limits=HUMAN_JOINT_LIMITS)
+        plans[name] = plan_catch(
+            Q_HOME, 0.1, PredictedCatch(0.55, p, v), c, limits=HUMAN_JOINT_LIMITS
+        )
         assert not plans[name].reaches_catch
-        assert calls == ([planning.PATH_CHECK_EVALUATIONS] if name == "quick" else [300])
+        assert calls == ([poses.PATH_CHECK_EVALUATIONS] if name == "quick" else [300])
     assert math.isnan(plans["quick"].roll_deg) and math.isnan(plans["full"].roll_deg)
 
     crossing = plane_crossing(*thesis_throw(0.2, 0.14))
@@ -362,9 +383,7 @@ def test_a_point_the_quick_fit_cannot_reach_is_out_of_reach_without_the_search(m
         plan_catch(
             Q_HOME,
             0.1,
-            crossing.time,
-            crossing.p_WBall,
-            crossing.v_WBall,
+            PredictedCatch(crossing.time, crossing.p_WBall, crossing.v_WBall),
             c,
             limits=HUMAN_JOINT_LIMITS,
         )

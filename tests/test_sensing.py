@@ -8,9 +8,9 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
+from catchbot.arm_model import model_path, set_ball
 from catchbot.ballistics import thesis_throw
 from catchbot.contact import BALL_RADIUS
-from catchbot.diagram import model_path, set_ball
 from catchbot.drag import AirDrag, DragConfig, drag_plane_crossing
 from catchbot.estimation import FlightModel
 from catchbot.systems import BallCamera, BallFilter

@@ -5,6 +5,7 @@ Independent truths: the clinical positions themselves (the arm raised forward, s
 back; the forearm turned in and out at 90 deg of abduction, as the clinical test does), and
 the DH arm's home pose (the upper arm hanging, the forearm forward: all angles 0)."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -28,10 +29,11 @@ from catchbot.kinematics import (
 from catchbot.planning import (
     SHOULDER_TOLERANCE_DEG,
     PlanConfig,
-    _roll_cost,
     path_shoulder_excess_deg,
     plan_catch,
 )
+from catchbot.planning.search import _roll_cost
+from catchbot.prediction import PredictedCatch
 
 X, Y, Z = np.eye(3)
 
@@ -88,9 +90,7 @@ def _plan(test, shoulder_ranges):
     return plan_catch(
         Q_HOME,
         0.0,
-        c.time,
-        c.p_WBall,
-        c.v_WBall,
+        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
         PlanConfig(shoulder_ranges=shoulder_ranges),
         limits=HUMAN_JOINT_LIMITS,
         clearance=shared_arm_clearance().path_clearance,
@@ -119,7 +119,7 @@ def test_the_inner_top_throws_keep_the_shoulder_within_its_ranges_when_asked(tes
     np.testing.assert_allclose(
         R_W_T @ forward_kinematics(q.value(c.time).ravel())[:3, 3], c.p_WBall, atol=2.5e-4
     )
-    for t in (q.start_time(), asked.task.t_release):
+    for t in (q.start_time(), asked.task.t_drop):
         np.testing.assert_allclose(q.EvalDerivative(t, 1).ravel(), 0.0, atol=1e-9)
     assert HUMAN_JOINT_LIMITS.contains(q.vector_values(times).min(axis=1), 1e-9)
     assert HUMAN_JOINT_LIMITS.contains(q.vector_values(times).max(axis=1), 1e-9)
@@ -131,10 +131,10 @@ def test_the_inner_top_throws_keep_the_shoulder_within_its_ranges_when_asked(tes
 def test_a_plan_outside_the_shoulder_ranges_ranks_after_one_within():
     config = PlanConfig(shoulder_ranges=True)
     within, outside = _plan(15, True), _plan(15, True)
-    within.orientation_shortfall = math.radians(5.0)  # worse facing, but within
-    outside.shoulder_excess_deg = 2.0
+    within = dataclasses.replace(within, orientation_shortfall=math.radians(5.0))  # within
+    outside = dataclasses.replace(outside, shoulder_excess_deg=2.0)
     assert _roll_cost(within, config) < _roll_cost(outside, config)
-    outside.shoulder_excess_deg = 0.4  # within the samples' tolerance: facing decides
+    outside = dataclasses.replace(outside, shoulder_excess_deg=0.4)  # within the tolerance
     assert _roll_cost(outside, config) < _roll_cost(within, config)
 
 
@@ -174,9 +174,9 @@ def test_only_the_three_shoulder_joints_move_the_shoulders_clinical_angles():
     """What planning._shoulder_gradient relies on: the elbow, forearm and wrist joints leave
     the shoulder's angles as they are, to rounding (the forearm's turn about the upper arm is
     measured on the elbow's axis, which only the shoulder's joints move); the shoulder's joints
-    move them (the negative control). And kinematics._cross3 is np.cross."""
-    from catchbot.kinematics import _cross3
-    from catchbot.planning import SHOULDER_JOINTS
+    move them (the negative control). And kinematics.cross3 is np.cross."""
+    from catchbot.kinematics import cross3
+    from catchbot.planning.poses import SHOULDER_JOINTS
 
     rng = np.random.default_rng(7)
     for _ in range(20):
@@ -192,7 +192,7 @@ def test_only_the_three_shoulder_joints_move_the_shoulders_clinical_angles():
             else:
                 assert changed < 1e-9
         u, v = rng.normal(size=3), rng.normal(size=3)
-        np.testing.assert_allclose(_cross3(u, v), np.cross(u, v), rtol=0, atol=1e-15)
+        np.testing.assert_allclose(cross3(u, v), np.cross(u, v), rtol=0, atol=1e-15)
 
 
 def on_the_forearm(q) -> dict[str, float]:
@@ -278,8 +278,13 @@ def test_the_shoulder_gradient_goes_on_from_the_unchanged_frames():
     to the bit (so the planner's fits are unchanged), and the four shoulder frames the DH
     table's own product's (dh_frames, the independent truth) to rounding. Negative control: a
     prefix one frame too long (frame j + 1 depends on q[j]) gives other frames."""
-    from catchbot.kinematics import _joint_frames, joint_frames, shoulder_frames
-    from catchbot.planning import SHOULDER_JOINTS, _shoulder_gradient, _shoulder_residual
+    from catchbot.kinematics import joint_frames, shoulder_frames
+    from catchbot.kinematics.fk import _joint_frames
+    from catchbot.planning.poses import (
+        SHOULDER_JOINTS,
+        _shoulder_gradient,
+        _shoulder_residual,
+    )
 
     rng = np.random.default_rng(11)
     for _ in range(200):
@@ -306,11 +311,11 @@ def test_the_shoulder_gradient_goes_on_from_the_unchanged_frames():
 
 
 def test_the_fits_cross_products_are_numpys():
-    """kinematics._cross3 of a (3, n) array is np.cross of each column with the normal, to the
+    """kinematics.cross3 of a (3, n) array is np.cross of each column with the normal, to the
     bit (the fits' Jacobians use it so)."""
-    from catchbot.kinematics import _cross3
+    from catchbot.kinematics import cross3
 
     rng = np.random.default_rng(5)
     for _ in range(200):
         w, z = rng.normal(size=(3, 6)), rng.normal(size=3)
-        assert np.array_equal(_cross3(w, z), np.cross(w.T, z).T)
+        assert np.array_equal(cross3(w, z), np.cross(w.T, z).T)

@@ -5,6 +5,7 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from catchbot.ballistics import GRAVITY, plane_crossing, thesis_throw
+from catchbot.contract import NO_CATCH, NO_PLAN, CatchPhases, NoCatch, PlanRecord
 from catchbot.kinematics import (
     HUMAN_JOINT_LIMITS,
     Q_HOME,
@@ -15,15 +16,14 @@ from catchbot.kinematics import (
 )
 from catchbot.planning import PlanConfig, catch_pose, thesis_plan
 from catchbot.prediction import PredictedCatch
-from catchbot.scenario import CatchPhases
+from catchbot.scenario import Scenario
 from catchbot.systems import BallPredictor, BallSensor, CatchTrajectorySource, GraspSequencer
-from catchbot.systems.trajectory_source import PlanRecord
 
 
 def _fix(system, context, name, value):
     port = system.GetInputPort(name)
     if port.get_data_type() == port.get_data_type().kAbstractValued:
-        port.FixValue(context, value)  # a typed value (a PredictedCatch, a PlanRecord, None)
+        port.FixValue(context, value)  # a typed value (a PredictedCatch, a PlanRecord, ...)
     else:
         port.FixValue(context, np.asarray(value, dtype=float))
 
@@ -41,7 +41,7 @@ def _plan_with_phases(close, release, open_):
         release=release,
         open=open_,
     )
-    return PlanRecord(None, None, None, 0.0, trajectory=object(), phases=phases)
+    return PlanRecord(NO_CATCH, NO_CATCH, None, 0.0, trajectory=object(), phases=phases)
 
 
 def test_sensor_reads_position_and_velocity_from_the_plant_state():
@@ -76,7 +76,8 @@ def test_predictor_flags_a_ball_that_never_reaches_the_plane():
     context = predictor.CreateDefaultContext()
     _fix(predictor, context, "measurement", [0, 3, 0, 0, 1.0, 0])
     predictor.ExecuteInitializationEvents(context)
-    assert predictor.GetOutputPort("catch").Eval(context) is None
+    none = predictor.GetOutputPort("catch").Eval(context)
+    assert isinstance(none, NoCatch) and "moves away" in none.reason
     assert "moves away" in predictor.error(context)
 
 
@@ -99,7 +100,7 @@ def test_grasp_closes_and_opens_at_the_plans_phases():
         np.testing.assert_array_equal(desired[:5], closed_q if closed else open_q)
         np.testing.assert_array_equal(desired[5:], 0.0)
         assert grasp.GetOutputPort("closed").Eval(context)[0] == float(closed)
-    _fix(grasp, context, "plan", None)
+    _fix(grasp, context, "plan", NO_PLAN)
     context.SetTime(1.0)
     np.testing.assert_array_equal(
         grasp.GetOutputPort("hand_desired_state").Eval(context)[:5], open_q
@@ -127,7 +128,9 @@ def test_grasp_opens_along_a_cubic_when_asked():
 def _source_context(catch):
     # The thesis's rule and task-space cubics (its ranges); the joint-space plan is
     # tests/test_planning.py's.
-    source = CatchTrajectorySource(Q_HOME, thesis_plan(), limits=WIDE_JOINT_LIMITS)
+    source = CatchTrajectorySource(
+        Q_HOME, Scenario(plan=thesis_plan()).phases, thesis_plan(), limits=WIDE_JOINT_LIMITS
+    )
     context = source.CreateDefaultContext()
     _fix(source, context, "catch", catch)
     return source, context
@@ -154,7 +157,7 @@ def test_trajectory_source_ends_at_the_catch_and_drop_poses_at_rest():
     d = desired.Eval(context)
     assert max(pose_error(forward_kinematics(d[:6]), catch_pose(c.p_WBall, c.v_WBall))) <= 2.5e-4
     np.testing.assert_allclose(d[6:], 0.0, atol=0.05)  # cubic ends at rest (FD over 1 ms)
-    t_end = record.plan.task.t_release
+    t_end = record.plan.task.t_drop
     context.SetTime(t_end + 0.5)
     d = desired.Eval(context)
     assert max(pose_error(forward_kinematics(d[:6]), record.plan.task.X_TP_drop)) <= 2.5e-4
@@ -201,7 +204,7 @@ def test_trajectory_source_replans_smoothly_when_the_catch_moves():
     assert max(pose_error(forward_kinematics(q_catch), catch_pose(p_new, c.v_WBall))) <= 2.5e-4
     # The drop pose is still the first plan's (set from the pose at the start of the motion).
     assert max(pose_error(record.plan.task.X_TP_drop, X_drop_first)) < 1e-9
-    context.SetTime(record.plan.task.t_release + 0.1)
+    context.SetTime(record.plan.task.t_drop + 0.1)
     assert max(pose_error(forward_kinematics(desired.Eval(context)[:6]), X_drop_first)) <= 2.5e-4
 
 
@@ -209,9 +212,9 @@ def test_trajectory_source_replans_smoothly_when_the_catch_moves():
 def test_contact_monitor_reports_what_touches_the_ball(model):
     from pydrake.common.value import AbstractValue
 
-    from catchbot.diagram import build_held_scene
     from catchbot.kinematics import R_W_T
     from catchbot.scenario import Scenario, load_scenario
+    from catchbot.scene import build_held_scene
     from catchbot.systems import BallContactMonitor
 
     scenario = Scenario(plant=load_scenario("Discrete").plant)  # the held scene is stepped
@@ -235,9 +238,11 @@ def test_contact_monitor_reports_what_touches_the_ball(model):
     resting = touching(R_W_T @ forward_kinematics(Q_HOME)[:3, 3])  # on the palm, palm up
     assert resting["palm"] == 1.0 and resting["other"] == 0.0
     assert sum(resting[d.name] for d in held.scene.digits) == 0.0  # the hand is open
-    from catchbot.diagram import load_bin_geometry
+    from catchbot.arm_model import load_bin_geometry
 
-    in_bin = touching(load_bin_geometry(scenario).resting_position())  # on the bin's liner
+    in_bin = touching(
+        load_bin_geometry(scenario.bin_position).resting_position()
+    )  # on the bin's liner
     assert in_bin["other"] == 1.0 and in_bin["palm"] == 0.0
 
 
@@ -246,7 +251,9 @@ def test_a_joint_space_replan_continues_the_motion_and_reaches_the_new_catch():
     plan that starts where and as fast as the old one was (q and q'), puts the palm at the new
     catch point, and keeps the first plan's drop configuration."""
     c = plane_crossing(*thesis_throw(0.2, 0.14))
-    source = CatchTrajectorySource(Q_HOME, PlanConfig(), limits=HUMAN_JOINT_LIMITS)
+    source = CatchTrajectorySource(
+        Q_HOME, Scenario().phases, PlanConfig(), limits=HUMAN_JOINT_LIMITS
+    )
     context = source.CreateDefaultContext()
     _fix(source, context, "catch", _catch(c.time, c.p_WBall, c.v_WBall))
     simulator = Simulator(source, context)
@@ -255,7 +262,7 @@ def test_a_joint_space_replan_continues_the_motion_and_reaches_the_new_catch():
     desired = source.GetOutputPort("desired_state")
     before = desired.Eval(context).copy()
     first = source.record(context).plan
-    q_drop_first = first.trajectory().value(first.task.t_release).ravel()
+    q_drop_first = first.trajectory().value(first.task.t_drop).ravel()
     p_new = c.p_WBall + np.array([0.03, 0.0, -0.02])
     _fix(source, context, "catch", _catch(c.time + 0.01, p_new, c.v_WBall))
     simulator.AdvanceTo(0.3005)
@@ -268,7 +275,7 @@ def test_a_joint_space_replan_continues_the_motion_and_reaches_the_new_catch():
     context.SetTime(c.time + 0.01)
     p_palm = R_W_T @ forward_kinematics(desired.Eval(context)[:6])[:3, 3]
     np.testing.assert_allclose(p_palm, p_new, atol=2.5e-4)
-    context.SetTime(record.plan.task.t_release + 0.1)
+    context.SetTime(record.plan.task.t_drop + 0.1)
     np.testing.assert_allclose(desired.Eval(context)[:6], q_drop_first, atol=1e-12)
 
 
@@ -298,7 +305,7 @@ def test_grasp_waits_in_its_preshape_once_there_is_a_plan():
     grasp = GraspSequencer(open_q, closed_q, cupped)
     context = grasp.CreateDefaultContext()
     port = grasp.GetOutputPort("hand_desired_state")
-    _fix(grasp, context, "plan", None)
+    _fix(grasp, context, "plan", NO_PLAN)
     context.SetTime(0.2)
     np.testing.assert_array_equal(port.Eval(context)[:5], open_q)
     _fix(grasp, context, "plan", _plan_with_phases(0.73, 1.95, 1.95))
@@ -307,3 +314,25 @@ def test_grasp_waits_in_its_preshape_once_there_is_a_plan():
         np.testing.assert_array_equal(port.Eval(context)[:5], expected)
     with pytest.raises(ValueError, match="same size"):
         GraspSequencer(open_q, closed_q, [0.3] * 4)
+
+
+def test_typed_inputs_refuse_a_value_of_another_type():
+    """The abstract ports are typed (catchbot.contract): a grasp fed a PredictedCatch where it
+    takes a PlanRecord, or a source fed None where it takes a catch, fails at its first read
+    and names the port; the nothing-yet values are accepted (the positive control)."""
+    grasp = GraspSequencer([0.0] * 5, [1.0] * 5)
+    context = grasp.CreateDefaultContext()
+    _fix(grasp, context, "plan", NO_PLAN)
+    grasp.GetOutputPort("closed").Eval(context)
+    _fix(grasp, context, "plan", _catch(0.7, [0.2, 0.35, 0.1], [0.0, -5.0, 0.0]))
+    with pytest.raises(TypeError, match="input 'plan' got a PredictedCatch; it takes a PlanRecord"):
+        grasp.GetOutputPort("closed").Eval(context)
+    source = CatchTrajectorySource(Q_HOME, Scenario().phases)
+    context = source.CreateDefaultContext()
+    _fix(source, context, "catch", None)
+    with pytest.raises(TypeError, match="input 'catch' got a NoneType"):
+        Simulator(source, context).AdvanceTo(0.002)
+    context = source.CreateDefaultContext()
+    _fix(source, context, "catch", NO_CATCH)
+    Simulator(source, context).AdvanceTo(0.002)
+    assert source.record(context) is NO_PLAN  # nothing predicted: nothing planned

@@ -8,10 +8,10 @@ from pydrake.geometry import TriangleSurfaceMesh
 from pydrake.systems.analysis import Simulator
 
 from catchbot.contact import BALL_MASS
-from catchbot.diagram import build_held_scene
 from catchbot.experiment import measure_palm_restitution
 from catchbot.kinematics import JOINT_NAMES
 from catchbot.scenario import load_scenario
+from catchbot.scene import build_held_scene
 from catchbot.touch import BallContactForces, TouchRecorder, first_bounce
 
 G = 9.81
@@ -147,8 +147,8 @@ def test_every_phalanx_has_a_bone_that_contact_digit_bones_can_take_out():
     every collision (the pads still collide); a value that is not a bool is refused."""
     from pydrake.geometry import Capsule
 
+    from catchbot.arm_model import hand_bodies
     from catchbot.contact import DIGIT_CORE_RADIUS_M
-    from catchbot.diagram import hand_bodies
 
     scenario = load_scenario("Defaults")
     assert scenario.contact.digit_bones is True

@@ -7,8 +7,9 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from catchbot import metrics
+from catchbot.arm_model import load_bin_geometry
 from catchbot.ballistics import ballistic_state, plane_crossing, thesis_throw
-from catchbot.diagram import build_catch_diagram, load_bin_geometry
+from catchbot.diagram import build_catch_diagram
 from catchbot.experiment import Throw, cached_catch_diagram, run_catch
 from catchbot.kinematics import JOINT_NAMES
 from catchbot.prediction import PredictedCatch
@@ -94,7 +95,7 @@ def test_a_caught_run_ends_once_the_ball_is_trapped_in_the_bin(centre_catch):
     assert r.outcome_decided_s == pytest.approx(r.sim_time_s)
     assert r.release_time_s < r.outcome_decided_s < r.release_time_s + Scenario().settle_time_s
     # Trapped: inside the walls and with too little energy to climb over the rim.
-    bin_geometry = load_bin_geometry(Scenario())
+    bin_geometry = load_bin_geometry(Scenario().bin_position)
     assert bin_geometry.contains(
         np.array(r.ball_final_position_m), np.array([0.0, 0.0, r.ball_final_speed_m_s])
     )
@@ -255,7 +256,11 @@ def test_a_ball_that_meets_the_forearm_first_is_not_caught(centre_catch):
     throw = Throw.at_target(0.1, 0.14)
     c = plane_crossing(throw.p_WBall, throw.v_WBall)
     plan = plan_catch(
-        Q_HOME, 0.0, c.time, c.p_WBall, c.v_WBall, thesis_plan(), limits=WIDE_JOINT_LIMITS
+        Q_HOME,
+        0.0,
+        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+        thesis_plan(),
+        limits=WIDE_JOINT_LIMITS,
     )
     assert ArmClearance().path_clearance(plan.trajectory(), c.time, c.p_WBall, c.v_WBall) < 0.0
     r = run_catch(load_scenario("Thesis"), throw).result

@@ -226,7 +226,7 @@ def arm_and_kinematics() -> list:
         from pydrake.multibody.parsing import Parser
         from pydrake.multibody.plant import MultibodyPlant
 
-        from catchbot.diagram import model_path
+        from catchbot.arm_model import model_path
 
         plant = MultibodyPlant(time_step=1e-3)
         (arm,) = Parser(plant).AddModels(model_path("catchbot_arm.sdf"))

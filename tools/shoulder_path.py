@@ -17,6 +17,7 @@ from catchbot.clearance import shared_arm_clearance
 from catchbot.experiment import Throw, run_catch
 from catchbot.kinematics import Q_HOME, shoulder_angles, shoulder_excess_deg
 from catchbot.planning import plan_catch
+from catchbot.prediction import PredictedCatch
 from catchbot.scenario import load_scenario
 
 
@@ -51,9 +52,7 @@ def main(argv=None) -> int:
             plan = plan_catch(
                 Q_HOME,
                 0.0,
-                c.time,
-                c.p_WBall,
-                c.v_WBall,
+                PredictedCatch(c.time, c.p_WBall, c.v_WBall),
                 scenario.plan,
                 scenario.ik,
                 limits=scenario.arm_joint_limits(),

@@ -8,6 +8,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from catchbot.ballistics import CATCH_PLANE_Y
+from catchbot.contract import NO_CATCH, NoCatch, declare_typed_output
 from catchbot.estimation import (
     BallEstimate,
     FlightModel,
@@ -48,8 +49,9 @@ class BallFilter(LeafSystem):
 
     Input ``measurement``: [valid, t_taken, p_WBall (3)] (systems.camera). Output ``catch``
     (abstract): the PredictedCatch where the believed mean path crosses the catch plane, with
-    the belief and the point's standard deviation in the plane; None until min_measurements
-    have been used and that deviation is at most max_sigma_m (m). Every `period` s it takes
+    the belief and the point's standard deviation in the plane; NoCatch (and why) until
+    min_measurements have been used and that deviation is at most max_sigma_m (m). Every
+    `period` s it takes
     the newest measurement if it is new: the first two start the belief (position, and
     velocity from their difference), each later one is predicted to and fused, until the
     believed ball is past the plane."""
@@ -69,9 +71,10 @@ class BallFilter(LeafSystem):
         self._measurement = self.DeclareVectorInputPort("measurement", MEASUREMENT_SIZE)
         self._record = self.DeclareAbstractState(AbstractValue.Make(FilterRecord()))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
-        self.DeclareAbstractOutputPort(
+        declare_typed_output(
+            self,
             "catch",
-            lambda: AbstractValue.Make(None),
+            NO_CATCH,
             self._calc,
             prerequisites_of_calc={self.abstract_state_ticket(self._record)},
         )
@@ -133,7 +136,8 @@ class BallFilter(LeafSystem):
         ), None
 
     def _calc(self, context, output):
-        output.set_value(self.record(context).catch)
+        record = self.record(context)
+        output.set_value(record.catch if record.catch is not None else NoCatch(record.error))
 
 
 def crossing_sigma(est: BallEstimate, model: FlightModel, t_cross: float, v_cross) -> float:

@@ -7,6 +7,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from catchbot.ballistics import CATCH_PLANE_Y, FLOOR_Z, GRAVITY, BallFlightError, plane_crossing
+from catchbot.contract import NO_CATCH, NoCatch
 from catchbot.prediction import PredictedCatch, PredictedPath
 
 
@@ -37,8 +38,8 @@ class BallPredictor(LeafSystem):
     path (g, no drag) crossing the catch plane y_W = plane_y.
 
     Input ``measurement``: [p_WBall, v_WBall] (m, m/s). Output ``catch`` (abstract): the
-    PredictedCatch (catchbot.prediction; t in simulation time), or None when the ball does not
-    reach the plane. As in the thesis the ball is measured once, at the start (an
+    PredictedCatch (catchbot.prediction; t in simulation time), or NoCatch (and why) when the
+    ball does not reach the plane. As in the thesis the ball is measured once, at the start (an
     initialization event); with ``period`` > 0 it is measured again every period seconds and
     the catch updated."""
 
@@ -52,8 +53,7 @@ class BallPredictor(LeafSystem):
         super().__init__()
         self._plane_y, self._g, self._floor_z = plane_y, gravity, floor_z
         self._measurement = self.DeclareVectorInputPort("measurement", 6)
-        self._catch = self.DeclareAbstractState(AbstractValue.Make(None))
-        self._error = self.DeclareAbstractState(AbstractValue.Make(None))  # why there is none
+        self._catch = self.DeclareAbstractState(AbstractValue.Make(NO_CATCH))
         self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
         if period > 0.0:
             self.DeclarePeriodicUnrestrictedUpdateEvent(period, period, self._update)
@@ -61,30 +61,28 @@ class BallPredictor(LeafSystem):
 
     def error(self, context) -> str | None:
         """Why the last prediction gave no catch (None when it gave one)."""
-        return context.get_abstract_state(self._error).get_value()
+        catch = context.get_abstract_state(self._catch).get_value()
+        return catch.reason if isinstance(catch, NoCatch) else None
 
-    def predict(
-        self, t: float, measurement: np.ndarray
-    ) -> tuple[PredictedCatch | None, str | None]:
-        """(the catch, None) for a measurement taken at time t, or (None, why not)."""
+    def predict(self, t: float, measurement: np.ndarray) -> PredictedCatch | NoCatch:
+        """The catch for a measurement taken at time t, or NoCatch and why not."""
         try:
             c = plane_crossing(
                 measurement[:3], measurement[3:], self._plane_y, self._g, self._floor_z
             )
         except BallFlightError as e:
-            return None, str(e)
+            return NoCatch(str(e))
         return PredictedCatch(
             t + c.time,
             c.p_WBall,
             c.v_WBall,
             made_at=t,
             path=PredictedPath(t, np.asarray(measurement[:6], dtype=float), 0.0, self._g),
-        ), None
+        )
 
     def _update(self, context, state):
-        catch, error = self.predict(context.get_time(), self._measurement.Eval(context))
+        catch = self.predict(context.get_time(), self._measurement.Eval(context))
         state.get_mutable_abstract_state(self._catch).set_value(catch)
-        state.get_mutable_abstract_state(self._error).set_value(error)
         return EventStatus.Succeeded()
 
 

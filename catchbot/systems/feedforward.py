@@ -1,9 +1,9 @@
 """The arm's feedforward torque: the inverse dynamics of the motion the plan asks for."""
 
 import numpy as np
-from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
+from catchbot.contract import NO_PLAN, PlanRecord, declare_typed_input
 from catchbot.dynamics import shared_arm_dynamics
 from catchbot.kinematics import JOINT_NAMES
 
@@ -17,7 +17,7 @@ class ArmFeedforward(LeafSystem):
     desired position as q_d + tau_ff / Kp, the same torque (build_catch_diagram says why).
 
     Input ``plan`` (abstract): the PlanRecord the arm follows (CatchTrajectorySource's), or
-    None: then the gravity torque of q_start. Output ``actuation``: one value per actuator of
+    NO_PLAN: then the gravity torque of q_start. Output ``actuation``: one value per actuator of
     the arm's model instance, in `actuator_joints` order (the digits' are zero). It depends on
     time and the plan only (the desired motion, not the measured state: no feedback loop)."""
 
@@ -27,13 +27,13 @@ class ArmFeedforward(LeafSystem):
         self._index = np.array([list(actuator_joints).index(n) for n in JOINT_NAMES])
         self._n = len(actuator_joints)
         self._dynamics = shared_arm_dynamics()
-        self._plan = self.DeclareAbstractInputPort("plan", AbstractValue.Make(None))
+        self._plan = declare_typed_input(self, "plan", NO_PLAN, PlanRecord)
         self.DeclareVectorOutputPort("actuation", self._n, self._calc)
 
     def _calc(self, context, output):
         record = self._plan.Eval(context)
         q, v, a = self._q_start, np.zeros(6), np.zeros(6)
-        if record is not None:
+        if record.following:
             trajectory = record.trajectory
             t = min(max(context.get_time(), trajectory.start_time()), trajectory.end_time())
             q = trajectory.value(t).ravel()

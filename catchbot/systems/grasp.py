@@ -1,8 +1,9 @@
 """The grasp: when the hand closes and opens (Appendix A)."""
 
 import numpy as np
-from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
+
+from catchbot.contract import NO_PLAN, PlanRecord, declare_typed_input
 
 
 class GraspSequencer(LeafSystem):
@@ -10,7 +11,7 @@ class GraspSequencer(LeafSystem):
     the release, and opens it by the phases' `open` time.
 
     Input ``plan`` (abstract): the PlanRecord the arm follows (CatchTrajectorySource's
-    ``plan``; its ``phases``: close, release, open, s), or None. Outputs
+    ``plan``; its ``phases``: close, release, open, s), NO_PLAN while the arm follows none. Outputs
     ``hand_desired_state``: [q_d (n), v_d (n)] for the n digit actuators (rad, rad/s): open
     while there is no plan, the pre-shape (preshape_q, open by default) from the plan to the
     close, closed from the close on (a step, as in Appendix A), then back to open
@@ -39,14 +40,14 @@ class GraspSequencer(LeafSystem):
                 ("preshape", self._preshape),
             )
         }
-        self._plan = self.DeclareAbstractInputPort("plan", AbstractValue.Make(None))
+        self._plan = declare_typed_input(self, "plan", NO_PLAN, PlanRecord)
         self.DeclareVectorOutputPort("hand_desired_state", 2 * n, self._calc_desired)
         self.DeclareVectorOutputPort("closed", 1, self._calc_closed)
 
     @staticmethod
-    def is_closed(t: float, plan) -> bool:
-        """Whether the hand is commanded closed at t (s) for the PlanRecord plan (or None)."""
-        return plan is not None and plan.phases.close <= t <= plan.phases.release
+    def is_closed(t: float, plan: PlanRecord) -> bool:
+        """Whether the hand is commanded closed at t (s) for the PlanRecord plan."""
+        return plan.following and plan.phases.close <= t <= plan.phases.release
 
     def _calc_closed(self, context, output):
         output.SetAtIndex(0, float(self.is_closed(context.get_time(), self._plan.Eval(context))))
@@ -56,9 +57,9 @@ class GraspSequencer(LeafSystem):
         held = "open"
         if self.is_closed(t, plan):
             held = "closed"
-        elif plan is not None and t < plan.phases.close:
+        elif plan.following and t < plan.phases.close:
             held = "preshape"
-        elif plan is not None and plan.phases.open > plan.phases.release:
+        elif plan.following and plan.phases.open > plan.phases.release:
             duration = plan.phases.open - plan.phases.release
             s = (t - plan.phases.release) / duration  # 0..1 over the release
             if 0.0 < s < 1.0:

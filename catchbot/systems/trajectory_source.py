@@ -1,53 +1,35 @@
 """The IK trajectory source: plans the catch and the drop, and outputs the desired arm state."""
 
 import dataclasses
-import math
+from collections.abc import Callable
 
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from catchbot.ballistics import FLOOR_Z
+from catchbot.contract import (
+    NO_CATCH,
+    NO_PLAN,
+    CatchPhases,
+    NoCatch,
+    PlanRecord,
+    PredictedCatch,
+    declare_typed_input,
+    declare_typed_output,
+)
 from catchbot.kinematics import ARM_JOINT_LIMITS, NUM_JOINTS, IkConfig, JointLimits
 from catchbot.planning import (
-    CatchPlan,
     PlanConfig,
     plan_along_path,
     plan_catch,
     replan_joint_space,
     replan_task_space,
 )
-from catchbot.prediction import PredictedCatch
-from catchbot.scenario import CatchPhases, Scenario
 
 #: After a plan that found no path, a re-measured catch is tried again only once it has moved
 #: by more than this many re-plan tolerances from the failed one.
 RETRY_AFTER_FAILURE = 4.0
-
-
-@dataclasses.dataclass
-class PlanRecord:
-    """The plan the source follows, the catch it was made for and the catch's phases."""
-
-    seen: PredictedCatch | None  # the last catch input acted on (planned for or not)
-    catch: PredictedCatch | None  # the catch `plan` was made for (on `seen`'s path)
-    plan: CatchPlan | None  # the plan followed; a failed one only while none has succeeded
-    planned_at: float  # s
-    trajectory: object = None  # plan's joint path q(t) (PiecewisePolynomial), if it is followed
-    replans: int = 0  # plans made while one was being followed
-    phases: CatchPhases | None = None  # of the catch `plan` goes to (scenario.phases)
-    on_plane: bool = True  # the catch is where the ball crosses the plane (else on its path)
-
-    @property
-    def following(self) -> bool:
-        """Whether the arm follows the plan (False: it holds its start pose)."""
-        return self.trajectory is not None
-
-    def __deepcopy__(self, memo):
-        # Never changed once made (a re-plan stores a new record), so a copy may share it:
-        # Drake copies the state at every unrestricted update, and copying a plan of
-        # thousands of IK samples at 1 kHz cost half the simulation's time.
-        return self
 
 
 class CatchTrajectorySource(LeafSystem):
@@ -56,13 +38,13 @@ class CatchTrajectorySource(LeafSystem):
     angles, or the thesis's task-space cubics (section 5.2.3) through the IK, one solve per
     control step. The one owner of the plan being followed.
 
-    Input ``catch`` (abstract): the predictor's PredictedCatch, or None. Outputs
+    Input ``catch`` (abstract): the predictor's PredictedCatch, or NoCatch. Outputs
     ``desired_state``: [q_d (6) rad, v_d (6) rad/s], v_d the derivative of the plan's q_d(t),
     as Appendix A feeds its PD law; and ``plan`` (abstract): the PlanRecord of the plan the
     arm follows (its catch, and the catch's phases from ``phases(t_catch)``, the scenario's
-    one owner of them), None while there is none, for the grasp. Until a catch arrives, and
-    when the plan fails (no IK solution along the path: the catch is out of reach), the arm
-    holds q_start.
+    one owner of them: Scenario.phases), NO_PLAN while there is none, for the grasp. Until a
+    catch arrives, and when the plan fails (no IK solution along the path: the catch is out of
+    reach), the arm holds q_start.
 
     The plan is made in a periodic update every ``period`` seconds, but only when the catch
     input changed: once, for the thesis's single measurement; again whenever a re-measured
@@ -75,13 +57,13 @@ class CatchTrajectorySource(LeafSystem):
     def __init__(
         self,
         q_start,
+        phases: Callable[[float], CatchPhases],
         plan_config: PlanConfig = PlanConfig(),
         ik_config: IkConfig = IkConfig(),
         period: float = 1e-3,
         limits: JointLimits = ARM_JOINT_LIMITS,
         clearance=None,
         replan_tolerance_m: float = 0.0,
-        phases=None,
         floor_z: float = FLOOR_Z,
         torque_limits=None,
     ):
@@ -94,8 +76,7 @@ class CatchTrajectorySource(LeafSystem):
             period,
             limits,
         )
-        # phases(t_catch) -> CatchPhases; by default a scenario's with this plan's settings.
-        self._phases = phases or Scenario(plan=plan_config).phases
+        self._phases = phases  # phases(t_catch) -> CatchPhases: a scenario's (Scenario.phases)
         # clearance(q_of_t, t_catch, p_WCatch, v_WCatch) -> m, for the planner's choice of the
         # palm's roll (catchbot.clearance.ArmClearance.path_clearance), or None.
         self.clearance = clearance
@@ -105,10 +86,8 @@ class CatchTrajectorySource(LeafSystem):
         self._floor_z = floor_z  # m: no catch on the path below it (plan.catch_point "path")
         # N m (JOINT_NAMES order): plans whose motion needs more rank last (None: no check).
         self._torque_limits = torque_limits
-        self._catch = self.DeclareAbstractInputPort("catch", AbstractValue.Make(None))
-        self._record = self.DeclareAbstractState(
-            AbstractValue.Make(PlanRecord(seen=None, catch=None, plan=None, planned_at=-math.inf))
-        )
+        self._catch = declare_typed_input(self, "catch", NO_CATCH, PredictedCatch, NoCatch)
+        self._record = self.DeclareAbstractState(AbstractValue.Make(NO_PLAN))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._maybe_replan)
         self.DeclareVectorOutputPort(
             "desired_state",
@@ -116,9 +95,10 @@ class CatchTrajectorySource(LeafSystem):
             self._calc_desired,
             prerequisites_of_calc={self.time_ticket(), self.abstract_state_ticket(self._record)},
         )
-        self.DeclareAbstractOutputPort(
+        declare_typed_output(
+            self,
             "plan",
-            lambda: AbstractValue.Make(None),
+            NO_PLAN,
             self._calc_plan,
             prerequisites_of_calc={self.abstract_state_ticket(self._record)},
         )
@@ -127,9 +107,9 @@ class CatchTrajectorySource(LeafSystem):
         return context.get_abstract_state(self._record).get_value()
 
     def _maybe_replan(self, context, state):
-        catch: PredictedCatch | None = self._catch.Eval(context)
+        catch = self._catch.Eval(context)
         record = self.record(context)
-        if catch is None or catch is record.seen or catch == record.seen:
+        if isinstance(catch, NoCatch) or catch is record.seen or catch == record.seen:
             return EventStatus.DidNothing()
         t = context.get_time()
         if catch.t <= t + self._period:
@@ -140,10 +120,7 @@ class CatchTrajectorySource(LeafSystem):
             # The arm goes on to catch at the time it chose, wherever the new path is then (a
             # catch on the plane follows the plane's crossing, as the plane's rule does: held at
             # its first time, the point drifts off the plane by v_y times the time's change).
-            # Tried and rejected (2026-12-20): keeping the point's y instead of its time (net
-            # +1 on 42 throws), and re-planning to the plane's new crossing first when it plans
-            # (on 190 of the 5.2 m/s map's off-plane catches: 12 won, 17 lost, the plane's
-            # drops given back).
+            # The alternatives tried and rejected: docs/HISTORY.md, "Re-plans".
             if record.catch.t <= t + self._period:
                 return EventStatus.DidNothing()
             catch = catch.at(record.catch.t)
@@ -156,7 +133,7 @@ class CatchTrajectorySource(LeafSystem):
             and catch.moved_from(record.catch) <= RETRY_AFTER_FAILURE * self._replan_tolerance
         ):
             # The last catch was out of reach; one so near it is too (a failing search costs
-            # seconds: retried at every prediction, an unreachable throw cost 113 s).
+            # seconds, and would be retried at every prediction).
             return EventStatus.DidNothing()
         if record.following:
             if (
@@ -172,25 +149,20 @@ class CatchTrajectorySource(LeafSystem):
                 record.plan,
                 q0,
                 t,
-                catch.t,
-                catch.p_W,
-                catch.v_W,
+                catch,
                 config,
                 self._ik,
                 self._period,
                 self._limits,
             )
         elif record.following:
-            # One cubic and one IK check; the arm's follower solves the path step by step.
-            # (Solving the whole path again at each re-plan, as plan_catch does, cost a camera
-            # catch of the thesis's task-space plan 18 of its 25 s: 12 plans of 1,465 solves.)
+            # One cubic and one IK check; the arm's follower solves the path step by step
+            # (solving the whole path again at each re-plan was most of a camera catch's time).
             plan = replan_task_space(
                 record.plan,
                 q0,
                 t,
-                catch.t,
-                catch.p_W,
-                catch.v_W,
+                catch,
                 config,
                 self._ik,
                 self._period,
@@ -214,9 +186,7 @@ class CatchTrajectorySource(LeafSystem):
             plan = plan_catch(
                 q0,
                 t,
-                catch.t,
-                catch.p_W,
-                catch.v_W,
+                catch,
                 config,
                 self._ik,
                 self._period,
@@ -241,13 +211,13 @@ class CatchTrajectorySource(LeafSystem):
         elif record.following:
             new = dataclasses.replace(record, seen=seen)  # keep following the old plan
         else:
-            new = PlanRecord(seen, catch, plan, t)  # nothing to follow: hold
+            new = PlanRecord(seen, catch, plan, t)  # nothing to follow: hold (not on the port)
         state.get_mutable_abstract_state(self._record).set_value(new)
         return EventStatus.Succeeded()
 
     def _calc_plan(self, context, output):
         record = self.record(context)
-        output.set_value(record if record.following else None)
+        output.set_value(record if record.following else NO_PLAN)
 
     def _calc_desired(self, context, output):
         trajectory = self.record(context).trajectory
