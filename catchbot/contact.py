@@ -116,7 +116,7 @@ class Material:
 
 
 #: The models' materials (the module docstring gives their sources). The SDFs are written
-#: from these by tools/make_models.py; a test checks that they agree.
+#: from these by tools/models/make_models.py; a test checks that they agree.
 MATERIALS: dict[str, Material] = {
     # The first sessions' soft ball (the Thesis scenario's), chosen to lessen the bounce's
     # dependence on the step (it does not remove it): a foam ball, 17 mm of compression and
@@ -308,7 +308,7 @@ DIGIT_CORE_RADIUS_M = 0.0035
 #: thousands of tetrahedra).
 RESOLUTION_HINT_RANGE_M = (0.001, 0.05)
 
-#: The material of each part as the SDFs carry it (tools/make_models.py writes them so).
+#: The material of each part as the SDFs carry it (tools/models/make_models.py writes them so).
 MODEL_MATERIALS = {
     "ball": "rubber_ball",
     "hand": "padding",

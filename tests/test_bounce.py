@@ -200,14 +200,14 @@ def test_a_hydroelastic_digit_of_pad_alone_lets_the_ball_through_and_a_bone_stop
 
 
 def test_the_digit_calibration_meets_hertzs_ratio():
-    """tools/calibrate_digits.py: the pad numbers it finds put each model's digit at Hertz's
+    """tools/studies/calibrate_digits.py: the pad numbers it finds put each model's digit at Hertz's
     ratio to the flat pad (at 3 m/s): softer than the pads' for point contact (which ignores
     the shape), stiffer for hydroelastic contact (a thin capsule's field is weak)."""
     import importlib.util
     from pathlib import Path
 
     spec = importlib.util.spec_from_file_location(
-        "calibrate_digits", Path(__file__).parents[1] / "tools" / "calibrate_digits.py"
+        "calibrate_digits", Path(__file__).parents[1] / "tools" / "studies" / "calibrate_digits.py"
     )
     tool = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(tool)

@@ -40,7 +40,7 @@ from catchbot.kinematics import (  # noqa: E402
 )
 
 SDF = REPO / "sdf"
-GENERATOR = REPO / "tools" / "make_models.py"
+GENERATOR = REPO / "tools" / "models" / "make_models.py"
 THESIS_DATA = Path(__file__).resolve().parents[1].parent / "shared/reference/thesis_data.yaml"
 GENERATED = (
     "catchbot_arm.sdf",
@@ -356,7 +356,7 @@ def test_generated_files_are_up_to_date(tmp_path):
     stale = [
         name for name in GENERATED if (tmp_path / name).read_text() != (SDF / name).read_text()
     ]
-    assert not stale, f"{stale} differ from tools/make_models.py's output: run it and commit"
+    assert not stale, f"{stale} differ from tools/models/make_models.py's output: run it and commit"
 
 
 def test_digit_limits_allow_open_and_closed(scene):

@@ -1,63 +1,78 @@
-"""The notebooks in notebooks/: committed without outputs, what tools/make_notebooks.py writes,
-and each runs top to bottom headless (quick mode) on a kernel of this very Python."""
+"""The notebooks in notebooks/: jupytext percent scripts (notebooks/NN_name.py, the sources
+people edit; no .ipynb is committed), each a valid notebook that runs top to bottom headless
+(quick mode: CATCHBOT_NOTEBOOK_QUICK=1) on a kernel of this very Python."""
 
 from __future__ import annotations
 
-import importlib.util
-import json
 import os
+import re
+import shutil
+import subprocess
 import sys
 import time
 from pathlib import Path
 
+import jupytext
 import nbformat
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 NOTEBOOKS_DIR = REPO / "notebooks"
-NOTEBOOKS = sorted(NOTEBOOKS_DIR.glob("*.ipynb"))
-
-
-def _make_notebooks():
-    """tools/make_notebooks.py as a module (tools/ is not a package)."""
-    spec = importlib.util.spec_from_file_location(
-        "make_notebooks", REPO / "tools" / "make_notebooks.py"
-    )
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+NOTEBOOKS = sorted(NOTEBOOKS_DIR.glob("*.py"))
 
 
 def _ids(paths):
     return [p.stem for p in paths]
 
 
-def test_every_generated_notebook_is_committed():
-    assert sorted(p.name for p in NOTEBOOKS) == sorted(_make_notebooks().NOTEBOOKS)
+def test_the_notebooks_are_there():
+    assert NOTEBOOKS, f"no notebooks/*.py in {NOTEBOOKS_DIR}"
+    names = [p.name for p in NOTEBOOKS]
+    assert all(re.fullmatch(r"\d\d_[a-z0-9_]+\.py", name) for name in names), names
+    assert len({name[:2] for name in names}) == len(names), f"two notebooks share a number: {names}"
+
+
+def test_no_ipynb_is_committed():
+    """The .py files are the notebooks; an .ipynb made from one (jupytext --to ipynb, or
+    Jupyter's paired copy) stays out of git, with its outputs."""
+    if shutil.which("git") is None or not (REPO / ".git").exists():
+        pytest.skip("not a git checkout")
+    tracked = subprocess.run(
+        ["git", "ls-files", "notebooks/"], cwd=REPO, capture_output=True, text=True, check=True
+    ).stdout.split()
+    assert not [name for name in tracked if name.endswith(".ipynb")], tracked
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=_ids(NOTEBOOKS))
-def test_committed_without_outputs(path):
-    nb = nbformat.read(path, as_version=4)
+def test_is_a_percent_notebook(path):
+    text = path.read_text(encoding="utf-8")
+    assert text.startswith("# ---\n# jupyter:\n"), "no jupytext header"
+    nb = jupytext.read(path)
     nbformat.validate(nb)
-    assert nb.cells[0].cell_type == "markdown", "a notebook starts by saying what it shows"
-    for k, cell in enumerate(nb.cells):
-        if cell.cell_type == "code":
-            assert cell.outputs == [], f"cell {k} has outputs"
-            assert cell.execution_count is None, f"cell {k} has an execution count"
+    assert nb.metadata.jupytext.text_representation.format_name == "percent"
     assert nb.metadata.kernelspec.name == "python3"
+    assert nb.cells[0].cell_type == "markdown", "a notebook starts by saying what it shows"
+    assert any(cell.cell_type == "code" for cell in nb.cells)
+    # Every cell is marked: `# %%` code cells, `# %% [markdown]` markdown cells, nothing else.
+    markers = [line for line in text.splitlines() if line.startswith("# %%")]
+    assert set(markers) <= {"# %%", "# %% [markdown]"}, sorted(set(markers))
+    assert len(markers) == len(nb.cells)
 
 
-def test_up_to_date_with_the_generator(tmp_path):
-    make = _make_notebooks()
-    make.write_notebooks(tmp_path)
-    for name in make.NOTEBOOKS:
-        committed = NOTEBOOKS_DIR / name
-        assert committed.exists(), f"{name} is missing; run tools/make_notebooks.py"
-        generated = json.loads((tmp_path / name).read_text(encoding="utf-8"))
-        assert json.loads(committed.read_text(encoding="utf-8")) == generated, (
-            f"notebooks/{name} differs from what tools/make_notebooks.py writes; re-run it"
-        )
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=_ids(NOTEBOOKS))
+def test_is_as_jupytext_writes_it(path):
+    """Saving the notebook from Jupyter (jupytext) gives back the same file, so that an edit in
+    Jupyter shows in a diff as that edit alone. The header's jupytext version is left out."""
+
+    def without_version(text):
+        return re.sub(r"(?m)^#\s+jupytext_version: .*\n", "", text)
+
+    text = path.read_text(encoding="utf-8")
+    written = jupytext.writes(jupytext.read(path), fmt="py:percent")
+    assert without_version(written) == without_version(text), (
+        f"jupytext writes notebooks/{path.name} otherwise: run "
+        f"`jupytext --to py:percent notebooks/{path.name}`, then `ruff format notebooks`"
+    )
 
 
 # ---------------------------------------------------------------------------------------------
@@ -92,7 +107,7 @@ def test_runs_headless(path, python3_kernel, tmp_path, monkeypatch):
     monkeypatch.setenv("CATCHBOT_NOTEBOOK_QUICK", "1")
     monkeypatch.setenv("MPLBACKEND", "Agg")
     monkeypatch.setenv("CATCHBOT_NOTEBOOK_OUT", str(tmp_path))
-    nb = nbformat.read(path, as_version=4)
+    nb = jupytext.read(path)
     # Which Python ran it: printed by one more cell at the end.
     nb.cells.append(nbformat.v4.new_code_cell("import sys; print(sys.executable)"))
     client = NotebookClient(

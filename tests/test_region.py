@@ -340,7 +340,7 @@ def test_several_batches_side_by_side_over_the_same_throws():
 
 
 def test_map_throws_writes_a_maps_sampled_throws_and_refuses_another_maps_seed(tmp_path):
-    """tools/map_throws.py: the throws drawn again from the map's seed and speeds, checked
+    """tools/studies/map_throws.py: the throws drawn again from the map's seed and speeds, checked
     against the map's launch points, a seeded sample of each verdict's (fewer: all of them)."""
     import csv
     import importlib.util
@@ -349,7 +349,7 @@ def test_map_throws_writes_a_maps_sampled_throws_and_refuses_another_maps_seed(t
     from catchbot.batch import throws_from_file
 
     spec = importlib.util.spec_from_file_location(
-        "map_throws", Path(__file__).parents[1] / "tools" / "map_throws.py"
+        "map_throws", Path(__file__).parents[1] / "tools" / "studies" / "map_throws.py"
     )
     tool = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(tool)
@@ -432,17 +432,17 @@ def test_map_throws_writes_a_maps_sampled_throws_and_refuses_another_maps_seed(t
 
 
 def test_a_map_with_some_of_its_throws_run_again_is_compared_and_written_whole(tmp_path, capsys):
-    """tools/compare_regions.py --over: a batch that re-ran 3 of a 12-throw map's throws (as
+    """tools/studies/compare_regions.py --over: a batch that re-ran 3 of a 12-throw map's throws (as
     `catchbot grid --throws` writes it: no crossing columns) is compared as a whole map, the
     other 9 keeping the map's verdicts; without --over only the 3 shared throws are.
-    tools/merge_map.py writes that map (verdicts, summary, figures); a batch throw the map
+    tools/studies/merge_map.py writes that map (verdicts, summary, figures); a batch throw the map
     has not is refused."""
     import csv
     import importlib.util
     from pathlib import Path
 
     spec = importlib.util.spec_from_file_location(
-        "compare_regions", Path(__file__).parents[1] / "tools" / "compare_regions.py"
+        "compare_regions", Path(__file__).parents[1] / "tools" / "studies" / "compare_regions.py"
     )
     tool = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(tool)
@@ -478,9 +478,9 @@ def test_a_map_with_some_of_its_throws_run_again_is_compared_and_written_whole(t
     assert shared["throws"] == 3 and shared["area_m2_at_95"][1] is None
     assert tool.main([a, b, a, "--over"]) == 2
 
-    # tools/merge_map.py writes that whole map as a docs/region* folder.
+    # tools/studies/merge_map.py writes that whole map as a docs/region* folder.
     spec = importlib.util.spec_from_file_location(
-        "merge_map", Path(__file__).parents[1] / "tools" / "merge_map.py"
+        "merge_map", Path(__file__).parents[1] / "tools" / "studies" / "merge_map.py"
     )
     merge = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(merge)

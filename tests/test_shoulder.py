@@ -100,7 +100,7 @@ def _plan(test, shoulder_ranges):
 @pytest.mark.parametrize("test", [4, 5, 6])
 def test_the_inner_top_throws_keep_the_shoulder_within_its_ranges_when_asked(test):
     """Grid tests 4-6, (0, 0.21-0.35): without the ranges the defaults' joint path turns the
-    shoulder in 2 to 10 deg past its 70, mid-reach (tools/shoulder_path.py); with
+    shoulder in 2 to 10 deg past its 70, mid-reach (tools/studies/shoulder_path.py); with
     plan.shoulder_ranges the catch pose's fit and the knots added on the way keep the whole
     path within (to the samples' tolerance), the palm still at the catch point at the catch
     time, at rest at the start and at the release; the check measures where asked only."""
@@ -154,7 +154,7 @@ def test_a_catch_reports_the_shoulder_excess_of_its_measured_motion():
     """Grid test 6, (0, 0.35), simulated: without the ranges its measured motion turns the
     shoulder in about 10 deg past its range (the planned path's figure, above); the defaults
     keep it within but for the ball's push at the impact (about 1.5 deg, 18 ms after the
-    catch: tools/shoulder_path.py --simulate). The field is the largest over the measured
+    catch: tools/studies/shoulder_path.py --simulate). The field is the largest over the measured
     joints every 10 ms; both are caught."""
     from catchbot.experiment import Throw, run_catch
     from catchbot.scenario import load_scenario

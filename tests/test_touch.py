@@ -203,7 +203,7 @@ def _touch_forces_tool():
     from pathlib import Path
 
     spec = importlib.util.spec_from_file_location(
-        "touch_forces", Path(__file__).parents[1] / "tools" / "touch_forces.py"
+        "touch_forces", Path(__file__).parents[1] / "tools" / "studies" / "touch_forces.py"
     )
     tool = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(tool)
@@ -211,9 +211,10 @@ def _touch_forces_tool():
 
 
 def test_the_touch_forces_tool_prints_a_catchs_first_touch(tmp_path, capsys):
-    """tools/touch_forces.py on the grid's centre throw (the thesis's scenario of the defaults,
-    point contact): a table row with its verdict, the catch's own rebound_mm, and a palm bounce
-    whose in-speed is the impact speed the catch measured; a bad file exits 2 with a message."""
+    """tools/studies/touch_forces.py on the grid's centre throw (the thesis's scenario of the
+    defaults, point contact): a table row with its verdict, the catch's own rebound_mm, and a
+    palm bounce whose in-speed is the impact speed the catch measured; a bad file exits 2 with a
+    message."""
     from catchbot.experiment import Throw, run_catch
 
     throw = Throw.at_target(0.2, 0.14)

@@ -6,7 +6,7 @@ catchbot.bounce.hertz_digit_ratio() times as deep as the flat pad of the models'
 CENIC at the default accuracy. Bisection on the logarithm; prints each trial and the result.
 The digits have no bone here: the ratio is Hertz's between two half-spaces' shapes.
 
-    python tools/calibrate_digits.py [--speed 3]
+    python tools/studies/calibrate_digits.py [--speed 3]
 
 Its results are a study's (`--set "{contact: {digits: {point_stiffness: K,
 hydroelastic_modulus: E}}}"`), not the models' numbers.

@@ -18,7 +18,7 @@ for the reports in docs/drake_reports.md. Needs only pydrake; prints figures, as
    CENIC, under two error-controlled integrators of the plant's own model and on the discrete
    SAP plant; then the slip speed and the reported friction at samples of the contact.
 
-    python tools/drake_cenic_pd_repro.py
+    python tools/upstream/drake_cenic_pd_repro.py
 """
 
 import time

@@ -4,7 +4,7 @@ largest along the path, when, and the shoulder's clinical angles there (the scen
 planner, exact sensing). With --simulate, each of those throws is caught too, and the
 measured motion's largest excess is printed with its time from the catch.
 
-    python tools/shoulder_path.py [--scenario Defaults] [--set YAML] [--simulate]
+    python tools/studies/shoulder_path.py [--scenario Defaults] [--set YAML] [--simulate]
 """
 
 import argparse

@@ -3,10 +3,10 @@ throw by throw (the same seed: the same throws, a larger map beginning with a sm
 how many each caught, the verdicts that changed, and medians of the impact where both caught.
 Given more than two folders (or --table), a markdown table of all of them side by side.
 
-    python tools/compare_regions.py catchbot_out/region catchbot_out/region_path
-    python tools/compare_regions.py docs/region docs/region_path
-    python tools/compare_regions.py catchbot_out/hard catchbot_out/hard_cupped
-    python tools/compare_regions.py --table catchbot_out/hard catchbot_out/hard_*
+    python tools/studies/compare_regions.py catchbot_out/region catchbot_out/region_path
+    python tools/studies/compare_regions.py docs/region docs/region_path
+    python tools/studies/compare_regions.py catchbot_out/hard catchbot_out/hard_cupped
+    python tools/studies/compare_regions.py --table catchbot_out/hard catchbot_out/hard_*
 
 --over: the second folder is a batch of some of the first map's throws run again (`catchbot
 grid --throws` of them, say with another contact model); each throw it lacks keeps the map's

@@ -1,11 +1,11 @@
 """Write a map with some of its throws run again: a `catchbot region` map's table (region.csv,
 or a docs/region*'s verdicts.csv) and a batch of some of its throws (`catchbot grid --throws`,
-made with tools/map_throws.py, say with another contact model), each throw the batch ran taking
-the batch's verdict and measurements (catchbot.region.rerun_map), to OUT: verdicts.csv (the
-columns docs/region*/verdicts.csv keep), summary.json (the map's summary, and what it was made
-from) and the map's figures.
+made with tools/studies/map_throws.py, say with another contact model), each throw the batch
+ran taking the batch's verdict and measurements (catchbot.region.rerun_map), to OUT:
+verdicts.csv (the columns docs/region*/verdicts.csv keep), summary.json (the map's summary, and
+what it was made from) and the map's figures.
 
-    python tools/merge_map.py docs/region_path_thesis_speed_lead0 hydro_reached \\
+    python tools/studies/merge_map.py docs/region_path_thesis_speed_lead0 hydro_reached \\
         --out docs/region_path_thesis_speed_hydro
 
 Over throws the batch did not run the map's verdicts stand, so the whole is a map of the

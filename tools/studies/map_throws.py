@@ -5,7 +5,7 @@ seed and speed range (catchbot.region.region_throws: a map's throw i is the same
 of that seed), and their launch points are checked against the map's table first, so a
 wrong --seed or --speed-range is an error, not another map's throws.
 
-    python tools/map_throws.py docs/region_path_thesis_speed --speed-range 5.2 5.2 \\
+    python tools/studies/map_throws.py docs/region_path_thesis_speed --speed-range 5.2 5.2 \\
         --verdicts caught dropped missed --per-verdict 10 --out map_sample.csv
 
 --all takes every throw of those verdicts instead of a draw; --off-plane only those whose

@@ -2,13 +2,13 @@
 bounce off the palm and how hard the digits then stop it (catchbot.touch). Prints a markdown
 table; asserts nothing.
 
-    python tools/touch_forces.py docs/hydro_window_losses.csv --scenario Camera \\
+    python tools/studies/touch_forces.py docs/hydro_window_losses.csv --scenario Camera \\
         --catch-point path --contact point hydroelastic
 
-    python tools/touch_forces.py docs/hydro_window_losses.csv \
+    python tools/studies/touch_forces.py docs/hydro_window_losses.csv \
         --set "{contact: {digit_bones: false}}"  # the digits pad all through
 
-THROWS is a throws file (test, px, py, pz, vx, vy, vz: tools/map_throws.py writes them). The
+THROWS is a throws file (test, px, py, pz, vx, vy, vz: tools/studies/map_throws.py writes them). The
 columns: the verdict; `rebound` the catch's own rebound_mm (the ball's rise along the palm
 normal in the 0.1 s after the touch, catchbot.metrics); then the palm's bounce: the normal
 speed in and out (m/s, relative to the moving palm), their ratio e, the contact's length and
