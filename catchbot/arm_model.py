@@ -26,7 +26,7 @@ MODELS_DIR = _models_dir()
 
 def bin_dimensions() -> dict:
     """The bin's inside, walls and liner (m; sdf/bin.yaml, written with sdf/bin.sdf by
-    tools/make_models.py)."""
+    tools/models/make_models.py)."""
     return yaml.safe_load(Path(model_path("bin.yaml")).read_text())
 
 
@@ -80,7 +80,7 @@ class Digit:
 
 
 def load_hand() -> list[Digit]:
-    """The digits as documented in sdf/hand.yaml (written by tools/make_models.py)."""
+    """The digits as documented in sdf/hand.yaml (written by tools/models/make_models.py)."""
     data = yaml.safe_load(Path(model_path("hand.yaml")).read_text())
     return [
         Digit(

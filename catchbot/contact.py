@@ -1,6 +1,6 @@
 """Contact materials: one source of truth for every contact number of the models.
 
-``tools/make_models.py`` writes these into the SDFs, so a plain ``Parser`` load of
+``tools/models/make_models.py`` writes these into the SDFs, so a plain ``Parser`` load of
 ``sdf/ball.sdf`` onto ``sdf/bin.sdf`` bounces as the catch diagram does; the diagram replaces
 nothing unless a scenario asks for it (``ContactConfig``'s ``ball_material``, ``hand_material``,
 ``ball``, ``hand``, ``digits``, ``digit_bones``).

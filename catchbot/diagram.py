@@ -174,7 +174,7 @@ def build_catch_diagram(
         and not (scenario.events_on_control_events(log_period))
     ):
         # Its events would fall a hair from the control events: CENIC's sliver steps threw the
-        # centre catch's ball 100 m (docs/plant.md).
+        # centre catch's ball 100 m (docs/HISTORY.md).
         raise ValueError(
             f"log_period {log_period:g} s is not a whole number of control "
             f"periods ({scenario.control_period_s:g} s) whose event times round "

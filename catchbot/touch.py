@@ -2,9 +2,9 @@
 the palm and how the digits then stop it, from the plant's contact results (point and
 hydroelastic contact alike), so that two contact models can be compared part by part.
 
-    python tools/touch_forces.py THROWS.csv --contact point hydroelastic
+    python tools/studies/touch_forces.py THROWS.csv --contact point hydroelastic
 
-prints it for the throws of a throws file (tools/touch_forces.py says what each column is)."""
+prints it for the throws of a throws file (tools/studies/touch_forces.py says what each column is)."""
 
 import dataclasses
 

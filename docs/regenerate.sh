@@ -89,9 +89,9 @@ run convergence map_point 30min   "@CB@ convergence --scenario Camera --catch-po
 
 # --- docs/clearance.md -----------------------------------------------------------------------
 run clearance no_ranges     quick "@CB@ grid --set '{plan: {shoulder_ranges: false}}' --out @OUT@"
-run clearance shoulder_path quick "@PY@ tools/shoulder_path.py"
-run clearance shoulder_old  quick "@PY@ tools/shoulder_path.py --set '{plan: {shoulder_ranges: false}}'"
-run clearance shoulder_sim  quick "@PY@ tools/shoulder_path.py --simulate"
+run clearance shoulder_path quick "@PY@ tools/studies/shoulder_path.py"
+run clearance shoulder_old  quick "@PY@ tools/studies/shoulder_path.py --set '{plan: {shoulder_ranges: false}}'"
+run clearance shoulder_sim  quick "@PY@ tools/studies/shoulder_path.py --simulate"
 run clearance hard          10min "@CB@ grid --throws docs/hard_throws.csv --out @OUT@"
 run clearance hard_no_range 10min "@CB@ grid --throws docs/hard_throws.csv --set '{plan: {shoulder_ranges: false}}' --out @OUT@"
 run clearance sweep         quick "@CB@ sweep --elevations 25 30 35 40 45 50 55 60 65 --out @OUT@"
@@ -114,7 +114,7 @@ for v in "Flat|{$NR}" \
     run catcher "grid_$n" quick "@CB@ grid --scenario FlatHand --time-step 0.001 --set '$s' --out @OUT@"
     run catcher "hard_$n" 10min "@CB@ grid --throws docs/hard_throws.csv --scenario FlatHand --time-step 0.001 --set '$s' --out @OUT@"
 done
-run catcher compare        quick  "@PY@ tools/compare_regions.py $OUT/catcher/hard_Flat $OUT/catcher/hard_Cupped $OUT/catcher/hard_Cushion $OUT/catcher/hard_Feedforward $OUT/catcher/hard_Cupped_FF $OUT/catcher/hard_Cushion_FF $OUT/catcher/hard_Catcher"
+run catcher compare        quick  "@PY@ tools/studies/compare_regions.py $OUT/catcher/hard_Flat $OUT/catcher/hard_Cupped $OUT/catcher/hard_Cushion $OUT/catcher/hard_Feedforward $OUT/catcher/hard_Cupped_FF $OUT/catcher/hard_Cushion_FF $OUT/catcher/hard_Catcher"
 run catcher grid_catcher_now quick "@CB@ grid --scenario Catcher --out @OUT@"
 run catcher hard_defaults  10min  "@CB@ grid --throws docs/hard_throws.csv --out @OUT@"
 run catcher torque_limits  10min  "@CB@ grid --throws docs/hard_throws.csv --scenario TorqueLimits --out @OUT@"
@@ -137,14 +137,14 @@ run region plane          45min   "@CB@ region --scenario Camera --throws 1000 -
 run region path           45min   "@CB@ region --scenario Camera --catch-point path --throws 1000 --out @OUT@"
 run region plane_52       2h      "@CB@ region --scenario Camera --speed-range 5.2 5.2 --throws 2000 --out @OUT@"
 run region path_52        2h      "@CB@ region --scenario Camera --speed-range 5.2 5.2 --catch-point path --throws 2000 --out @OUT@"
-run region reached_52     quick   "@PY@ tools/map_throws.py docs/region_path_thesis_speed_lead0 --speed-range 5.2 5.2 --all --verdicts caught dropped missed --shuffle --out @OUT@.csv"
+run region reached_52     quick   "@PY@ tools/studies/map_throws.py docs/region_path_thesis_speed_lead0 --speed-range 5.2 5.2 --all --verdicts caught dropped missed --shuffle --out @OUT@.csv"
 run region hydro_52       70min   "@CB@ grid --scenario Camera --catch-point path --contact hydroelastic --throws $OUT/region/reached_52.csv --out @OUT@"
 run region bones_52       70min   "@CB@ grid --scenario Camera --catch-point path --contact point --throws $OUT/region/reached_52.csv --out @OUT@"
-run region merge_bones    quick   "@PY@ tools/merge_map.py docs/region_path_thesis_speed_lead0 $OUT/region/bones_52 --out @OUT@"
+run region merge_bones    quick   "@PY@ tools/studies/merge_map.py docs/region_path_thesis_speed_lead0 $OUT/region/bones_52 --out @OUT@"
 run region lost_throws    5min    "@CB@ grid --throws docs/region_lost_throws.csv --scenario Camera --out @OUT@"
-run region compare_path   quick   "@PY@ tools/compare_regions.py docs/region docs/region_path_lead0"
-run region compare_52     quick   "@PY@ tools/compare_regions.py docs/region_thesis_speed docs/region_path_thesis_speed_lead0"
-run region compare_hydro  quick   "@PY@ tools/compare_regions.py docs/region_path_thesis_speed_bones docs/region_path_thesis_speed_hydro_bones"
+run region compare_path   quick   "@PY@ tools/studies/compare_regions.py docs/region docs/region_path_lead0"
+run region compare_52     quick   "@PY@ tools/studies/compare_regions.py docs/region_thesis_speed docs/region_path_thesis_speed_lead0"
+run region compare_hydro  quick   "@PY@ tools/studies/compare_regions.py docs/region_path_thesis_speed_bones docs/region_path_thesis_speed_hydro_bones"
 
 # --- docs/speed.md ---------------------------------------------------------------------------
 run speed grid_bench      5min    "@PY@ benchmarks/grid_benchmark.py"

@@ -32,59 +32,14 @@
 #    ball's path against the palm's.
 
 # %%
-import io
-import os
-import sys
-from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")  # headless; figures are shown as PNG images by show() below
 import matplotlib.pyplot as plt
 import numpy as np
-from IPython.display import Image, Markdown, display
+from IPython.display import Image, display
 
+from catchbot.notebook import setup, show, show_table
 
-def find_repo_root(start=None) -> Path:
-    """The catchbot repository: the first folder at or above `start` (the working directory)
-    with pyproject.toml and catchbot/, else the folder the installed package lives in."""
-    here = Path(start or Path.cwd()).resolve()
-    for folder in (here, *here.parents):
-        if (folder / "pyproject.toml").is_file() and (folder / "catchbot").is_dir():
-            return folder
-    import catchbot
-
-    return Path(catchbot.__file__).resolve().parents[1]
-
-
-REPO = find_repo_root()
-if str(REPO) not in sys.path:
-    sys.path.insert(0, str(REPO))
-# Quick mode (set by tests/test_notebooks.py): the same steps on less work.
-QUICK = os.environ.get("CATCHBOT_NOTEBOOK_QUICK", "") not in ("", "0")
-# Files the notebook writes (images, results): catchbot_out/notebooks/<notebook>/ by default.
-OUT = Path(os.environ.get("CATCHBOT_NOTEBOOK_OUT") or REPO / "catchbot_out" / "notebooks")
-OUT = OUT / "02_one_catch"
-OUT.mkdir(parents=True, exist_ok=True)
-np.set_printoptions(precision=4, suppress=True)
-
-
-def show(fig, dpi=90):
-    """Display a matplotlib figure as a PNG (whatever the backend) and close it."""
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=dpi, bbox_inches="tight")
-    plt.close(fig)
-    display(Image(data=buffer.getvalue()))
-
-
-def show_table(header, rows):
-    """Display a markdown table of a header and rows of cells (formatted already or not)."""
-    lines = ["| " + " | ".join(header) + " |", "|" + " --- |" * len(header)]
-    lines += ["| " + " | ".join(str(cell) for cell in row) + " |" for row in rows]
-    display(Markdown("\n".join(lines)))
-
-
-print(f"repository {REPO}\nquick mode {QUICK}\noutputs in {OUT}")
+QUICK, OUT, REPO = setup("02_one_catch")
 
 # %%
 import math
@@ -100,6 +55,7 @@ from catchbot.measurement import measure
 from catchbot.metrics import palm_poses
 from catchbot.planning import catch_pose, plan_catch
 from catchbot.plots import plot_catch
+from catchbot.prediction import PredictedCatch
 from catchbot.scenario import load_scenario
 
 scenario = load_scenario()  # the "Defaults" scenario: the physical catch
@@ -152,9 +108,7 @@ print("palm normal at the catch, W:", R_W_T @ X_TP_catch[:3, 2])
 plan = plan_catch(
     Q_HOME,
     0.0,
-    crossing.time,
-    crossing.p_WBall,
-    crossing.v_WBall,
+    PredictedCatch(crossing.time, crossing.p_WBall, crossing.v_WBall),
     scenario.plan,
     scenario.ik,
     dt=scenario.control_period_s,
@@ -162,10 +116,11 @@ plan = plan_catch(
     clearance=ArmClearance().path_clearance,
 )
 task = plan.task
+phases = scenario.phases(task.t_catch)  # the catch's phases: their one owner
 print(
     f"plan success {plan.success}; catch {task.t_catch:.3f} s, hold until "
-    f"{task.t_catch + scenario.plan.hold_s:.3f} s, at the drop pose "
-    f"{task.t_release:.3f} s; palm roll {plan.roll_deg:.0f} deg; orientation "
+    f"{phases.hold_end:.3f} s, at the drop pose "
+    f"{task.t_drop:.3f} s; palm roll {plan.roll_deg:.0f} deg; orientation "
     f"shortfall {math.degrees(plan.orientation_shortfall):.2f} deg; the ball's path "
     f"{1e3 * plan.clearance_m:.0f} mm from the arm's links"
 )
@@ -173,11 +128,11 @@ q_catch = plan.trajectory().value(task.t_catch).ravel()
 angles = anatomical_angles(q_catch)
 print("at the catch (deg):", {k: round(v, 1) for k, v in angles.items()})
 
-t = np.linspace(0.0, task.t_release, 500)
+t = np.linspace(0.0, task.t_drop, 500)
 x = np.array([pose_to_task(plan.X_TP(ti)) for ti in t])
 x[:, :3] = np.unwrap(x[:, :3], axis=0)
 labels = ["theta (deg)", "phi (deg)", "gamma (deg)", "p_x in T (m)", "p_y in T (m)", "p_z in T (m)"]
-marks = [(task.t_catch, "--"), (task.t_catch + scenario.plan.hold_s, ":"), (task.t_release, "-.")]
+marks = [(phases.catch, "--"), (phases.hold_end, ":"), (phases.at_drop, "-.")]
 fig, axes = plt.subplots(2, 3, figsize=(11, 5), sharex=True)
 for k, ax in enumerate(axes.ravel()):
     ax.plot(t, np.degrees(x[:, k]) if k < 3 else x[:, k], lw=1.5)

@@ -30,59 +30,13 @@
 #    their error against the time left to the catch.
 
 # %%
-import io
-import os
-import sys
-from pathlib import Path
-
-import matplotlib
-
-matplotlib.use("Agg")  # headless; figures are shown as PNG images by show() below
 import matplotlib.pyplot as plt
 import numpy as np
-from IPython.display import Image, Markdown, display
+from IPython.display import Image, display
 
+from catchbot.notebook import setup, show
 
-def find_repo_root(start=None) -> Path:
-    """The catchbot repository: the first folder at or above `start` (the working directory)
-    with pyproject.toml and catchbot/, else the folder the installed package lives in."""
-    here = Path(start or Path.cwd()).resolve()
-    for folder in (here, *here.parents):
-        if (folder / "pyproject.toml").is_file() and (folder / "catchbot").is_dir():
-            return folder
-    import catchbot
-
-    return Path(catchbot.__file__).resolve().parents[1]
-
-
-REPO = find_repo_root()
-if str(REPO) not in sys.path:
-    sys.path.insert(0, str(REPO))
-# Quick mode (set by tests/test_notebooks.py): the same steps on less work.
-QUICK = os.environ.get("CATCHBOT_NOTEBOOK_QUICK", "") not in ("", "0")
-# Files the notebook writes (images, results): catchbot_out/notebooks/<notebook>/ by default.
-OUT = Path(os.environ.get("CATCHBOT_NOTEBOOK_OUT") or REPO / "catchbot_out" / "notebooks")
-OUT = OUT / "04_camera_catch"
-OUT.mkdir(parents=True, exist_ok=True)
-np.set_printoptions(precision=4, suppress=True)
-
-
-def show(fig, dpi=90):
-    """Display a matplotlib figure as a PNG (whatever the backend) and close it."""
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=dpi, bbox_inches="tight")
-    plt.close(fig)
-    display(Image(data=buffer.getvalue()))
-
-
-def show_table(header, rows):
-    """Display a markdown table of a header and rows of cells (formatted already or not)."""
-    lines = ["| " + " | ".join(header) + " |", "|" + " --- |" * len(header)]
-    lines += ["| " + " | ".join(str(cell) for cell in row) + " |" for row in rows]
-    display(Markdown("\n".join(lines)))
-
-
-print(f"repository {REPO}\nquick mode {QUICK}\noutputs in {OUT}")
+QUICK, OUT, REPO = setup("04_camera_catch")
 
 # %%
 from catchbot.ballistics import thesis_throw

@@ -27,6 +27,7 @@ LAYERS = {
         "arm_model",
         "dynamics",
         "clearance",
+        "losses",
     },
     1: {"planning", "contract", "scenario"},  # the plan, the ports' values, the configuration
     2: {"systems"},  # one LeafSystem per concept
@@ -34,7 +35,7 @@ LAYERS = {
     4: {"experiment", "measurement", "render"},  # one catch and what it measured
     5: {"batch"},  # many catches, crash-safe
     6: {"grid", "region", "sweep", "convergence", "camera_study", "bounce", "report", "plots"},
-    7: {"cli", "__main__"},
+    7: {"cli", "cli_common", "cli_batch", "notebook", "__main__"},
 }
 #: Modules over MAX_LINES and why they are not split.
 LONG_MODULES: dict[str, str] = {}
