@@ -4,7 +4,7 @@ that explains the loss. Pure numpy on a run's series; catchbot.measurement calls
 The causes, in the order they are tested (the first that holds is the throw's):
 
     arm         the ball met the arm's links before the hand (verdict hit_arm)
-    carry       the hand held it, then lost it before the release (verdict dropped)
+    carry       the hand held it for over HELD_S, then lost it before the release (dropped)
     release     it was carried to the release and missed the bin (verdict not_in_bin)
     prediction  the hand never touched the ball, and the catch point the arm went to was more
                 than a ball's radius from where the ball was at the catch time
@@ -17,6 +17,10 @@ The causes, in the order they are tested (the first that holds is the throw's):
     slant       the ball met the palm more than SLANT_DEG off its normal and rolled off it
     bounce      the ball rebounded more than BOUNCE_MM off the palm before the digits held it
     grip        the ball stayed on the palm and the digits still did not hold it
+
+A ball held for less than HELD_S after its first touch (verdict dropped: the hold test passed
+for a few samples as it went through the closing hand) was lost at the catch, not in the
+carry, and is classed as a throw the hand never held.
 
 The thresholds are geometric, not fitted: a ball's radius for a position that puts the ball
 off the palm's centre, 45 deg where the tangential speed exceeds the normal one. Every measure
@@ -37,6 +41,7 @@ FACING_DEG = 30.0  # deg of orientation shortfall
 SLANT_DEG = 45.0  # deg between the ball's approach and the palm's normal
 BOUNCE_MM = 1e3 * BALL_RADIUS  # mm the ball rose off the palm after its first touch
 PREDICTION_MM = 1e3 * BALL_RADIUS  # mm from the planned catch point to the ball at the catch
+HELD_S = 0.1  # s held after the first touch before a loss counts as the carry's
 
 CAUSES = (
     "arm",
@@ -94,9 +99,11 @@ def loss_cause(
     shortfall_deg: float | None,
     rebound_mm: float | None,
     prediction_error_mm: float | None,
+    held_s: float | None = None,
 ) -> str | None:
     """The cause of a reached throw's loss (one of CAUSES), None for a catch or a throw not
-    reached (unreachable, invalid_throw)."""
+    reached (unreachable, invalid_throw). held_s: how long after its first touch the hand held
+    the ball (a dropped throw's)."""
     if verdict in ("caught", "unreachable", "invalid_throw"):
         return None
     if verdict == "hit_arm":
@@ -106,7 +113,7 @@ def loss_cause(
     def over(value, limit):
         return value is not None and value > limit
 
-    if verdict == "dropped":
+    if verdict == "dropped" and (held_s is None or held_s > HELD_S):
         return "carry"
     if verdict == "not_in_bin":
         return "release"
@@ -125,3 +132,46 @@ def loss_cause(
     if over(rebound_mm, BOUNCE_MM):
         return "bounce"
     return "grip"
+
+
+#: Verdicts of throws the arm did not reach (not counted in the reached-catch rate).
+NOT_REACHED = ("unreachable", "invalid_throw")
+
+
+def loss_summary(verdicts, causes, speeds, bin_m_s: float = 1.0) -> dict:
+    """How many of the reached throws were caught, and why the others were lost, overall and by
+    launch speed (bins of bin_m_s m/s, labelled by their lower edge, e.g. "5-6"): verdicts,
+    causes (loss_cause, None or "" for none) and speeds (m/s) per throw. A rate of a bin with no
+    reached throw is None (valid JSON)."""
+    rows = [
+        (v, c or None, float(s))
+        for v, c, s in zip(verdicts, causes, speeds)
+        if v not in NOT_REACHED and v
+    ]
+
+    def rate(sel):
+        return sum(v == "caught" for v, _, _ in sel) / len(sel) if sel else None
+
+    def counts(sel):
+        found = {c: 0 for c in CAUSES}
+        for v, c, _ in sel:
+            if v != "caught":
+                found[c or "unclassified"] = found.get(c or "unclassified", 0) + 1
+        return {c: n for c, n in found.items() if n}
+
+    by_speed = {}
+    for lo in sorted({math.floor(s / bin_m_s) * bin_m_s for _, _, s in rows}):
+        sel = [r for r in rows if lo <= r[2] < lo + bin_m_s]
+        by_speed[f"{lo:g}-{lo + bin_m_s:g}"] = {
+            "reached": len(sel),
+            "caught": sum(v == "caught" for v, _, _ in sel),
+            "reached_catch_rate": rate(sel),
+            "losses_by_cause": counts(sel),
+        }
+    return {
+        "reached": len(rows),
+        "reached_caught": sum(v == "caught" for v, _, _ in rows),
+        "reached_catch_rate": rate(rows),
+        "losses_by_cause": counts(rows),
+        "by_speed": by_speed,
+    }

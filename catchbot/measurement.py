@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from catchbot import metrics
+from catchbot import losses, metrics
 from catchbot.arm_model import actuator_limits, load_bin_geometry
 from catchbot.ballistics import CATCH_PLANE_Y
 from catchbot.diagram import CatchDiagram
@@ -82,6 +82,17 @@ class CatchResult:
     # mm, a camera's only: how far from where the ball really crossed the catch plane the filter
     # predicted the catch point 0.5, 0.3 and 0.1 s before the hand's first touch.
     prediction_error_by_lead_mm: dict | None
+    # As the ball arrived (its first touch of the hand, or the catch time without one;
+    # catchbot.losses.Arrival): mm from the palm's origin to where the plan put it at the
+    # catch, the palm's speed (m/s), the ball's approach off the palm's normal (deg, at a
+    # touch) and the least closed digit's closure (0 open, 1 round the ball).
+    palm_off_catch_mm: float | None
+    palm_speed_at_arrival_m_s: float | None
+    incidence_deg: float | None
+    digit_closure_at_arrival: float | None
+    # Why a reached throw was lost (catchbot.losses.CAUSES); None for a catch or a throw that
+    # was not reached.
+    loss_cause: str | None
     ik_method: str
     ik_iterations_mean: float | None
     contact_model: str
@@ -276,6 +287,22 @@ def measure(
     def deg_max(x):
         return float(np.degrees(np.max(x))) if len(x) else 0.0
 
+    t_arrival = hold.impact_time if hold.impact_time is not None else t_catch
+    catch_palm = R_W_T @ plan.X_TP(t_catch)[:3, 3] if planned and t_catch is not None else None
+    at = losses.arrival(
+        t,
+        X_actual[:, :3, 3] @ R_W_T.T,
+        catch_palm,
+        p_ball_P,
+        closure,
+        t_arrival,
+        touched=hold.impact_time is not None,
+    )
+    shortfall = finite_or_none(
+        float(np.degrees(plan.orientation_shortfall)) if plan is not None else None
+    )
+    rebound_mm = 1e3 * rebound if rebound is not None else None
+
     result = CatchResult(
         verdict=verdict,
         caught=verdict == "caught",
@@ -310,17 +337,28 @@ def measure(
             hold.impact_time,
         ),
         peak_torque_over_limit=(np.abs(step_torque).max(axis=0) / torque_limits()).tolist(),
-        catch_orientation_shortfall_deg=finite_or_none(
-            float(np.degrees(plan.orientation_shortfall)) if plan is not None else None
-        ),
+        catch_orientation_shortfall_deg=shortfall,
         impact_speed_m_s=impact_speed,
-        rebound_mm=1e3 * rebound if rebound is not None else None,
+        rebound_mm=rebound_mm,
         first_touch=first_touch,
         arm_touch_s=arm_touch,
         catch_roll_deg=plan.roll_deg if plan is not None else None,
         replans=record.replans,
         catch_prediction_error_mm=prediction_error,
         prediction_error_by_lead_mm=by_lead,
+        palm_off_catch_mm=at.palm_off_catch_mm,
+        palm_speed_at_arrival_m_s=at.palm_speed_m_s,
+        incidence_deg=at.incidence_deg,
+        digit_closure_at_arrival=at.closure,
+        loss_cause=losses.loss_cause(
+            verdict,
+            first_touch,
+            at,
+            shortfall,
+            rebound_mm,
+            prediction_error,
+            held_s=hold.held_until - hold.impact_time if hold.held_until is not None else None,
+        ),
         catch_clearance_mm=finite_or_none(1e3 * plan.clearance_m) if plan is not None else None,
         plan_torque_ratio=finite_or_none(plan.torque_ratio) if plan is not None else None,
         shoulder_excess_deg=_shoulder_excess(t, q),

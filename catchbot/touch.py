@@ -4,7 +4,7 @@ hydroelastic contact alike), so that two contact models can be compared part by 
 
     python tools/studies/touch_forces.py THROWS.csv --contact point hydroelastic
 
-prints it for the throws of a throws file (tools/studies/touch_forces.py says what each column is)."""
+prints it for the throws of a throws file (the script says what each column is)."""
 
 import dataclasses
 

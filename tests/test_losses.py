@@ -16,13 +16,16 @@ from catchbot.losses import (
     Arrival,
     arrival,
     loss_cause,
+    loss_summary,
 )
 
 ON_TIME = Arrival(palm_off_catch_mm=2.0, palm_speed_m_s=0.1, incidence_deg=5.0, closure=0.3)
 
 
-def _cause(verdict="missed", first="palm", at=ON_TIME, shortfall=0.0, rebound=5.0, miss=3.0):
-    return loss_cause(verdict, first, at, shortfall, rebound, miss)
+def _cause(
+    verdict="missed", first="palm", at=ON_TIME, shortfall=0.0, rebound=5.0, miss=3.0, held=None
+):
+    return loss_cause(verdict, first, at, shortfall, rebound, miss, held_s=held)
 
 
 def test_a_catch_or_a_throw_not_reached_has_no_cause():
@@ -35,6 +38,7 @@ def test_a_catch_or_a_throw_not_reached_has_no_cause():
     [
         ({"verdict": "hit_arm", "first": "arm"}, "arm"),
         ({"verdict": "dropped"}, "carry"),
+        ({"verdict": "dropped", "held": 0.02, "rebound": 40.0}, "bounce"),  # lost at the catch
         ({"verdict": "not_in_bin"}, "release"),
         ({"first": None, "miss": 40.0}, "prediction"),
         ({"at": Arrival(40.0, 1.0, 5.0, 0.3)}, "late"),
@@ -59,7 +63,8 @@ def test_the_causes_are_tested_in_order_and_at_their_thresholds():
     assert _cause(at=Arrival(LATE_MM - 1.0, 1.0, SLANT_DEG - 1.0, 0.3)) == "grip"
     assert _cause(shortfall=FACING_DEG - 1.0, rebound=BOUNCE_MM - 1.0) == "grip"
     assert _cause(first="thumb", shortfall=FACING_DEG + 1.0) == "digits"
-    assert _cause(verdict="dropped", at=both) == "carry"  # held first: lost in the carry
+    assert _cause(verdict="dropped", at=both, held=0.5) == "carry"  # held: lost in the carry
+    assert _cause(verdict="dropped", at=both, held=0.05) == "late"
 
 
 def test_the_arrival_measures_the_palm_and_the_balls_approach():
@@ -84,3 +89,22 @@ def test_the_arrival_measures_the_palm_and_the_balls_approach():
     assert arrival(t, p_palm, None, p_ball_P, closure, None, touched=False) == Arrival(
         None, None, None, None
     )
+
+
+def test_the_loss_summary_counts_reached_throws_by_speed_and_cause():
+    verdicts = ["caught", "dropped", "unreachable", "missed", "caught", "invalid_throw", "hit_arm"]
+    causes = ["", "carry", "", "late", None, "", "arm"]
+    speeds = [3.2, 3.9, 4.1, 5.5, 5.0, 100.0, 8.9]
+    s = loss_summary(verdicts, causes, speeds)
+    assert s["reached"] == 5 and s["reached_caught"] == 2
+    assert s["reached_catch_rate"] == pytest.approx(0.4)
+    assert s["losses_by_cause"] == {"arm": 1, "carry": 1, "late": 1}
+    assert list(s["by_speed"]) == ["3-4", "5-6", "8-9"]  # 4.1 and 100 were not reached
+    assert s["by_speed"]["3-4"] == {
+        "reached": 2,
+        "caught": 1,
+        "reached_catch_rate": 0.5,
+        "losses_by_cause": {"carry": 1},
+    }
+    assert s["by_speed"]["8-9"]["reached_catch_rate"] == 0.0
+    assert loss_summary([], [], [])["reached_catch_rate"] is None  # no NaN in JSON
