@@ -12,6 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
+from catchbot.batch import default_executor, grid_throws, run_batch
+
 DEFAULT_SEEDS = tuple(range(10))
 #: The issue's table: noise 0, 2, 5, 10 mm per axis; 50, 100, 200 Hz.
 TABLE_NOISES_MM = (0.0, 2.0, 5.0, 10.0)
@@ -103,8 +105,6 @@ def run_study(
     """Every (noise, rate) cell over every seed (noises_mm, rates_hz: the scenario's own when
     None). throws: BatchThrows (the thesis grid by default). progress(text), if given, is told
     as each batch finishes."""
-    from catchbot.batch import default_executor, grid_throws, run_batch
-
     throws = throws if throws is not None else grid_throws()
     noises = list(noises_mm) if noises_mm else [1e3 * scenario.sensing.noise_m]
     rates = list(rates_hz) if rates_hz else [scenario.sensing.rate_hz]

@@ -10,8 +10,6 @@ import re
 import sys
 from pathlib import Path
 
-from catchbot.sweep import DEFAULT_ELEVATIONS_DEG, DEFAULT_SPEEDS_M_S
-
 EXIT_CAUGHT, EXIT_NOT_CAUGHT, EXIT_USAGE = 0, 1, 2
 
 
@@ -723,6 +721,8 @@ def _listed(values) -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from catchbot.sweep import DEFAULT_ELEVATIONS_DEG, DEFAULT_SPEEDS_M_S
+
     parser = _Parser(
         prog="catchbot",
         description="A humanoid arm on Drake that catches a thrown ball (a reproduction of a "

@@ -15,6 +15,10 @@ from pathlib import Path
 
 import numpy as np
 
+from catchbot.batch import run_batch
+from catchbot.kinematics import JOINT_NAMES
+from catchbot.measurement import PHASES
+
 #: The measurements compared across steps (per throw): name in a results row -> unit.
 MEASURES = {
     "max_position_error_mm": "mm",
@@ -123,9 +127,6 @@ class Study:
         """Markdown: per contact model and phase of the catch, the largest peak torque over the
         throws and joints at each step, and the largest change of a joint's peak against the
         finest step (over the throws; peaks under floor_nm are left out of the change)."""
-        from catchbot.kinematics import JOINT_NAMES
-        from catchbot.measurement import PHASES
-
         lines = [
             f"| contact | phase | largest peak (N m) at {self._labels()} | largest change "
             "of a joint's peak | where |",
@@ -193,8 +194,6 @@ def run_study(
 ) -> Study:
     """Run `throws` at the scenario's step divided by each of `divisions`, for each model (for
     a continuous plant: its accuracy divided by the divisions' squares)."""
-    from catchbot.batch import run_batch
-
     out_dir = Path(out_dir)
     continuous = scenario.continuous
     steps = (

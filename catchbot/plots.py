@@ -5,6 +5,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure  # no pyplot: no backend is switched, no window opened
 
+from catchbot.batch.verdicts import is_caught
 from catchbot.kinematics import JOINT_NAMES
 
 
@@ -151,8 +152,6 @@ def plot_region(region, out_dir: Path) -> list[Path]:
 
     def column(name):
         return np.array([float(r[name]) for r in rows])
-
-    from catchbot.region import is_caught
 
     caught = np.array([is_caught(r) for r in rows])
     x, h = column("cross_x_m"), column("cross_h_m")

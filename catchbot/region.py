@@ -14,13 +14,19 @@ thesis's 5.2 m/s the aims 0.5-0.7 m above the shoulder are drawn about a fifth a
 those 0.5-0.7 m below it (over 3-9 m/s, about 0.7 as often; tests/test_region.py), and a
 1,000-throw map at that speed has many upper cells of under MIN_CELL_THROWS throws."""
 
+import csv
 import dataclasses
+import json
 import math
 from pathlib import Path
 
 import numpy as np
 
 from catchbot.ballistics import CATCH_PLANE_Y, GRAVITY
+from catchbot.batch import BatchThrow, is_caught
+from catchbot.estimation import BallEstimate, FlightModel, predicted_crossing
+from catchbot.experiment import Throw
+from catchbot.plots import plot_region
 
 CELL_M = 0.1  # m: the side of a map cell on the catch plane
 MIN_CELL_THROWS = 5  # a cell's rate is reported from this many throws on
@@ -96,9 +102,6 @@ def aimed_velocity(p0, target, speed: float, g: float = GRAVITY) -> np.ndarray |
 
 def region_throws(n: int, seed: int, distribution: ThrowDistribution = ThrowDistribution()):
     """n BatchThrows, test i + 1 for throw i of the distribution; their target is the aim."""
-    from catchbot.batch import BatchThrow
-    from catchbot.experiment import Throw
-
     out = []
     for i in range(n):
         p0, v0, aim = distribution.draw(seed, i)
@@ -109,8 +112,6 @@ def region_throws(n: int, seed: int, distribution: ThrowDistribution = ThrowDist
 def crossing(p0, v0, k: float) -> tuple[float, np.ndarray] | None:
     """(t s, p_W m) where the ball's flight (quadratic drag k 1/m, 0: a vacuum) crosses the
     catch plane, or None when it does not within 3 s."""
-    from catchbot.estimation import BallEstimate, FlightModel, predicted_crossing
-
     est = BallEstimate(0.0, np.concatenate([p0, v0]).astype(float), np.zeros((6, 6)))
     try:
         t, p, _ = predicted_crossing(est, FlightModel(k=k), CATCH_PLANE_Y)
@@ -143,12 +144,6 @@ def region_rows(rows: list[dict], throws, k: float) -> list[dict]:
                 extra.update(cross_t_s=c[0], cross_x_m=c[1][0], cross_h_m=c[1][2])
         out.append({**row, **{key: f"{value:.6g}" for key, value in extra.items()}})
     return out
-
-
-def is_caught(row: dict) -> bool:
-    """Whether a row (region.csv, results.csv or docs/region*'s verdicts.csv) is a catch: by its
-    verdict, which every one of those tables has."""
-    return row.get("verdict") == "caught"
 
 
 @dataclasses.dataclass
@@ -368,9 +363,6 @@ def write_region(
     rows: list[dict], out_dir: Path, wall_time_s: float | None = None, figures: bool = True
 ) -> dict:
     """region.csv, summary.json and (figures) the maps; returns the summary."""
-    import csv
-    import json
-
     out_dir = Path(out_dir)
     columns = list(dict.fromkeys(key for row in rows for key in row))
     with (out_dir / "region.csv").open("w", newline="") as f:
@@ -381,8 +373,6 @@ def write_region(
     summary = region.summary(wall_time_s)
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=1, allow_nan=True) + "\n")
     if figures:
-        from catchbot.plots import plot_region
-
         summary["figures"] = [p.name for p in plot_region(region, out_dir)]
     return summary
 

@@ -8,6 +8,9 @@ throws run as one batch (catchbot.batch.run_batch), so a sweep is resumable like
 import dataclasses
 from pathlib import Path
 
+from catchbot.batch import BatchThrow, run_batch
+from catchbot.experiment import Throw
+
 #: The issue's study: the grid's centre, 25-65 deg, 4-7 m/s.
 DEFAULT_ELEVATIONS_DEG = (25.0, 35.0, 45.0, 55.0, 65.0)
 DEFAULT_SPEEDS_M_S = (4.0, 5.0, 6.0, 7.0)
@@ -61,9 +64,6 @@ class Sweep:
 
 def sweep_throws(target, elevations_deg, speeds_m_s) -> list:
     """BatchThrows: test k * len(speeds) + j + 1 for elevations[k], speeds[j]."""
-    from catchbot.batch import BatchThrow
-    from catchbot.experiment import Throw
-
     return [
         BatchThrow(
             k * len(speeds_m_s) + j + 1,
@@ -85,8 +85,6 @@ def run_sweep(
     executor=None,
 ) -> Sweep:
     """Run the sweep into out_dir (results.csv, sweep.md); ValueError for an impossible throw."""
-    from catchbot.batch import run_batch
-
     elevations, speeds = [float(e) for e in elevations_deg], [float(v) for v in speeds_m_s]
     throws = sweep_throws(target, elevations, speeds)
     rows = {

@@ -19,7 +19,7 @@ from pathlib import Path
 import pytest
 from helpers import QUICK, run_cli
 
-from catchbot import batch
+from catchbot.batch import runner, store
 from catchbot.batch import BatchError, BatchThrow, read_results, run_batch, throws_from_file
 from catchbot.experiment import Throw
 from catchbot.measurement import CatchResult
@@ -103,9 +103,9 @@ def fake_sim(monkeypatch):
         ran.append(item.test)
         return fake_row(scenario_yaml, item)
 
-    monkeypatch.setattr(batch, "run_one", fake_run_one)
+    monkeypatch.setattr(runner, "run_one", fake_run_one)
     monkeypatch.setattr(
-        batch, "default_executor", lambda workers=None: concurrent.futures.ThreadPoolExecutor(1)
+        runner, "default_executor", lambda workers=None: concurrent.futures.ThreadPoolExecutor(1)
     )
     return ran
 
@@ -531,9 +531,9 @@ def test_an_output_folder_that_cannot_be_written_is_refused_before_any_throw(tmp
     def no_write(*args, **kwargs):
         raise PermissionError(13, "Permission denied")
 
-    monkeypatch.setattr(batch.tempfile, "NamedTemporaryFile", no_write)
+    monkeypatch.setattr(store.tempfile, "NamedTemporaryFile", no_write)
     with pytest.raises(BatchError, match="cannot write in the output folder .*Permission"):
-        batch.prepare_out_dir(tmp_path / "new")
+        store.prepare_out_dir(tmp_path / "new")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -587,7 +587,7 @@ def test_the_grid_help_says_what_an_invalid_throw_is(capsys):
 def test_summary_json_has_no_nan_or_infinity(tmp_path):
     row = {
         k: str(v)
-        for k, v in batch._flatten(
+        for k, v in store._flatten(
             fake_row("", BatchThrow(1, Throw([0.2, 0.45, 0.14], [0.0, -3.0, 0.0])))
         ).items()
     }

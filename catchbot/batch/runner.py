@@ -1,0 +1,229 @@
+"""Running a batch: each throw checked, then simulated on any ``concurrent.futures.Executor``
+(a local process pool by default), each row appended to the folder's results as it finishes."""
+
+import collections
+import concurrent.futures
+import math
+import multiprocessing
+import os
+import sys
+import threading
+import time
+import traceback
+from pathlib import Path
+
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+
+from catchbot.batch.store import (
+    RESULTS_FILE,
+    SCENARIO_FILE,
+    BatchError,
+    ResultsWriter,
+    _resume,
+    _short,
+    _throw_record,
+    _write_atomically,
+    _write_throws_record,
+    prepare_out_dir,
+    read_results,
+)
+from catchbot.batch.throws import BatchThrow
+from catchbot.batch.verdicts import INVALID
+from catchbot.experiment import run_catch
+from catchbot.scenario import Scenario
+
+# ---------------------------------------------------------------------------------------------
+# Running.
+
+
+def _row_start(item: BatchThrow) -> dict:
+    row = {"test": item.test, "target_x": None, "target_h": None}
+    if item.throw.target is not None:
+        row["target_x"], row["target_h"] = item.throw.target
+    return row
+
+
+def run_one(scenario_yaml: str, item: BatchThrow) -> dict:
+    """Simulate one throw (in a worker). Never raises: an error becomes a row with `error`."""
+    throw = item.throw
+    row = _row_start(item)
+    try:
+        scenario = yaml_load_typed(schema=Scenario, data=scenario_yaml)
+        run = run_catch(scenario, throw)
+        row.update(run.result.to_dict())
+        row["error"] = None
+    except Exception as e:  # noqa: BLE001 - a batch records every failure and goes on
+        row.update(
+            {
+                "verdict": "error",
+                "caught": False,
+                "in_bin": False,
+                "p_WBall0": throw.p_WBall,
+                "v_WBall0": throw.v_WBall,
+                "error": f"{type(e).__name__}: {e}",
+                "traceback": traceback.format_exc(limit=5),
+            }
+        )
+    return row
+
+
+def invalid_row(item: BatchThrow, scenario) -> dict | None:
+    """The row of a throw that Throw.validate(scenario) rejects (verdict invalid_throw, the
+    reason in `note`), or None for a throw that can be simulated."""
+    try:
+        item.throw.validate(scenario)
+    except ValueError as e:  # BallFlightError, and any bound validate checks
+        row = _row_start(item)
+        row.update(
+            {
+                "verdict": INVALID,
+                "caught": False,
+                "in_bin": False,
+                "p_WBall0": list(item.throw.p_WBall),
+                "v_WBall0": list(item.throw.v_WBall),
+                "note": " ".join(str(e).split()),
+                "error": None,
+            }
+        )
+        return row
+    return None
+
+
+class Progress:
+    """done/total, catches so far, and an estimate of the time left, on one line of stderr."""
+
+    def __init__(self, total: int, already: int = 0, caught: int = 0, stream=None):
+        self.total, self.done, self.caught = total, already, caught
+        self.start = time.perf_counter()
+        self.new = 0
+        self.stream = stream or sys.stderr
+
+    def update(self, row: dict) -> None:
+        self.done += 1
+        self.new += 1
+        self.caught += bool(row.get("caught"))
+        elapsed = time.perf_counter() - self.start
+        left = (self.total - self.done) * elapsed / self.new if self.new else math.nan
+        line = (
+            f"{self.done}/{self.total} throws, {self.caught} caught, "
+            f"{elapsed:.0f} s elapsed, about {left:.0f} s left"
+        )
+        if self.stream.isatty():
+            self.stream.write(f"\r{line}   ")
+        elif self.done == self.total or self.new % max(1, self.total // 10) == 0:
+            self.stream.write(line + "\n")  # a log file gets a line now and then
+        self.stream.flush()
+
+    def finish(self) -> None:
+        if self.stream.isatty():
+            self.stream.write("\n")
+
+
+def _exit_with_parent(parent_pid: int, period_s: float = 0.2) -> None:
+    """(A pool worker's initializer.) Ends this process as soon as its parent is gone: a
+    parent killed with SIGKILL cannot tell its workers, which would otherwise wait forever on
+    their task pipe (and keep multiprocessing's resource tracker alive with them)."""
+
+    def watch():
+        while os.getppid() == parent_pid:
+            time.sleep(period_s)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="catchbot-parent-watch", daemon=True).start()
+
+
+def default_executor(workers: int | None = None) -> concurrent.futures.Executor:
+    """A local process pool, one process per core by default; its workers end with this
+    process, however it ends."""
+    workers = workers or os.cpu_count() or 1
+    # spawn: workers start clean (no state of the parent's Drake objects).
+    return concurrent.futures.ProcessPoolExecutor(
+        max_workers=workers,
+        mp_context=multiprocessing.get_context("spawn"),
+        initializer=_exit_with_parent,
+        initargs=(os.getpid(),),
+    )
+
+
+def _check_unique(throws: list[BatchThrow]) -> None:
+    """BatchError naming the test numbers that more than one throw has."""
+    counts = collections.Counter(t.test for t in throws)
+    twice = sorted(test for test, n in counts.items() if n > 1)
+    if twice:
+        raise BatchError(
+            f"test numbers must be unique: test {_short(twice)} is given more than once"
+        )
+
+
+def run_batch(
+    throws: list[BatchThrow],
+    scenario,
+    out_dir: Path,
+    executor: concurrent.futures.Executor | None = None,
+    workers: int | None = None,
+    resume: bool = False,
+    progress: bool = True,
+    stats: dict | None = None,
+) -> list[dict]:
+    """Run the throws, appending each row to out_dir/results.csv as it finishes.
+
+    Throws that Throw.validate rejects are not simulated: each gets an invalid_throw row at
+    once. With resume, throws whose test number is already in results.csv are not run again,
+    except those recorded with an error, which are; BatchError when the folder's results
+    were made with another scenario or other throws (see the module's docstring), or when
+    out_dir cannot be written, before anything runs. Returns every row of the folder (earlier
+    and new), in test order. `stats`, if given, gets "ran": the number of rows this call
+    wrote."""
+    _check_unique(throws)
+    out_dir = prepare_out_dir(out_dir)
+    results_path = out_dir / RESULTS_FILE
+    scenario_yaml = yaml_dump_typed(scenario, schema=Scenario)
+    if resume:
+        earlier = _resume(out_dir, scenario_yaml, throws)
+    else:
+        results_path.unlink(missing_ok=True)
+        earlier = []
+        _write_atomically(out_dir / SCENARIO_FILE, scenario_yaml)
+        _write_throws_record(out_dir, {t.test: _throw_record(t) for t in throws})
+
+    done = {int(r["test"]) for r in earlier}
+    todo = [t for t in throws if t.test not in done]
+    invalid = [row for row in (invalid_row(t, scenario) for t in todo) if row is not None]
+    todo = [t for t in todo if t.test not in {row["test"] for row in invalid}]
+    writer = ResultsWriter(results_path)
+    meter = (
+        Progress(
+            len(throws), len(throws) - len(todo), sum(r.get("caught") == "True" for r in earlier)
+        )
+        if progress
+        else None
+    )
+    own = executor is None and todo
+    executor = executor or (default_executor(workers) if todo else None)
+    ran = 0
+    try:
+        for row in invalid:
+            writer.write(row)
+            ran += 1
+        if todo:
+            futures = {executor.submit(run_one, scenario_yaml, t): t for t in todo}
+            try:
+                for future in concurrent.futures.as_completed(futures):
+                    row = future.result()
+                    writer.write(row)
+                    ran += 1
+                    if meter:
+                        meter.update(row)
+            except BaseException:
+                for f in futures:
+                    f.cancel()
+                raise
+    finally:
+        writer.close()
+        if meter:
+            meter.finish()
+        if own:
+            executor.shutdown(wait=False, cancel_futures=True)
+        if stats is not None:
+            stats["ran"] = ran
+    return sorted(read_results(results_path), key=lambda r: int(r["test"]))
