@@ -131,5 +131,10 @@ def thesis_throw(
     e = math.radians(elevation_deg)
     flight_range = speed * speed * math.sin(2.0 * e) / g  # back at the same height
     p0 = np.array([x, plane_y + flight_range, h])
+    if not p0[1] > plane_y:  # a speed so small that the throw's range rounds to nothing
+        raise BallFlightError(
+            f"the throw speed {speed:g} m/s is too small: at {elevation_deg:g} deg the ball "
+            f"would be thrown from the catch plane itself ({flight_range:.3g} m in front of it)"
+        )
     v0 = np.array([0.0, -speed * math.cos(e), speed * math.sin(e)])
     return p0, v0

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from catchbot.batch import default_executor, grid_throws, run_batch
+from catchbot.batch import check_fresh, default_executor, grid_throws, run_batch
 
 DEFAULT_SEEDS = tuple(range(10))
 #: The issue's table: noise 0, 2, 5, 10 mm per axis; 50, 100, 200 Hz.
@@ -90,6 +90,32 @@ def cell_folder(out_dir: Path, noise_mm: float, rate_hz: float, seed: int) -> Pa
     return Path(out_dir) / f"noise{noise_mm:g}mm_{rate_hz:g}Hz" / f"seed{seed}"
 
 
+def check_cells(scenario, out_dir: Path, seeds, noises_mm=None, rates_hz=None) -> list:
+    """The (noise, rate, seed) cells of a study, each with its folder; ValueError for a noise,
+    rate or seed given twice, or for two cells whose folders are one (5 and 5.0000001 mm are
+    both noise5mm): the second would restart the first's results."""
+    noises = [float(n) for n in noises_mm] if noises_mm else [1e3 * scenario.sensing.noise_m]
+    rates = [float(r) for r in rates_hz] if rates_hz else [scenario.sensing.rate_hz]
+    for option, values in (("--noises-mm", noises), ("--rates-hz", rates), ("--seeds", seeds)):
+        twice = sorted({v for v in values if list(values).count(v) > 1})
+        if twice:
+            raise ValueError(f"{option} repeats {' '.join(f'{v:g}' for v in twice)}")
+    cells, folders = [], {}
+    for n in noises:
+        for r in rates:
+            for seed in seeds:
+                folder = cell_folder(out_dir, n, r, seed)
+                other = folders.setdefault(folder, (n, r, seed))
+                if other != (n, r, seed):
+                    raise ValueError(
+                        f"noise {other[0]!r} mm, {other[1]!r} Hz and noise {n!r} mm, {r!r} Hz "
+                        f"(seed {seed}) would share the folder {folder}: give noises and rates "
+                        "that differ in their folder names"
+                    )
+                cells.append((n, r, seed, folder))
+    return cells
+
+
 def run_study(
     scenario,
     out_dir: Path,
@@ -101,19 +127,23 @@ def run_study(
     resume: bool = False,
     executor=None,
     progress=None,
+    overwrite: bool = True,
 ) -> list[StudyCell]:
     """Every (noise, rate) cell over every seed (noises_mm, rates_hz: the scenario's own when
     None). throws: BatchThrows (the thesis grid by default). progress(text), if given, is told
-    as each batch finishes."""
+    as each batch finishes. ValueError (check_cells), or without resume and overwrite a
+    BatchError for a cell's folder that holds a batch already, before anything runs."""
     throws = throws if throws is not None else grid_throws()
-    noises = list(noises_mm) if noises_mm else [1e3 * scenario.sensing.noise_m]
-    rates = list(rates_hz) if rates_hz else [scenario.sensing.rate_hz]
+    cells_to_run = check_cells(scenario, out_dir, seeds, noises_mm, rates_hz)
+    noises = list(dict.fromkeys(n for n, _, _, _ in cells_to_run))
+    rates = list(dict.fromkeys(r for _, r, _, _ in cells_to_run))
     scenarios = {
         (n, r, seed): cell_scenario(scenario, n, r, seed)  # all checked before a run
-        for n in noises
-        for r in rates
-        for seed in seeds
+        for n, r, seed, _ in cells_to_run
     }
+    if not (resume or overwrite):
+        for *_, folder in cells_to_run:
+            check_fresh(folder)
     own = executor is None
     executor = executor or default_executor(workers)  # one pool for every batch
     cells = []
@@ -129,6 +159,7 @@ def run_study(
                         executor=executor,
                         resume=resume,
                         progress=False,
+                        overwrite=overwrite,
                     )
                     rows += [dict(r, seed=str(seed)) for r in batch]
                     if progress:
@@ -190,6 +221,7 @@ __all__ = [
     "TABLE_NOISES_MM",
     "TABLE_RATES_HZ",
     "cell_scenario",
+    "check_cells",
     "run_study",
     "seed_table",
     "study_table",

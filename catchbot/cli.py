@@ -4,21 +4,27 @@ Exit status: 0 when every throw asked for is caught, 1 when one is not, 2 for a 
 (a one-line message, no traceback)."""
 
 import argparse
+import contextlib
 import json
+import os
 import sys
 from pathlib import Path
 
 from catchbot import cli_batch
 from catchbot.cli_common import (
     EXIT_CAUGHT,
+    EXIT_INTERRUPTED,
     EXIT_NOT_CAUGHT,
     EXIT_USAGE,
+    RunFailed,
     UsageError,
     _add_scenario_options,
     _finite,
     _Parser,
+    _path,
     _scenario,
     _throw_options,
+    one_line,
     writable_dir,
     writable_file,
 )
@@ -27,6 +33,12 @@ from catchbot.cli_common import (
 def cmd_show_arm(args) -> int:
     from catchbot.render import draw_arm
 
+    # The outputs are checked first: a one-line error, not the renderer's traceback.
+    if Path(args.out).suffix.lower() != ".png":
+        raise UsageError(f"--out must be a .png file (the picture is a PNG), got {args.out!r}")
+    writable_file("--out", args.out)
+    if args.html:
+        writable_file("--html", args.html)
     out = draw_arm(args.out, html=args.html, renderer=args.renderer)
     print(f"wrote {out}" + (f" and {args.html}" if args.html else ""))
     return EXIT_CAUGHT
@@ -171,8 +183,13 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
     p = sub.add_parser("show-arm", help="draw the arm at the home pose (PNG, headless)")
-    p.add_argument("--out", default="arm.png", help="PNG file to write (default arm.png)")
-    p.add_argument("--html", help="also write a Meshcat static HTML scene")
+    p.add_argument(
+        "--out",
+        default="arm.png",
+        type=_path("--out"),
+        help="PNG file to write (default arm.png)",
+    )
+    p.add_argument("--html", type=_path("--html"), help="also write a Meshcat static HTML scene")
     p.add_argument(
         "--renderer",
         choices=["vtk", "matplotlib"],
@@ -208,8 +225,18 @@ def build_parser() -> argparse.ArgumentParser:
     _add_scenario_options(p)
     o = p.add_argument_group("output")
     o.add_argument("--json", action="store_true", help="print one JSON object")
-    o.add_argument("--plots", metavar="DIR", help="write PNG figures (Figs. 6.15-6.20) to DIR")
-    o.add_argument("--html", metavar="FILE", help="write a Meshcat recording (static HTML)")
+    o.add_argument(
+        "--plots",
+        metavar="DIR",
+        type=_path("--plots"),
+        help="write PNG figures (Figs. 6.15-6.20) to DIR",
+    )
+    o.add_argument(
+        "--html",
+        metavar="FILE",
+        type=_path("--html"),
+        help="write a Meshcat recording (static HTML)",
+    )
     o.add_argument(
         "--full-run",
         action="store_true",
@@ -284,24 +311,52 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv=None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    if not getattr(args, "func", None):
-        parser.print_help()
-        return EXIT_USAGE
-    try:
-        return args.func(args)
-    except UsageError as e:
-        print(f"catchbot {args.command}: error: {' '.join(str(e).split())}", file=sys.stderr)
-        return EXIT_USAGE
-    except KeyboardInterrupt:
-        print("catchbot: interrupted", file=sys.stderr)
-        return 130
-    except BrokenPipeError:  # the reader went away (`catchbot ... | head`): no traceback
-        import os
+def _interrupted(e: BaseException) -> bool:
+    """Whether e is a Ctrl-C, or an import that one broke (an extension module's
+    initialisation, pydrake's, fails with an ImportError raised from the KeyboardInterrupt)."""
+    seen = set()
+    while e is not None and id(e) not in seen:
+        if isinstance(e, KeyboardInterrupt):
+            return True
+        seen.add(id(e))
+        e = e.__cause__ or e.__context__
+    return False
 
+
+def main(argv=None) -> int:
+    """The command line: the command's exit status; every failure is one line on stderr
+    (usage: 2; a run stopped part-way, a file that cannot be written: 1; Ctrl-C: 130)."""
+    command = "catchbot"
+    try:
+        with contextlib.ExitStack() as stack:  # what the command holds (its folder's lock)
+            parser = build_parser()  # (it imports Drake: a Ctrl-C may come here too)
+            args = parser.parse_args(argv)
+            if not getattr(args, "func", None):
+                parser.print_help()
+                return EXIT_USAGE
+            command = f"catchbot {args.command}"
+            args.exit_stack = stack
+            return args.func(args)
+    except UsageError as e:
+        print(f"{command}: error: {one_line(e)}", file=sys.stderr)
+        return EXIT_USAGE
+    except RunFailed as e:
+        print(f"{command}: error: {one_line(e)}", file=sys.stderr)
+        return EXIT_NOT_CAUGHT
+    except KeyboardInterrupt:
+        print(f"{command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:  # the reader went away (`catchbot ... | head`): no traceback
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_NOT_CAUGHT
+    except ImportError as e:
+        if not _interrupted(e):
+            raise
+        print(f"{command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except OSError as e:  # a file the command writes (a full disk, a folder in its place)
+        where = f"{e.filename}: " if e.filename else ""
+        print(f"{command}: error: {one_line(f'{where}{e.strerror or e}')}", file=sys.stderr)
         return EXIT_NOT_CAUGHT
 
 

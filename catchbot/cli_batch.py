@@ -2,31 +2,73 @@
 a batch (or several) of throws in an output folder (catchbot.batch)."""
 
 import argparse
+import functools
 import json
 import sys
 from pathlib import Path
 
 from catchbot.cli_common import (
+    CAMERA_BOUNDS,
     EXIT_CAUGHT,
     EXIT_NOT_CAUGHT,
+    RunFailed,
     UsageError,
     _add_scenario_options,
     _finite,
     _listed,
+    _path,
     _scenario,
     _throw_options,
-    writable_dir,
 )
 
 
+def _batch_command(func):
+    """A batch command whose batch errors are the command line's: a BatchError (nothing ran)
+    a usage error, a BatchFailed (stopped part-way, the rows written kept) a RunFailed."""
+
+    @functools.wraps(func)
+    def command(args) -> int:
+        from catchbot.batch import BatchError, BatchFailed
+
+        try:
+            return func(args)
+        except BatchError as e:
+            raise UsageError(str(e)) from None
+        except BatchFailed as e:
+            raise RunFailed(str(e)) from None
+
+    return command
+
+
+def _check_workers(args) -> None:
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers must be >= 1, got {args.workers}")
+
+
+def _out_folder(args) -> Path:
+    """OUT, created and checked writable, and locked for the rest of the command (main
+    releases it; the kernel does when the process ends, however it ends): a second run into
+    OUT is refused, naming the run that holds it. UsageError if not."""
+    from catchbot.batch import BatchError, FolderLock, prepare_out_dir
+
+    try:
+        out = prepare_out_dir(Path(args.out))
+        lock = FolderLock(out)
+        stack = getattr(args, "exit_stack", None)
+        stack.enter_context(lock) if stack is not None else lock.acquire()
+    except BatchError as e:
+        raise UsageError(str(e)) from None
+    return out
+
+
+@_batch_command
 def cmd_convergence(args) -> int:
     from catchbot.batch import BatchError, grid_throws, throws_from_file
     from catchbot.convergence import CENTRE_AND_CORNERS, run_study
     from catchbot.scenario import MIN_TIME_STEP_S
 
     scenario = _scenario(args)
-    if args.workers is not None and args.workers < 1:
-        raise UsageError(f"--workers must be >= 1, got {args.workers}")
+    _check_workers(args)
     if args.throws in ("centre-corners", "grid"):
         throws = grid_throws(speed=args.speed, elevation_deg=args.elevation)
         if args.throws == "centre-corners":
@@ -60,13 +102,20 @@ def cmd_convergence(args) -> int:
                 f"{MIN_TIME_STEP_S:g} s"
             )
         what = f"3 steps ({scenario.plant.time_step:g} s, half, a quarter)"
+    out = _out_folder(args)
     print(
         f"{len(throws)} throws x {len(models)} contact models x {what} into {args.out}/",
         file=sys.stderr,
     )
     try:
         study = run_study(
-            scenario, throws, Path(args.out), models, workers=args.workers, resume=args.resume
+            scenario,
+            throws,
+            out,
+            models,
+            workers=args.workers,
+            resume=args.resume,
+            overwrite=args.overwrite,
         )
     except BatchError as e:
         raise UsageError(str(e)) from None
@@ -84,15 +133,19 @@ def cmd_convergence(args) -> int:
     return EXIT_CAUGHT if study.converged() else EXIT_NOT_CAUGHT
 
 
+@_batch_command
 def cmd_sweep(args) -> int:
-    from catchbot.batch import BatchError, prepare_out_dir
-    from catchbot.sweep import run_sweep
+    from catchbot.batch import BatchError
+    from catchbot.sweep import check_sweep, run_sweep
 
     scenario = _scenario(args)
-    if args.workers is not None and args.workers < 1:
-        raise UsageError(f"--workers must be >= 1, got {args.workers}")
+    _check_workers(args)
     try:
-        out = prepare_out_dir(Path(args.out))
+        check_sweep(args.elevations, args.speeds)
+    except ValueError as e:
+        raise UsageError(str(e)) from None
+    out = _out_folder(args)
+    try:
         sweep = run_sweep(
             scenario,
             args.target,
@@ -101,8 +154,9 @@ def cmd_sweep(args) -> int:
             args.speeds,
             workers=args.workers,
             resume=args.resume,
+            overwrite=args.overwrite,
         )
-    except (BatchError, ValueError, OSError) as e:
+    except (BatchError, ValueError) as e:
         raise UsageError(str(e)) from None
     print(f"throws to ({args.target[0]:g}, {args.target[1]:g}) m on the catch plane:\n")
     print(sweep.table())
@@ -114,22 +168,28 @@ def cmd_sweep(args) -> int:
     return EXIT_CAUGHT if sweep.caught() == len(sweep.rows) else EXIT_NOT_CAUGHT
 
 
+@_batch_command
 def cmd_camera_study(args) -> int:
     from catchbot.batch import BatchError, grid_throws
-    from catchbot.camera_study import run_study, seed_table, study_table
+    from catchbot.camera_study import check_cells, run_study, seed_table, study_table
+    from catchbot.metrics import finite_or_none
 
     scenario = _scenario(args)
-    if args.workers is not None and args.workers < 1:
-        raise UsageError(f"--workers must be >= 1, got {args.workers}")
-    for option, values, low, high in (
-        ("--noises-mm", args.noises_mm, 0.0, 100.0),
-        ("--rates-hz", args.rates_hz, 1.0, 1000.0),
+    _check_workers(args)
+    for option, values, flag in (
+        ("--noises-mm", args.noises_mm, "--noise-mm"),
+        ("--rates-hz", args.rates_hz, "--sensor-rate"),
     ):
+        _, _, low, high, _ = CAMERA_BOUNDS[flag]
         if values and not all(low <= v <= high for v in values):
             raise UsageError(f"{option} must be in [{low:g}, {high:g}], got {_listed(values)}")
     if len(set(args.seeds)) != len(args.seeds):
         raise UsageError(f"--seeds repeats a seed: {' '.join(map(str, args.seeds))}")
-    out = writable_dir("--out", args.out)
+    try:
+        check_cells(scenario, args.out, args.seeds, args.noises_mm, args.rates_hz)
+    except ValueError as e:
+        raise UsageError(str(e)) from None
+    out = _out_folder(args)
     try:
         cells = run_study(
             scenario,
@@ -141,6 +201,7 @@ def cmd_camera_study(args) -> int:
             workers=args.workers,
             resume=args.resume,
             progress=lambda text: print(text, file=sys.stderr),
+            overwrite=args.overwrite,
         )
     except (BatchError, ValueError) as e:
         raise UsageError(str(e)) from None
@@ -151,7 +212,8 @@ def cmd_camera_study(args) -> int:
             for c in cells
         )
     (out / "study.md").write_text(text + "\n")
-    (out / "study.json").write_text(json.dumps([c.summary() for c in cells], indent=1) + "\n")
+    summaries = finite_or_none([c.summary() for c in cells])  # strict JSON: null, not NaN
+    (out / "study.json").write_text(json.dumps(summaries, indent=1, allow_nan=False) + "\n")
     print(text)
     print(f"\n{args.out}/ (study.md, study.json, a folder per noise, rate and seed)")
     return EXIT_CAUGHT if all(c.caught() == len(c.rows) for c in cells) else EXIT_NOT_CAUGHT
@@ -166,19 +228,44 @@ invalid_throw and the reason in its note, `test N: invalid throw: REASON` on std
 batch goes on.
 --resume refuses (exit 2) when OUT's results were made with another scenario or other throws
 (another --speed, --elevation, --set, ... ); it may add throws with new test numbers. Damaged
-rows of OUT/results.csv (a kill can tear the last one) are dropped and their throws run again."""
+rows of OUT/results.csv (a kill can tear the last one) are dropped and their throws run again.
+A run into an OUT that holds a batch's results is refused (exit 2) unless --resume keeps them
+or --overwrite replaces them; a run into an OUT another run is using is refused (exit 2),
+naming that run. A run that stops part-way (a full disk, a worker killed) says why on one line
+and exits 1; the rows written are kept, and --resume runs the rest."""
+
+
+#: m; the thesis grid's extent (catchbot.batch.GRID_X, GRID_H), a finer grid's by default.
+X_RANGE, H_RANGE = (0.0, 0.4), (0.0, 0.35)
 
 
 def _grid_throws(args) -> list:
-    """The BatchThrows the command line asks for; ValueError (or OSError) if it asks wrongly."""
+    """The BatchThrows the command line asks for: every option given is applied (a range
+    without a count: the thesis's count over it), or the combination refused; ValueError if
+    it asks wrongly."""
     from catchbot.batch import GRID_H, GRID_X, grid_throws, region_grid, throws_from_file
 
+    grid_options = [
+        option
+        for option, value in (
+            ("--nx", args.nx),
+            ("--nh", args.nh),
+            ("--x-range", args.x_range),
+            ("--h-range", args.h_range),
+        )
+        if value is not None
+    ]
     if args.throws:
+        if grid_options:
+            raise ValueError(
+                f"--throws FILE gives the throws, and {', '.join(grid_options)} make a grid: "
+                "give one or the other"
+            )
         return throws_from_file(Path(args.throws), args.speed, args.elevation)
-    if args.nx is not None or args.nh is not None:
+    if grid_options:
         xs, hs = region_grid(
-            args.x_range,
-            args.h_range,
+            args.x_range or X_RANGE,
+            args.h_range or H_RANGE,
             len(GRID_X) if args.nx is None else args.nx,
             len(GRID_H) if args.nh is None else args.nh,
         )
@@ -228,6 +315,7 @@ def _run_on_cluster(args, throws, scenario, out: Path, stats: dict | None = None
             workers=args.workers,
             resume=args.resume,
             stats=stats,
+            overwrite=args.overwrite,
         )
     except BatchError as e:
         raise UsageError(str(e)) from None
@@ -237,19 +325,18 @@ def _run_on_cluster(args, throws, scenario, out: Path, stats: dict | None = None
     return rows, time.perf_counter() - start
 
 
+@_batch_command
 def cmd_grid(args) -> int:
-
-    from catchbot.batch import INVALID, prepare_out_dir
+    from catchbot.batch import INVALID
     from catchbot.report import write_report
 
     scenario = _scenario(args)
+    _check_workers(args)
     try:
         throws = _grid_throws(args)
-        if args.workers is not None and args.workers < 1:
-            raise ValueError(f"--workers must be >= 1, got {args.workers}")
-        out = prepare_out_dir(Path(args.out))
-    except (ValueError, OSError) as e:
+    except ValueError as e:
         raise UsageError(str(e)) from None
+    out = _out_folder(args)
 
     stats = {}
     rows, wall = _run_on_cluster(args, throws, scenario, out, stats)
@@ -278,45 +365,50 @@ def cmd_grid(args) -> int:
     return EXIT_CAUGHT if all_caught else EXIT_NOT_CAUGHT
 
 
+@_batch_command
 def cmd_region(args) -> int:
-    from catchbot.batch import prepare_out_dir
+    from catchbot.batch import MAX_THROWS
     from catchbot.contact import BALL_MASS, BALL_RADIUS
+    from catchbot.metrics import finite_or_none
     from catchbot.region import ThrowDistribution, region_rows, region_throws, write_region
 
     scenario = _scenario(args)
     distribution = ThrowDistribution()
-    if args.speed_range:
-        distribution.speed_m_s = tuple(args.speed_range)
+    _check_workers(args)
+    if not 1 <= args.throws <= MAX_THROWS:
+        raise UsageError(f"--throws must be in [1, {MAX_THROWS}], got {args.throws}")
     try:
+        if args.speed_range:
+            distribution.speed_m_s = tuple(args.speed_range)
+            distribution.validate_speed("--speed-range")
         distribution.validate()
-        if not 1 <= args.throws <= 1_000_000:
-            raise ValueError(f"--throws must be in [1, 1000000], got {args.throws}")
-        if args.workers is not None and args.workers < 1:
-            raise ValueError(f"--workers must be >= 1, got {args.workers}")
-        out = prepare_out_dir(Path(args.out))
-    except (ValueError, OSError) as e:
+        throws = region_throws(args.throws, scenario.random_seed, distribution)
+    except ValueError as e:
         raise UsageError(str(e)) from None
-    throws = region_throws(args.throws, scenario.random_seed, distribution)
+    out = _out_folder(args)
     rows, wall = _run_on_cluster(args, throws, scenario, out)
     k = scenario.drag.k(BALL_MASS, BALL_RADIUS) if scenario.drag.enabled else 0.0
     summary = write_region(region_rows(rows, throws, k), out, wall, figures=not args.no_figures)
     print(
         json.dumps(
-            {
-                key: summary[key]
-                for key in (
-                    "throws",
-                    "simulated",
-                    "caught",
-                    "catch_rate",
-                    "area_m2_at_95",
-                    "area_m2_at_95_too_few_throws",
-                    "verdicts",
-                    "reached_catch_rate_by_speed_m_s",
-                    "wall_time_s",
-                )
-            },
+            finite_or_none(
+                {
+                    key: summary[key]
+                    for key in (
+                        "throws",
+                        "simulated",
+                        "caught",
+                        "catch_rate",
+                        "area_m2_at_95",
+                        "area_m2_at_95_too_few_throws",
+                        "verdicts",
+                        "reached_catch_rate_by_speed_m_s",
+                        "wall_time_s",
+                    )
+                }
+            ),
             indent=1,
+            allow_nan=False,
         )
     )
     print(
@@ -360,29 +452,33 @@ def add_grid_parser(sub) -> None:
     )
     _throw_options(p)
     g = p.add_argument_group("which throws")
-    g.add_argument("--nx", type=int, help="columns of a finer grid over --x-range")
-    g.add_argument("--nh", type=int, help="rows of a finer grid over --h-range")
+    g.add_argument(
+        "--nx", type=int, help="columns of a finer grid over --x-range (default the thesis's 5)"
+    )
+    g.add_argument(
+        "--nh", type=int, help="rows of a finer grid over --h-range (default the thesis's 6)"
+    )
     g.add_argument(
         "--x-range",
         nargs=2,
         type=_finite("--x-range"),
         metavar=("X0", "X1"),
-        default=[0.0, 0.4],
-        help="lateral extent of the grid (m, default 0 0.4)",
+        help="lateral extent of a finer grid (m, default 0 0.4)",
     )
     g.add_argument(
         "--h-range",
         nargs=2,
         type=_finite("--h-range"),
         metavar=("H0", "H1"),
-        default=[0.0, 0.35],
-        help="height extent of the grid (m, default 0 0.35)",
+        help="height extent of a finer grid (m, default 0 0.35)",
     )
     g.add_argument(
         "--throws",
         metavar="FILE",
+        type=_path("--throws"),
         help="throws from a CSV or YAML file: columns (keys) test, x, h or test, px, "
-        "py, pz, vx, vy, vz; test numbers unique (default: the row number)",
+        "py, pz, vx, vy, vz, one or the other in a row; test numbers unique (default: the "
+        "row number); not with --nx, --nh, --x-range or --h-range",
     )
     _add_scenario_options(p)
     _add_batch_options(p, "catchbot_out/grid", cluster=True)
@@ -393,13 +489,26 @@ def _add_batch_options(p: argparse.ArgumentParser, out: str, cluster: bool = Fal
     """--out, --workers, --resume of a command that runs a batch of throws; with cluster,
     --dask and --no-figures too."""
     r = p.add_argument_group("running")
-    r.add_argument("--out", default=out, help=f"output folder (default {out})")
-    r.add_argument("--workers", type=int, help="processes (default: one per core)")
     r.add_argument(
+        "--out",
+        default=out,
+        type=_path("--out"),
+        help=f"output folder (default {out}); one run at a time: a second run into it is "
+        "refused, naming the run that holds it",
+    )
+    r.add_argument("--workers", type=int, help="processes (default: one per core)")
+    again = r.add_mutually_exclusive_group()
+    again.add_argument(
         "--resume",
         action="store_true",
         help="keep the throws already in OUT/results.csv, run the rest (refused if "
         "OUT was made with another scenario or other throws)",
+    )
+    again.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace the results already in OUT; without it (or --resume) a run into an "
+        "OUT that holds results is refused",
     )
     if cluster:
         r.add_argument(

@@ -7,10 +7,38 @@ import re
 from pathlib import Path
 
 EXIT_CAUGHT, EXIT_NOT_CAUGHT, EXIT_USAGE = 0, 1, 2
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, as a shell reports a Ctrl-C
+#: The longest error line: a longer one keeps its start and end (what was wrong, what is
+#: allowed) and says how much of the middle (a huge value, echoed) was cut.
+MAX_ERROR_CHARS = 400
+
+#: The camera options' bounds in their own units: SensingConfig.validate's (m, Hz, s), which
+#: tests/test_cli_options.py checks they equal.
+CAMERA_BOUNDS = {
+    "--noise-mm": ("noise_m", 1e-3, 0.0, 100.0, "mm"),
+    "--sensor-rate": ("rate_hz", 1.0, 1.0, 1000.0, "Hz"),
+    "--latency": ("latency_s", 1.0, 0.0, 0.5, "s"),
+}
 
 
 class UsageError(Exception):
-    """A mistake in what the user asked for."""
+    """A mistake in what the user asked for (exit 2; nothing was run)."""
+
+
+class RunFailed(Exception):
+    """A run that stopped part-way: a full disk, a worker process killed (exit 1); the message
+    says what was kept."""
+
+
+def one_line(message: str, limit: int = MAX_ERROR_CHARS) -> str:
+    """message on one line, at most about `limit` characters: a longer one keeps its first and
+    last parts, and says how many characters were cut between them."""
+    text = " ".join(str(message).split())
+    if len(text) <= limit:
+        return text
+    head, tail = (2 * limit) // 3, limit // 4
+    cut = len(text) - head - tail
+    return f"{text[:head]} ... ({cut} characters cut) ... {text[-tail:]}"
 
 
 class _Parser(argparse.ArgumentParser):
@@ -24,7 +52,7 @@ class _Parser(argparse.ArgumentParser):
         )
 
     def error(self, message):
-        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {one_line(message)}\n")
 
 
 def _finite(name):
@@ -40,6 +68,17 @@ def _finite(name):
     return parse
 
 
+def _path(name):
+    """An argparse type: a path, not empty (an empty one would mean the current folder)."""
+
+    def parse(text):
+        if not text.strip():
+            raise argparse.ArgumentTypeError(f"{name} must be a path, got an empty one ({text!r})")
+        return text
+
+    return parse
+
+
 def _add_scenario_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("simulation")
     g.add_argument(
@@ -47,12 +86,18 @@ def _add_scenario_options(p: argparse.ArgumentParser) -> None:
         default="Defaults",
         help="a named scenario (catchbot/scenarios/scenarios.yaml); default Defaults",
     )
-    g.add_argument("--scenario-file", help="a YAML file of named scenarios")
+    g.add_argument(
+        "--scenario-file",
+        type=_path("--scenario-file"),
+        help="a YAML file of named scenarios (each name once)",
+    )
     g.add_argument(
         "--set",
         dest="overrides",
         metavar="YAML",
-        help="YAML applied on top of the scenario, e.g. '{plan: {hold_s: 0.3}}'",
+        action="append",
+        help="YAML applied on top of the scenario, e.g. '{plan: {hold_s: 0.3}}'; several "
+        "apply in turn; the flags below apply after them",
     )
     g.add_argument(
         "--contact", choices=["hydroelastic", "point"], help="contact model (default point)"
@@ -99,13 +144,28 @@ def _add_scenario_options(p: argparse.ArgumentParser) -> None:
     s.add_argument("--seed", type=int, help="the scenario's random_seed (default 0)")
 
 
+def _check_camera_options(args) -> None:
+    """UsageError for a camera option out of its bounds, in the option's own unit."""
+    for option, (_, _, low, high, unit) in CAMERA_BOUNDS.items():
+        value = getattr(args, option[2:].replace("-", "_"))
+        if value is not None and not low <= value <= high:
+            raise UsageError(
+                f"{option} is {value:g} {unit}; it must be in [{low:g}, {high:g}] {unit}"
+            )
+
+
 def _scenario(args):
+    """The scenario the options ask for: the named one, --set on top of it, then the flags;
+    validated once, as it is final (a --set that only the flags make valid is accepted)."""
     import yaml
 
-    from catchbot.scenario import load_scenario
+    from catchbot.scenario import apply_overrides, load_scenario
 
+    _check_camera_options(args)
     try:
-        scenario = load_scenario(args.scenario, args.scenario_file, args.overrides)
+        scenario = load_scenario(args.scenario, args.scenario_file, validate=False)
+        for overrides in args.overrides or ():
+            scenario = apply_overrides(scenario, overrides)
     except (RuntimeError, ValueError, OSError, AssertionError, yaml.YAMLError) as e:
         # (Drake's yaml_load_typed raises AssertionError for a value that is not a mapping.)
         raise UsageError(f"bad scenario: {e}") from None
@@ -133,7 +193,7 @@ def _scenario(args):
     try:
         scenario.validate()
     except ValueError as e:
-        raise UsageError(str(e)) from None
+        raise UsageError(f"bad scenario: {e}") from None
     return scenario
 
 

@@ -15,9 +15,10 @@ from pathlib import Path
 
 import numpy as np
 
-from catchbot.batch import run_batch
+from catchbot.batch import check_fresh, run_batch
 from catchbot.kinematics import JOINT_NAMES
 from catchbot.measurement import PHASES
+from catchbot.metrics import finite_or_none
 
 #: The measurements compared across steps (per throw): name in a results row -> unit.
 MEASURES = {
@@ -191,9 +192,11 @@ def run_study(
     workers: int | None = None,
     resume: bool = False,
     executor=None,
+    overwrite: bool = True,
 ) -> Study:
     """Run `throws` at the scenario's step divided by each of `divisions`, for each model (for
-    a continuous plant: its accuracy divided by the divisions' squares)."""
+    a continuous plant: its accuracy divided by the divisions' squares). Without resume and
+    overwrite, a BatchError for a folder that holds a batch already, before anything runs."""
     out_dir = Path(out_dir)
     continuous = scenario.continuous
     steps = (
@@ -201,7 +204,7 @@ def run_study(
         if continuous
         else [scenario.plant.time_step / d for d in divisions]
     )
-    rows = {}
+    variants = []
     for model in models:
         for h in steps:
             variant = copy.deepcopy(scenario)
@@ -214,19 +217,25 @@ def run_study(
             folder = out_dir / (
                 f"{model}_accuracy{h:g}" if continuous else f"{model}_{h * 1e6:g}us"
             )
-            batch = run_batch(
-                throws,
-                variant,
-                folder,
-                executor=executor,
-                workers=workers,
-                resume=resume,
-                progress=False,
-            )
-            rows[(model, h)] = {int(r["test"]): r for r in batch}
+            if not (resume or overwrite):
+                check_fresh(folder)  # every folder before the first batch runs
+            variants.append((model, h, variant, folder))
+    rows = {}
+    for model, h, variant, folder in variants:
+        batch = run_batch(
+            throws,
+            variant,
+            folder,
+            executor=executor,
+            workers=workers,
+            resume=resume,
+            progress=False,
+            overwrite=overwrite,
+        )
+        rows[(model, h)] = {int(r["test"]): r for r in batch}
     study = Study(steps, list(models), rows, parameter="accuracy" if continuous else "step")
     (out_dir / "convergence.md").write_text(study.table() + "\n\n" + study.torque_table() + "\n")
     (out_dir / "convergence.json").write_text(
-        json.dumps(study.summary(), indent=2, allow_nan=False) + "\n"
+        json.dumps(finite_or_none(study.summary()), indent=2, allow_nan=False) + "\n"
     )
     return study

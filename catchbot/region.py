@@ -22,10 +22,11 @@ from pathlib import Path
 
 import numpy as np
 
-from catchbot.ballistics import CATCH_PLANE_Y, GRAVITY
+from catchbot.ballistics import CATCH_PLANE_Y, GRAVITY, MAX_SPEED
 from catchbot.batch import BatchThrow, is_caught
 from catchbot.estimation import BallEstimate, FlightModel, predicted_crossing
 from catchbot.experiment import Throw
+from catchbot.metrics import finite_or_none
 from catchbot.plots import plot_region
 
 CELL_M = 0.1  # m: the side of a map cell on the catch plane
@@ -52,12 +53,21 @@ class ThrowDistribution:
                 raise ValueError(
                     f"{field.name} must be a finite range (min <= max), got {low}, {high}"
                 )
-        if self.speed_m_s[0] <= 0.0:
-            raise ValueError(f"speed_m_s must be positive, got {self.speed_m_s}")
+        self.validate_speed("speed_m_s")
         if self.launch_y_m[0] <= CATCH_PLANE_Y:
             raise ValueError(
                 f"launch_y_m must be in front of the catch plane (> "
                 f"{CATCH_PLANE_Y} m), got {self.launch_y_m}"
+            )
+
+    def validate_speed(self, name: str) -> None:
+        """ValueError, naming `name`, for speeds outside a throw's (0, MAX_SPEED] m/s: the
+        bounds `catch --speed` and every throw have (catchbot.ballistics)."""
+        low, high = self.speed_m_s
+        if not (math.isfinite(low) and math.isfinite(high) and 0.0 < low <= high <= MAX_SPEED):
+            raise ValueError(
+                f"{name} must be speeds in (0, {MAX_SPEED:g}] m/s, min <= max (a throw's "
+                f"bounds, as catch's --speed), got {low:g} {high:g}"
             )
 
     def draw(self, seed: int, i: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -77,7 +87,11 @@ class ThrowDistribution:
             v0 = aimed_velocity(p0, np.array([aim[0], CATCH_PLANE_Y, aim[1]]), speed)
             if v0 is not None:
                 return p0, v0, aim
-        raise ValueError("no throw of the distribution reaches its aim point")  # pragma: no cover
+        raise ValueError(
+            f"no throw of the distribution reaches its aim point in 1000 draws (throw {i}): "
+            f"speeds of {self.speed_m_s[0]:g}-{self.speed_m_s[1]:g} m/s cannot reach the catch "
+            f"plane from {self.launch_y_m[0]:g}-{self.launch_y_m[1]:g} m"
+        )
 
 
 def aimed_velocity(p0, target, speed: float, g: float = GRAVITY) -> np.ndarray | None:
@@ -370,8 +384,8 @@ def write_region(
         writer.writeheader()
         writer.writerows(rows)
     region = RegionMap(rows)
-    summary = region.summary(wall_time_s)
-    (out_dir / "summary.json").write_text(json.dumps(summary, indent=1, allow_nan=True) + "\n")
+    summary = finite_or_none(region.summary(wall_time_s))  # strict JSON: null, not NaN
+    (out_dir / "summary.json").write_text(json.dumps(summary, indent=1, allow_nan=False) + "\n")
     if figures:
         summary["figures"] = [p.name for p in plot_region(region, out_dir)]
     return summary

@@ -7,6 +7,7 @@ Named scenarios live in ``catchbot/scenarios/*.yaml``; ``Defaults`` is the physi
 
 import copy
 import dataclasses
+import functools
 import math
 from pathlib import Path
 
@@ -94,6 +95,40 @@ def _in_range(name: str, value: float, low: float, high: float, low_open: bool =
         raise ValueError(
             f"{name} is {value}; it must be in {'(' if low_open else '['}{low:g}, {high:g}]"
         )
+
+
+#: The arm's joints in joint order (catchbot.kinematics.JOINT_NAMES; the names of
+#: sdf/actuator_limits.yaml).
+ARM_JOINTS = ("shoulder_1", "shoulder_2", "shoulder_3", "elbow", "forearm", "wrist")
+#: The arm's PD gains are bounded by what a motor can give: a joint's position gain at most
+#: its motor's torque limit (sdf/actuator_limits.yaml, N m) over GAIN_POSITION_ERROR_RAD, so
+#: that 1 mrad (0.06 deg) of error already asks for the motor's whole torque (a stiffer gain
+#: only saturates it: the plant clamps to the limit where the limits apply, and without them
+#: asks for torques no motor gives, e.g. kp 1e12 gave a 1.8e9 N m peak); its velocity gain at
+#: most the limit over GAIN_VELOCITY_ERROR_RAD_S. Table 5.2's gains are under 1 % of these.
+#: Such bounds also keep the plant integrable in reasonable time: CENIC's error control takes
+#: steps that shrink as the stiffness grows.
+GAIN_POSITION_ERROR_RAD = 1e-3
+GAIN_VELOCITY_ERROR_RAD_S = 1e-2
+GAIN_UNITS = {
+    "kp": ("N m/rad", f"{GAIN_POSITION_ERROR_RAD:g} rad of error"),
+    "kd": ("N m s/rad", f"{GAIN_VELOCITY_ERROR_RAD_S:g} rad/s of error"),
+}
+
+
+@functools.lru_cache(maxsize=1)
+def arm_gain_bounds() -> dict[str, tuple[float, ...]]:
+    """The largest arm_gains.kp and .kd of each joint (see GAIN_POSITION_ERROR_RAD)."""
+    from importlib.resources import files
+
+    import yaml
+
+    text = (files("catchbot.models") / "actuator_limits.yaml").read_text(encoding="utf-8")
+    limits = yaml.safe_load(text)["effort_limits_Nm"]
+    return {
+        "kp": tuple(float(limits[j]) / GAIN_POSITION_ERROR_RAD for j in ARM_JOINTS),
+        "kd": tuple(float(limits[j]) / GAIN_VELOCITY_ERROR_RAD_S for j in ARM_JOINTS),
+    }
 
 
 @dataclasses.dataclass
@@ -284,12 +319,22 @@ class Scenario:
             value = getattr(self.arm_gains, name)
             if len(value) != 6 or not all(v >= 0.0 for v in value):
                 raise ValueError(f"arm_gains.{name} must be 6 numbers >= 0, got {value}")
+            for k, (gain, high) in enumerate(zip(value, arm_gain_bounds()[name])):
+                if gain > high:
+                    joint, unit, at = ARM_JOINTS[k], *GAIN_UNITS[name]
+                    raise ValueError(
+                        f"arm_gains.{name}[{k}] ({joint}) is {gain:g} {unit}; it must be in "
+                        f"[0, {high:g}] (its motor's whole torque at {at}; "
+                        "sdf/actuator_limits.yaml)"
+                    )
         if self.continuous and not all(v > 0.0 for v in self.arm_gains.kp):
             # The CENIC workaround (diagram.build_catch_diagram) brings Kd vd in as qd + Kd vd / Kp.
             raise ValueError(
                 f"arm_gains.kp must be 6 numbers > 0 on a continuous plant "
                 f"(plant.time_step 0), got {self.arm_gains.kp}"
             )
+        # The digits' motors give 1.5-2 N m (sdf/actuator_limits.yaml): kp 100 N m/rad asks
+        # for that at 15-20 mrad, kd 10 N m s/rad at 0.15-0.2 rad/s, the arm's bounds' order.
         _in_range("hand_gains.kp", self.hand_gains.kp, 0.0, 100.0, low_open=True)
         _in_range("hand_gains.kd", self.hand_gains.kd, 0.0, 10.0)
         grasp, plan = self.grasp, self.plan
@@ -403,21 +448,141 @@ class Scenario:
         return config
 
 
+def yaml_load_unique(text: str):
+    """yaml.safe_load that refuses a mapping with a key twice (PyYAML, like Drake's loader,
+    keeps the last silently): yaml.constructor.ConstructorError naming the key and its lines."""
+    import yaml
+
+    class UniqueKeyLoader(yaml.SafeLoader):
+        pass
+
+    def construct_mapping(loader, node, deep=False):
+        seen = {}
+        for key_node, _ in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":
+                continue  # `<<: *base` merges may be overridden: that is what they are for
+            key = loader.construct_object(key_node, deep=True)
+            line = key_node.start_mark.line + 1
+            try:
+                first = seen.get(key)
+                seen.setdefault(key, line)
+            except TypeError:  # an unhashable key: SafeLoader says so itself
+                continue
+            if first is not None:
+                raise yaml.constructor.ConstructorError(
+                    None,
+                    None,
+                    f"the key {key!r} appears twice (lines {first} and {line})",
+                    key_node.start_mark,
+                )
+        return yaml.SafeLoader.construct_mapping(loader, node, deep)
+
+    UniqueKeyLoader.add_constructor(
+        yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, construct_mapping
+    )
+    return yaml.load(text, Loader=UniqueKeyLoader)  # noqa: S506 - a SafeLoader
+
+
+def _yaml_problem(e) -> str:
+    """A YAML error on one line: its problem and line."""
+    mark = getattr(e, "problem_mark", None)
+    where = f" at line {mark.line + 1}" if mark is not None else ""
+    return f"{getattr(e, 'problem', None) or type(e).__name__}{where}"
+
+
+def _field_names(path: list[str]) -> list[str] | None:
+    """The fields of the scenario's part at path (["plan"]: PlanConfig's), None if unknown."""
+    node = Scenario()
+    for key in path:
+        node = getattr(node, key, None)
+    if dataclasses.is_dataclass(node):
+        return [f.name for f in dataclasses.fields(node)]
+    fields = getattr(type(node), "__fields__", None)
+    return [f.name for f in fields] if fields else None
+
+
+def _override_problem(tree: dict, scenario: Scenario, path: list[str]) -> str | None:
+    """Where an override that Drake's loader refused goes wrong: the first field whose value
+    alone is refused, named by its path ("plan.hold_s: could not convert ..."), or an unknown
+    field with the allowed ones."""
+    for key, value in tree.items():
+        here = [*path, str(key)]
+        nested = value
+        for k in reversed(here):
+            nested = {k: nested}
+        try:
+            yaml_load_typed(schema=Scenario, data=_plain_yaml(nested), defaults=scenario)
+            continue
+        except (RuntimeError, ValueError, TypeError, AssertionError) as e:
+            message = " ".join(str(e).split())
+        allowed = _field_names(path)
+        if allowed is not None and str(key) not in allowed:
+            where = ".".join(path) or "the scenario"
+            return f"{where} has no field {key!r} (its fields: {', '.join(allowed)})"
+        if isinstance(value, dict) and value:
+            inner = _override_problem(value, scenario, here)
+            if inner:
+                return inner
+        return f"{'.'.join(here)}: {message}"
+    return None
+
+
+def _plain_yaml(data) -> str:
+    """Plain data (dicts, lists, scalars) as flow-style YAML."""
+    import yaml
+
+    return yaml.safe_dump(data, default_flow_style=True)
+
+
+def apply_overrides(scenario: Scenario, overrides: str) -> Scenario:
+    """The scenario with a YAML override string applied on top (Drake's yaml_load_typed:
+    unknown keys raise). ValueError naming the field for a value or key it refuses, and for a
+    key given twice."""
+    import yaml
+
+    try:
+        tree = yaml_load_unique(overrides)
+    except yaml.YAMLError as e:
+        raise ValueError(f"--set is not valid YAML ({_yaml_problem(e)})") from None
+    if not isinstance(tree, dict):
+        raise ValueError(
+            f"--set must be a mapping of the scenario's fields, e.g. '{{plan: {{hold_s: 0.3}}}}', "
+            f"got a {type(tree).__name__}"
+        )
+    try:
+        return yaml_load_typed(schema=Scenario, data=overrides, defaults=scenario)
+    except (RuntimeError, ValueError, TypeError, AssertionError) as e:
+        problem = _override_problem(tree, scenario, [])
+        raise ValueError(problem or " ".join(str(e).split())) from None
+
+
 def load_scenario(
-    name: str = "Defaults", filename: Path | str | None = None, overrides: str | None = None
+    name: str = "Defaults",
+    filename: Path | str | None = None,
+    overrides: str | None = None,
+    validate: bool = True,
 ) -> Scenario:
     """The scenario `name` from a YAML file of named scenarios (the package's by default), with
-    an optional YAML override string applied on top. Unknown keys raise."""
+    an optional YAML override string applied on top. Unknown keys raise, and so does a name or
+    a key given twice in the file. validate: check the result (Scenario.validate); a caller
+    that changes it further validates once it is final instead."""
     import yaml
 
     path = Path(filename) if filename else SCENARIOS_FILE
-    names = list(yaml.safe_load(path.read_text()) or {})
+    try:
+        data = yaml_load_unique(path.read_text(encoding="utf-8-sig"))
+    except yaml.YAMLError as e:
+        raise ValueError(f"{path}: not valid YAML ({_yaml_problem(e)})") from None
+    if data is not None and not isinstance(data, dict):
+        raise ValueError(f"{path}: must map scenario names to scenarios")
+    names = list(data or {})
     if name not in names:
         raise ValueError(f"no scenario {name!r} in {path}; there are {names}")
     scenario = yaml_load_typed(
         schema=Scenario, filename=str(path), child_name=name, defaults=Scenario()
     )
     if overrides:
-        scenario = yaml_load_typed(schema=Scenario, data=overrides, defaults=scenario)
-    scenario.validate()
+        scenario = apply_overrides(scenario, overrides)
+    if validate:
+        scenario.validate()
     return scenario

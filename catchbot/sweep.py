@@ -62,8 +62,22 @@ class Sweep:
         return out
 
 
+def check_sweep(elevations_deg, speeds_m_s) -> None:
+    """ValueError for an elevation or a speed given twice: its cells would be one throw run
+    twice, and the table and the count would not say what ran."""
+    for option, values in (("--elevations", elevations_deg), ("--speeds", speeds_m_s)):
+        values = [float(v) for v in values]
+        twice = sorted({v for v in values if values.count(v) > 1})
+        if twice:
+            raise ValueError(
+                f"{option} repeats {' '.join(f'{v:g}' for v in twice)}: give each value once"
+            )
+
+
 def sweep_throws(target, elevations_deg, speeds_m_s) -> list:
-    """BatchThrows: test k * len(speeds) + j + 1 for elevations[k], speeds[j]."""
+    """BatchThrows: test k * len(speeds) + j + 1 for elevations[k], speeds[j]; ValueError for a
+    value given twice (check_sweep)."""
+    check_sweep(elevations_deg, speeds_m_s)
     return [
         BatchThrow(
             k * len(speeds_m_s) + j + 1,
@@ -83,6 +97,7 @@ def run_sweep(
     workers: int | None = None,
     resume: bool = False,
     executor=None,
+    overwrite: bool = True,
 ) -> Sweep:
     """Run the sweep into out_dir (results.csv, sweep.md); ValueError for an impossible throw."""
     elevations, speeds = [float(e) for e in elevations_deg], [float(v) for v in speeds_m_s]
@@ -97,6 +112,7 @@ def run_sweep(
             workers=workers,
             resume=resume,
             progress=False,
+            overwrite=overwrite,
         )
     }
     by_cell = {
@@ -110,4 +126,11 @@ def run_sweep(
     return sweep
 
 
-__all__ = ["DEFAULT_ELEVATIONS_DEG", "DEFAULT_SPEEDS_M_S", "Sweep", "run_sweep", "sweep_throws"]
+__all__ = [
+    "DEFAULT_ELEVATIONS_DEG",
+    "DEFAULT_SPEEDS_M_S",
+    "Sweep",
+    "check_sweep",
+    "run_sweep",
+    "sweep_throws",
+]

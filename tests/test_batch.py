@@ -462,6 +462,7 @@ def fake_run_batch(monkeypatch):
         resume=False,
         progress=True,
         stats=None,
+        overwrite=True,
     ):
         calls.append({"throws": throws, "scenario": scenario, "workers": workers, "resume": resume})
         return []

@@ -17,81 +17,25 @@ import time
 from pathlib import Path
 
 import pytest
+from batch_fakes import fake_row
 from helpers import QUICK, run_cli
 
-from catchbot.batch import runner, store
-from catchbot.batch import BatchError, BatchThrow, read_results, run_batch, throws_from_file
+from catchbot.batch import (
+    BatchError,
+    BatchThrow,
+    read_results,
+    run_batch,
+    runner,
+    store,
+    throws_from_file,
+)
 from catchbot.experiment import Throw
-from catchbot.measurement import CatchResult
 from catchbot.report import write_report
 from catchbot.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 #: Three targets (the thesis's throw at --speed, --elevation): tests 1, 2, 3.
 TARGETS = "test,x,h\n1,0.0,0.0\n2,0.2,0.14\n3,0.4,0.35\n"
-
-
-def fake_row(scenario_yaml, item):
-    """What run_one returns for a caught throw, without simulating (wall time 1.0 + test/8)."""
-    throw = item.throw
-    result = CatchResult(
-        verdict="caught",
-        caught=True,
-        in_bin=True,
-        catch_time_s=0.5,
-        catch_point_m=[0.1, 0.35, 0.1],
-        impact_time_s=0.5,
-        release_time_s=1.7,
-        held_from_s=0.51,
-        held_until_s=1.7,
-        ball_final_position_m=[0.3, 0.4, -0.78],
-        ball_final_speed_m_s=0.0,
-        max_position_error_mm=5.0,
-        mean_position_error_mm=2.0,
-        max_position_error_before_catch_mm=4.0,
-        max_orientation_error_deg=1.0,
-        max_orientation_error_before_catch_deg=0.5,
-        mean_orientation_error_deg=0.1,
-        mean_largest_euler_error_deg=0.2,
-        outcome_decided_s=2.1,
-        max_geodesic_error_deg=1.0,
-        mean_geodesic_error_deg=0.1,
-        peak_torque_nm=[100.0] * 6,
-        peak_torque_reach_nm=[10.0] * 6,
-        peak_torque_closing_nm=[20.0] * 6,
-        peak_torque_impact_nm=[50.0] * 6,
-        peak_torque_carry_nm=[30.0] * 6,
-        peak_torque_release_nm=[5.0] * 6,
-        peak_torque_over_limit=[0.5] * 6,
-        catch_orientation_shortfall_deg=0.0,
-        impact_speed_m_s=5.0,
-        rebound_mm=2.0,
-        first_touch="palm",
-        arm_touch_s=None,
-        catch_roll_deg=0.0,
-        catch_clearance_mm=20.0,
-        plan_torque_ratio=None,
-        shoulder_excess_deg=0.0,
-        replans=0,
-        catch_prediction_error_mm=1.0,
-        prediction_error_by_lead_mm=None,
-        ik_method="robust",
-        ik_iterations_mean=2.0,
-        contact_model="point",
-        time_step_s=0.001,
-        accuracy=None,
-        sim_time_s=2.2,
-        wall_time_s=1.0 + item.test / 8,
-        p_WBall0=list(map(float, throw.p_WBall)),
-        v_WBall0=list(map(float, throw.v_WBall)),
-        target=throw.target,
-    )
-    row = {"test": item.test, "target_x": None, "target_h": None}
-    if throw.target is not None:
-        row["target_x"], row["target_h"] = throw.target
-    row.update(result.to_dict())
-    row["error"] = None
-    return row
 
 
 @pytest.fixture
@@ -192,7 +136,7 @@ def test_a_fresh_run_rewrites_the_record(fake_sim, tmp_path):
     assert grid(tmp_path) == 0
     out = tmp_path / "out"
     before = files(out)
-    assert grid(tmp_path, "--speed", "6.0", "--time-step", "0.0005") == 0
+    assert grid(tmp_path, "--speed", "6.0", "--time-step", "0.0005", "--overwrite") == 0
     after = files(out)
     for name in ("results.csv", "scenario.yaml", "throws.yaml"):
         assert after[name] != before[name], name

@@ -295,8 +295,8 @@ def test_a_comparison_gives_each_maps_areas_on_the_throws_both_have():
     "argv, message",
     [
         (["--throws", "0"], "--throws must be in"),
-        (["--speed-range", "9", "3"], "speed_m_s must be a finite range"),
-        (["--speed-range", "0", "3"], "speed_m_s must be positive"),
+        (["--speed-range", "9", "3"], "--speed-range must be speeds in (0, 30] m/s, min <= max"),
+        (["--speed-range", "0", "3"], "--speed-range must be speeds in (0, 30] m/s"),
         (["--workers", "0"], "--workers must be >= 1"),
     ],
 )

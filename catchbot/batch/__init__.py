@@ -20,8 +20,18 @@ or target: rows made with other settings are never mixed in. A resume may add th
 numbers): the folder's record grows. Damaged rows (torn by a kill, a wrong number of fields, a
 test number that is not a number or not one of the batch's, a repeated test) are dropped and
 their throws run again; so are the ``error`` rows. The file is then rewritten atomically with
-every intact row kept byte for byte. A run without resume starts the folder over."""
+every intact row kept byte for byte. A run without resume refuses a folder that already holds a
+batch unless told to overwrite it (``overwrite``; the library's default, the command line's
+``--overwrite``), and then starts it over.
 
+One run at a time: a run holds the folder's lock (``OUT/.catchbot.lock``, catchbot.batch.lock)
+while it writes there; another is refused (BatchError) with the holder's pid, host, command and
+start time. The kernel releases the lock when its process ends, however it ends.
+
+A batch that stops part-way (a full disk, a worker process killed) raises BatchFailed, one line
+that says why; every row written before is kept, and a resume runs the rest."""
+
+from catchbot.batch.lock import LOCK_FILE, FolderLock
 from catchbot.batch.runner import (
     Progress,
     default_executor,
@@ -34,7 +44,9 @@ from catchbot.batch.store import (
     SCENARIO_FILE,
     THROWS_FILE,
     BatchError,
+    BatchFailed,
     ResultsWriter,
+    check_fresh,
     prepare_out_dir,
     read_results,
     result_columns,
@@ -42,6 +54,7 @@ from catchbot.batch.store import (
 from catchbot.batch.throws import (
     GRID_H,
     GRID_X,
+    MAX_THROWS,
     THROW_COLUMNS,
     BatchThrow,
     grid_throws,
@@ -56,14 +69,19 @@ __all__ = [
     "GRID_H",
     "GRID_X",
     "INVALID",
+    "LOCK_FILE",
+    "MAX_THROWS",
     "RESULTS_FILE",
     "SCENARIO_FILE",
     "THROWS_FILE",
     "THROW_COLUMNS",
     "BatchError",
+    "BatchFailed",
+    "FolderLock",
     "BatchThrow",
     "Progress",
     "ResultsWriter",
+    "check_fresh",
     "default_executor",
     "grid_throws",
     "invalid_row",

@@ -14,16 +14,19 @@ from pathlib import Path
 
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
+from catchbot.batch.lock import FolderLock
 from catchbot.batch.store import (
     RESULTS_FILE,
     SCENARIO_FILE,
     BatchError,
+    BatchFailed,
     ResultsWriter,
     _resume,
     _short,
     _throw_record,
     _write_atomically,
     _write_throws_record,
+    check_fresh,
     prepare_out_dir,
     read_results,
 )
@@ -164,33 +167,59 @@ def run_batch(
     resume: bool = False,
     progress: bool = True,
     stats: dict | None = None,
+    overwrite: bool = True,
 ) -> list[dict]:
     """Run the throws, appending each row to out_dir/results.csv as it finishes.
 
     Throws that Throw.validate rejects are not simulated: each gets an invalid_throw row at
     once. With resume, throws whose test number is already in results.csv are not run again,
     except those recorded with an error, which are; BatchError when the folder's results
-    were made with another scenario or other throws (see the module's docstring), or when
-    out_dir cannot be written, before anything runs. Returns every row of the folder (earlier
-    and new), in test order. `stats`, if given, gets "ran": the number of rows this call
-    wrote."""
+    were made with another scenario or other throws (see the package's docstring), when
+    out_dir cannot be written, when another process holds its lock (catchbot.batch.lock), or
+    (overwrite false, without resume) when it already holds a batch, before anything runs.
+    BatchFailed when the batch stops part-way (a full disk, a worker process that died): the
+    rows written before are kept, and a resume runs the rest. Returns every row of the folder
+    (earlier and new), in test order. `stats`, if given, gets "ran": the number of rows this
+    call wrote."""
     _check_unique(throws)
     out_dir = prepare_out_dir(out_dir)
+    with FolderLock(out_dir):
+        return _run_locked(
+            throws, scenario, out_dir, executor, workers, resume, progress, stats, overwrite
+        )
+
+
+def _os_reason(e: OSError) -> str:
+    """'results.csv: No space left on device' (the file's name, if the error has one)."""
+    name = Path(e.filename).name if e.filename else None
+    return f"{name}: {e.strerror or e}" if name else str(e.strerror or e)
+
+
+def _run_locked(throws, scenario, out_dir, executor, workers, resume, progress, stats, overwrite):
     results_path = out_dir / RESULTS_FILE
     scenario_yaml = yaml_dump_typed(scenario, schema=Scenario)
-    if resume:
-        earlier = _resume(out_dir, scenario_yaml, throws)
-    else:
-        results_path.unlink(missing_ok=True)
-        earlier = []
-        _write_atomically(out_dir / SCENARIO_FILE, scenario_yaml)
-        _write_throws_record(out_dir, {t.test: _throw_record(t) for t in throws})
+    try:
+        if resume:
+            earlier = _resume(out_dir, scenario_yaml, throws)
+        else:
+            if not overwrite:
+                check_fresh(out_dir)
+            if results_path.is_dir():
+                raise IsADirectoryError(21, "Is a directory", str(results_path))
+            results_path.unlink(missing_ok=True)
+            earlier = []
+            _write_atomically(out_dir / SCENARIO_FILE, scenario_yaml)
+            _write_throws_record(out_dir, {t.test: _throw_record(t) for t in throws})
+        writer = ResultsWriter(results_path)
+    except OSError as e:
+        raise BatchError(
+            f"cannot use the output folder {out_dir} ({_os_reason(e)}); nothing was run"
+        ) from None
 
     done = {int(r["test"]) for r in earlier}
     todo = [t for t in throws if t.test not in done]
     invalid = [row for row in (invalid_row(t, scenario) for t in todo) if row is not None]
     todo = [t for t in todo if t.test not in {row["test"] for row in invalid}]
-    writer = ResultsWriter(results_path)
     meter = (
         Progress(
             len(throws), len(throws) - len(todo), sum(r.get("caught") == "True" for r in earlier)
@@ -201,15 +230,27 @@ def run_batch(
     own = executor is None and todo
     executor = executor or (default_executor(workers) if todo else None)
     ran = 0
+
+    def kept() -> str:
+        return (
+            f"the {len(earlier) + ran} rows written are kept in {results_path}: run again "
+            "with --resume to run the rest"
+        )
+
     try:
         for row in invalid:
             writer.write(row)
             ran += 1
         if todo:
             futures = {executor.submit(run_one, scenario_yaml, t): t for t in todo}
+            failed = []  # (test, exception): run_one never raises, its executor may
             try:
                 for future in concurrent.futures.as_completed(futures):
-                    row = future.result()
+                    try:
+                        row = future.result()
+                    except Exception as e:  # noqa: BLE001 - the others' rows are still written
+                        failed.append((futures[future].test, e))
+                        continue
                     writer.write(row)
                     ran += 1
                     if meter:
@@ -218,8 +259,15 @@ def run_batch(
                 for f in futures:
                     f.cancel()
                 raise
+            if failed:
+                raise BatchFailed(f"{_failure(failed, [t.test for t in todo], executor)}; {kept()}")
+    except OSError as e:
+        raise BatchFailed(f"cannot write the results ({_os_reason(e)}); {kept()}") from None
     finally:
-        writer.close()
+        try:
+            writer.close()
+        except OSError:
+            pass  # every row written was synced: what it held is on disk
         if meter:
             meter.finish()
         if own:
@@ -227,3 +275,18 @@ def run_batch(
         if stats is not None:
             stats["ran"] = ran
     return sorted(read_results(results_path), key=lambda r: int(r["test"]))
+
+
+def _failure(failed: list, order: list[int], executor) -> str:
+    """What stopped a batch: a worker that died while running 'test 3' (or 'one of tests 3,
+    4': the first unfinished throws in the order given, as many as the pool's workers), or the
+    first throw its executor could not run and why."""
+    position = {test: k for k, test in enumerate(order)}
+    failed = sorted(failed, key=lambda f: position[f[0]])
+    broken = [test for test, e in failed if isinstance(e, concurrent.futures.BrokenExecutor)]
+    if broken:
+        tests = broken[: max(1, int(getattr(executor, "_max_workers", 1) or 1))]
+        which = f"test {tests[0]}" if len(tests) == 1 else f"one of tests {_short(tests)}"
+        return f"a worker process died (killed, or out of memory?) while running {which}"
+    test, e = failed[0]
+    return f"test {test} could not be run ({type(e).__name__}: {' '.join(str(e).split())})"

@@ -22,7 +22,12 @@ RESULTS_FILE, SCENARIO_FILE, THROWS_FILE = "results.csv", "scenario.yaml", "thro
 
 class BatchError(ValueError):
     """A batch that cannot start as asked (its output folder, or a resume that would mix
-    results); the message says why, on one line."""
+    results); the message says why, on one line. Nothing has run."""
+
+
+class BatchFailed(RuntimeError):
+    """A batch that stopped part-way (a full disk, a worker process that died); the message
+    says why and where the rows written before are kept, on one line."""
 
 
 # ---------------------------------------------------------------------------------------------
@@ -234,7 +239,7 @@ def _write_throws_record(out_dir: Path, record: dict[int, dict]) -> None:
     _write_atomically(out_dir / THROWS_FILE, text)
 
 
-START_OVER = "run without resume to start the folder over, or use another one"
+START_OVER = "run with --overwrite (without --resume) to start the folder over, or use another one"
 
 
 def _flat(tree, prefix: str = "") -> dict:
@@ -305,6 +310,42 @@ def _throws_differ(
     )
 
 
+#: The files that make a folder a batch's: a run without resume refuses such a folder unless
+#: told to overwrite it.
+RECORD_FILES = (RESULTS_FILE, SCENARIO_FILE, THROWS_FILE)
+
+
+def check_fresh(out_dir: Path) -> None:
+    """BatchError when out_dir already holds a batch (any of RECORD_FILES): a run that is not a
+    resume must not replace it unless told to (overwrite)."""
+    found = [name for name in RECORD_FILES if os.path.lexists(Path(out_dir) / name)]
+    if found:
+        raise BatchError(
+            f"the output folder {out_dir} already holds a batch ({', '.join(found)}); give "
+            "--resume to keep its results and run the rest, --overwrite to replace them, or "
+            "another --out"
+        )
+
+
+def _check_header(out_dir: Path, scan: _Scan) -> None:
+    """BatchError when results.csv's header is not this catchbot's columns (renamed, swapped,
+    missing or extra): its cells could not be read by name."""
+    expected = result_columns()
+    if not scan.header or scan.header == expected:
+        return
+    k = next(
+        (i for i, (a, b) in enumerate(zip(scan.header, expected)) if a != b),
+        min(len(scan.header), len(expected)),
+    )
+    got = repr(scan.header[k]) if k < len(scan.header) else "nothing"
+    want = repr(expected[k]) if k < len(expected) else "nothing"
+    raise BatchError(
+        f"cannot resume in {out_dir}: the header of its {RESULTS_FILE} is not this catchbot's "
+        f"(column {k + 1} is {got}, expected {want}; {len(scan.header)} columns, expected "
+        f"{len(expected)}), so its rows cannot be read by name; {START_OVER}"
+    )
+
+
 def _resume(out_dir: Path, scenario_yaml: str, throws: list[BatchThrow]) -> list[dict]:
     """The rows to keep from out_dir/results.csv. Raises BatchError (before changing anything)
     when the folder was made with another scenario or other throws. Drops damaged and error
@@ -312,6 +353,7 @@ def _resume(out_dir: Path, scenario_yaml: str, throws: list[BatchThrow]) -> list
     with new test numbers to throws.yaml (and writes scenario.yaml if the folder had none)."""
     path = out_dir / RESULTS_FILE
     scan = _scan(path)
+    _check_header(out_dir, scan)
     record = _read_throws_record(out_dir)
     differ = [
         why

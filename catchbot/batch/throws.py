@@ -9,6 +9,7 @@ import numpy as np
 import yaml
 
 from catchbot.experiment import Throw
+from catchbot.scenario import yaml_load_unique
 
 GRID_X = (0.0, 0.1, 0.2, 0.3, 0.4)  # m, thesis Fig. 6.1 (x_W)
 GRID_H = (0.0, 0.07, 0.14, 0.21, 0.28, 0.35)  # m (z_W)
@@ -16,6 +17,10 @@ GRID_H = (0.0, 0.07, 0.14, 0.21, 0.28, 0.35)  # m (z_W)
 RESULTS_FILE, SCENARIO_FILE, THROWS_FILE = "results.csv", "scenario.yaml", "throws.yaml"
 #: The columns (CSV) or keys (YAML) a throws file may have.
 THROW_COLUMNS = ("test", "x", "h", "px", "py", "pz", "vx", "vy", "vz")
+TARGET_COLUMNS, STATE_COLUMNS = THROW_COLUMNS[1:3], THROW_COLUMNS[3:]
+#: The most throws a batch's grid (or a region's draw) may have: checked before anything is
+#: made (a million throws are about 12 CPU-days at the grid's 1 s a throw).
+MAX_THROWS = 1_000_000
 
 
 @dataclasses.dataclass
@@ -43,9 +48,15 @@ def grid_throws(
 
 
 def region_grid(x_range, h_range, nx: int, nh: int) -> tuple[np.ndarray, np.ndarray]:
-    """nx x nh evenly spaced targets over [x0, x1] x [h0, h1] (m)."""
+    """nx x nh evenly spaced targets over [x0, x1] x [h0, h1] (m); ValueError for fewer than
+    1 x 1 or more than MAX_THROWS points (before anything is made)."""
     if nx < 1 or nh < 1:
         raise ValueError(f"the grid needs at least 1 x 1 points, got {nx} x {nh}")
+    if nx * nh > MAX_THROWS:
+        raise ValueError(
+            f"the grid would have {nx} x {nh} = {nx * nh} throws; at most {MAX_THROWS} are "
+            "allowed (--nx times --nh)"
+        )
     return np.linspace(*x_range, nx), np.linspace(*h_range, nh)
 
 
@@ -80,7 +91,7 @@ def _throw_rows(path: Path) -> list:
     if suffix not in (".csv", ".yaml", ".yml"):
         raise ValueError(f"{path}: throws must be in a .csv or .yaml file")
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")  # a byte-order mark, as spreadsheets save
     except OSError as e:
         raise ValueError(f"{path}: cannot read the throws file ({e.strerror or e})") from None
     except UnicodeDecodeError:
@@ -89,7 +100,7 @@ def _throw_rows(path: Path) -> list:
         rows = _csv_rows(path, text)
     else:
         try:
-            data = yaml.safe_load(text)
+            data = yaml_load_unique(text)
         except yaml.YAMLError as e:
             mark = getattr(e, "problem_mark", None)
             where = f" at line {mark.line + 1}" if mark is not None else ""
@@ -155,6 +166,13 @@ def _throw_from_row(path: Path, k: int, row, speed: float, elevation_deg: float)
     """Row k of a throws file as a BatchThrow; ValueError naming the row."""
     if isinstance(row, dict):
         _check_keys(path, row, "keys", row=k)
+    if isinstance(row, dict):
+        given = [key for key in THROW_COLUMNS[1:] if row.get(key) not in (None, "")]
+        if set(given) & set(TARGET_COLUMNS) and set(given) & set(STATE_COLUMNS):
+            raise ValueError(
+                f"{path}: row {k} has both a target ({', '.join(TARGET_COLUMNS)}) and a state "
+                f"({', '.join(STATE_COLUMNS)}): {', '.join(given)}; give one or the other"
+            )
     try:
         test = _test_number(row.get("test"), k)
         if row.get("x") not in (None, "") and row.get("h") not in (None, ""):
