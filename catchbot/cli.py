@@ -323,6 +323,20 @@ def _interrupted(e: BaseException) -> bool:
     return False
 
 
+def _forget_the_interrupt() -> None:
+    """Make a handled Ctrl-C exit with main's status. CPython remembers a KeyboardInterrupt
+    that escaped code it ran with PyRun_* (pybind11's py::exec, in an extension's
+    initialisation: scipy's, pydrake's) and, whatever main returns, then ends the process
+    by SIGINT (status -2; Python/pythonrun.c's run_eval_code_obj sets the flag, Py_RunMain
+    reads it). Running an empty string the same way clears it."""
+    try:
+        import ctypes
+
+        ctypes.pythonapi.PyRun_SimpleString(b"")
+    except (ImportError, AttributeError, OSError):  # not CPython: no such flag
+        pass
+
+
 def main(argv=None) -> int:
     """The command line: the command's exit status; every failure is one line on stderr
     (usage: 2; a run stopped part-way, a file that cannot be written: 1; Ctrl-C: 130)."""
@@ -344,6 +358,7 @@ def main(argv=None) -> int:
         print(f"{command}: error: {one_line(e)}", file=sys.stderr)
         return EXIT_NOT_CAUGHT
     except KeyboardInterrupt:
+        _forget_the_interrupt()
         print(f"{command}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except BrokenPipeError:  # the reader went away (`catchbot ... | head`): no traceback
@@ -352,6 +367,7 @@ def main(argv=None) -> int:
     except ImportError as e:
         if not _interrupted(e):
             raise
+        _forget_the_interrupt()
         print(f"{command}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except OSError as e:  # a file the command writes (a full disk, a folder in its place)

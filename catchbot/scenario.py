@@ -105,7 +105,7 @@ ARM_JOINTS = ("shoulder_1", "shoulder_2", "shoulder_3", "elbow", "forearm", "wri
 #: that 1 mrad (0.06 deg) of error already asks for the motor's whole torque (a stiffer gain
 #: only saturates it: the plant clamps to the limit where the limits apply, and without them
 #: asks for torques no motor gives, e.g. kp 1e12 gave a 1.8e9 N m peak); its velocity gain at
-#: most the limit over GAIN_VELOCITY_ERROR_RAD_S. Table 5.2's gains are under 1 % of these.
+#: most the limit over GAIN_VELOCITY_ERROR_RAD_S. Table 5.2's gains are under 4 % of these.
 #: Such bounds also keep the plant integrable in reasonable time: CENIC's error control takes
 #: steps that shrink as the stiffness grows.
 GAIN_POSITION_ERROR_RAD = 1e-3

@@ -1,4 +1,4 @@
-"""The batch runner (catchbot/batch.py), its report (catchbot/report.py) and `catchbot grid`.
+"""The batch runner (catchbot/batch/), its report (catchbot/report.py) and `catchbot grid`.
 
 Most throws here are cheap: a ball started 0.1 m in front of the catch plane and a scenario cut
 to 0.05 s of simulated time (~0.5 s each, mostly building the diagram). One `grid` run is a real
