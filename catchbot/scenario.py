@@ -547,7 +547,7 @@ def apply_overrides(scenario: Scenario, overrides: str) -> Scenario:
     if not isinstance(tree, dict):
         raise ValueError(
             f"--set must be a mapping of the scenario's fields, e.g. '{{plan: {{hold_s: 0.3}}}}', "
-            f"got a {type(tree).__name__}"
+            f"got {'nothing' if tree is None else 'a ' + type(tree).__name__}"
         )
     try:
         return yaml_load_typed(schema=Scenario, data=overrides, defaults=scenario)

@@ -127,12 +127,12 @@ def test_grid_options_are_applied_or_refused(fake_sim, nx, nh, x_range, h_range,
 
 @SETTINGS
 @given(
-    throws=st.sampled_from([0, 1, 3, 2_000_000]),
+    throws=st.sampled_from([1, 3, 0, 2_000_000]),
     speeds=st.one_of(
         st.none(),
-        st.tuples(
-            st.sampled_from([-1.0, 0.0, 3.0, 5.2, 9.0, 40.0]),
-            st.sampled_from([0.0, 5.2, 9.0, 30.0, 200.0]),
+        st.sampled_from(
+            [(3.0, 9.0), (5.2, 5.2), (3.0, 30.0), (100.0, 200.0), (5.0, 31.0), (0.0, 5.0)]
+            + [(9.0, 3.0), (-1.0, 5.0), (1e-320, 5.0)]
         ),
     ),
 )

@@ -244,12 +244,23 @@ def test_d12_show_arm_outputs_are_one_line_errors(where, words, tmp_path, monkey
 # Defect 13: Ctrl-C at start-up.
 
 
+def main_status(argv) -> int:
+    """cli.main's status; a KeyboardInterrupt escaping it fails the test (it would stop
+    pytest itself)."""
+    try:
+        return cli.main(argv)
+    except KeyboardInterrupt:
+        pytest.fail("the Ctrl-C escaped main: a traceback, exit -2")
+    except ImportError as e:
+        pytest.fail(f"the interrupted import escaped main: {e!r}")
+
+
 def test_d13_a_ctrl_c_while_the_command_line_starts_is_exit_130(monkeypatch, capsys):
     def interrupted():
         raise KeyboardInterrupt
 
     monkeypatch.setattr(cli, "build_parser", interrupted)
-    assert cli.main(["catch", "--target", "0.2", "0.14"]) == 130
+    assert main_status(["catch", "--target", "0.2", "0.14"]) == 130
     assert capsys.readouterr().err.strip() == "catchbot: interrupted"
 
     def broken_import():
@@ -259,7 +270,7 @@ def test_d13_a_ctrl_c_while_the_command_line_starts_is_exit_130(monkeypatch, cap
             raise ImportError("initialization failed") from None
 
     monkeypatch.setattr(cli, "build_parser", broken_import)
-    assert cli.main(["catch", "--target", "0.2", "0.14"]) == 130
+    assert main_status(["catch", "--target", "0.2", "0.14"]) == 130
     assert "interrupted" in capsys.readouterr().err
 
 
@@ -287,6 +298,10 @@ def test_d13_a_ctrl_c_early_in_a_real_catch_is_exit_130():
 # Defects 15, 16: the final scenario validated once; a name or key given twice.
 
 
+class Simulated(Exception):
+    """What the stand-in of run_catch raises: the command got to the simulation."""
+
+
 def test_d15_set_is_validated_with_the_flags_applied_once(monkeypatch):
     validated, ran = [], []
     validate = Scenario.validate
@@ -297,23 +312,23 @@ def test_d15_set_is_validated_with_the_flags_applied_once(monkeypatch):
 
     def fake_run_catch(scenario, throw, **kwargs):
         ran.append(scenario)
-        raise KeyboardInterrupt  # (stops the command: no simulation)
+        raise Simulated
 
     monkeypatch.setattr(Scenario, "validate", counting)
     monkeypatch.setattr(experiment, "run_catch", fake_run_catch)
-    status, _, err = run(
-        [
-            "catch",
-            "--target",
-            "0.2",
-            "0.14",
-            "--time-step",
-            "0.001",
-            "--set",
-            "{plant: {time_step: 0.002}}",
-        ]
-    )
-    assert status == 130, err  # it got to the simulation
+    with pytest.raises(Simulated):
+        run(
+            [
+                "catch",
+                "--target",
+                "0.2",
+                "0.14",
+                "--time-step",
+                "0.001",
+                "--set",
+                "{plant: {time_step: 0.002}}",
+            ]
+        )
     assert validated == [0.001]  # once, the final scenario
     assert ran[0].plant.time_step == 0.001
 
@@ -323,21 +338,22 @@ def test_d15_several_sets_apply_in_turn(monkeypatch):
 
     def fake_run_catch(scenario, throw, **kwargs):
         ran.append(scenario)
-        raise KeyboardInterrupt
+        raise Simulated
 
     monkeypatch.setattr(experiment, "run_catch", fake_run_catch)
-    run(
-        [
-            "catch",
-            "--target",
-            "0.2",
-            "0.14",
-            "--set",
-            "{plan: {hold_s: 0.3}}",
-            "--set",
-            "{grasp: {squeeze_rad: 0.2}}",
-        ]
-    )
+    with pytest.raises(Simulated):
+        run(
+            [
+                "catch",
+                "--target",
+                "0.2",
+                "0.14",
+                "--set",
+                "{plan: {hold_s: 0.3}}",
+                "--set",
+                "{grasp: {squeeze_rad: 0.2}}",
+            ]
+        )
     assert ran[0].plan.hold_s == 0.3 and ran[0].grasp.squeeze_rad == 0.2
 
 
