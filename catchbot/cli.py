@@ -10,7 +10,7 @@ import os
 import sys
 from pathlib import Path
 
-from catchbot import cli_batch
+from catchbot import cli_batch, cli_studies
 from catchbot.cli_common import (
     EXIT_CAUGHT,
     EXIT_INTERRUPTED,
@@ -246,9 +246,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(func=cmd_catch)
 
-    cli_batch.add_convergence_parser(sub)
-    cli_batch.add_sweep_parser(sub)
-    cli_batch.add_camera_study_parser(sub)
+    cli_studies.add_convergence_parser(sub)
+    cli_studies.add_sweep_parser(sub)
+    cli_studies.add_camera_study_parser(sub)
 
     p = sub.add_parser(
         "bounce",

@@ -4,6 +4,7 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure  # no pyplot: no backend is switched, no window opened
+from matplotlib.patches import Rectangle
 
 from catchbot.batch.verdicts import is_caught
 from catchbot.kinematics import JOINT_NAMES
@@ -238,6 +239,4 @@ def plot_region(region, out_dir: Path) -> list[Path]:
 
 def _thesis_window():
     """The thesis's window on the catch plane (x 0-0.4 m, h 0-0.35 m), dashed."""
-    from matplotlib.patches import Rectangle
-
     return Rectangle((0.0, 0.0), 0.4, 0.35, fill=False, ls="--", lw=1.2, color="k")

@@ -15,6 +15,7 @@ import os
 from pathlib import Path
 
 import numpy as np
+from matplotlib.figure import Figure  # no pyplot: no backend is switched
 
 from catchbot.kinematics import JOINT_NAMES
 from catchbot.metrics import finite_or_none
@@ -261,8 +262,6 @@ def _wall_cell(s: dict) -> str:
 
 def plot_grid(rows: list[dict], out_dir: Path) -> list[Path]:
     """Figures of the grid: errors per test (Figs. 6.21, 6.22), peak torques, verdict map."""
-    from matplotlib.figure import Figure  # no pyplot: no backend is switched
-
     out_dir = Path(out_dir)
     tests = np.array([int(r["test"]) for r in rows])
     written = []

@@ -106,8 +106,9 @@ ARM_JOINTS = ("shoulder_1", "shoulder_2", "shoulder_3", "elbow", "forearm", "wri
 #: only saturates it: the plant clamps to the limit where the limits apply, and without them
 #: asks for torques no motor gives, e.g. kp 1e12 gave a 1.8e9 N m peak); its velocity gain at
 #: most the limit over GAIN_VELOCITY_ERROR_RAD_S. Table 5.2's gains are under 4 % of these.
-#: Such bounds also keep the plant integrable in reasonable time: CENIC's error control takes
-#: steps that shrink as the stiffness grows.
+#: The plant itself would integrate stiffer gains (SAP treats the PD implicitly; CENIC's error
+#: control shortens its steps as the stiffness grows, so a run only gets slower): the bound is
+#: the motors'.
 GAIN_POSITION_ERROR_RAD = 1e-3
 GAIN_VELOCITY_ERROR_RAD_S = 1e-2
 GAIN_UNITS = {

@@ -1,0 +1,272 @@
+"""The command line's studies: convergence, sweep and camera-study, each one batch or several
+of throws (catchbot.batch) in an output folder, as the batch commands (catchbot.cli_batch)."""
+
+import json
+import sys
+from pathlib import Path
+
+from catchbot.cli_batch import _add_batch_options, _batch_command, _check_workers, _out_folder
+from catchbot.cli_common import (
+    CAMERA_BOUNDS,
+    EXIT_CAUGHT,
+    EXIT_NOT_CAUGHT,
+    UsageError,
+    _add_scenario_options,
+    _finite,
+    _listed,
+    _scenario,
+    _throw_options,
+)
+
+
+@_batch_command
+def cmd_convergence(args) -> int:
+    from catchbot.batch import BatchError, grid_throws, throws_from_file
+    from catchbot.convergence import CENTRE_AND_CORNERS, run_study
+    from catchbot.scenario import MIN_TIME_STEP_S
+
+    scenario = _scenario(args)
+    _check_workers(args)
+    if args.throws in ("centre-corners", "grid"):
+        throws = grid_throws(speed=args.speed, elevation_deg=args.elevation)
+        if args.throws == "centre-corners":
+            throws = [t for t in throws if t.test in CENTRE_AND_CORNERS]
+    else:
+        try:
+            throws = throws_from_file(Path(args.throws), args.speed, args.elevation)
+        except ValueError as e:  # the file and the row named (a wrong suffix too)
+            raise UsageError(
+                f"--throws must be centre-corners, grid or a throws file, as grid's --throws: {e}"
+            ) from None
+    models = [args.contact] if args.contact else ["point", "hydroelastic"]
+    if scenario.continuous:
+        from catchbot.scenario import ACCURACY_RANGE
+
+        accuracy = scenario.simulator_config.accuracy
+        if accuracy / 16 < ACCURACY_RANGE[0]:
+            raise UsageError(
+                f"a sixteenth of the accuracy is {accuracy / 16:g}; the finest "
+                f"allowed is {ACCURACY_RANGE[0]:g}"
+            )
+        what = (
+            f"3 accuracies (CENIC at {accuracy:g}, a quarter of it, a sixteenth: about "
+            f"half the steps each time)"
+        )
+    else:
+        finest = scenario.plant.time_step / 4
+        if finest < MIN_TIME_STEP_S:
+            raise UsageError(
+                f"a quarter of the step is {finest:g} s; the finest allowed is "
+                f"{MIN_TIME_STEP_S:g} s"
+            )
+        what = f"3 steps ({scenario.plant.time_step:g} s, half, a quarter)"
+    out = _out_folder(args)
+    print(
+        f"{len(throws)} throws x {len(models)} contact models x {what} into {args.out}/",
+        file=sys.stderr,
+    )
+    try:
+        study = run_study(
+            scenario,
+            throws,
+            out,
+            models,
+            workers=args.workers,
+            resume=args.resume,
+            overwrite=args.overwrite,
+        )
+    except BatchError as e:
+        raise UsageError(str(e)) from None
+    print(study.table())
+    print()
+    print(study.torque_table())
+    finest = "accuracy" if scenario.continuous else "step"
+    print(
+        f"\nconverged: {'yes' if study.converged() else 'no'} (verdicts equal at every "
+        f"{finest}, position errors within {100 * study.tolerance:g} % of the finest "
+        f"{finest}'s); caught or not at every {finest}: "
+        f"{'the same' if study.outcome_converged() else 'differs'}; "
+        f"{args.out}/convergence.md, convergence.json"
+    )
+    return EXIT_CAUGHT if study.converged() else EXIT_NOT_CAUGHT
+
+
+@_batch_command
+def cmd_sweep(args) -> int:
+    from catchbot.batch import BatchError
+    from catchbot.sweep import check_sweep, run_sweep
+
+    scenario = _scenario(args)
+    _check_workers(args)
+    try:
+        check_sweep(args.elevations, args.speeds)
+    except ValueError as e:
+        raise UsageError(str(e)) from None
+    out = _out_folder(args)
+    try:
+        sweep = run_sweep(
+            scenario,
+            args.target,
+            out,
+            args.elevations,
+            args.speeds,
+            workers=args.workers,
+            resume=args.resume,
+            overwrite=args.overwrite,
+        )
+    except (BatchError, ValueError) as e:
+        raise UsageError(str(e)) from None
+    print(f"throws to ({args.target[0]:g}, {args.target[1]:g}) m on the catch plane:\n")
+    print(sweep.table())
+    lines = sweep.explanations()
+    if lines:
+        print("\nnot caught:")
+        print("\n".join(f"- {line}" for line in lines))
+    print(f"\n{sweep.caught()} / {len(sweep.rows)} caught; {out}/ (results.csv, sweep.md)")
+    return EXIT_CAUGHT if sweep.caught() == len(sweep.rows) else EXIT_NOT_CAUGHT
+
+
+@_batch_command
+def cmd_camera_study(args) -> int:
+    from catchbot.batch import BatchError, grid_throws
+    from catchbot.camera_study import check_cells, run_study, seed_table, study_table
+    from catchbot.metrics import finite_or_none
+
+    scenario = _scenario(args)
+    _check_workers(args)
+    for option, values, flag in (
+        ("--noises-mm", args.noises_mm, "--noise-mm"),
+        ("--rates-hz", args.rates_hz, "--sensor-rate"),
+    ):
+        _, _, low, high, _ = CAMERA_BOUNDS[flag]
+        if values and not all(low <= v <= high for v in values):
+            raise UsageError(f"{option} must be in [{low:g}, {high:g}], got {_listed(values)}")
+    if len(set(args.seeds)) != len(args.seeds):
+        raise UsageError(f"--seeds repeats a seed: {' '.join(map(str, args.seeds))}")
+    try:
+        check_cells(scenario, args.out, args.seeds, args.noises_mm, args.rates_hz)
+    except ValueError as e:
+        raise UsageError(str(e)) from None
+    out = _out_folder(args)
+    try:
+        cells = run_study(
+            scenario,
+            out,
+            args.seeds,
+            args.noises_mm,
+            args.rates_hz,
+            grid_throws(speed=args.speed, elevation_deg=args.elevation),
+            workers=args.workers,
+            resume=args.resume,
+            progress=lambda text: print(text, file=sys.stderr),
+            overwrite=args.overwrite,
+        )
+    except (BatchError, ValueError) as e:
+        raise UsageError(str(e)) from None
+    text = study_table(cells, args.seeds)
+    if len(args.seeds) > 1:
+        text += "".join(
+            f"\n\nnoise {c.noise_mm:g} mm, {c.rate_hz:g} Hz, by seed:\n\n" + seed_table(c)
+            for c in cells
+        )
+    (out / "study.md").write_text(text + "\n")
+    summaries = finite_or_none([c.summary() for c in cells])  # strict JSON: null, not NaN
+    (out / "study.json").write_text(json.dumps(summaries, indent=1, allow_nan=False) + "\n")
+    print(text)
+    print(f"\n{args.out}/ (study.md, study.json, a folder per noise, rate and seed)")
+    return EXIT_CAUGHT if all(c.caught() == len(c.rows) for c in cells) else EXIT_NOT_CAUGHT
+
+
+def add_convergence_parser(sub) -> None:
+    p = sub.add_parser(
+        "convergence",
+        help="the same throws at the scenario's step, half and a "
+        "quarter of it, both contact models: do the verdicts "
+        "change?",
+    )
+    _throw_options(p)
+    _add_scenario_options(p)
+    p.add_argument(
+        "--throws",
+        default="centre-corners",
+        metavar="centre-corners|grid|FILE",
+        help="the thesis grid's centre and four corners (default), all 30, or the "
+        "throws of a CSV or YAML file, as grid's --throws (a map's throws: "
+        "columns test, px, py, pz, vx, vy, vz)",
+    )
+    _add_batch_options(p, "catchbot_out/convergence")
+    p.set_defaults(func=cmd_convergence)
+
+
+def add_sweep_parser(sub) -> None:
+    from catchbot.sweep import DEFAULT_ELEVATIONS_DEG, DEFAULT_SPEEDS_M_S
+
+    p = sub.add_parser(
+        "sweep",
+        help="throws at one catch point over speeds and elevations: "
+        "a table of verdicts, and why each miss failed",
+    )
+    p.add_argument(
+        "--target",
+        nargs=2,
+        type=_finite("--target"),
+        metavar=("X", "H"),
+        default=[0.2, 0.14],
+        help="catch point on the plane (m, default the grid's centre 0.2 0.14)",
+    )
+    p.add_argument(
+        "--elevations",
+        nargs="+",
+        type=_finite("--elevations"),
+        metavar="DEG",
+        default=list(DEFAULT_ELEVATIONS_DEG),
+        help=f"throw elevations in deg (default {_listed(DEFAULT_ELEVATIONS_DEG)})",
+    )
+    p.add_argument(
+        "--speeds",
+        nargs="+",
+        type=_finite("--speeds"),
+        metavar="V",
+        default=list(DEFAULT_SPEEDS_M_S),
+        help=f"throw speeds in m/s (default {_listed(DEFAULT_SPEEDS_M_S)})",
+    )
+    _add_scenario_options(p)
+    _add_batch_options(p, "catchbot_out/sweep")
+    p.set_defaults(func=cmd_sweep)
+
+
+def add_camera_study_parser(sub) -> None:
+    p = sub.add_parser(
+        "camera-study",
+        help="the grid seen by a camera, for several seeds, "
+        "noise levels and rates: catches and the filter's "
+        "prediction errors",
+    )
+    p.add_argument(
+        "--seeds",
+        nargs="+",
+        type=int,
+        default=list(range(10)),
+        metavar="N",
+        help="random seeds, a grid each (default 0 to 9)",
+    )
+    p.add_argument(
+        "--noises-mm",
+        nargs="+",
+        type=_finite("--noises-mm"),
+        metavar="SIGMA",
+        help="camera noise levels per axis, mm (default the scenario's; the "
+        "issue's table: 0 2 5 10)",
+    )
+    p.add_argument(
+        "--rates-hz",
+        nargs="+",
+        type=_finite("--rates-hz"),
+        metavar="HZ",
+        help="camera rates, Hz (default the scenario's; the table: 50 100 200)",
+    )
+    _throw_options(p)
+    _add_scenario_options(p)
+    p.set_defaults(scenario="Camera")
+    _add_batch_options(p, "catchbot_out/camera_study")
+    p.set_defaults(func=cmd_camera_study)
