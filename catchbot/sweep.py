@@ -8,6 +8,9 @@ throws run as one batch (catchbot.batch.run_batch), so a sweep is resumable like
 import dataclasses
 from pathlib import Path
 
+from catchbot.batch import BatchThrow, run_batch
+from catchbot.experiment import Throw
+
 #: The issue's study: the grid's centre, 25-65 deg, 4-7 m/s.
 DEFAULT_ELEVATIONS_DEG = (25.0, 35.0, 45.0, 55.0, 65.0)
 DEFAULT_SPEEDS_M_S = (4.0, 5.0, 6.0, 7.0)
@@ -59,11 +62,22 @@ class Sweep:
         return out
 
 
-def sweep_throws(target, elevations_deg, speeds_m_s) -> list:
-    """BatchThrows: test k * len(speeds) + j + 1 for elevations[k], speeds[j]."""
-    from catchbot.batch import BatchThrow
-    from catchbot.experiment import Throw
+def check_sweep(elevations_deg, speeds_m_s) -> None:
+    """ValueError for an elevation or a speed given twice: its cells would be one throw run
+    twice, and the table and the count would not say what ran."""
+    for option, values in (("--elevations", elevations_deg), ("--speeds", speeds_m_s)):
+        values = [float(v) for v in values]
+        twice = sorted({v for v in values if values.count(v) > 1})
+        if twice:
+            raise ValueError(
+                f"{option} repeats {' '.join(f'{v:g}' for v in twice)}: give each value once"
+            )
 
+
+def sweep_throws(target, elevations_deg, speeds_m_s) -> list:
+    """BatchThrows: test k * len(speeds) + j + 1 for elevations[k], speeds[j]; ValueError for a
+    value given twice (check_sweep)."""
+    check_sweep(elevations_deg, speeds_m_s)
     return [
         BatchThrow(
             k * len(speeds_m_s) + j + 1,
@@ -83,10 +97,9 @@ def run_sweep(
     workers: int | None = None,
     resume: bool = False,
     executor=None,
+    overwrite: bool = True,
 ) -> Sweep:
     """Run the sweep into out_dir (results.csv, sweep.md); ValueError for an impossible throw."""
-    from catchbot.batch import run_batch
-
     elevations, speeds = [float(e) for e in elevations_deg], [float(v) for v in speeds_m_s]
     throws = sweep_throws(target, elevations, speeds)
     rows = {
@@ -99,6 +112,7 @@ def run_sweep(
             workers=workers,
             resume=resume,
             progress=False,
+            overwrite=overwrite,
         )
     }
     by_cell = {
@@ -112,4 +126,11 @@ def run_sweep(
     return sweep
 
 
-__all__ = ["DEFAULT_ELEVATIONS_DEG", "DEFAULT_SPEEDS_M_S", "Sweep", "run_sweep", "sweep_throws"]
+__all__ = [
+    "DEFAULT_ELEVATIONS_DEG",
+    "DEFAULT_SPEEDS_M_S",
+    "Sweep",
+    "check_sweep",
+    "run_sweep",
+    "sweep_throws",
+]
