@@ -29,13 +29,18 @@ LAYERS = {
         "clearance",
         "losses",
     },
-    1: {"planning", "contract", "scenario"},  # the plan, the ports' values, the configuration
+    1: {
+        "planning",
+        "contract",
+        "control_config",
+        "scenario",
+    },  # the plan, the ports' values, the configuration
     2: {"systems"},  # one LeafSystem per concept
     3: {"scene", "diagram"},  # the station and the catch diagram
     4: {"experiment", "measurement", "render"},  # one catch and what it measured
     5: {"batch"},  # many catches, crash-safe
     6: {"grid", "region", "sweep", "convergence", "camera_study", "bounce", "report", "plots"},
-    7: {"cli", "cli_common", "cli_batch", "notebook", "__main__"},
+    7: {"cli", "cli_common", "cli_batch", "cli_studies", "notebook", "__main__"},
 }
 #: Modules over MAX_LINES and why they are not split.
 LONG_MODULES: dict[str, str] = {}
@@ -155,9 +160,11 @@ def test_imports_go_down_the_layers():
     assert upward == []
 
 
-def test_catchbot_imports_are_at_the_top_of_every_module_but_the_cli():
+def test_catchbot_imports_are_at_the_top_of_every_module_but_the_clis():
+    """The command line defers its heavy imports (pydrake, the studies) so that --help and a
+    usage error answer at once."""
     _, nested = _graph()
-    assert [n for n in nested if not n.startswith("catchbot.cli:")] == []
+    assert [n for n in nested if not n.startswith(("catchbot.cli:", "catchbot.cli_"))] == []
 
 
 @pytest.mark.parametrize("module", sorted(_modules()))
