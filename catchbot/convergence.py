@@ -39,6 +39,9 @@ class Study:
     models: list[str]
     rows: dict[tuple[str, float], dict[int, dict]]
     tolerance: float = 0.05
+    # mm: a change this small counts as converged whatever its share (the criterion: 5 % or
+    # 0.1 mm, whichever is larger; a sub-millimetre mean moves by more than 5 % on round-off).
+    floor_mm: float = 0.1
     parameter: str = "step"  # or "accuracy"
 
     def _labels(self) -> str:
@@ -70,12 +73,18 @@ class Study:
                 if len(set(self.verdicts(model, test))) != 1:
                     return False
                 for measure in ("max_position_error_mm", "mean_position_error_mm"):
-                    if any(
-                        not abs(self.relative_change(model, test, measure, h)) <= self.tolerance
-                        for h in self.steps
-                    ):  # NaN fails too
+                    if any(not self._within(model, test, measure, h) for h in self.steps):
                         return False
         return True
+
+    def _within(self, model: str, test: int, measure: str, h: float) -> bool:
+        """A measure (mm) at h within tolerance of the finest step's, or within floor_mm of it
+        (NaN fails)."""
+        change = self.value(model, h, test, measure) - self.value(
+            model, self.steps[-1], test, measure
+        )
+        relative = self.relative_change(model, test, measure, h)
+        return abs(relative) <= self.tolerance or abs(change) <= self.floor_mm
 
     def outcome_converged(self) -> bool:
         """Whether, for every model, each throw is caught at every step or at none: what a map

@@ -8,6 +8,7 @@ from matplotlib.patches import Rectangle
 
 from catchbot.batch.verdicts import is_caught
 from catchbot.kinematics import JOINT_NAMES
+from catchbot.losses import CAUSES
 
 
 def _mark_events(ax, r):
@@ -217,24 +218,65 @@ def plot_region(region, out_dir: Path) -> list[Path]:
         speed_elevation,
     )
 
+    # A map with the losses' causes (catchbot.losses) shows them; an older one, its verdicts.
+    by = "loss_cause" if any(r.get("loss_cause") for r in rows) else "verdict"
+
+    def label(r):
+        return (r.get(by) or "unreachable") if by == "loss_cause" else r.get("verdict")
+
     fig = Figure(figsize=(7, 6))
     ax = fig.subplots()
     ax.scatter(x[caught], h[caught], s=4, color="0.8", label=f"caught ({caught.sum()})")
-    verdicts = sorted({r.get("verdict") for r, c in zip(rows, caught) if not c})
-    for verdict in verdicts:
-        sel = np.array([r.get("verdict") == verdict for r in rows]) & ~caught
-        ax.scatter(x[sel], h[sel], s=6, label=f"{verdict} ({sel.sum()})")
+    for name in sorted({label(r) for r, c in zip(rows, caught) if not c}):
+        sel = np.array([label(r) == name for r in rows]) & ~caught
+        ax.scatter(x[sel], h[sel], s=6, label=f"{name} ({sel.sum()})")
     ax.add_patch(_thesis_window())
     ax.set(
         xlabel="x_W where the ball crosses the catch plane (m)",
         ylabel="z_W (m)",
         aspect="equal",
-        title="Where the throws not caught cross the plane, by verdict",
+        title=f"Where the throws not caught cross the plane, by {by.replace('_', ' ')}",
     )
     ax.legend(fontsize=8, loc="upper right", markerscale=2)
     written.append(out_dir / "region_failures.png")
     fig.savefig(written[-1], dpi=110, bbox_inches="tight")
+    if by == "loss_cause":
+        written.append(plot_losses_by_speed(region.summary(), out_dir))
     return written
+
+
+def plot_losses_by_speed(summary: dict, out_dir: Path) -> Path:
+    """region_losses_by_speed.png: of the reached throws in each 1 m/s bin of launch speed, the
+    share caught and the share lost to each cause (a region summary's losses_by_speed_m_s)."""
+    bins = summary["losses_by_speed_m_s"]
+    names = list(bins)
+    causes = [c for c in CAUSES if any(b["losses_by_cause"].get(c) for b in bins.values())]
+    fig = Figure(figsize=(8, 4.5))
+    ax = fig.subplots()
+    bottom = np.zeros(len(names))
+    for cause in ["caught", *causes]:
+        share = np.array(
+            [
+                (b["caught"] if cause == "caught" else b["losses_by_cause"].get(cause, 0))
+                / max(b["reached"], 1)
+                for b in bins.values()
+            ]
+        )
+        color = "0.75" if cause == "caught" else None
+        ax.bar(names, share, bottom=bottom, label=cause, color=color)
+        bottom += share
+    for k, b in enumerate(bins.values()):
+        ax.text(k, 1.01, str(b["reached"]), ha="center", fontsize=8)
+    ax.set(
+        xlabel="launch speed (m/s)",
+        ylabel="share of the reached throws",
+        ylim=(0, 1.08),
+        title="Reached throws by speed: caught, and why the others were lost (n above)",
+    )
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    path = Path(out_dir) / "region_losses_by_speed.png"
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    return path
 
 
 def _thesis_window():

@@ -26,6 +26,7 @@ from catchbot.ballistics import CATCH_PLANE_Y, GRAVITY, MAX_SPEED
 from catchbot.batch import BatchThrow, is_caught
 from catchbot.estimation import BallEstimate, FlightModel, predicted_crossing
 from catchbot.experiment import Throw
+from catchbot.losses import loss_summary
 from catchbot.metrics import finite_or_none
 from catchbot.plots import plot_region
 
@@ -229,7 +230,25 @@ class RegionMap:
                 key: {"throws": n, "catch_rate": c / n}
                 for key, (n, c) in sorted(by_speed.items(), key=lambda kv: int(kv[0].split("-")[0]))
             },
+            **self.losses(),
             "wall_time_s": wall_time_s,
+        }
+
+    def losses(self) -> dict:
+        """The reached throws (every throw but unreachable and invalid_throw), the share caught
+        and why the others were lost (catchbot.losses), overall and by 1 m/s of launch speed."""
+        rows = [r for r in self.rows if r.get("speed_m_s") not in (None, "")]
+        s = loss_summary(
+            [r.get("verdict") or "" for r in rows],
+            [r.get("loss_cause") or None for r in rows],
+            [float(r["speed_m_s"]) for r in rows],
+        )
+        return {
+            "reached": s["reached"],
+            "reached_caught": s["reached_caught"],
+            "reached_catch_rate": s["reached_catch_rate"],
+            "losses_by_cause": s["losses_by_cause"],
+            "losses_by_speed_m_s": s["by_speed"],
         }
 
 

@@ -106,8 +106,10 @@ class Scenario:
     plan: PlanConfig = dataclasses.field(default_factory=PlanConfig)
     arm_gains: ArmGains = dataclasses.field(default_factory=ArmGains)
     # Add the torques the planned motion needs (its inverse dynamics, gravity included:
-    # catchbot.systems.ArmFeedforward) to the arm's PD; off: the thesis's PD alone (Table 5.2).
-    arm_feedforward: bool = False
+    # catchbot.systems.ArmFeedforward) to the arm's PD, so that a fast reach is on time (without
+    # it the PD lags; docs/region.md, "Why the reached throws are lost"); off: the thesis's PD
+    # alone (Table 5.2), as `Thesis` runs it.
+    arm_feedforward: bool = True
     hand_gains: HandGains = dataclasses.field(default_factory=HandGains)
     grasp: GraspConfig = dataclasses.field(default_factory=GraspConfig)
     # s; the IK trajectory source's rate (the thesis solves the IK every step).

@@ -58,6 +58,11 @@ class PlanConfig:
     # catch of the plane's rule on the maps' off-plane throws (docs/region.md).
     plane_min_lead_s: float = 0.0
     path_candidates: int = 6  # how many of the path's points are planned for, at most
+    # deg; a path point whose plan leaves the palm more than this from facing the ball (its
+    # orientation shortfall) does not end the search: the path's other points are planned for
+    # too, and the clear plan that faces the ball best is taken (0: the first clear plan).
+    # docs/region.md, "Why the reached throws are lost", measures it.
+    path_facing_deg: float = 10.0
     # Before the search for a joint-space catch whose rule's pose is out of reach, a quick fit
     # of the palm's position alone (planning._position_reachable, the path's candidates'
     # check): out of reach at once if it does not reach the point. False: the whole search
@@ -103,6 +108,10 @@ class PlanConfig:
             value = getattr(self, name)
             if not (math.isfinite(value) and low <= value <= high):
                 raise ValueError(f"plan {name} must be in [{low:g}, {high:g}] s, got {value}")
+        if not (math.isfinite(self.path_facing_deg) and 0.0 <= self.path_facing_deg <= 180.0):
+            raise ValueError(
+                f"plan path_facing_deg must be in [0, 180] deg, got {self.path_facing_deg}"
+            )
         if not 1 <= self.path_candidates <= 50:
             raise ValueError(f"plan path_candidates must be in [1, 50], got {self.path_candidates}")
         for name, allowed in (

@@ -275,10 +275,10 @@ def plan_along_path(
 ):
     """(plan, the catch it goes to): plan_catch for each of path_candidates in turn, the first
     whose plan reaches its catch with the path clear of the arm (and within torque_limits, if
-    given); if none does, the catch
-    itself and its plan (unreachable, or the best that was found there). catch.t must be after
-    t0."""
-    first = None
+    given) and faces the ball within config.path_facing_deg; if none faces it so well, the clear
+    plan that faces it best; if none is clear, the catch itself and its plan (unreachable, or
+    the best that was found there). catch.t must be after t0."""
+    first = best = None  # the first plan; the clear plan that faces the ball best
     seeds = [np.asarray(q_start, dtype=float)] + ik_seeds(limits)[:1]
     for candidate in path_candidates(catch, t0, config, floor_z):
         if candidate is not catch and not _position_reachable(candidate.p_W, seeds, ik, limits):
@@ -298,7 +298,13 @@ def plan_along_path(
         if first is None:
             first = (plan, candidate)
         if not any(_roll_cost(plan, config)[:ROLL_COST_CHECKS]):
-            return plan, candidate
+            facing = math.degrees(plan.orientation_shortfall)
+            if config.path_facing_deg <= 0.0 or facing <= config.path_facing_deg:
+                return plan, candidate
+            if best is None or plan.orientation_shortfall < best[0].orientation_shortfall:
+                best = (plan, candidate)
+    if best is not None:
+        return best
     if first is not None and first[1] is catch:
         return first
     return plan_catch(

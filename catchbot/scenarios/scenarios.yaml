@@ -29,6 +29,7 @@ FineStep:
 # human's), without the shoulder's ranges. Its verdicts depend on the step (catchbot convergence
 # --scenario Thesis). It runs on the discrete 1 ms plant, as it was measured.
 Thesis:
+  arm_feedforward: false
   plant:
     time_step: 0.001
   contact:
@@ -45,6 +46,7 @@ Thesis:
 
 # The thesis's set-up with its own IK (Newton-Raphson, forward-difference Jacobian).
 ThesisIk:
+  arm_feedforward: false
   plant:
     time_step: 0.001
   contact:
