@@ -165,8 +165,13 @@ def discrete_centre_catch():
     return run_catch(load_scenario("Discrete"), Throw.at_target(0.2, 0.14))
 
 
-def test_the_cenic_catch_tracks_as_the_discrete_plant_does(centre_catch, discrete_centre_catch):
-    run, discrete = centre_catch.result, discrete_centre_catch.result
+def test_the_cenic_catch_tracks_as_the_discrete_plant_does():
+    """The thesis's PD alone (no feedforward) on both plants: the same tracking within 5 %,
+    the bounce higher where CENIC resolves it."""
+    pd_alone = "{arm_feedforward: false}"
+    throw = Throw.at_target(0.2, 0.14)
+    run = run_catch(load_scenario(overrides=pd_alone), throw).result
+    discrete = run_catch(load_scenario("Discrete", overrides=pd_alone), throw).result
     assert run.verdict == discrete.verdict == "caught"
     assert run.first_touch == "palm" and run.accuracy == pytest.approx(1e-5)
     assert run.time_step_s == 0.0 and discrete.accuracy is None
@@ -174,6 +179,21 @@ def test_the_cenic_catch_tracks_as_the_discrete_plant_does(centre_catch, discret
     assert run.max_position_error_mm == pytest.approx(discrete.max_position_error_mm, rel=0.05)
     assert run.mean_position_error_mm == pytest.approx(discrete.mean_position_error_mm, rel=0.05)
     # The resolved bounce: the ball rises higher from the palm (19.5 mm against 15.6).
+    assert run.rebound_mm > 1.1 * discrete.rebound_mm
+
+
+def test_with_the_feedforward_both_plants_track_within_the_thesiss_error(
+    centre_catch, discrete_centre_catch
+):
+    """The defaults (feedforward on) on both plants: caught, the palm first, both before the
+    catch within the thesis's 8.4 mm (section 6.3), and CENIC's bounce the higher."""
+    run, discrete = centre_catch.result, discrete_centre_catch.result
+    assert run.verdict == discrete.verdict == "caught"
+    assert run.first_touch == discrete.first_touch == "palm"
+    assert (
+        max(run.max_position_error_before_catch_mm, discrete.max_position_error_before_catch_mm)
+        < 8.4
+    )
     assert run.rebound_mm > 1.1 * discrete.rebound_mm
 
 

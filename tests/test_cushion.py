@@ -169,7 +169,8 @@ def test_the_catcher_meets_the_ball_slower_bounces_less_and_tracks_closer():
     from catchbot.experiment import Throw, run_catch
 
     catcher = run_catch(load_scenario("Catcher"), Throw.at_target(0.2, 0.14)).result
-    plain = run_catch(load_scenario("FlatHand"), Throw.at_target(0.2, 0.14)).result
+    flat_pd_alone = load_scenario("FlatHand", overrides="{arm_feedforward: false}")
+    plain = run_catch(flat_pd_alone, Throw.at_target(0.2, 0.14)).result
     assert catcher.verdict == "caught"
     assert catcher.impact_speed_m_s < 0.8 * plain.impact_speed_m_s
     assert catcher.rebound_mm < 0.8 * plain.rebound_mm

@@ -57,11 +57,13 @@ def test_feedforward_is_the_plans_inverse_dynamics_in_actuator_order():
 
 
 def test_with_feedforward_the_pd_tracks_the_plan_far_closer(centre_catch):
+    """The defaults (the feedforward on) against the thesis's PD alone at the grid's centre."""
     from catchbot.experiment import Throw, run_catch
 
-    scenario = load_scenario(overrides="{arm_feedforward: true}")
-    result = run_catch(scenario, Throw.at_target(0.2, 0.14)).result
-    plain = centre_catch.result
+    assert load_scenario().arm_feedforward and not load_scenario("Thesis").arm_feedforward
+    scenario = load_scenario(overrides="{arm_feedforward: false}")
+    plain = run_catch(scenario, Throw.at_target(0.2, 0.14)).result
+    result = centre_catch.result
     assert result.verdict == plain.verdict == "caught"
     assert result.mean_position_error_mm < 0.5 * plain.mean_position_error_mm
     assert result.max_position_error_mm < plain.max_position_error_mm
