@@ -262,7 +262,8 @@ def plot_losses_by_speed(summary: dict, out_dir: Path) -> Path:
                 for b in bins.values()
             ]
         )
-        color = "0.75" if cause == "caught" else None
+        # A colour per cause, the same on every map.
+        color = "0.75" if cause == "caught" else f"C{CAUSES.index(cause) % 10}"
         ax.bar(names, share, bottom=bottom, label=cause, color=color)
         bottom += share
     for k, b in enumerate(bins.values()):
