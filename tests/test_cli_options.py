@@ -2,9 +2,6 @@
 combination refused in one line, never dropped; every JSON the command prints or writes parses
 strictly (no NaN, no Infinity). Batches run without simulating (batch_fakes)."""
 
-import contextlib
-import io
-import json
 import math
 import tempfile
 from pathlib import Path
@@ -12,11 +9,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 from batch_fakes import install_fake_sim
+from cli_run import run, strict_json
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from catchbot.batch import GRID_H, GRID_X, read_results
-from catchbot.cli import main
 from catchbot.cli_common import CAMERA_BOUNDS
 from catchbot.sensing import SensingConfig
 
@@ -27,23 +24,6 @@ SETTINGS = settings(
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
 )
 TARGETS = "test,x,h\n1,0.0,0.0\n2,0.2,0.14\n3,0.4,0.35\n"
-
-
-def run(argv):
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            status = main(argv)
-        except SystemExit as e:
-            status = e.code
-    return status, out.getvalue(), err.getvalue()
-
-
-def strict_json(text: str):
-    def refuse(name):
-        raise ValueError(f"invalid JSON constant {name}")
-
-    return json.loads(text, parse_constant=refuse)
 
 
 def check_contract(status, out, err) -> None:

@@ -5,18 +5,16 @@ that asks for hours of simulation.
 In-process through catchbot.cli.main. The runs that are valid simulate at most a fraction of a
 second: the throws start near the catch plane and the scenario is cut short (QUICK)."""
 
-import contextlib
-import io
 import json
 import math
 
 import pytest
 import yaml
+from cli_run import run, strict_json
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from catchbot import experiment
-from catchbot.cli import main
 from catchbot.scenario import load_scenario
 
 #: Simulate only 0.05 s after the throw (as in test_cli.py), merged under each hostile --set;
@@ -53,26 +51,6 @@ FIELDS = [
     (None, "floor_z"),
     (None, "control_period_s"),
 ]
-
-
-def run(argv):
-    """(exit status, stdout, stderr) of catchbot.cli.main; argparse's errors exit by SystemExit."""
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            status = main(argv)
-        except SystemExit as e:
-            status = e.code
-    return status, out.getvalue(), err.getvalue()
-
-
-def strict_json(text: str):
-    """json.loads that refuses NaN and infinities (not JSON, though Python writes them)."""
-
-    def refuse(name):
-        raise ValueError(f"invalid JSON constant {name}")
-
-    return json.loads(text, parse_constant=refuse)
 
 
 def check_contract(status, out, err, json_requested: bool) -> None:

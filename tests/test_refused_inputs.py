@@ -2,9 +2,6 @@
 defect numbers are in the tests' names). Batches run without simulating (batch_fakes); `catch`
 is refused before any simulation, or its simulation replaced."""
 
-import contextlib
-import io
-import json
 import os
 import signal
 import subprocess
@@ -15,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from batch_fakes import install_fake_sim
+from cli_run import run, strict_json
 
 from catchbot import cli, experiment
 from catchbot.batch import MAX_THROWS, read_results, throws_from_file
@@ -40,17 +38,6 @@ def no_simulation(monkeypatch):
     monkeypatch.setattr(experiment, "run_catch", refuse)
 
 
-def run(argv):
-    """(exit status, stdout, stderr) of catchbot.cli.main."""
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            status = cli.main(argv)
-        except SystemExit as e:
-            status = e.code
-    return status, out.getvalue(), err.getvalue()
-
-
 def refused(argv) -> str:
     """The one line of a refused command (exit 2, nothing on stdout, no traceback)."""
     status, out, err = run(argv)
@@ -59,13 +46,6 @@ def refused(argv) -> str:
     lines = err.strip().splitlines()
     assert len(lines) == 1, err
     return lines[0]
-
-
-def strict_json(text: str):
-    def refuse(name):
-        raise ValueError(f"invalid JSON constant {name}")
-
-    return json.loads(text, parse_constant=refuse)
 
 
 # ---------------------------------------------------------------------------------------------

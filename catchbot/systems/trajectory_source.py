@@ -144,30 +144,14 @@ class CatchTrajectorySource(LeafSystem):
             # Re-plan from where the current plan is, moving as it moves, to the same drop.
             q0 = record.trajectory.value(t).ravel()
             start_velocity, drop = record.plan.continuation(t)
-        if record.following and record.plan.joint_cubic is not None:
-            plan = replan_joint_space(
-                record.plan,
-                q0,
-                t,
-                catch,
-                config,
-                self._ik,
-                self._period,
-                self._limits,
-            )
-        elif record.following:
-            # One cubic and one IK check; the arm's follower solves the path step by step
+        if record.following:
+            # A joint-space plan moves its catch configuration by one fit; a task-space one
+            # makes one cubic and one IK check, its follower solving the path step by step
             # (solving the whole path again at each re-plan was most of a camera catch's time).
-            plan = replan_task_space(
-                record.plan,
-                q0,
-                t,
-                catch,
-                config,
-                self._ik,
-                self._period,
-                self._limits,
+            replan = (
+                replan_joint_space if record.plan.joint_cubic is not None else replan_task_space
             )
+            plan = replan(record.plan, q0, t, catch, config, self._ik, self._period, self._limits)
         elif along_path and not record.following:
             plan, catch = plan_along_path(
                 q0,
