@@ -83,8 +83,8 @@ def cmd_convergence(args) -> int:
     finest = "accuracy" if scenario.continuous else "step"
     print(
         f"\nconverged: {'yes' if study.converged() else 'no'} (verdicts equal at every "
-        f"{finest}, position errors within {100 * study.tolerance:g} % of the finest "
-        f"{finest}'s); caught or not at every {finest}: "
+        f"{finest}, position errors within {100 * study.tolerance:g} % or "
+        f"{study.floor_mm:g} mm of the finest {finest}'s); caught or not at every {finest}: "
         f"{'the same' if study.outcome_converged() else 'differs'}; "
         f"{args.out}/convergence.md, convergence.json"
     )

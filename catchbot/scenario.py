@@ -48,8 +48,8 @@ CONTINUOUS_INTEGRATOR = "cenic"
 ACCURACY_RANGE = (1e-8, 1e-2)
 #: The default accuracy: the bounce within 0.05 of the contact law without a time step on a rigid
 #: surface at 3-7 m/s and within 0.021 on the pads (catchbot bounce); the grid's verdicts and
-#: errors the same at a quarter and a sixteenth of it (docs/convergence_cenic.md; the finer
-#: accuracies tried: docs/HISTORY.md).
+#: maximum errors the same at a quarter and a sixteenth of it, its sub-millimetre mean errors
+#: 0.1-0.2 mm off (docs/convergence_feedforward.md; the finer accuracies' cost there).
 DEFAULT_ACCURACY = 1e-5
 #: s; CENIC's step limit: above the 1 ms control period, so that the control events end the
 #: steps (Scenario._validate_continuous says why).

@@ -137,3 +137,19 @@ def test_the_command_takes_its_throws_from_a_file_and_refuses_a_bad_name(tmp_pat
     assert "centre-corners, grid or a throws file" in capsys.readouterr().err
     assert main(["convergence", "--throws", str(tmp_path / "missing.csv")]) == 2
     assert "missing.csv" in capsys.readouterr().err
+
+
+def test_a_change_within_the_floor_counts_as_converged():
+    """The criterion: a change within 5 % or 0.1 mm, whichever is larger. A 0.5 mm mean that
+    moves 0.08 mm (16 %) is converged; the same 16 % of a 5 mm mean (0.8 mm) is not."""
+    from catchbot.convergence import Study
+
+    def rows(mean_a, mean_b):
+        row = {"target_x": "0.2", "target_h": "0.14", "verdict": "caught"}
+        a = {**row, "max_position_error_mm": "6.0", "mean_position_error_mm": str(mean_a)}
+        b = {**row, "max_position_error_mm": "6.0", "mean_position_error_mm": str(mean_b)}
+        return {("point", 1e-5): {15: a}, ("point", 2.5e-6): {15: b}}
+
+    small = Study([1e-5, 2.5e-6], ["point"], rows(0.58, 0.50), parameter="accuracy")
+    large = Study([1e-5, 2.5e-6], ["point"], rows(5.8, 5.0), parameter="accuracy")
+    assert small.converged() and not large.converged()
