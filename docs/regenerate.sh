@@ -57,6 +57,12 @@ run readme catch_camera quick     "@CB@ catch --target 0.2 0.14 --scenario Camer
 run readme camera_study 25min     "@CB@ camera-study --out @OUT@"
 run readme region_path  45min     "@CB@ region --scenario Camera --catch-point path --throws 1000 --out @OUT@"
 run readme region_52    2h        "@CB@ region --scenario Camera --speed-range 5.2 5.2 --catch-point path --throws 2000 --out @OUT@"
+run region losses        20min     "@CB@ region --scenario Camera --catch-point path --throws 1000 --out @OUT@"
+run region losses_before 20min     "@CB@ region --scenario Camera --catch-point path --throws 1000 --set '{arm_feedforward: false, plan: {path_facing_deg: 0}}' --out @OUT@"
+run region tried_ff      5min      "@CB@ grid --throws docs/region_losses_before/throws130.csv --scenario Camera --catch-point path --set '{plan: {path_facing_deg: 0}}' --out @OUT@"
+run region tried_today   5min      "@CB@ grid --throws docs/region_losses_before/throws130.csv --scenario Camera --catch-point path --out @OUT@"
+run convergence feedforward 16min  "@CB@ convergence --out @OUT@"
+run speed region_bench   10min     "@PY@ benchmarks/region_benchmark.py --throws 100 --rounds 2"
 run readme show_arm     quick     "@CB@ show-arm --out @OUT@.png"
 
 # --- docs/grid.md ----------------------------------------------------------------------------
