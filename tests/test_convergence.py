@@ -2,7 +2,7 @@
 step and contact model, the changes against the finest step, and its own verdict on them.
 
 Cheap throws (a ball 0.1 m in front of the catch plane, 0.05 s simulated) for the machinery; the
-real study of the default scenario is in the README (`catchbot convergence`, about 3 min)."""
+real study of the default scenario is on docs/convergence.md (`catchbot convergence`)."""
 
 import concurrent.futures
 import json
