@@ -208,7 +208,7 @@ def main():
         plan = plan_catch(
             Q_HOME,
             0.0,
-            PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+            PredictedCatch.from_crossing(c),
             thesis_plan(),
             IkConfig(method=method),
             limits=WIDE_JOINT_LIMITS,

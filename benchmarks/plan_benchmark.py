@@ -53,7 +53,7 @@ def main():
     plan_catch(
         Q_HOME,
         0.0,
-        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+        PredictedCatch.from_crossing(c),
         PlanConfig(),
         limits=scenario.arm_joint_limits(),
         clearance=clearance.path_clearance,
@@ -73,7 +73,7 @@ def main():
             plan = plan_catch(
                 Q_HOME,
                 0.0,
-                PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+                PredictedCatch.from_crossing(c),
                 config,
                 dt=scenario.control_period_s,
                 limits=limits,

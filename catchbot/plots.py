@@ -241,14 +241,15 @@ def plot_region(region, out_dir: Path) -> list[Path]:
     written.append(out_dir / "region_failures.png")
     fig.savefig(written[-1], dpi=110, bbox_inches="tight")
     if by == "loss_cause":
-        written.append(plot_losses_by_speed(region.summary(), out_dir))
+        written.append(plot_losses_by_speed(region.losses(), out_dir))
     return written
 
 
-def plot_losses_by_speed(summary: dict, out_dir: Path) -> Path:
+def plot_losses_by_speed(losses: dict, out_dir: Path) -> Path:
     """region_losses_by_speed.png: of the reached throws in each 1 m/s bin of launch speed, the
-    share caught and the share lost to each cause (a region summary's losses_by_speed_m_s)."""
-    bins = summary["losses_by_speed_m_s"]
+    share caught and the share lost to each cause (catchbot.region.RegionMap.losses()'s
+    losses_by_speed_m_s)."""
+    bins = losses["losses_by_speed_m_s"]
     names = list(bins)
     causes = [c for c in CAUSES if any(b["losses_by_cause"].get(c) for b in bins.values())]
     fig = Figure(figsize=(8, 4.5))

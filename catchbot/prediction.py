@@ -87,6 +87,12 @@ class PredictedCatch:
     def __deepcopy__(self, memo):
         return self  # immutable: Drake's state copies may share it
 
+    @staticmethod
+    def from_crossing(crossing, t0: float = 0.0) -> PredictedCatch:
+        """The exact catch of a ballistics.PlaneCrossing predicted at t0 (s): at t0 +
+        crossing.time, where and how fast the ball crosses."""
+        return PredictedCatch(t0 + crossing.time, crossing.p_WBall, crossing.v_WBall, made_at=t0)
+
     def moved_from(self, other: PredictedCatch) -> float:
         """m between this catch point and other's."""
         return float(np.linalg.norm(self.p_W - other.p_W))

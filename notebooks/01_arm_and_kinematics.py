@@ -260,7 +260,7 @@ for method in ("robust", "thesis"):
         plan = plan_catch(
             Q_HOME,
             0.0,
-            PredictedCatch(crossing.time, crossing.p_WBall, crossing.v_WBall),
+            PredictedCatch.from_crossing(crossing),
             thesis_plan(),
             IkConfig(method=method),
             dt=dt,
@@ -337,7 +337,7 @@ for method in ("robust", "thesis"):
     plan = plan_catch(
         Q_HOME,
         0.0,
-        PredictedCatch(corner.time, corner.p_WBall, corner.v_WBall),
+        PredictedCatch.from_crossing(corner),
         thesis_plan(),
         IkConfig(method=method),
         limits=ARM_JOINT_LIMITS,

@@ -108,7 +108,7 @@ print("palm normal at the catch, W:", R_W_T @ X_TP_catch[:3, 2])
 plan = plan_catch(
     Q_HOME,
     0.0,
-    PredictedCatch(crossing.time, crossing.p_WBall, crossing.v_WBall),
+    PredictedCatch.from_crossing(crossing),
     scenario.plan,
     scenario.ik,
     dt=scenario.control_period_s,

@@ -15,22 +15,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import QUICK, run_cli
+from helpers import QUICK, QUICK_BALL, run_cli
 
 from catchbot.ballistics import plane_crossing
-
-QUICK_BALL = [
-    "--ball-position",
-    "0.2",
-    "0.45",
-    "0.14",
-    "--ball-velocity",
-    "0",
-    "-3",
-    "0",
-    "--set",
-    QUICK,
-]
 
 FIELDS = {  # at least these, with these types (None where the contract allows it)
     "verdict": str,

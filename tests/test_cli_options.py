@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from batch_fakes import install_fake_sim
-from cli_run import run, strict_json
+from helpers import run, strict_json
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 

@@ -36,14 +36,14 @@ def test_the_palm_meets_the_ball_moving_with_it_and_brakes_over_the_stroke():
     plain = plan_catch(
         Q_HOME,
         0.0,
-        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+        PredictedCatch.from_crossing(c),
         PlanConfig(),
         limits=HUMAN_JOINT_LIMITS,
     )
     plan = plan_catch(
         Q_HOME,
         0.0,
-        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+        PredictedCatch.from_crossing(c),
         CUSHION,
         limits=HUMAN_JOINT_LIMITS,
     )
@@ -90,7 +90,7 @@ def test_no_cushion_where_the_joint_ranges_leave_no_room():
         plan_catch(
             Q_HOME,
             0.0,
-            PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+            PredictedCatch.from_crossing(c),
             PlanConfig(),
             limits=HUMAN_JOINT_LIMITS,
         )

@@ -30,7 +30,7 @@ def centre_plan():
     return plan_catch(
         Q_HOME,
         0.0,
-        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+        PredictedCatch.from_crossing(c),
         PlanConfig(),
         limits=HUMAN_JOINT_LIMITS,
     )
@@ -89,7 +89,7 @@ def test_the_planner_ranks_plans_over_the_torque_limits_after_those_within(centr
     checked = plan_catch(
         Q_HOME,
         0.0,
-        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+        PredictedCatch.from_crossing(c),
         PlanConfig(),
         limits=HUMAN_JOINT_LIMITS,
         torque_limits=limits,
@@ -101,7 +101,7 @@ def test_the_planner_ranks_plans_over_the_torque_limits_after_those_within(centr
     over = plan_catch(
         Q_HOME,
         0.0,
-        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+        PredictedCatch.from_crossing(c),
         PlanConfig(),
         limits=HUMAN_JOINT_LIMITS,
         torque_limits=0.5 * ratio * limits,
@@ -110,7 +110,7 @@ def test_the_planner_ranks_plans_over_the_torque_limits_after_those_within(centr
     worse = plan_catch(
         Q_HOME,
         0.0,
-        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+        PredictedCatch.from_crossing(c),
         PlanConfig(catch_rolls_deg=[90.0]),
         limits=HUMAN_JOINT_LIMITS,
     )

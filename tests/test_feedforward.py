@@ -34,7 +34,7 @@ def test_feedforward_is_the_plans_inverse_dynamics_in_actuator_order():
     plan = plan_catch(
         Q_HOME,
         0.0,
-        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+        PredictedCatch.from_crossing(c),
         PlanConfig(),
         limits=HUMAN_JOINT_LIMITS,
     )

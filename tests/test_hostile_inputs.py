@@ -10,7 +10,7 @@ import math
 
 import pytest
 import yaml
-from cli_run import run, strict_json
+from helpers import QUICK_POSITION, run, strict_json
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -82,10 +82,7 @@ def test_any_value_in_set_is_a_verdict_or_a_one_line_error(field, value):
     status, out, err = run(
         [
             "catch",
-            "--ball-position",
-            "0.2",
-            "0.45",
-            "0.14",
+            *QUICK_POSITION,
             "--ball-velocity",
             "0",
             "-3",
@@ -127,10 +124,7 @@ def test_negative_numbers_in_any_notation_are_values(words):
     status, out, err = run(
         [
             "catch",
-            "--ball-position",
-            "0.2",
-            "0.45",
-            "0.14",
+            *QUICK_POSITION,
             "--ball-velocity",
             *words,
             "--json",

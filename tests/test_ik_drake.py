@@ -95,7 +95,7 @@ def test_drake_ik_reaches_the_thesis_catch_poses_like_ours(arm, x, h):
     plan = plan_catch(
         Q_HOME,
         0.0,
-        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+        PredictedCatch.from_crossing(c),
         THESIS_RULE,
         limits=WIDE_JOINT_LIMITS,
     )
@@ -115,7 +115,7 @@ def test_drake_ik_also_finds_the_corner_catch_pose_out_of_reach(arm):
     plan = plan_catch(
         Q_HOME,
         0.0,
-        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+        PredictedCatch.from_crossing(c),
         THESIS_RULE,
         limits=WIDE_JOINT_LIMITS,
     )

@@ -56,9 +56,7 @@ def test_catch_rotation_with_a_sideways_ball_keeps_the_side_as_near_as_it_can():
 def test_task_path_ends_at_the_catch_and_drop_poses_with_zero_velocity():
     c = plane_crossing(*thesis_throw(0.2, 0.14))
     config = THESIS_RULE
-    plan = plan_catch(
-        Q_HOME, 0.0, PredictedCatch(c.time, c.p_WBall, c.v_WBall), config, limits=WIDE
-    ).task
+    plan = plan_catch(Q_HOME, 0.0, PredictedCatch.from_crossing(c), config, limits=WIDE).task
     X0 = forward_kinematics(Q_HOME)
     assert max(pose_error(plan.X_TP(0.0), X0)) < 1e-12
     X_catch = catch_pose(c.p_WBall, c.v_WBall)
@@ -85,7 +83,7 @@ def test_every_thesis_catch_is_reached_by_ik_at_1khz_within_the_limits(x, h):
     plan = plan_catch(
         Q_HOME,
         0.0,
-        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+        PredictedCatch.from_crossing(c),
         THESIS_RULE,
         IkConfig(method="robust"),
         dt=1e-3,
@@ -118,7 +116,7 @@ def test_thesis_ik_follows_the_path_too(x, h):
     plan = plan_catch(
         Q_HOME,
         0.0,
-        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+        PredictedCatch.from_crossing(c),
         THESIS_RULE,
         IkConfig(method="thesis"),
         dt=1e-3,
@@ -141,17 +139,13 @@ def test_the_planner_takes_the_first_roll_whose_whole_path_is_reachable():
     config = PlanConfig(path_space="task", catch_rolls_deg=[35.0, 0.0], roll_choice="first")
     for (x, h), roll in (((0.2, 0.14), 35.0), ((0.4, 0.0), 0.0)):
         c = plane_crossing(*thesis_throw(x, h))
-        plan = plan_catch(
-            Q_HOME, 0.0, PredictedCatch(c.time, c.p_WBall, c.v_WBall), config, limits=WIDE
-        )
+        plan = plan_catch(Q_HOME, 0.0, PredictedCatch.from_crossing(c), config, limits=WIDE)
         assert plan.success and plan.roll_deg == roll
         expected = catch_pose(c.p_WBall, c.v_WBall, roll=math.radians(roll))
         assert max(pose_error(plan.task.X_TP_catch, expected)) < 1e-12
     only = PlanConfig(path_space="task", catch_rolls_deg=[35.0], roll_choice="first")
     c = plane_crossing(*thesis_throw(0.4, 0.0))  # negative control: no fallback
-    assert not plan_catch(
-        Q_HOME, 0.0, PredictedCatch(c.time, c.p_WBall, c.v_WBall), only, limits=WIDE
-    ).success
+    assert not plan_catch(Q_HOME, 0.0, PredictedCatch.from_crossing(c), only, limits=WIDE).success
 
 
 def _within_human_ranges(q, margin_deg=1e-6):
@@ -174,7 +168,7 @@ def test_the_default_plan_faces_the_ball_within_human_ranges_and_clear_of_the_ar
     plan = plan_catch(
         Q_HOME,
         0.0,
-        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+        PredictedCatch.from_crossing(c),
         config,
         limits=HUMAN_JOINT_LIMITS,
         clearance=clearance.path_clearance,
@@ -203,9 +197,7 @@ def test_the_thesis_rule_needs_a_wrist_no_human_has():
     roll, the palm facing the ball) folds the wrist back past 90 deg; within the human ranges
     the same roll cannot face the ball (the planner turns the roll instead)."""
     c = plane_crossing(*thesis_throw(0.2, 0.14))
-    wide = plan_catch(
-        Q_HOME, 0.0, PredictedCatch(c.time, c.p_WBall, c.v_WBall), THESIS_RULE, limits=WIDE
-    )
+    wide = plan_catch(Q_HOME, 0.0, PredictedCatch.from_crossing(c), THESIS_RULE, limits=WIDE)
     q = wide.joints.q[int(round(c.time / 1e-3))]
     assert wide.orientation_shortfall == 0.0
     assert anatomical_angles(q)["wrist_extension"] > 90.0  # measured: 142 deg
@@ -214,7 +206,7 @@ def test_the_thesis_rule_needs_a_wrist_no_human_has():
     human = plan_catch(
         Q_HOME,
         0.0,
-        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+        PredictedCatch.from_crossing(c),
         rule_in_human,
         limits=HUMAN_JOINT_LIMITS,
     )
@@ -281,9 +273,7 @@ def test_a_task_space_replan_is_one_ik_check_and_the_path_the_whole_solve_gives(
 
     c, _ = _thesis_task_path()
     ik = IkConfig(method="robust")
-    first = plan_catch(
-        Q_HOME, 0.0, PredictedCatch(c.time, c.p_WBall, c.v_WBall), THESIS_RULE, ik, 1e-3, WIDE
-    )
+    first = plan_catch(Q_HOME, 0.0, PredictedCatch.from_crossing(c), THESIS_RULE, ik, 1e-3, WIDE)
     assert first.success and first.joint_cubic is None
     t, t_new = 0.3, c.time + 0.01
     q_now = first.trajectory().value(t).ravel()
@@ -383,7 +373,7 @@ def test_a_point_the_quick_fit_cannot_reach_is_out_of_reach_without_the_search(m
         plan_catch(
             Q_HOME,
             0.1,
-            PredictedCatch(crossing.time, crossing.p_WBall, crossing.v_WBall),
+            PredictedCatch.from_crossing(crossing),
             c,
             limits=HUMAN_JOINT_LIMITS,
         )

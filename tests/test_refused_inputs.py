@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from batch_fakes import install_fake_sim
-from cli_run import run, strict_json
+from helpers import run, strict_json
 
 from catchbot import cli, experiment
 from catchbot.batch import MAX_THROWS, read_results, throws_from_file

@@ -2,6 +2,7 @@
 arithmetic on rows made by hand, and a small map run on a process pool and on a local dask
 cluster (the same rows)."""
 
+import csv
 import json
 import math
 
@@ -501,3 +502,24 @@ def test_a_map_with_some_of_its_throws_run_again_is_compared_and_written_whole(t
     assert (out / "region_front.png").stat().st_size > 0
     stray = write(tmp_path / "stray", "results.csv", [{"test": "13", "verdict": "caught"}])
     assert merge.main([a, stray, "--out", str(out)]) == 2  # not a throw of the map
+
+
+def test_a_maps_summary_counts_the_reached_throws_and_why_the_others_were_lost(small_map):
+    """summary.json's reached throws, their catch rate and the losses by cause, against the
+    map's own rows (region.csv), overall and summed over the speed bins; every loss has a
+    cause of catchbot.losses and every catch none."""
+    from catchbot.losses import CAUSES
+
+    _, out = small_map
+    summary = json.loads((out / "summary.json").read_text())
+    with (out / "region.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    reached = [r for r in rows if r["verdict"] not in ("unreachable", "invalid_throw")]
+    caught = [r for r in reached if r["verdict"] == "caught"]
+    assert summary["reached"] == len(reached) and summary["reached_caught"] == len(caught)
+    assert all(r["loss_cause"] == "" for r in caught)
+    assert all(r["loss_cause"] in CAUSES for r in reached if r["verdict"] != "caught")
+    assert sum(summary["losses_by_cause"].values()) == len(reached) - len(caught)
+    bins = summary["losses_by_speed_m_s"].values()
+    assert sum(b["reached"] for b in bins) == len(reached)
+    assert sum(b["caught"] for b in bins) == len(caught)

@@ -90,7 +90,7 @@ def _plan(test, shoulder_ranges):
     return plan_catch(
         Q_HOME,
         0.0,
-        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+        PredictedCatch.from_crossing(c),
         PlanConfig(shoulder_ranges=shoulder_ranges),
         limits=HUMAN_JOINT_LIMITS,
         clearance=shared_arm_clearance().path_clearance,

@@ -258,7 +258,7 @@ def test_a_ball_that_meets_the_forearm_first_is_not_caught(centre_catch):
     plan = plan_catch(
         Q_HOME,
         0.0,
-        PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+        PredictedCatch.from_crossing(c),
         thesis_plan(),
         limits=WIDE_JOINT_LIMITS,
     )

@@ -52,7 +52,7 @@ def main(argv=None) -> int:
             plan = plan_catch(
                 Q_HOME,
                 0.0,
-                PredictedCatch(c.time, c.p_WBall, c.v_WBall),
+                PredictedCatch.from_crossing(c),
                 scenario.plan,
                 scenario.ik,
                 limits=scenario.arm_joint_limits(),
