@@ -18,6 +18,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from catchbot.planning import CatchPlan, TaskPathFollower
 from catchbot.prediction import PredictedCatch
+from catchbot.throwing import ThrowPhases
 
 
 @dataclasses.dataclass(frozen=True)
@@ -40,7 +41,9 @@ class CatchPhases:
     """When each phase of a catch starts (s, simulation time), from one scenario and one
     predicted catch time (Scenario.phases is their one owner): the hand closes, the ball
     arrives, the arm stops holding the catch pose, reaches the drop pose, the hand starts to
-    open (the release) and is open."""
+    open (the release) and is open. With a throw (``throw``, its own phases): the arm reaches
+    the wind-up pose at at_drop, and the digits open from `release` to `open`, the ball's
+    release."""
 
     close: float
     catch: float
@@ -48,6 +51,7 @@ class CatchPhases:
     at_drop: float
     release: float
     open: float
+    throw: ThrowPhases | None = None
 
     @property
     def release_delay(self) -> float:
@@ -69,6 +73,8 @@ class PlanRecord:
     replans: int = 0  # plans made while one was being followed
     phases: CatchPhases | None = None  # of the catch `plan` goes to (scenario.phases)
     on_plane: bool = True  # the catch is where the ball crosses the plane (else on its path)
+    # The throw after the catch (catchbot.throwing.plan.ThrowPlan), None without one.
+    throw: object = None
 
     @property
     def following(self) -> bool:

@@ -38,6 +38,7 @@ from pydrake.visualization import AddDefaultVisualization
 
 from catchbot.arm_model import (
     Digit,
+    load_bin_geometry,
     actuator_limits,
     half_step_velocity,
     instance_position_index,
@@ -45,12 +46,13 @@ from catchbot.arm_model import (
     set_hand,
 )
 from catchbot.clearance import shared_arm_clearance
-from catchbot.contact import BALL_RADIUS
+from catchbot.contact import BALL_MASS, BALL_RADIUS
 from catchbot.drag import AirDrag, JointDampingDrag
 from catchbot.estimation import FlightModel
 from catchbot.kinematics import JOINT_NAMES, Q_HOME
 from catchbot.scenario import Scenario
 from catchbot.scene import STATION_OUTPUTS, Scene, add_scene
+from catchbot.throwing.plan import ThrowPlanner
 from catchbot.systems import (
     ArmFeedforward,
     BallCamera,
@@ -124,6 +126,11 @@ class CatchDiagram:
             self.drag_damping.update(context)
             if context.get_time() >= t_final:
                 return status
+
+    def set_throw_target(self, context, p_WTarget) -> None:
+        """The throw's target (m, W) in a root context (a scenario with a throw)."""
+        source = self.trajectory_source
+        source.set_target(source.GetMyMutableContextFromRoot(context), p_WTarget)
 
     def new_context(self, random_seed: int):
         """A fresh root context for one run (every state, log and parameter at its default),
@@ -322,9 +329,19 @@ def _add_trajectory_source(builder, scenario: Scenario, replan_tolerance: float)
         shared_arm_clearance().path_clearance if scenario.plan.roll_choice == "best" else None
     )
     torque_limits = None
+    motors = actuator_limits()
     if scenario.apply_torque_limits and scenario.plan.check_torques:
-        limits = actuator_limits()
-        torque_limits = np.array([limits[name] for name in JOINT_NAMES])
+        torque_limits = np.array([motors[name] for name in JOINT_NAMES])
+    throw_planner = None
+    if scenario.throw.enabled:  # the throw keeps within the motors' limits, applied or not
+        k = scenario.drag.k(BALL_MASS, BALL_RADIUS) if scenario.drag.enabled else 0.0
+        throw_planner = ThrowPlanner(
+            scenario.throw,
+            k,
+            scenario.arm_joint_limits(),
+            [motors[name] for name in JOINT_NAMES],
+            [bin_keep_out(scenario.bin_position)],
+        )
     return builder.AddNamedSystem(
         "trajectory_source",
         CatchTrajectorySource(
@@ -338,8 +355,24 @@ def _add_trajectory_source(builder, scenario: Scenario, replan_tolerance: float)
             replan_tolerance,
             scenario.floor_z,
             torque_limits,
+            throw_planner,
         ),
     )
+
+
+#: m the bin's box is grown by for the throw's palm: the hand's reach past the palm's origin
+#: (the digits, about 0.1 m) and a margin.
+BIN_KEEP_OUT_MARGIN_M = 0.15
+
+
+def bin_keep_out(bin_position) -> tuple[np.ndarray, np.ndarray]:
+    """(lower, upper) m, W: the box the throw's palm keeps out of: the bin, grown by
+    BIN_KEEP_OUT_MARGIN_M."""
+    bin_geometry = load_bin_geometry(bin_position)
+    half = np.array([*bin_geometry.inner_size_xy, 0.0]) / 2.0 + BIN_KEEP_OUT_MARGIN_M
+    centre = np.asarray(bin_position, dtype=float)
+    top = np.array([0.0, 0.0, bin_geometry.wall_height + BIN_KEEP_OUT_MARGIN_M])
+    return centre - half - np.array([0.0, 0.0, 1.0]), centre + half + top
 
 
 def _add_grasp(builder, scene: Scene, scenario: Scenario) -> GraspSequencer:

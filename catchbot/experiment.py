@@ -57,10 +57,19 @@ def duration_for(scenario: Scenario, t_catch: float | None) -> float:
     duration = scenario.min_duration_s
     if t_catch is not None:
         duration = max(duration, scenario.phases(t_catch).release + scenario.settle_time_s)
+        if scenario.throw.enabled:  # and for the thrown ball to come down
+            release = scenario.phases(t_catch).throw.release
+            duration = max(duration, release + scenario.throw.flight_allowance_s)
     if scenario.continuous:
         period = scenario.control_period_s
         duration = math.ceil(duration / period - 1e-9) * period
     return duration
+
+
+def throw_target(scenario: Scenario, throw: Throw) -> list[float]:
+    """m, W: where a throw back aims: the scenario's throw.target_m, or the point the ball was
+    launched from."""
+    return list(scenario.throw.target_m) or list(map(float, throw.p_WBall))
 
 
 def new_simulator(diagram, scenario: Scenario, context=None):
@@ -273,6 +282,8 @@ def simulate_catch(
     context = built.new_context(scenario.random_seed)
     simulator = new_simulator(built.diagram, scenario, context)
     built.set_initial_state(context, throw.p_WBall, throw.v_WBall)
+    if scenario.throw.enabled:
+        built.set_throw_target(context, throw_target(scenario, throw))
     duration = duration_for(scenario, crossing.time)
     monitor = OutcomeMonitor(
         built.plant,

@@ -15,6 +15,7 @@ from catchbot.kinematics import JOINT_NAMES, R_W_T, shoulder_excess_deg
 from catchbot.metrics import finite_or_none
 from catchbot.scenario import Scenario
 from catchbot.systems import BallFilter
+from catchbot.throwing.measure import throw_outcome
 
 
 @dataclasses.dataclass
@@ -107,6 +108,20 @@ class CatchResult:
     v_WBall0: list[float]
     target: list[float] | None = None
     note: str | None = None
+    # The throw back (Scenario.throw; catchbot.throwing.measure.ThrowOutcome says each field),
+    # None without one.
+    throw_error_m: float | None = None
+    throw_landing_m: list[float] | None = None
+    throw_target_m: list[float] | None = None
+    throw_release_time_s: float | None = None
+    throw_release_speed_m_s: float | None = None
+    throw_planned_speed_m_s: float | None = None
+    throw_direction_error_deg: float | None = None
+    throw_spin_rad_s: float | None = None
+    throw_torque_ratio_windup: float | None = None
+    throw_torque_ratio_swing: float | None = None
+    throw_torque_ratio_follow_through: float | None = None
+    throw_note: str | None = None
 
     def to_dict(self) -> dict:
         """The fields as plain values, NaN and infinities as None (valid JSON)."""
@@ -208,7 +223,8 @@ def measure(
     catch = record.catch if plan is not None else None  # PredictedCatch
 
     X_actual = metrics.palm_poses(q)
-    if planned and record.replans:
+    thrown = record.throw is not None and record.throw.ok
+    if planned and (record.replans or thrown):
         # Re-planned during the flight: the pose commanded at each time (the plan then being
         # followed), from the commanded joints.
         X_desired = metrics.palm_poses(logs["desired_state"].data()[:6].T)
@@ -260,6 +276,27 @@ def measure(
     verdict = metrics.verdict(
         planned, hold, release if release else math.inf, in_bin, scenario.sample_period_s, arm_touch
     )
+    catch_verdict, throw_fields = verdict, {}
+    if scenario.throw.enabled:
+        groups = built.contact_monitor.group_names
+        hand = [k for k, name in enumerate(groups) if name not in ("arm", "other")]
+        outcome = throw_outcome(
+            record.throw if verdict == "not_in_bin" else None,
+            record.throw.target if record.throw is not None else [math.nan] * 3,
+            scenario.throw.tolerance_m,
+            t,
+            p_ball,
+            v_ball,
+            ball[7:10].T,
+            contacts[:, hand].any(axis=1),
+            t_step,
+            step_torque,
+            torque_limits(),
+        )
+        throw_fields = dataclasses.asdict(outcome)
+        throw_verdict = throw_fields.pop("verdict")
+        if verdict == "not_in_bin":  # held to the release: the throw's verdict
+            verdict = throw_verdict
 
     before = t < (min(t_catch, hold.impact_time or math.inf) if t_catch else math.inf)
     iterations = None
@@ -305,7 +342,7 @@ def measure(
 
     result = CatchResult(
         verdict=verdict,
-        caught=verdict == "caught",
+        caught=verdict in ("caught", "thrown", "throw_missed"),
         in_bin=in_bin,
         catch_time_s=t_catch,
         catch_point_m=catch.p_W.tolist() if t_catch is not None else None,
@@ -351,7 +388,7 @@ def measure(
         incidence_deg=at.incidence_deg,
         digit_closure_at_arrival=at.closure,
         loss_cause=losses.loss_cause(
-            verdict,
+            "caught" if throw_fields and catch_verdict == "not_in_bin" else catch_verdict,
             first_touch,
             at,
             shortfall,
@@ -374,6 +411,7 @@ def measure(
         v_WBall0=list(map(float, throw.v_WBall)),
         target=throw.target,
         note=note,
+        **throw_fields,
     )
     p_palm = X_actual[:, :3, 3] @ R_W_T.T
     p_palm_desired = X_desired[:, :3, 3] @ R_W_T.T

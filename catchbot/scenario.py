@@ -32,6 +32,7 @@ from catchbot.drag import DragConfig
 from catchbot.kinematics import JOINT_LIMIT_SETS, IkConfig, JointLimits
 from catchbot.planning import PlanConfig, arm_times
 from catchbot.sensing import SensingConfig
+from catchbot.throwing import ThrowConfig, throw_phases
 
 SCENARIOS_FILE = Path(__file__).parent / "scenarios" / "scenarios.yaml"
 
@@ -128,6 +129,8 @@ class Scenario:
     # The arm's joint ranges (catchbot.kinematics.JOINT_LIMIT_SETS): "human", the human arm's
     # (the SDF's), or "wide", the first sessions' (the thesis's catch poses need them).
     joint_limits: str = "human"
+    # Throw the caught ball back to a target after the hold (catchbot.throwing), not drop it.
+    throw: ThrowConfig = dataclasses.field(default_factory=ThrowConfig)
 
     def arm_joint_limits(self) -> JointLimits:
         return JOINT_LIMIT_SETS[self.joint_limits]
@@ -149,6 +152,7 @@ class Scenario:
             raise ValueError(f"random_seed must be in [0, 2^32), got {self.random_seed}")
         self.ik.validate()
         self.plan.validate()
+        self.throw.validate()
         plant = self.plant
         # From 10 us (a run costs ~0.35 ms of wall time per step: 30 s at 10 us is ~18 min).
         if plant.time_step == 0.0:
@@ -310,6 +314,18 @@ class Scenario:
         """The times of the catch's phases for a catch at t_catch (s): their one owner."""
         grasp = self.grasp
         hold_end, at_drop = arm_times(t_catch, self.plan)  # the planner's own times
+        if self.throw.enabled:
+            # The arm swings from the hold's end; the digits open as the ball is released.
+            throw = throw_phases(hold_end, self.throw)
+            return CatchPhases(
+                close=t_catch - grasp.close_lead_s,
+                catch=t_catch,
+                hold_end=hold_end,
+                at_drop=throw.swing,
+                release=throw.release - self.throw.open_lead_s,
+                open=throw.release,
+                throw=throw,
+            )
         release = at_drop + grasp.release_pause_s
         return CatchPhases(
             close=t_catch - grasp.close_lead_s,

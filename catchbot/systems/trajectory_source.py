@@ -5,7 +5,7 @@ from collections.abc import Callable
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import EventStatus, LeafSystem
+from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
 from catchbot.ballistics import FLOOR_Z
 from catchbot.contract import (
@@ -26,6 +26,7 @@ from catchbot.planning import (
     replan_joint_space,
     replan_task_space,
 )
+from catchbot.throwing.plan import ThrowPlanner, join
 
 #: After a plan that found no path, a re-measured catch is tried again only once it has moved
 #: by more than this many re-plan tolerances from the failed one.
@@ -52,7 +53,12 @@ class CatchTrajectorySource(LeafSystem):
     plan.catch_point "path" the first plan may choose another point of the predicted path
     (planning.plan_along_path), and a re-plan keeps its time on the newly predicted path. A
     re-plan that finds no path leaves the current plan in place; after a first plan that
-    found none, a catch is tried again once it has moved by RETRY_AFTER_FAILURE tolerances."""
+    found none, a catch is tried again once it has moved by RETRY_AFTER_FAILURE tolerances.
+
+    With a throw_planner (catchbot.throwing.plan.ThrowPlanner) each plan that reaches the catch
+    goes on, from the end of its hold, into the throw's wind-up, swing and follow-through to the
+    target in the numeric parameter ``p_WTarget`` (m, W; set_target), instead of the drop; the
+    record's ``throw`` is the ThrowPlan. A throw that cannot be planned leaves the drop."""
 
     def __init__(
         self,
@@ -66,8 +72,11 @@ class CatchTrajectorySource(LeafSystem):
         replan_tolerance_m: float = 0.0,
         floor_z: float = FLOOR_Z,
         torque_limits=None,
+        throw_planner: ThrowPlanner | None = None,
     ):
         super().__init__()
+        self._throw = throw_planner
+        self._target = self.DeclareNumericParameter(BasicVector(np.zeros(3)))
         self._q_start = np.asarray(q_start, dtype=float)
         self._held = np.concatenate([self._q_start, np.zeros(NUM_JOINTS)])  # (q_start at rest)
         self._plan_config, self._ik, self._period, self._limits = (
@@ -101,6 +110,26 @@ class CatchTrajectorySource(LeafSystem):
             NO_PLAN,
             self._calc_plan,
             prerequisites_of_calc={self.abstract_state_ticket(self._record)},
+        )
+
+    def set_target(self, context, p_WTarget) -> None:
+        """The throw's target (m, W) in this system's context."""
+        context.get_mutable_numeric_parameter(self._target).SetFromVector(
+            np.asarray(p_WTarget, dtype=float)
+        )
+
+    def _with_throw(self, context, plan_record: PlanRecord) -> PlanRecord:
+        """The record with the throw joined to its path at the end of the hold."""
+        phases = plan_record.phases
+        if plan_record.plan.joint_cubic is None:
+            return plan_record  # (a task-space plan: the thesis's; the throw needs joint cubics)
+        q_hold = plan_record.trajectory.value(phases.hold_end).ravel()
+        target = context.get_numeric_parameter(self._target).get_value()
+        throw = self._throw.plan(q_hold, phases.throw, target)
+        if not throw.ok:
+            return dataclasses.replace(plan_record, throw=throw)
+        return dataclasses.replace(
+            plan_record, trajectory=join(plan_record.trajectory, throw.swing), throw=throw
         )
 
     def record(self, context) -> PlanRecord:
@@ -192,6 +221,8 @@ class CatchTrajectorySource(LeafSystem):
                 self._phases(catch.t),
                 on_plane,
             )
+            if self._throw is not None:
+                new = self._with_throw(context, new)
         elif record.following:
             new = dataclasses.replace(record, seen=seen)  # keep following the old plan
         else:

@@ -1,0 +1,92 @@
+"""The throw back's settings (ThrowConfig, a field of catchbot.scenario.Scenario) and the
+times of its phases after the catch's hold."""
+
+import dataclasses
+import math
+
+#: m; the farthest target a throw may be asked for, from the shoulder.
+MAX_TARGET_DISTANCE_M = 10.0
+
+
+@dataclasses.dataclass
+class ThrowConfig:
+    """Throw the caught ball back (thesis section 7.2) instead of dropping it in the bin. Off by
+    default: the catch and drop are the thesis's."""
+
+    enabled: bool = False
+    # m, in W: where the ball should come down; empty: the point the throw was launched from
+    # (the thrower's hand), at its height.
+    target_m: list[float] = dataclasses.field(default_factory=list)
+    # m: a throw whose ball crosses the target's height within this of the target is `thrown`.
+    tolerance_m: float = 0.15
+    # deg above the horizontal of the release velocity (45: the least speed for a target at
+    # the release's height in a vacuum).
+    elevation_deg: float = 45.0
+    # s from the end of the catch's hold to the wind-up pose (a rest-to-rest cubic).
+    windup_s: float = 0.5
+    # s of the swing: every joint accelerates at a constant rate from the wind-up to the
+    # release state (the palm's stroke is the release speed x swing_s / 2).
+    swing_s: float = 0.15
+    # s of the follow-through: every joint brakes at a constant rate to rest after the release.
+    follow_through_s: float = 0.1
+    # s before the release at which the digits start to open; they are open at the release
+    # (the ball, pressed into the palm by the swing's acceleration, stays on it meanwhile).
+    open_lead_s: float = 0.04
+    # rad/s: no joint may be asked to move faster (a human arm's joints reach 10-50 rad/s in
+    # a throw; this arm's motors are sized for the catch).
+    max_joint_speed_rad_s: float = 15.0
+    # s after the release the run may go on for the ball to come down through the target's
+    # height (it ends earlier once the ball lies on the floor).
+    flight_allowance_s: float = 2.5
+
+    def validate(self) -> None:
+        """ValueError naming the field, its value and the allowed range."""
+        if self.target_m and (
+            len(self.target_m) != 3
+            or not all(math.isfinite(v) for v in self.target_m)
+            or math.hypot(*self.target_m) > MAX_TARGET_DISTANCE_M
+        ):
+            raise ValueError(
+                f"throw.target_m must be empty (the launch point) or 3 finite numbers (m, in W) "
+                f"within {MAX_TARGET_DISTANCE_M:g} m of the shoulder, got {self.target_m}"
+            )
+        for name, low, high in (
+            ("tolerance_m", 0.001, 2.0),
+            ("elevation_deg", 5.0, 85.0),
+            ("windup_s", 0.1, 3.0),
+            ("swing_s", 0.05, 1.0),
+            ("follow_through_s", 0.02, 1.0),
+            ("open_lead_s", 0.0, 0.2),
+            ("max_joint_speed_rad_s", 1.0, 50.0),
+            ("flight_allowance_s", 0.5, 10.0),
+        ):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and low <= value <= high):
+                raise ValueError(f"throw.{name} must be in [{low:g}, {high:g}], got {value}")
+        if self.open_lead_s >= self.swing_s:
+            raise ValueError(
+                f"throw.open_lead_s ({self.open_lead_s:g} s) must be shorter than the swing "
+                f"(throw.swing_s, {self.swing_s:g} s): the digits open during it"
+            )
+
+
+@dataclasses.dataclass(frozen=True)
+class ThrowPhases:
+    """When each phase of the throw starts (s, simulation time): the wind-up (the catch's hold
+    ends), the swing (at the wind-up pose), the release (the release state; the digits are
+    open), the follow-through's end (the arm at rest)."""
+
+    windup: float
+    swing: float
+    release: float
+    end: float
+
+
+def throw_phases(hold_end: float, config: ThrowConfig) -> ThrowPhases:
+    """The throw's phase times after a catch whose hold ends at hold_end (s)."""
+    swing = hold_end + config.windup_s
+    release = swing + config.swing_s
+    return ThrowPhases(hold_end, swing, release, release + config.follow_through_s)
+
+
+__all__ = ["MAX_TARGET_DISTANCE_M", "ThrowConfig", "ThrowPhases", "throw_phases"]

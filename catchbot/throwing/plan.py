@@ -1,0 +1,117 @@
+"""The throw's plan: the release state that lands the ball on the target (release.py), the
+release configuration and the swing that reaches it (swing.py), joined to the catch's joint
+path at the end of its hold."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from pydrake.trajectories import PiecewisePolynomial
+
+from catchbot.kinematics import Q_HOME, JointLimits
+from catchbot.planning import ik_seeds
+from catchbot.throwing.config import ThrowConfig, ThrowPhases
+from catchbot.throwing.release import ReleaseError, ReleasePlan, plan_release
+from catchbot.throwing.swing import (
+    Swing,
+    SwingError,
+    palm_position_W,
+    plan_swing,
+    release_configuration,
+)
+
+#: How many times the release point and the release velocity are solved in turn (the release
+#: configuration's palm is where the ball leaves; the velocity depends on that point).
+RELEASE_ITERATIONS = 3
+
+
+@dataclasses.dataclass(frozen=True)
+class ThrowPlan:
+    """A throw's plan, or why there is none (swing None, error the reason)."""
+
+    target: np.ndarray  # m, W
+    phases: ThrowPhases
+    release: ReleasePlan | None = None
+    swing: Swing | None = None
+    error: str | None = None
+
+    @property
+    def ok(self) -> bool:
+        return self.swing is not None
+
+
+class ThrowPlanner:
+    """Plans throws for one scenario: config (ThrowConfig), the drag k (1/m, 0 in a vacuum),
+    the joint limits, the motors' torque limits (N m, JOINT_NAMES order). The release
+    configuration depends only on the target, so it is solved once per target and kept (a
+    camera's re-plans re-join the swing to each new catch path)."""
+
+    def __init__(
+        self, config: ThrowConfig, k: float, limits: JointLimits, torque_limits, keep_out=()
+    ):
+        self.config, self.k, self.limits = config, k, limits
+        self.keep_out = tuple(keep_out)  # ((lower, upper) m, W) boxes the palm stays out of
+        self.torque_limits = np.asarray(torque_limits, dtype=float)
+        self._release: dict[tuple, tuple[ReleasePlan, np.ndarray]] = {}
+
+    def release_for(self, target) -> tuple[ReleasePlan, np.ndarray]:
+        """(the release plan, the release configuration q_r) for a target (m, W)."""
+        key = tuple(np.round(np.asarray(target, dtype=float), 12))
+        if key not in self._release:
+            c = self.config
+            seeds = [Q_HOME, *ik_seeds(self.limits)]
+            # Start from a point in front of and below the shoulder (an underarm release).
+            release = plan_release([0.1, 0.45, -0.45], target, c.elevation_deg, self.k)
+            for _ in range(RELEASE_ITERATIONS):
+                q_r = release_configuration(
+                    release.v_WRelease,
+                    seeds,
+                    self.limits,
+                    c.swing_s,
+                    c.follow_through_s,
+                    self.keep_out,
+                )
+                release = plan_release(palm_position_W(q_r), target, c.elevation_deg, self.k)
+                seeds = [q_r]
+            self._release[key] = (release, q_r)
+        return self._release[key]
+
+    def plan(self, q_hold, phases: ThrowPhases, target) -> ThrowPlan:
+        """The throw from the held catch pose q_hold (rad, at rest at phases.windup)."""
+        target = np.asarray(target, dtype=float)
+        c = self.config
+        try:
+            release, q_r = self.release_for(target)
+            swing = plan_swing(
+                q_hold,
+                phases.windup,
+                release.v_WRelease,
+                c.windup_s,
+                c.swing_s,
+                c.follow_through_s,
+                q_r,
+                self.limits,
+                c.max_joint_speed_rad_s,
+                self.torque_limits,
+            )
+        except (ReleaseError, SwingError) as e:
+            return ThrowPlan(target, phases, error=str(e))
+        return ThrowPlan(target, phases, release, swing)
+
+
+def join(catch_path: PiecewisePolynomial, swing: Swing) -> PiecewisePolynomial:
+    """The catch's joint path up to the end of its hold, then the swing (a PiecewisePolynomial
+    q(t)): the catch path's segments that end by swing.t_hold_end, concatenated in time."""
+    breaks = catch_path.get_segment_times()
+    n = int(np.searchsorted(breaks, swing.t_hold_end + 1e-12)) - 1  # segments up to the hold's end
+    if n < 1 or abs(breaks[n] - swing.t_hold_end) > 1e-9:
+        raise SwingError("the catch path has no knot at the end of its hold")
+    if swing.trajectory.start_time() != breaks[n]:
+        raise SwingError("the swing does not start at the catch path's end of the hold")
+    joined = catch_path.slice(0, n)  # (a new polynomial)
+    joined.ConcatenateInTime(swing.trajectory)
+    return joined
+
+
+__all__ = ["ThrowPlan", "ThrowPlanner", "join"]
