@@ -85,7 +85,8 @@ def cmd_catch(args) -> int:
             print(f"plots in {args.plots}/")
         if args.html:
             print(f"recording in {args.html}")
-    return EXIT_CAUGHT if result.caught else EXIT_NOT_CAUGHT
+    ok = result.verdict == "thrown" if scenario.throw.enabled else result.caught
+    return EXIT_CAUGHT if ok else EXIT_NOT_CAUGHT
 
 
 def cmd_bounce(args) -> int:
@@ -171,6 +172,19 @@ def format_result(r) -> str:
         f"  simulated {r.sim_time_s:.2f} s in {r.wall_time_s:.2f} s of wall time "
         f"(real-time factor {r.sim_time_s / r.wall_time_s:.2f})",
     ]
+    if r.throw_target_m is not None:  # a throw back (catchbot.throwing)
+        lines += [
+            f"  throw to {vec(r.throw_target_m)} m: came down through its height at "
+            f"{vec(r.throw_landing_m)} m, {num(r.throw_error_m)} m from it"
+            + (f" ({r.throw_note})" if r.throw_note else ""),
+            f"  release at {num(r.throw_release_time_s)} s: {num(r.throw_release_speed_m_s, '.2f')}"
+            f" m/s (planned {num(r.throw_planned_speed_m_s, '.2f')}), "
+            f"{num(r.throw_direction_error_deg, '.1f')} deg off the planned direction, spin "
+            f"{num(r.throw_spin_rad_s, '.1f')} rad/s",
+            f"  throw torque / limit: wind-up {num(r.throw_torque_ratio_windup, '.2f')}, swing "
+            f"{num(r.throw_torque_ratio_swing, '.2f')}, follow-through "
+            f"{num(r.throw_torque_ratio_follow_through, '.2f')}",
+        ]
     return "\n".join(lines)
 
 

@@ -202,6 +202,8 @@ def cmd_grid(args) -> int:
             print(f"test {r['test']}: {r['error']}", file=sys.stderr)
     by_test = {r["test"]: r for r in rows}
     all_caught = all(by_test.get(str(t.test), {}).get("caught") == "True" for t in throws)
+    if scenario.throw.enabled:  # a throw back succeeds when every ball is thrown
+        all_caught = all(by_test.get(str(t.test), {}).get("verdict") == "thrown" for t in throws)
     return EXIT_CAUGHT if all_caught else EXIT_NOT_CAUGHT
 
 

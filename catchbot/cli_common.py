@@ -121,6 +121,13 @@ def _add_scenario_options(p: argparse.ArgumentParser) -> None:
         help="IK method: robust (damped least squares, exact Jacobian; default) or "
         "thesis (Newton-Raphson, forward-difference Jacobian)",
     )
+    g.add_argument(
+        "--throw-to",
+        nargs="+",
+        metavar="X Y Z | launch",
+        help="throw the caught ball back to (X, Y, Z) m in W, or to the throw's launch point "
+        "(launch), instead of dropping it in the bin (Scenario.throw)",
+    )
     s = p.add_argument_group("sensing (any of these turns the camera on; see --scenario Camera)")
     s.add_argument(
         "--noise-mm",
@@ -190,11 +197,30 @@ def _scenario(args):
         scenario.drag.enabled = True
     if args.seed is not None:
         scenario.random_seed = args.seed
+    if getattr(args, "throw_to", None):
+        scenario.throw.enabled = True
+        scenario.throw.target_m = _throw_target(args.throw_to)
     try:
         scenario.validate()
     except ValueError as e:
         raise UsageError(f"bad scenario: {e}") from None
     return scenario
+
+
+def _throw_target(values: list[str]) -> list[float]:
+    """--throw-to's target: [] for "launch" (the launch point), else three finite numbers (m)."""
+    if values == ["launch"]:
+        return []
+    try:
+        target = [float(v) for v in values]
+    except ValueError:
+        target = []
+    if len(target) != 3 or not all(math.isfinite(v) for v in target):
+        raise UsageError(
+            f"--throw-to takes 3 finite numbers X Y Z (m, in W) or 'launch', got "
+            f"{' '.join(values)!r}"
+        )
+    return target
 
 
 def _throw_options(p: argparse.ArgumentParser) -> None:

@@ -38,10 +38,10 @@ from pydrake.visualization import AddDefaultVisualization
 
 from catchbot.arm_model import (
     Digit,
-    load_bin_geometry,
     actuator_limits,
     half_step_velocity,
     instance_position_index,
+    load_bin_geometry,
     set_ball,
     set_hand,
 )
@@ -52,7 +52,6 @@ from catchbot.estimation import FlightModel
 from catchbot.kinematics import JOINT_NAMES, Q_HOME
 from catchbot.scenario import Scenario
 from catchbot.scene import STATION_OUTPUTS, Scene, add_scene
-from catchbot.throwing.plan import ThrowPlanner
 from catchbot.systems import (
     ArmFeedforward,
     BallCamera,
@@ -63,6 +62,7 @@ from catchbot.systems import (
     CatchTrajectorySource,
     GraspSequencer,
 )
+from catchbot.throwing.plan import ThrowPlanner
 
 
 @dataclasses.dataclass(frozen=True)

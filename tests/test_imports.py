@@ -31,6 +31,7 @@ LAYERS = {
     },
     1: {
         "planning",
+        "throwing",
         "contract",
         "control_config",
         "scenario",

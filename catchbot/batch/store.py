@@ -423,6 +423,8 @@ def result_columns() -> list[str]:
             "p_WBall0": 3,
             "v_WBall0": 3,
             "target": 2,
+            "throw_landing_m": 3,
+            "throw_target_m": 3,
         }.get(field.name)
         if field.name.startswith("peak_torque"):
             n = 6  # the arm's joints

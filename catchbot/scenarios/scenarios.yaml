@@ -100,3 +100,8 @@ Catcher:
     cushion_speed_fraction: 0.35
     cushion_stroke_m: 0.1
     cushion_runup_m: 0.05
+
+# Thesis section 7.2: the caught ball thrown back to where it was thrown from (catchbot.throwing).
+ThrowBack:
+  throw:
+    enabled: true

@@ -12,8 +12,11 @@ import numpy as np
 from catchbot.throwing.plan import ThrowPlan
 
 #: The throw's phases, for the torques: (name, start, end) attributes of ThrowPhases.
-THROW_TORQUE_PHASES = (("windup", "windup", "swing"), ("swing", "swing", "release"),
-                       ("follow_through", "release", "end"))
+THROW_TORQUE_PHASES = (
+    ("windup", "windup", "swing"),
+    ("swing", "swing", "release"),
+    ("follow_through", "release", "end"),
+)
 
 
 @dataclasses.dataclass
@@ -81,8 +84,7 @@ def throw_outcome(
     )
     if plan is None or not plan.ok:
         note = plan.error if plan is not None else "the arm never held the ball for a throw"
-        return ThrowOutcome("throw_missed", throw_target_m=target.tolist(), throw_note=note,
-                            **none)
+        return ThrowOutcome("throw_missed", throw_target_m=target.tolist(), throw_note=note, **none)
     phases, limits = plan.phases, np.asarray(torque_limits, dtype=float)
     out = dict(none)
     for name, start, end in THROW_TORQUE_PHASES:

@@ -122,9 +122,7 @@ def release_configuration(
         )
         shoulder = [math.radians(shoulder_excess_deg(x)) for x in (q, q_w, q_e)]
         along = np.linspace(-swing_s / 2.0, follow_through_s / 2.0, KEEP_OUT_SAMPLES)
-        inside = [
-            _inside(palm_position_W(q + qd * s), box) for box in keep_out for s in along
-        ]
+        inside = [_inside(palm_position_W(q + qd * s), box) for box in keep_out for s in along]
         return np.concatenate(
             [
                 10.0 * (X[:3, 2] - n_T),

@@ -1,0 +1,183 @@
+"""The throw back (catchbot.throwing): the release planner against closed-form ballistics and
+an independent drag integration, the swing's release state against finite differences of the
+forward kinematics, the throw's phases and settings, its command-line input, and one simulated
+catch and throw."""
+
+import math
+
+import numpy as np
+import pytest
+from helpers import QUICK_BALL, run
+
+from catchbot.ballistics import GRAVITY, ballistic_state
+from catchbot.contact import BALL_MASS, BALL_RADIUS
+from catchbot.drag import DragConfig, drag_flight
+from catchbot.kinematics import ARM_JOINT_LIMITS, Q_HOME, R_W_T, forward_kinematics
+from catchbot.scenario import Scenario, load_scenario
+from catchbot.throwing import ThrowConfig, throw_phases
+from catchbot.throwing.release import ReleaseError, plan_release, vacuum_speed
+from catchbot.throwing.swing import (
+    palm_velocity_W,
+    plan_swing,
+    release_configuration,
+    release_rates,
+)
+
+K_AIR = DragConfig(enabled=True).k(BALL_MASS, BALL_RADIUS)
+
+
+def test_vacuum_release_is_the_range_formula():
+    # Same height: R = s^2 sin(2e) / g, the textbook range, solved by the planner's root search.
+    p0, target = np.array([0.1, 0.3, 0.2]), np.array([0.1, 3.3, 0.2])
+    for elevation in (30.0, 45.0, 60.0):
+        plan = plan_release(p0, target, elevation)
+        e = math.radians(elevation)
+        assert plan.speed == pytest.approx(math.sqrt(GRAVITY * 3.0 / math.sin(2 * e)), rel=1e-9)
+        assert math.degrees(math.asin(plan.direction[2])) == pytest.approx(elevation, abs=1e-9)
+        assert plan.flight_time_s == pytest.approx(3.0 / (plan.speed * math.cos(e)), rel=1e-9)
+
+
+def test_vacuum_release_lands_on_a_target_at_another_height():
+    p0, target = np.array([0.0, 0.4, -0.4]), np.array([0.5, 4.0, 0.3])
+    plan = plan_release(p0, target, 45.0)
+    p, _ = ballistic_state(p0, plan.v_WRelease, plan.flight_time_s)  # catchbot.ballistics
+    assert np.linalg.norm(p - target) < 1e-6
+    assert plan.speed == pytest.approx(vacuum_speed(p0, target, 45.0), rel=1e-9)
+
+
+def test_release_above_the_elevations_line_is_refused():
+    with pytest.raises(ReleaseError, match="raise the elevation"):
+        plan_release([0.0, 0.0, 0.0], [0.0, 1.0, 2.0], 45.0)  # 63 deg up
+
+
+def test_drag_release_lands_on_the_target_in_an_independent_integration():
+    p0, target = np.array([0.1, 0.45, -0.45]), np.array([0.2, 3.1, 0.14])
+    plan = plan_release(p0, target, 45.0, K_AIR)
+    p, _ = drag_flight(
+        p0,
+        plan.v_WRelease,
+        [0.0, plan.flight_time_s],
+        BALL_MASS,
+        BALL_RADIUS,
+        DragConfig(enabled=True),
+    )
+    assert np.linalg.norm(p[-1] - target) < 1e-6
+    # The negative control: the vacuum's release, flown through the air, is short by 1.9 cm
+    # at its flight time.
+    vacuum = plan_release(p0, target, 45.0)
+    assert plan.speed > vacuum.speed
+    q, _ = drag_flight(
+        p0,
+        vacuum.v_WRelease,
+        [0.0, vacuum.flight_time_s],
+        BALL_MASS,
+        BALL_RADIUS,
+        DragConfig(enabled=True),
+    )
+    assert np.linalg.norm(q[-1][:2] - target[:2]) > 0.01
+
+
+def test_release_rates_give_the_release_velocity_by_finite_differences():
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        q = np.clip(
+            Q_HOME + rng.normal(0.0, 0.3, 6), ARM_JOINT_LIMITS.lower, ARM_JOINT_LIMITS.upper
+        )
+        v = rng.normal(0.0, 3.0, 3)
+        qd = release_rates(q, v)
+        h = 1e-6
+        p = [R_W_T @ forward_kinematics(q + s * h * qd)[:3, 3] for s in (-1, 1)]
+        assert np.allclose((p[1] - p[0]) / (2 * h), v, atol=1e-5)
+        assert np.allclose(palm_velocity_W(q, qd), v, atol=1e-9)
+
+
+def test_swing_reaches_the_release_state_at_the_release_time():
+    config = ThrowConfig(enabled=True)
+    phases = throw_phases(1.0, config)
+    release = plan_release([0.1, 0.45, -0.45], [0.2, 3.1, 0.14], 45.0)
+    v = release.v_WRelease
+    q_r = release_configuration(
+        v, [Q_HOME], ARM_JOINT_LIMITS, config.swing_s, config.follow_through_s
+    )
+    n_W = R_W_T @ forward_kinematics(q_r)[:3, 2]
+    assert np.degrees(np.arccos(n_W @ release.direction)) < 1.5  # the normal along v
+    swing = plan_swing(
+        Q_HOME,
+        phases.windup,
+        v,
+        config.windup_s,
+        config.swing_s,
+        config.follow_through_s,
+        q_r,
+        ARM_JOINT_LIMITS,
+        50.0,
+        [1e4] * 6,
+    )
+    assert swing.t_release == pytest.approx(phases.release)
+    q = swing.trajectory.value(phases.release).ravel()
+    qd = swing.trajectory.EvalDerivative(phases.release, 1).ravel()
+    assert np.allclose(q, q_r) and np.allclose(palm_velocity_W(q, qd), v, atol=1e-9)
+    assert np.allclose(swing.trajectory.EvalDerivative(phases.end, 1).ravel(), 0.0, atol=1e-9)
+
+
+def test_phases_without_a_throw_are_the_catchs_and_with_one_in_order():
+    plain = Scenario().phases(0.75)
+    assert plain.throw is None
+    scenario = Scenario()
+    scenario.throw.enabled = True
+    phases = scenario.phases(0.75)
+    t = phases.throw
+    assert phases.hold_end == t.windup < t.swing < phases.release < phases.open == t.release < t.end
+    assert phases.close == plain.close and phases.hold_end == plain.hold_end
+
+
+@pytest.mark.parametrize(
+    "override, field",
+    [
+        ("{throw: {target_m: [1, 2]}}", "throw.target_m"),
+        ("{throw: {tolerance_m: 0}}", "throw.tolerance_m"),
+        ("{throw: {elevation_deg: 89}}", "throw.elevation_deg"),
+        ("{throw: {open_lead_s: 0.2, swing_s: 0.1}}", "throw.open_lead_s"),
+    ],
+)
+def test_bad_throw_settings_name_the_field(override, field):
+    with pytest.raises(ValueError, match=field.replace(".", r"\.")):
+        load_scenario(overrides=override)
+
+
+@pytest.mark.parametrize("value", [["1", "2"], ["a", "b", "c"], ["nan", "0", "0"], ["far"]])
+def test_bad_throw_to_is_one_line_and_exit_2(value):
+    status, out, err = run(["catch", *QUICK_BALL, "--throw-to", *value])
+    assert status == 2
+    assert "--throw-to" in err and len(err.strip().splitlines()) == 1
+    assert "Traceback" not in err
+
+
+def test_the_named_throwback_scenario_throws():
+    assert load_scenario("ThrowBack").throw.enabled
+    assert not load_scenario("Defaults").throw.enabled
+
+
+@pytest.fixture(scope="module")
+def thrown():
+    from catchbot.experiment import Throw, run_catch
+
+    return run_catch(load_scenario("ThrowBack"), Throw.at_target(0.2, 0.14)).result
+
+
+def test_a_caught_ball_leaves_the_hand_by_contact_within_the_torque_limits(thrown):
+    assert thrown.caught and thrown.verdict in ("thrown", "throw_missed")
+    assert thrown.throw_release_time_s is not None  # it left the hand after the swing began
+    assert thrown.throw_error_m is not None
+    for ratio in (
+        thrown.throw_torque_ratio_windup,
+        thrown.throw_torque_ratio_swing,
+        thrown.throw_torque_ratio_follow_through,
+    ):
+        assert ratio < 1.0
+    assert max(thrown.peak_torque_over_limit) < 1.0
+
+
+@pytest.mark.xfail(strict=True, reason="the ball rolls off the palm: 0.46 m off (issue 34)")
+def test_a_catch_and_throw_lands_within_the_tolerance(thrown):
+    assert thrown.verdict == "thrown"
