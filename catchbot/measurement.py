@@ -281,7 +281,7 @@ def measure(
         groups = built.contact_monitor.group_names
         hand = [k for k, name in enumerate(groups) if name not in ("arm", "other")]
         outcome = throw_outcome(
-            record.throw if verdict == "not_in_bin" else None,
+            record.throw if verdict in ("not_in_bin", "caught") else None,
             record.throw.target if record.throw is not None else [math.nan] * 3,
             scenario.throw.tolerance_m,
             t,
@@ -295,7 +295,9 @@ def measure(
         )
         throw_fields = dataclasses.asdict(outcome)
         throw_verdict = throw_fields.pop("verdict")
-        if verdict == "not_in_bin":  # held to the release: the throw's verdict
+        if verdict in ("not_in_bin", "caught"):
+            # Held to the release (thrown, or dropped in the bin where no throw was planned):
+            # the throw's verdict.
             verdict = throw_verdict
 
     before = t < (min(t_catch, hold.impact_time or math.inf) if t_catch else math.inf)
@@ -388,7 +390,9 @@ def measure(
         incidence_deg=at.incidence_deg,
         digit_closure_at_arrival=at.closure,
         loss_cause=losses.loss_cause(
-            "caught" if throw_fields and catch_verdict == "not_in_bin" else catch_verdict,
+            "caught"
+            if throw_fields and catch_verdict in ("not_in_bin", "caught")
+            else catch_verdict,
             first_touch,
             at,
             shortfall,

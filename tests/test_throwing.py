@@ -17,6 +17,7 @@ from catchbot.scenario import Scenario, load_scenario
 from catchbot.throwing import ThrowConfig, throw_phases
 from catchbot.throwing.release import ReleaseError, plan_release, vacuum_speed
 from catchbot.throwing.swing import (
+    palm_load_direction,
     palm_velocity_W,
     plan_swing,
     release_configuration,
@@ -96,11 +97,17 @@ def test_swing_reaches_the_release_state_at_the_release_time():
     phases = throw_phases(1.0, config)
     release = plan_release([0.1, 0.45, -0.45], [0.2, 3.1, 0.14], 45.0)
     v = release.v_WRelease
-    q_r = release_configuration(
-        v, [Q_HOME], ARM_JOINT_LIMITS, config.swing_s, config.follow_through_s
-    )
-    n_W = R_W_T @ forward_kinematics(q_r)[:3, 2]
-    assert np.degrees(np.arccos(n_W @ release.direction)) < 1.5  # the normal along v
+    for normal in ("velocity", "load"):
+        q_r = release_configuration(
+            v, [Q_HOME], ARM_JOINT_LIMITS, config.swing_s, config.follow_through_s, (), normal
+        )
+        n_T = forward_kinematics(q_r)[:3, 2]
+        along = (
+            R_W_T.T @ release.direction
+            if normal == "velocity"
+            else palm_load_direction(q_r, release_rates(q_r, v), config.swing_s)
+        )
+        assert np.degrees(np.arccos(min(1.0, n_T @ along))) < 1.5
     swing = plan_swing(
         Q_HOME,
         phases.windup,
@@ -178,6 +185,7 @@ def test_a_caught_ball_leaves_the_hand_by_contact_within_the_torque_limits(throw
     assert max(thrown.peak_torque_over_limit) < 1.0
 
 
-@pytest.mark.xfail(strict=True, reason="the ball rolls off the palm: 0.46 m off (issue 34)")
 def test_a_catch_and_throw_lands_within_the_tolerance(thrown):
+    # The grid's centre throw: measured 0.116 m from its launch point (docs/throw.md).
     assert thrown.verdict == "thrown"
+    assert thrown.throw_error_m <= 0.15

@@ -29,9 +29,14 @@ class ThrowConfig:
     swing_s: float = 0.15
     # s of the follow-through: every joint brakes at a constant rate to rest after the release.
     follow_through_s: float = 0.1
+    # What the palm's normal is along at the release: "load", the ball's load (the palm's
+    # acceleration less gravity: the ball lies on the palm with no force across it, so it does
+    # not roll while the digits open), or "velocity", the release velocity (the ball pushed
+    # straight; on this arm's curved swing it rolls across the palm: docs/throw.md).
+    palm_normal: str = "load"
     # s before the release at which the digits start to open; they are open at the release
     # (the ball, pressed into the palm by the swing's acceleration, stays on it meanwhile).
-    open_lead_s: float = 0.04
+    open_lead_s: float = 0.05
     # rad/s: no joint may be asked to move faster (a human arm's joints reach 10-50 rad/s in
     # a throw; this arm's motors are sized for the catch).
     max_joint_speed_rad_s: float = 15.0
@@ -63,6 +68,10 @@ class ThrowConfig:
             value = getattr(self, name)
             if not (math.isfinite(value) and low <= value <= high):
                 raise ValueError(f"throw.{name} must be in [{low:g}, {high:g}], got {value}")
+        if self.palm_normal not in ("load", "velocity"):
+            raise ValueError(
+                f"throw.palm_normal must be 'load' or 'velocity', got {self.palm_normal!r}"
+            )
         if self.open_lead_s >= self.swing_s:
             raise ValueError(
                 f"throw.open_lead_s ({self.open_lead_s:g} s) must be shorter than the swing "

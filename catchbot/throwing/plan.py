@@ -24,6 +24,12 @@ from catchbot.throwing.swing import (
 #: How many times the release point and the release velocity are solved in turn (the release
 #: configuration's palm is where the ball leaves; the velocity depends on that point).
 RELEASE_ITERATIONS = 3
+#: rad: an underarm release (the palm below the shoulder and in front of it, facing forward and
+#: up), the release configuration's fit's first seed: the fit is many-valued (the ranges'
+#: hinges), and from the home pose or spread-out seeds it often stops short of the ranges.
+RELEASE_SEED = (0.75, 3.43, -1.03, -3.01, -0.49, 1.5)
+#: How many spread-out IK seeds the release configuration's fit tries besides the home pose.
+RELEASE_SEEDS = 8
 
 
 @dataclasses.dataclass(frozen=True)
@@ -60,22 +66,42 @@ class ThrowPlanner:
         key = tuple(np.round(np.asarray(target, dtype=float), 12))
         if key not in self._release:
             c = self.config
-            seeds = [Q_HOME, *ik_seeds(self.limits)]
-            # Start from a point in front of and below the shoulder (an underarm release).
+            # Seeded by spread-out seeds, then by the configuration found as the release point
+            # moved (and the spread ones if that fit fails). Not by another target's: a throw's
+            # plan must not depend on which throws a worker ran before it.
+            spread = [np.array(RELEASE_SEED), Q_HOME, *ik_seeds(self.limits, RELEASE_SEEDS)]
             release = plan_release([0.1, 0.45, -0.45], target, c.elevation_deg, self.k)
+            last: list[np.ndarray] = []
             for _ in range(RELEASE_ITERATIONS):
-                q_r = release_configuration(
+                try:
+                    q_r = self._configuration(release, [last, spread] if last else [spread])
+                except SwingError:
+                    if not last:
+                        raise
+                    break  # keep the last fit: its normal is along the last velocity's load
+                release = plan_release(palm_position_W(q_r), target, c.elevation_deg, self.k)
+                last = [q_r]
+            self._release[key] = (release, q_r)
+        return self._release[key]
+
+    def _configuration(self, release: ReleasePlan, stages) -> np.ndarray:
+        """The release configuration from the first stage of seeds whose fit succeeds."""
+        c = self.config
+        for k, seeds in enumerate(stages):
+            try:
+                return release_configuration(
                     release.v_WRelease,
                     seeds,
                     self.limits,
                     c.swing_s,
                     c.follow_through_s,
                     self.keep_out,
+                    c.palm_normal,
                 )
-                release = plan_release(palm_position_W(q_r), target, c.elevation_deg, self.k)
-                seeds = [q_r]
-            self._release[key] = (release, q_r)
-        return self._release[key]
+            except SwingError:
+                if k == len(stages) - 1:
+                    raise
+        raise AssertionError("unreachable")
 
     def plan(self, q_hold, phases: ThrowPhases, target) -> ThrowPlan:
         """The throw from the held catch pose q_hold (rad, at rest at phases.windup)."""

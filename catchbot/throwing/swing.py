@@ -20,6 +20,7 @@ import numpy as np
 from pydrake.trajectories import PiecewisePolynomial
 from scipy.optimize import least_squares
 
+from catchbot.ballistics import GRAVITY
 from catchbot.dynamics import shared_arm_dynamics
 from catchbot.kinematics import (
     R_W_T,
@@ -92,6 +93,25 @@ def _inside(p, box) -> float:
     return max(0.0, min(float(np.min(p - lower)), float(np.min(upper - p))))
 
 
+#: Of the ranges' excess (rad) and the keep-out's depth (m).
+RANGE_WEIGHT = 30.0
+
+
+#: What the palm's normal at the release is along (ThrowConfig.palm_normal).
+PALM_NORMALS = ("load", "velocity")
+
+
+def palm_load_direction(q, qdot, swing_s: float) -> np.ndarray:
+    """The unit direction (in T) of the specific force the palm gives a ball moving with it at
+    the swing's end: its acceleration J qdot / swing_s + J' qdot (the swing's joints accelerate
+    at qdot / swing_s) less gravity."""
+    h = 1e-6
+    J = geometric_jacobian(q)
+    dJ = (geometric_jacobian(q + h * qdot) - geometric_jacobian(q - h * qdot)) / (2.0 * h)
+    a = J[3:] @ qdot / swing_s + dJ[3:] @ qdot - R_W_T.T @ np.array([0.0, 0.0, -GRAVITY])
+    return a / np.linalg.norm(a)
+
+
 def release_configuration(
     v_WRelease,
     seeds,
@@ -99,14 +119,17 @@ def release_configuration(
     swing_s: float,
     follow_through_s: float,
     keep_out=(),
+    normal: str = "load",
 ) -> np.ndarray:
-    """q_r (rad): the palm's normal along v_WRelease, the least joint speed to give it that
+    """q_r (rad): the palm's normal along the ball's load at the release (normal "load":
+    palm_load_direction, so that the ball lies on the palm with no force across it) or along
+    v_WRelease ("velocity"), the least joint speed to give it that
     velocity, the swing's ends (q_r - qdot T/2, q_r + qdot T_f/2) LIMIT_MARGIN_RAD inside the
     joint limits and the shoulder inside its human ranges, and the palm's origin out of every
     keep_out box ((lower, upper) corners in W, m: the bin, grown by the hand's size) at
-    KEEP_OUT_SAMPLES points of the swing; the best fit from the seeds. SwingError
-    when no seed's fit meets the normal and the ranges."""
-    n_T = R_W_T.T @ (np.asarray(v_WRelease, dtype=float) / np.linalg.norm(v_WRelease))
+    KEEP_OUT_SAMPLES points of the swing: the fit from the first seed, in order, that meets
+    them. SwingError when no seed's fit meets the normal and the ranges."""
+    v_dir_T = R_W_T.T @ (np.asarray(v_WRelease, dtype=float) / np.linalg.norm(v_WRelease))
     lower = np.asarray(limits.lower) + LIMIT_MARGIN_RAD
     upper = np.asarray(limits.upper) - LIMIT_MARGIN_RAD
 
@@ -117,6 +140,7 @@ def release_configuration(
     def residual(q):
         X = forward_kinematics(q)
         q_w, q_e, qd = ends(q)
+        n_T = palm_load_direction(q, qd, swing_s) if normal == "load" else v_dir_T
         excess = np.concatenate(
             [np.maximum(0.0, lower - x) + np.maximum(0.0, x - upper) for x in (q, q_w, q_e)]
         )
@@ -126,12 +150,17 @@ def release_configuration(
         return np.concatenate(
             [
                 10.0 * (X[:3, 2] - n_T),
+                RANGE_WEIGHT * np.concatenate([excess, np.asarray(shoulder), inside]),
                 0.02 * qd,
-                30.0 * excess,
-                30.0 * np.asarray(shoulder),
-                30.0 * np.asarray(inside),
             ]
         )
+
+    def feasible(q) -> bool:
+        # The normal within about 1 deg; the ends within a milliradian of the margin (the
+        # fit's hinge residuals stop a hair past their kink).
+        r = residual(q)
+        ranges = r[3 : len(r) - 6]
+        return np.abs(r[:3]).max() < 10.0 * 0.02 and np.abs(ranges).max() < RANGE_WEIGHT * 1e-3
 
     best, best_cost = None, math.inf
     for seed in seeds:
@@ -141,12 +170,9 @@ def release_configuration(
             bounds=(lower, upper),
             max_nfev=200,
         )
-        r = residual(fit.x)
-        # The normal within about 1 deg; the ends within a milliradian of the margin (the
-        # fit's hinge residuals stop a hair past their kink).
-        feasible = np.abs(r[:3]).max() < 10.0 * 0.02 and np.abs(r[9:]).max() < 30.0 * 1e-3
-        if feasible and fit.cost < best_cost:
+        if feasible(fit.x) and fit.cost < best_cost:
             best, best_cost = fit.x, fit.cost
+            break  # the first seed's fit that meets them (the seeds are in order of preference)
     if best is None:
         raise SwingError(
             "no release configuration puts the palm's normal along the release velocity with "
@@ -209,6 +235,7 @@ __all__ = [
     "SwingError",
     "palm_position_W",
     "palm_velocity_W",
+    "palm_load_direction",
     "plan_swing",
     "release_configuration",
     "release_rates",
