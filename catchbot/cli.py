@@ -263,6 +263,8 @@ def build_parser() -> argparse.ArgumentParser:
     cli_studies.add_convergence_parser(sub)
     cli_studies.add_sweep_parser(sub)
     cli_studies.add_camera_study_parser(sub)
+    cli_studies.add_throw_study_parser(sub)
+    cli_studies.add_rally_parser(sub)
 
     p = sub.add_parser(
         "bounce",

@@ -190,6 +190,10 @@ def cmd_grid(args) -> int:
         throws_run=stats.get("ran"),
     )
     print(summary["table_markdown"])
+    if scenario.throw.enabled:
+        from catchbot.throw_report import format_throw_summary, write_throw_summary
+
+        print("\n" + format_throw_summary(write_throw_summary(rows, out)))
     print(
         f"\nresults in {out}/ (results.csv, summary.json, report.md"
         + ("" if args.no_figures else ", figures")

@@ -270,3 +270,107 @@ def add_camera_study_parser(sub) -> None:
     p.set_defaults(scenario="Camera")
     _add_batch_options(p, "catchbot_out/camera_study")
     p.set_defaults(func=cmd_camera_study)
+
+
+def cmd_throw_study(args) -> int:
+    from catchbot.throw_study import run_throw_study, write_throw_study
+
+    scenario = _scenario(args)
+    if not all(0.5 <= d <= 8.0 for d in args.distances):
+        raise UsageError(f"--distances must be in [0.5, 8] m, got {_listed(args.distances)}")
+    if not all(-1.0 <= h <= 1.5 for h in args.heights):
+        raise UsageError(f"--heights must be in [-1, 1.5] m, got {_listed(args.heights)}")
+    if not 1 <= args.workers <= 8:
+        raise UsageError(f"--workers must be in [1, 8], got {args.workers}")
+    rows = run_throw_study(scenario, args.distances, args.heights, workers=args.workers)
+    print(write_throw_study(rows, Path(args.out)))
+    print(f"\nresults in {args.out}/ (throw_study.csv, throw_study.md, throw_study.png)")
+    return EXIT_CAUGHT if all(r["verdict"] == "thrown" for r in rows) else EXIT_NOT_CAUGHT
+
+
+def add_throw_study_parser(sub) -> None:
+    from catchbot.throw_study import DEFAULT_DISTANCES_M, DEFAULT_HEIGHTS_M
+
+    p = sub.add_parser(
+        "throw-study",
+        help="the grid's centre throw caught and thrown back to targets over distance and "
+        "height: a table and a figure of the landing error",
+    )
+    p.add_argument(
+        "--distances",
+        nargs="+",
+        type=_finite("--distances"),
+        metavar="M",
+        default=list(DEFAULT_DISTANCES_M),
+        help="target distances in front of the shoulder, m (default "
+        f"{_listed(DEFAULT_DISTANCES_M)})",
+    )
+    p.add_argument(
+        "--heights",
+        nargs="+",
+        type=_finite("--heights"),
+        metavar="M",
+        default=list(DEFAULT_HEIGHTS_M),
+        help=f"target heights z_W, m (default {_listed(DEFAULT_HEIGHTS_M)}: hip, shoulder, "
+        "above the head)",
+    )
+    p.add_argument("--workers", type=int, default=1, help="processes (default 1)")
+    p.add_argument("--out", default="catchbot_out/throw_study", help="the output folder")
+    _add_scenario_options(p)
+    p.set_defaults(func=cmd_throw_study)
+
+
+def cmd_rally(args) -> int:
+    import dataclasses as _dataclasses
+
+    from catchbot.rally import format_rally, longest_run, run_rally
+
+    scenario = _scenario(args)
+    if not 1 <= args.cycles <= 1000:
+        raise UsageError(f"--cycles must be in [1, 1000], got {args.cycles}")
+    if not 1.0 <= args.speed <= 15.0:
+        raise UsageError(f"--speed must be in [1, 15] m/s, got {args.speed:g}")
+    if not 0.0 <= args.spread < args.speed:
+        raise UsageError(f"--spread must be in [0, --speed) m/s, got {args.spread:g}")
+    # --seed (the scenario's random_seed, validated with it) seeds the partner's draws too.
+    seed = scenario.random_seed
+    cycles = run_rally(scenario, args.cycles, seed, args.speed, args.spread)
+    print(format_rally(cycles))
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "rally.json").write_text(
+            json.dumps(
+                {
+                    "seed": seed,
+                    "speed_m_s": args.speed,
+                    "longest_run": longest_run(cycles),
+                    "cycles": [_dataclasses.asdict(c) for c in cycles],
+                },
+                indent=2,
+            )
+            + "\n"
+        )
+        print(f"\nresults in {out}/rally.json")
+    return EXIT_CAUGHT if all(c.kept_up for c in cycles) else EXIT_NOT_CAUGHT
+
+
+def add_rally_parser(sub) -> None:
+    p = sub.add_parser(
+        "rally",
+        help="a partner throws, the arm catches and throws back, the partner's next throw "
+        "starts where the last came down: every cycle's verdict and the longest run",
+    )
+    p.add_argument("--cycles", type=int, default=20, help="how many cycles (default 20)")
+    p.add_argument(
+        "--speed", type=_finite("--speed"), default=5.2, help="the partner's speed (m/s, 5.2)"
+    )
+    p.add_argument(
+        "--spread",
+        type=_finite("--spread"),
+        default=0.2,
+        help="the partner's speed is uniform within this of --speed (m/s, 0.2)",
+    )
+    p.add_argument("--out", help="write rally.json to this folder")
+    _add_scenario_options(p)
+    p.set_defaults(func=cmd_rally)

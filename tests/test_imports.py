@@ -40,7 +40,17 @@ LAYERS = {
     3: {"scene", "diagram"},  # the station and the catch diagram
     4: {"experiment", "measurement", "render"},  # one catch and what it measured
     5: {"batch"},  # many catches, crash-safe
-    6: {"grid", "region", "sweep", "convergence", "camera_study", "bounce", "report", "plots"},
+    6: {
+        "throw_report",
+        "grid",
+        "region",
+        "sweep",
+        "convergence",
+        "camera_study",
+        "bounce",
+        "report",
+        "plots",
+    },
     7: {"cli", "cli_common", "cli_batch", "cli_studies", "notebook", "__main__"},
 }
 #: Modules over MAX_LINES and why they are not split.

@@ -1,0 +1,136 @@
+"""A rally: a simulated partner at the target throws, the arm catches and throws back, and the
+partner's next throw starts from where the last one came down (catchbot rally).
+
+The partner's hand is at the throw back's target (by default the grid's centre throw's launch
+point, 3.1 m in front of the shoulder at 0.14 m); they "catch" a ball that comes down through
+the hand's height within PARTNER_REACH_M of it. Each throw of theirs is drawn from numpy's
+generator seeded with (seed, cycle): a speed uniform within speed_spread_m_s of the speed, an
+aim uniform over the thesis's grid window on the catch plane (the middle of the arm's reach),
+and the vacuum's low arc from their hand (catchbot.region.aimed_velocity). A cycle is kept up
+when the arm catches the ball and the partner catches its throw back; the longest run of
+cycles kept up is reported."""
+
+import dataclasses
+
+import numpy as np
+
+from catchbot.ballistics import CATCH_PLANE_Y
+from catchbot.batch import GRID_H, GRID_X
+from catchbot.experiment import Throw, run_catch
+from catchbot.region import aimed_velocity
+from catchbot.scenario import Scenario
+
+#: m: the partner catches a ball that comes down within this of their hand.
+PARTNER_REACH_M = 0.3
+#: m, W: the partner's hand: the grid's centre throw's launch point (5.2 m/s at 45 deg).
+PARTNER_HAND_M = (0.2, 3.1064, 0.14)
+
+
+@dataclasses.dataclass
+class RallyCycle:
+    """One cycle: the partner's throw and what became of it (m, m/s, W)."""
+
+    cycle: int
+    p_WBall0: list[float]
+    speed_m_s: float
+    aim: list[float]  # (x, h) on the catch plane
+    verdict: str  # the arm's: thrown, throw_missed, or the catch's loss
+    throw_error_m: float | None
+    throw_landing_m: list[float] | None
+    partner_caught: bool
+    kept_up: bool
+    wall_time_s: float
+
+
+def partner_throw(seed: int, cycle: int, hand, speed: float, spread: float) -> tuple:
+    """(p0, v0, aim, speed): the partner's throw of this cycle from hand (m, W)."""
+    rng = np.random.default_rng([int(seed), int(cycle)])
+    for _ in range(1000):
+        s = rng.uniform(speed - spread, speed + spread)
+        aim = np.array([rng.uniform(GRID_X[0], GRID_X[-1]), rng.uniform(GRID_H[0], GRID_H[-1])])
+        v0 = aimed_velocity(hand, [aim[0], CATCH_PLANE_Y, aim[1]], s)
+        if v0 is not None:
+            return np.asarray(hand, dtype=float), v0, aim, s
+    raise ValueError(f"the partner's throws of {speed:g} m/s cannot reach the catch plane")
+
+
+def run_rally(
+    scenario: Scenario,
+    cycles: int,
+    seed: int,
+    speed: float = 5.2,
+    spread: float = 0.2,
+    hand=PARTNER_HAND_M,
+) -> list[RallyCycle]:
+    """cycles cycles of the rally (each a full catch and throw back to `hand`)."""
+    s = dataclasses.replace(scenario)
+    s.throw = dataclasses.replace(scenario.throw, enabled=True, target_m=list(map(float, hand)))
+    s.validate()
+    start = np.asarray(hand, dtype=float)
+    out = []
+    for cycle in range(cycles):
+        p0, v0, aim, speed_k = partner_throw(seed, cycle, start, speed, spread)
+        result = run_catch(s, Throw(p0.tolist(), v0.tolist(), aim.tolist())).result
+        landing = result.throw_landing_m
+        caught = landing is not None and float(np.linalg.norm(np.subtract(landing, hand))) <= (
+            PARTNER_REACH_M
+        )
+        out.append(
+            RallyCycle(
+                cycle + 1,
+                p0.tolist(),
+                float(speed_k),
+                aim.tolist(),
+                result.verdict,
+                result.throw_error_m,
+                landing,
+                caught,
+                caught and result.caught,
+                result.wall_time_s,
+            )
+        )
+        # The partner's next throw starts where this one came down (their hand, had it not).
+        start = np.array(landing) if landing is not None else np.asarray(hand, dtype=float)
+    return out
+
+
+def longest_run(cycles: list[RallyCycle]) -> int:
+    """The most cycles in a row kept up (caught and thrown back into the partner's reach)."""
+    best = run = 0
+    for c in cycles:
+        run = run + 1 if c.kept_up else 0
+        best = max(best, run)
+    return best
+
+
+def format_rally(cycles: list[RallyCycle]) -> str:
+    """A line per cycle and the longest run without a drop."""
+    lines = [
+        "| cycle | from (m) | speed (m/s) | aim (x, h) | verdict | error (m) | partner |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for c in cycles:
+        error = f"{c.throw_error_m:.3f}" if c.throw_error_m is not None else "-"
+        lines.append(
+            f"| {c.cycle} | ({', '.join(f'{v:.2f}' for v in c.p_WBall0)}) | {c.speed_m_s:.2f} | "
+            f"({c.aim[0]:.2f}, {c.aim[1]:.2f}) | {c.verdict} | {error} | "
+            f"{'caught' if c.partner_caught else 'dropped'} |"
+        )
+    kept = sum(c.kept_up for c in cycles)
+    lines.append("")
+    lines.append(
+        f"{kept} / {len(cycles)} cycles kept up; the longest run without a drop: "
+        f"{longest_run(cycles)} cycles"
+    )
+    return "\n".join(lines)
+
+
+__all__ = [
+    "PARTNER_HAND_M",
+    "PARTNER_REACH_M",
+    "RallyCycle",
+    "format_rally",
+    "longest_run",
+    "partner_throw",
+    "run_rally",
+]

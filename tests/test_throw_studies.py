@@ -1,0 +1,91 @@
+"""The throw back's studies without simulating: the grid's throw summary from result rows, the
+throw study's stated reach, the rally's partner throws (against the ballistic crossing of the
+catch plane) and its longest run, and their commands' bad input."""
+
+import numpy as np
+import pytest
+from helpers import run
+
+from catchbot.ballistics import plane_crossing
+from catchbot.rally import PARTNER_HAND_M, RallyCycle, longest_run, partner_throw
+from catchbot.throw_report import format_throw_summary, throw_summary
+from catchbot.throw_study import reach_within
+
+
+def _row(test, verdict, error, speed=5.0, planned=5.1):
+    row = {
+        "test": str(test),
+        "verdict": verdict,
+        "throw_error_m": "" if error is None else str(error),
+    }
+    row.update(throw_release_speed_m_s=str(speed), throw_planned_speed_m_s=str(planned))
+    row.update({f"peak_torque_over_limit_{i}": str(0.1 * (i + 1)) for i in range(6)})
+    return row
+
+
+def test_throw_summary_counts_and_medians():
+    rows = [
+        _row(1, "thrown", 0.02),
+        _row(2, "thrown", 0.04),
+        _row(3, "throw_missed", 0.3),
+        _row(4, "dropped", None),
+    ]
+    s = throw_summary(rows)
+    assert s["verdicts"] == {"thrown": 2, "throw_missed": 1, "dropped": 1}
+    assert s["throw_error_m"] == {"median": 0.04, "max": 0.3, "n": 3}
+    assert s["release_speed_error"]["median"] == pytest.approx(5.0 / 5.1 - 1.0)
+    assert s["peak_torque_over_limit_max"] == pytest.approx(0.6)
+    assert [m["test"] for m in s["missed"]] == ["3", "4"]
+    assert "2 / 4 thrown" in format_throw_summary(s)
+
+
+def test_reach_is_the_last_distance_whose_median_error_is_under_10_cm():
+    rows = [
+        {"distance_m": d, "throw_error_m": e}
+        for d, errors in (
+            (1.0, (0.02, 0.03, 0.5)),
+            (2.0, (0.05, 0.2, 0.08)),
+            (3.0, (0.2, 0.3, None)),
+            (4.0, (0.01, 0.01, 0.01)),
+        )
+        for e in errors
+    ]
+    assert reach_within(rows) == 2.0  # not 4: the errors must stay under it from the nearest on
+    assert reach_within([{"distance_m": 1.0, "throw_error_m": None}]) is None
+
+
+@pytest.mark.parametrize("cycle", range(5))
+def test_partner_throws_cross_the_plane_at_their_aim(cycle):
+    p0, v0, aim, speed = partner_throw(3, cycle, PARTNER_HAND_M, 5.2, 0.2)
+    assert abs(speed - 5.2) <= 0.2 and np.linalg.norm(v0) == pytest.approx(speed)
+    crossing = plane_crossing(p0, v0)  # catchbot.ballistics, the vacuum's
+    assert np.allclose(crossing.p_WBall[[0, 2]], aim, atol=1e-9)
+    assert 0.0 <= aim[0] <= 0.4 and 0.0 <= aim[1] <= 0.35
+    again = partner_throw(3, cycle, PARTNER_HAND_M, 5.2, 0.2)
+    assert np.array_equal(again[1], v0)  # the same seed and cycle, the same throw
+
+
+def test_longest_run_counts_the_cycles_kept_up_in_a_row():
+    def cycle(kept):
+        return RallyCycle(0, [0, 0, 0], 5.2, [0, 0], "thrown", 0.1, None, kept, kept, 1.0)
+
+    kept = [True, True, False, True, True, True, False]
+    assert longest_run([cycle(k) for k in kept]) == 3
+    assert longest_run([]) == 0
+
+
+@pytest.mark.parametrize(
+    "argv, words",
+    [
+        (["throw-study", "--distances", "0.1"], "--distances"),
+        (["throw-study", "--heights", "3"], "--heights"),
+        (["throw-study", "--workers", "0"], "--workers"),
+        (["rally", "--cycles", "0"], "--cycles"),
+        (["rally", "--spread", "9"], "--spread"),
+        (["rally", "--seed", "-1"], "random_seed"),
+    ],
+)
+def test_bad_study_input_is_one_line_and_exit_2(argv, words):
+    status, out, err = run(argv)
+    assert status == 2 and words in err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
