@@ -80,6 +80,9 @@ def cmd_convergence(args) -> int:
     print(study.table())
     print()
     print(study.torque_table())
+    if study.has_throws():  # a scenario with a throw back: its landing error at each step
+        print()
+        print(study.throw_table())
     finest = "accuracy" if scenario.continuous else "step"
     print(
         f"\nconverged: {'yes' if study.converged() else 'no'} (verdicts equal at every "

@@ -27,6 +27,8 @@ MEASURES = {
     "max_orientation_error_deg": "deg",
     "mean_orientation_error_deg": "deg",
 }
+#: The verdicts that count as a success: a catch, and a throw back that lands (Scenario.throw).
+SUCCESSES = ("caught", "thrown")
 #: The thesis grid's centre and four corners (its test numbers, Fig. 6.21).
 CENTRE_AND_CORNERS = (15, 1, 6, 25, 30)
 
@@ -90,7 +92,7 @@ class Study:
         """Whether, for every model, each throw is caught at every step or at none: what a map
         counts, whatever the kind of a failure (a miss that becomes a drop keeps it)."""
         return all(
-            len({v == "caught" for v in self.verdicts(model, test)}) == 1
+            len({v in SUCCESSES for v in self.verdicts(model, test)}) == 1
             for model in self.models
             for test in self.tests()
         )
@@ -177,6 +179,31 @@ class Study:
                 )
         return "\n".join(lines)
 
+    def has_throws(self) -> bool:
+        """Whether the runs threw the ball back (their rows have a throw's landing error)."""
+        return any(
+            r.get("throw_error_m") not in (None, "")
+            for rows in self.rows.values()
+            for r in rows.values()
+        )
+
+    def throw_table(self) -> str:
+        """Markdown: a row per throw and model, the throw back's landing error (cm) at each step
+        and its largest change against the finest step's (cm)."""
+        lines = [
+            f"| test | contact | landing error at {self._labels()} (cm) | its change (cm) |",
+            "| --- | --- | --- | --- |",
+        ]
+        for test in self.tests():
+            for model in self.models:
+                errors = [self.value(model, h, test, "throw_error_m") for h in self.steps]
+                change = max(abs(e - errors[-1]) for e in errors)
+                lines.append(
+                    f"| {test} | {model} | {' / '.join(f'{100 * e:.1f}' for e in errors)} | "
+                    f"{100 * change:.1f} |"
+                )
+        return "\n".join(lines)
+
     def summary(self) -> dict:
         return {
             ("accuracies" if self.parameter == "accuracy" else "steps_s"): self.steps,
@@ -243,7 +270,10 @@ def run_study(
         )
         rows[(model, h)] = {int(r["test"]): r for r in batch}
     study = Study(steps, list(models), rows, parameter="accuracy" if continuous else "step")
-    (out_dir / "convergence.md").write_text(study.table() + "\n\n" + study.torque_table() + "\n")
+    throws = "\n\n" + study.throw_table() if study.has_throws() else ""
+    (out_dir / "convergence.md").write_text(
+        study.table() + "\n\n" + study.torque_table() + throws + "\n"
+    )
     (out_dir / "convergence.json").write_text(
         json.dumps(finite_or_none(study.summary()), indent=2, allow_nan=False) + "\n"
     )

@@ -153,3 +153,15 @@ def test_a_change_within_the_floor_counts_as_converged():
     small = Study([1e-5, 2.5e-6], ["point"], rows(0.58, 0.50), parameter="accuracy")
     large = Study([1e-5, 2.5e-6], ["point"], rows(5.8, 5.0), parameter="accuracy")
     assert small.converged() and not large.converged()
+
+
+def test_a_throw_backs_landing_error_is_compared_across_the_steps():
+    study = _study("thrown", 6.2)
+    assert not study.has_throws()
+    study.rows[("point", 1e-3)][15]["throw_error_m"] = "0.12"
+    study.rows[("point", 5e-4)][15]["throw_error_m"] = "0.1"
+    assert study.has_throws()
+    assert "| 15 | point | 12.0 / 10.0 | 2.0 |" in study.throw_table()
+    assert study.outcome_converged()  # thrown at both steps
+    study.rows[("point", 5e-4)][15]["verdict"] = "throw_missed"
+    assert not study.outcome_converged()
