@@ -42,6 +42,8 @@ LAYERS = {
     5: {"batch"},  # many catches, crash-safe
     6: {
         "throw_report",
+        "throw_study",
+        "rally",
         "grid",
         "region",
         "sweep",
