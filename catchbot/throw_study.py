@@ -11,6 +11,8 @@ import multiprocessing
 import statistics
 from pathlib import Path
 
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+
 from catchbot.experiment import Throw, run_catch
 from catchbot.scenario import Scenario
 
@@ -38,6 +40,8 @@ COLUMNS = (
 
 def _one(args) -> dict:
     scenario, x, distance, height, catch_target = args
+    if isinstance(scenario, str):  # (from a worker process: Drake's configs do not pickle)
+        scenario = yaml_load_typed(schema=Scenario, data=scenario)
     result = run_catch(scenario, Throw.at_target(*catch_target)).result
     row = {"distance_m": distance, "height_m": height}
     row.update({k: getattr(result, k) for k in COLUMNS[2:]})
@@ -64,6 +68,7 @@ def run_throw_study(
             jobs.append((s, x, float(distance), float(height), tuple(catch_target)))
     if workers <= 1:
         return [_one(j) for j in jobs]
+    jobs = [(yaml_dump_typed(j[0], schema=Scenario), *j[1:]) for j in jobs]
     context = multiprocessing.get_context("spawn")
     with concurrent.futures.ProcessPoolExecutor(workers, mp_context=context) as pool:
         return list(pool.map(_one, jobs))
