@@ -46,6 +46,16 @@ def test_vacuum_release_lands_on_a_target_at_another_height():
     assert plan.speed == pytest.approx(vacuum_speed(p0, target, 45.0), rel=1e-9)
 
 
+def test_a_target_just_under_the_apex_is_found():
+    # The ball rises through the target's height and comes down through it 0.03 s later: a
+    # flight solved in long steps steps over both crossings (it did, at 2 m).
+    p0, target = np.array([0.1, 0.45, -0.45]), np.array([0.2, 2.0, 0.14])
+    plan = plan_release(p0, target, 45.0)
+    assert plan.speed == pytest.approx(vacuum_speed(p0, target, 45.0), rel=1e-9)
+    p, v = ballistic_state(p0, plan.v_WRelease, plan.flight_time_s)
+    assert np.linalg.norm(p - target) < 1e-6 and v[2] < 0.0
+
+
 def test_release_above_the_elevations_line_is_refused():
     with pytest.raises(ReleaseError, match="raise the elevation"):
         plan_release([0.0, 0.0, 0.0], [0.0, 1.0, 2.0], 45.0)  # 63 deg up

@@ -19,6 +19,8 @@ from catchbot.ballistics import GRAVITY
 
 #: s: no throw's flight is planned longer than this.
 MAX_FLIGHT_S = 5.0
+#: s: the flight's integration steps are at most this long (the event's resolution).
+MAX_EVENT_STEP_S = 0.01
 #: m: the planned landing is within this of the target (the root's tolerance).
 LANDING_TOLERANCE_M = 1e-6
 
@@ -79,8 +81,17 @@ def flight_to_height(p0, v0, z: float, k: float = 0.0, g: float = GRAVITY):
 
     down_through.terminal, down_through.direction = True, -1.0
     y0 = np.concatenate([np.asarray(p0, dtype=float), np.asarray(v0, dtype=float)])
+    # (max_step: the solver's steps are long on a near-parabola, and one that spans both the
+    # rise and the fall through z would miss the event, as a target just under the apex did.)
     sol = solve_ivp(
-        rhs, (0.0, MAX_FLIGHT_S), y0, events=down_through, rtol=1e-11, atol=1e-11, method="DOP853"
+        rhs,
+        (0.0, MAX_FLIGHT_S),
+        y0,
+        events=down_through,
+        rtol=1e-11,
+        atol=1e-11,
+        method="DOP853",
+        max_step=MAX_EVENT_STEP_S,
     )
     if not len(sol.t_events[0]):
         return None
