@@ -59,6 +59,9 @@ def test_a_target_just_under_the_apex_is_found():
 def test_release_above_the_elevations_line_is_refused():
     with pytest.raises(ReleaseError, match="raise the elevation"):
         plan_release([0.0, 0.0, 0.0], [0.0, 1.0, 2.0], 45.0)  # 63 deg up
+    # Below the line but reached only on the way up (the apex 1.4 m out, the target 0.56 m).
+    with pytest.raises(ReleaseError, match="on its way up"):
+        plan_release([0.1, 0.45, -0.45], [0.2, 1.0, 0.0], 45.0)
 
 
 def test_drag_release_lands_on_the_target_in_an_independent_integration():

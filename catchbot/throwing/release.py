@@ -51,7 +51,8 @@ class ReleasePlan:
 def vacuum_speed(p_release, p_target, elevation_deg: float, g: float = GRAVITY) -> float:
     """m/s: the release speed at elevation_deg that brings a ball from p_release down through
     p_target in a vacuum (closed form: R tan e - g R^2 / (2 s^2 cos^2 e) = dz). ReleaseError
-    when no speed does (the target is above the elevation's line, R tan e <= dz)."""
+    when no speed does: the target is above the elevation's line (R tan e <= dz), or the one
+    speed that reaches it does so on the way up (the apex beyond it)."""
     p0, p1 = np.asarray(p_release, dtype=float), np.asarray(p_target, dtype=float)
     R = float(np.hypot(*(p1[:2] - p0[:2])))
     dz = float(p1[2] - p0[2])
@@ -63,7 +64,13 @@ def vacuum_speed(p_release, p_target, elevation_deg: float, g: float = GRAVITY) 
             f"{R:.3g} m away and {dz:+.3g} m up: raise the elevation (above "
             f"{math.degrees(math.atan2(dz, R)) if R > 0 else 90:.3g} deg)"
         )
-    return math.sqrt(g * R * R / (2.0 * math.cos(e) ** 2 * rise))
+    speed = math.sqrt(g * R * R / (2.0 * math.cos(e) ** 2 * rise))
+    if R < speed * speed * math.sin(e) * math.cos(e) / g:  # the apex is beyond the target
+        raise ReleaseError(
+            f"a ball released at {elevation_deg:g} deg passes a target {R:.3g} m away and "
+            f"{dz:+.3g} m up on its way up, not coming down: raise the elevation"
+        )
+    return speed
 
 
 def flight_to_height(p0, v0, z: float, k: float = 0.0, g: float = GRAVITY):

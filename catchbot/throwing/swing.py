@@ -175,8 +175,9 @@ def release_configuration(
             break  # the first seed's fit that meets them (the seeds are in order of preference)
     if best is None:
         raise SwingError(
-            "no release configuration puts the palm's normal along the release velocity with "
-            "the swing inside the joint and shoulder ranges"
+            f"no release configuration puts the palm's normal along the {normal} with the swing "
+            f"inside the joint and shoulder ranges (release speed {np.linalg.norm(v_WRelease):.3g}"
+            " m/s)"
         )
     return best
 
