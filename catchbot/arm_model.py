@@ -156,3 +156,20 @@ def instance_position_index(plant, instance, joint_names) -> np.ndarray:
         marker[plant.GetJointByName(name, instance).position_start()] = k + 1
     in_instance = plant.GetPositionsFromArray(instance, marker)
     return np.array([int(np.flatnonzero(in_instance == k + 1)[0]) for k in range(len(joint_names))])
+
+
+def digit_bases_P(scene) -> np.ndarray:
+    """(n, 2) m: each digit's base (its proximal joint's frame) in the palm plane, x_P and y_P
+    from the palm frame's origin (where a caught ball's centre meets the palm), in the model's
+    digit order."""
+    plant = scene.plant
+    context = plant.CreateDefaultContext()
+    palm = plant.GetFrameByName("palm_frame", scene.arm)
+    return np.array(
+        [
+            plant.CalcRelativeTransform(
+                context, palm, plant.GetJointByName(d.joint, scene.arm).frame_on_parent()
+            ).translation()[:2]
+            for d in scene.digits
+        ]
+    )

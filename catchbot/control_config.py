@@ -127,3 +127,9 @@ class GraspConfig:
     # bottom, where the palm cannot face the ball within the human ranges, the cupped hand
     # drops fewer balls (docs/catcher.md).
     preshape_fraction: float = 0.3
+    # Whether the pre-shape turns toward the ball (GraspSequencer, turned_preshape): the digits
+    # on the side a slanted ball comes from open so that it passes over them, and those on the
+    # side it goes to close cup_wall_fraction of the way, a wall it rolls into. On 130 hard
+    # throws of the Camera map: 89 -> 104 caught (docs/region.md).
+    turn_cup: bool = True
+    cup_wall_fraction: float = 0.85

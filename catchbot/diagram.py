@@ -39,6 +39,7 @@ from pydrake.visualization import AddDefaultVisualization
 from catchbot.arm_model import (
     Digit,
     actuator_limits,
+    digit_bases_P,
     half_step_velocity,
     instance_position_index,
     set_ball,
@@ -343,7 +344,7 @@ def _add_trajectory_source(builder, scenario: Scenario, replan_tolerance: float)
 
 
 def _add_grasp(builder, scene: Scene, scenario: Scenario) -> GraspSequencer:
-    preshape = scenario.grasp.preshape_fraction
+    preshape, wall = scenario.grasp.preshape_fraction, scenario.grasp.cup_wall_fraction
     digits = scene.digits
     return builder.AddNamedSystem(
         "grasp",
@@ -351,6 +352,8 @@ def _add_grasp(builder, scene: Scene, scenario: Scenario) -> GraspSequencer:
             [d.open_rad for d in digits],
             [d.closed_rad + scenario.grasp.squeeze_rad for d in digits],
             [d.open_rad + preshape * (d.closed_rad - d.open_rad) for d in digits],
+            digit_bases_P(scene) if scenario.grasp.turn_cup else None,
+            [d.open_rad + wall * (d.closed_rad - d.open_rad) for d in digits],
         ),
     )
 

@@ -220,6 +220,7 @@ class Scenario:
         in_range("grasp.open_duration_s", grasp.open_duration_s, 0.0, 2.0)
         in_range("grasp.squeeze_rad", grasp.squeeze_rad, 0.0, 1.0)
         in_range("grasp.preshape_fraction", grasp.preshape_fraction, 0.0, 0.8)
+        in_range("grasp.cup_wall_fraction", grasp.cup_wall_fraction, 0.0, 1.0)
         in_range("grasp.release_pause_s", grasp.release_pause_s, 0.0, MAX_PHASE_S)
         in_range("plan.hold_s", plan.hold_s, 0.0, MAX_PHASE_S, low_open=True)
         in_range("plan.drop_duration_s", plan.drop_duration_s, 0.0, MAX_PHASE_S, low_open=True)

@@ -60,7 +60,11 @@ run readme region_52    2h        "@CB@ region --scenario Camera --speed-range 5
 run region losses        20min     "@CB@ region --scenario Camera --catch-point path --throws 1000 --out @OUT@"
 run region losses_before 20min     "@CB@ region --scenario Camera --catch-point path --throws 1000 --set '{arm_feedforward: false, plan: {path_facing_deg: 0}}' --out @OUT@"
 run region tried_ff      5min      "@CB@ grid --throws docs/region_losses_before/throws130.csv --scenario Camera --catch-point path --set '{plan: {path_facing_deg: 0}}' --out @OUT@"
+run region tried_before  5min      "@CB@ grid --throws docs/region_losses_before/throws130.csv --scenario Camera --catch-point path --set '{grasp: {turn_cup: false}, plan: {path_min_lead_s: 0.35, path_step_s: 0.02}}' --out @OUT@"
+run region tried_cup     5min      "@CB@ grid --throws docs/region_losses_before/throws130.csv --scenario Camera --catch-point path --set '{plan: {path_min_lead_s: 0.35, path_step_s: 0.02}}' --out @OUT@"
 run region tried_today   5min      "@CB@ grid --throws docs/region_losses_before/throws130.csv --scenario Camera --catch-point path --out @OUT@"
+# The facing bound reads the losses map's results.csv (run region losses first).
+run region facing_bound  15min     "@PY@ tools/studies/facing_bound.py $OUT/region/losses/results.csv"
 run convergence feedforward 16min  "@CB@ convergence --out @OUT@"
 run speed region_bench   10min     "@PY@ benchmarks/region_benchmark.py --throws 100 --rounds 2"
 run readme show_arm     quick     "@CB@ show-arm --out @OUT@.png"

@@ -50,8 +50,11 @@ class PlanConfig:
     # thesis's rule); "path", that point if the arm can catch there, else the point of the
     # predicted path nearest a comfortable reach that it can (plan_along_path).
     catch_point: str = "plane"
-    path_step_s: float = 0.02  # s between the path's candidate points
-    path_min_lead_s: float = 0.35  # s: the least time the arm is given to reach a point
+    path_step_s: float = 0.01  # s between the path's candidate points
+    # s: the least time the arm is given to reach a point. 0.2, not 0.35: the points the palm
+    # can face are often the path's last in reach, 0.3 s ahead (docs/region.md: 89 -> 113 of
+    # 130 hard throws caught, with the turned cup; tools/studies/facing_bound.py).
+    path_min_lead_s: float = 0.2
     # s: the least time left to the plane's own crossing for it to be the path's first
     # candidate; sooner, only the path's points from path_min_lead_s on are tried. 0 (the
     # plane's crossing first whenever it is ahead, as the plane's rule plans it) keeps every

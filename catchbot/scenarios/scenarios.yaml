@@ -43,6 +43,7 @@ Thesis:
   joint_limits: wide
   grasp:
     preshape_fraction: 0.0
+    turn_cup: false
 
 # The thesis's set-up with its own IK (Newton-Raphson, forward-difference Jacobian).
 ThesisIk:
@@ -60,6 +61,7 @@ ThesisIk:
   joint_limits: wide
   grasp:
     preshape_fraction: 0.0
+    turn_cup: false
   ik:
     method: thesis
 
@@ -91,6 +93,7 @@ Cushion:
 FlatHand:
   grasp:
     preshape_fraction: 0.0
+    turn_cup: false
 
 # What a good catcher does: the planned motion's torques fed forward to the PD and the palm moving
 # with the ball as it meets it (Cushion's), with the defaults' cupped hand.

@@ -4,6 +4,36 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from catchbot.contract import NO_PLAN, PlanRecord, declare_typed_input
+from catchbot.kinematics import R_W_T
+
+
+def cup_turn(bases_P, v_P, full_at_deg: float = 30.0) -> tuple[np.ndarray, np.ndarray]:
+    """(up, down), each (n,) in [0, 1]: how far each digit lies on the side a slanted ball comes
+    from (up) or goes to (down). bases_P (n, 2): the digits' bases in the palm plane (x_P, y_P,
+    m, from the catch point); v_P (3,): the ball's velocity in P at the catch. A digit straight
+    up- or downstream of a ball that comes in full_at_deg or more off the palm's normal counts
+    1; by the cosine of its bearing and the sine of the slant in between; 0 along the normal."""
+    v = np.asarray(v_P, dtype=float)
+    bases = np.asarray(bases_P, dtype=float)
+    speed, along = np.linalg.norm(v), np.linalg.norm(v[:2])
+    if speed == 0.0 or along == 0.0:
+        return np.zeros(len(bases)), np.zeros(len(bases))
+    slant = min(1.0, (along / speed) / np.sin(np.radians(full_at_deg)))
+    bearing = (bases @ (v[:2] / along)) / np.linalg.norm(bases, axis=1)  # +1 downstream
+    return slant * np.clip(-bearing, 0.0, 1.0), slant * np.clip(bearing, 0.0, 1.0)
+
+
+def turned_preshape(preshape, open_q, wall_q, bases_P, v_P, full_at_deg: float = 30.0):
+    """The pre-shape turned toward the ball (cup_turn's weights): each digit upstream goes
+    toward open_q, so that a ball that meets the palm at a slant passes over it, and each digit
+    downstream toward wall_q, a wall the ball rolls into."""
+    preshape = np.asarray(preshape, dtype=float)
+    up, down = cup_turn(bases_P, v_P, full_at_deg)
+    return (
+        preshape
+        + (np.asarray(open_q, dtype=float) - preshape) * up
+        + (np.asarray(wall_q, dtype=float) - preshape) * down
+    )
 
 
 class GraspSequencer(LeafSystem):
@@ -23,8 +53,19 @@ class GraspSequencer(LeafSystem):
     closed fingers, and fingers snapping open fling it sideways at about 1 m/s, out of the bin
     for some throws; opening over 0.2 s lets it roll off."""
 
-    def __init__(self, open_q, closed_q, preshape_q=None):
+    def __init__(
+        self,
+        open_q,
+        closed_q,
+        preshape_q=None,
+        digit_bases_P=None,
+        wall_q=None,
+    ):
         super().__init__()
+        self._wall = None if wall_q is None else np.asarray(wall_q, dtype=float)
+        # (n, 2) m: with them, the pre-shape turns toward the ball (turned_preshape).
+        self._bases = None if digit_bases_P is None else np.asarray(digit_bases_P, dtype=float)
+        self._turned = (None, None)  # (the plan record, its turned pre-shape's output)
         self._open = np.asarray(open_q, dtype=float)
         self._closed = np.asarray(closed_q, dtype=float)
         self._preshape = self._open if preshape_q is None else np.asarray(preshape_q, dtype=float)
@@ -55,6 +96,9 @@ class GraspSequencer(LeafSystem):
     def _calc_desired(self, context, output):
         t, plan = context.get_time(), self._plan.Eval(context)
         held = "open"
+        if self._bases is not None and plan.following and t < plan.phases.close:
+            output.SetFromVector(self._turned_for(plan))
+            return
         if self.is_closed(t, plan):
             held = "closed"
         elif plan.following and t < plan.phases.close:
@@ -69,3 +113,15 @@ class GraspSequencer(LeafSystem):
                 output.SetFromVector(np.concatenate([q, v]))
                 return
         output.SetFromVector(self._held[held])
+
+    def _turned_for(self, plan: PlanRecord) -> np.ndarray:
+        """[q; 0] of the pre-shape turned toward plan's catch (made once per plan record)."""
+        record, value = self._turned
+        if record is not plan:
+            R_TP = plan.plan.task.X_TP_catch[:3, :3]
+            v_P = R_TP.T @ (R_W_T.T @ plan.catch.v_W)
+            wall = self._preshape if self._wall is None else self._wall
+            q = turned_preshape(self._preshape, self._open, wall, self._bases, v_P)
+            value = np.concatenate([q, np.zeros(q.size)])
+            self._turned = (plan, value)
+        return value
