@@ -157,11 +157,19 @@ def _column_max(values: np.ndarray) -> list:
 
 
 def _other_verdicts(s: dict) -> str:
-    """' (2 dropped, 1 missed)' for a summary with throws not caught, else ''."""
-    if s["caught"] >= s["throws"]:
+    """' (2 dropped, 1 missed)' for a summary with verdicts other than caught, else ''."""
+    if all(v == "caught" for v in s["verdicts"]):
         return ""
     others = (f"{n} {v}" for v, n in sorted(s["verdicts"].items()) if v != "caught")
     return f" ({', '.join(others)})"
+
+
+def catch_rate_cell(s: dict) -> str:
+    """'30 / 30 caught, in the bin', or where the caught balls went instead (a grid thrown back:
+    '30 / 30 caught, 0 in the bin (5 throw_missed, 25 thrown)')."""
+    in_bin = s.get("in_bin", s["caught"])
+    where = "in the bin" if in_bin >= s["caught"] else f"{in_bin} in the bin"
+    return f"{s['caught']} / {s['throws']} caught, {where}" + _other_verdicts(s)
 
 
 def comparison_table(s: dict) -> str:
@@ -181,7 +189,7 @@ def comparison_table(s: dict) -> str:
         (
             "catch rate",
             "30 / 30 caught, dropped in the bin",
-            f"{s['caught']} / {s['throws']} caught, in the bin" + _other_verdicts(s),
+            catch_rate_cell(s),
         ),
         (
             "balls the hand touched first / the arm's links first",

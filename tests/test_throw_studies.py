@@ -8,6 +8,7 @@ from helpers import run
 
 from catchbot.ballistics import plane_crossing
 from catchbot.rally import PARTNER_HAND_M, RallyCycle, longest_run, partner_throw
+from catchbot.report import catch_rate_cell
 from catchbot.throw_report import format_throw_summary, throw_summary
 from catchbot.throw_study import reach_within
 
@@ -89,3 +90,17 @@ def test_bad_study_input_is_one_line_and_exit_2(argv, words):
     status, out, err = run(argv)
     assert status == 2 and words in err
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_the_grids_table_says_where_the_balls_went():
+    """The catch-rate row names the bin only for balls that went there: a grid thrown back
+    lists its throw verdicts; a grid of drops reads as before (negative control)."""
+    dropped = {"throws": 30, "caught": 30, "in_bin": 30, "verdicts": {"caught": 30}}
+    thrown = {
+        "throws": 30,
+        "caught": 30,
+        "in_bin": 0,
+        "verdicts": {"thrown": 25, "throw_missed": 5},
+    }
+    assert catch_rate_cell(dropped) == "30 / 30 caught, in the bin"
+    assert catch_rate_cell(thrown) == "30 / 30 caught, 0 in the bin (5 throw_missed, 25 thrown)"
