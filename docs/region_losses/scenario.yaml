@@ -61,8 +61,8 @@ plan:
   roll_choice: best
   min_clearance_m: 0.01
   catch_point: path
-  path_step_s: 0.02
-  path_min_lead_s: 0.35
+  path_step_s: 0.01
+  path_min_lead_s: 0.2
   plane_min_lead_s: 0.0
   path_candidates: 6
   path_facing_deg: 10.0
@@ -85,6 +85,8 @@ grasp:
   open_duration_s: 0.2
   squeeze_rad: 0.3
   preshape_fraction: 0.3
+  turn_cup: true
+  cup_wall_fraction: 0.85
 control_period_s: 0.001
 min_duration_s: 2.2
 settle_time_s: 1.0
