@@ -58,8 +58,9 @@ run readme camera_study 25min     "@CB@ camera-study --out @OUT@"
 run readme region_path  45min     "@CB@ region --scenario Camera --catch-point path --throws 1000 --out @OUT@"
 run readme region_52    2h        "@CB@ region --scenario Camera --speed-range 5.2 5.2 --catch-point path --throws 2000 --out @OUT@"
 run region losses        20min     "@CB@ region --scenario Camera --catch-point path --throws 1000 --out @OUT@"
-run region losses_before 20min     "@CB@ region --scenario Camera --catch-point path --throws 1000 --set '{arm_feedforward: false, plan: {path_facing_deg: 0}}' --out @OUT@"
-run region tried_ff      5min      "@CB@ grid --throws docs/region_losses_before/throws130.csv --scenario Camera --catch-point path --set '{plan: {path_facing_deg: 0}}' --out @OUT@"
+run region losses_before 20min     "@CB@ region --scenario Camera --catch-point path --throws 1000 --set '{arm_feedforward: false, grasp: {turn_cup: false}, plan: {path_facing_deg: 0, path_min_lead_s: 0.35, path_step_s: 0.02}}' --out @OUT@"
+run region losses_ff     20min     "@CB@ region --scenario Camera --catch-point path --throws 1000 --set '{grasp: {turn_cup: false}, plan: {path_min_lead_s: 0.35, path_step_s: 0.02}}' --out @OUT@"
+run region tried_ff      5min      "@CB@ grid --throws docs/region_losses_before/throws130.csv --scenario Camera --catch-point path --set '{grasp: {turn_cup: false}, plan: {path_facing_deg: 0, path_min_lead_s: 0.35, path_step_s: 0.02}}' --out @OUT@"
 run region tried_before  5min      "@CB@ grid --throws docs/region_losses_before/throws130.csv --scenario Camera --catch-point path --set '{grasp: {turn_cup: false}, plan: {path_min_lead_s: 0.35, path_step_s: 0.02}}' --out @OUT@"
 run region tried_cup     5min      "@CB@ grid --throws docs/region_losses_before/throws130.csv --scenario Camera --catch-point path --set '{plan: {path_min_lead_s: 0.35, path_step_s: 0.02}}' --out @OUT@"
 run region tried_today   5min      "@CB@ grid --throws docs/region_losses_before/throws130.csv --scenario Camera --catch-point path --out @OUT@"
@@ -155,6 +156,17 @@ run region lost_throws    5min    "@CB@ grid --throws docs/region_lost_throws.cs
 run region compare_path   quick   "@PY@ tools/studies/compare_regions.py docs/region docs/region_path_lead0"
 run region compare_52     quick   "@PY@ tools/studies/compare_regions.py docs/region_thesis_speed docs/region_path_thesis_speed_lead0"
 run region compare_hydro  quick   "@PY@ tools/studies/compare_regions.py docs/region_path_thesis_speed_bones docs/region_path_thesis_speed_hydro_bones"
+
+run region compare_cup    quick   "@PY@ tools/studies/compare_regions.py docs/region_losses_ff docs/region_losses"
+run region hydro_300      30min   "@CB@ region --scenario Camera --catch-point path --throws 300 --contact hydroelastic --out @OUT@"
+
+# --- docs/throw.md ---------------------------------------------------------------------------
+run throw grid            10min   "@CB@ grid --throw-to launch --out @OUT@"
+run throw grid_camera     10min   "@CB@ grid --throw-to launch --scenario Camera --out @OUT@"
+run throw study           5min    "@CB@ throw-study --out @OUT@"
+for s in 0 1 2; do
+    run throw "rally_$s"  5min    "@CB@ rally --cycles 20 --seed $s --out @OUT@"
+done
 
 # --- docs/speed.md ---------------------------------------------------------------------------
 run speed grid_bench      5min    "@PY@ benchmarks/grid_benchmark.py"

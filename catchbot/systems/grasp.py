@@ -47,7 +47,10 @@ class GraspSequencer(LeafSystem):
     close, closed from the close on (a step, as in Appendix A), then back to open
     along a cubic from the release to the open time (a step when they are equal, as in the
     thesis); and ``closed``: [1] while the hand is commanded closed, until the release
-    starts, else [0]. With no plan the hand stays open.
+    starts, else [0]. With no plan the hand stays open. Given digit_bases_P ((n, 2) m, the
+    digits' bases in the palm plane: catchbot.arm_model.digit_bases_P), the pre-shape turns
+    toward the plan's catch (turned_preshape: the ball's velocity in the planned palm frame;
+    the digits downstream toward wall_q), computed once per plan record.
 
     Why the release is not a step: the palm faces down at the drop, so the ball lies on the
     closed fingers, and fingers snapping open fling it sideways at about 1 m/s, out of the bin
