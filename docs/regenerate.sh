@@ -158,6 +158,7 @@ run region compare_52     quick   "@PY@ tools/studies/compare_regions.py docs/re
 run region compare_hydro  quick   "@PY@ tools/studies/compare_regions.py docs/region_path_thesis_speed_bones docs/region_path_thesis_speed_hydro_bones"
 
 run region compare_cup    quick   "@PY@ tools/studies/compare_regions.py docs/region_losses_ff docs/region_losses"
+run region speed52_500    10min   "@CB@ region --scenario Camera --speed-range 5.2 5.2 --catch-point path --throws 500 --out @OUT@"
 run region hydro_300      30min   "@CB@ region --scenario Camera --catch-point path --throws 300 --contact hydroelastic --out @OUT@"
 
 # --- docs/throw.md ---------------------------------------------------------------------------
