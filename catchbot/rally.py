@@ -104,7 +104,8 @@ def longest_run(cycles: list[RallyCycle]) -> int:
 
 
 def format_rally(cycles: list[RallyCycle]) -> str:
-    """A line per cycle and the longest run without a drop."""
+    """A line per cycle; the cycles kept up, the longest run without a drop, the throws
+    `thrown` and their landing errors' median and maximum."""
     lines = [
         "| cycle | from (m) | speed (m/s) | aim (x, h) | verdict | error (m) | partner |",
         "| --- | --- | --- | --- | --- | --- | --- |",
@@ -117,10 +118,17 @@ def format_rally(cycles: list[RallyCycle]) -> str:
             f"{'caught' if c.partner_caught else 'dropped'} |"
         )
     kept = sum(c.kept_up for c in cycles)
+    thrown = sum(c.verdict == "thrown" for c in cycles)
+    errors = [c.throw_error_m for c in cycles if c.throw_error_m is not None]
+    landing = (
+        f"landing error median {100 * np.median(errors):.1f} cm, max {100 * max(errors):.1f} cm"
+        if errors
+        else "no throw came down"
+    )
     lines.append("")
     lines.append(
         f"{kept} / {len(cycles)} cycles kept up; the longest run without a drop: "
-        f"{longest_run(cycles)} cycles"
+        f"{longest_run(cycles)} cycles; {thrown} / {len(cycles)} thrown; {landing}"
     )
     return "\n".join(lines)
 

@@ -7,7 +7,7 @@ import pytest
 from helpers import run
 
 from catchbot.ballistics import plane_crossing
-from catchbot.rally import PARTNER_HAND_M, RallyCycle, longest_run, partner_throw
+from catchbot.rally import PARTNER_HAND_M, RallyCycle, format_rally, longest_run, partner_throw
 from catchbot.report import catch_rate_cell
 from catchbot.throw_report import format_throw_summary, throw_summary
 from catchbot.throw_study import reach_within
@@ -104,3 +104,15 @@ def test_the_grids_table_says_where_the_balls_went():
     }
     assert catch_rate_cell(dropped) == "30 / 30 caught, in the bin"
     assert catch_rate_cell(thrown) == "30 / 30 caught, 0 in the bin (5 throw_missed, 25 thrown)"
+
+
+def test_the_rallys_summary_counts_the_throws_and_their_errors():
+    def cycle(verdict, error, kept):
+        return RallyCycle(0, [0, 0, 0], 5.2, [0, 0], verdict, error, None, kept, kept, 1.0)
+
+    cycles = [cycle("thrown", 0.10, True), cycle("thrown", 0.12, True)]
+    cycles += [cycle("throw_missed", 0.40, False), cycle("dropped", None, False)]
+    last = format_rally(cycles).splitlines()[-1]
+    assert "2 / 4 cycles kept up" in last and "2 / 4 thrown" in last
+    assert "median 12.0 cm, max 40.0 cm" in last  # of the three that came down
+    assert format_rally([cycle("dropped", None, False)]).endswith("no throw came down")
