@@ -124,8 +124,9 @@ class Scenario:
     # m; the floor's height in W.
     floor_z: float = -1.2
     # Clamp every actuator to its torque limit (sdf/actuator_limits.yaml), as a real arm's
-    # motors are; off by default, as the thesis ran its PD without limits.
-    apply_torque_limits: bool = False
+    # motors are; the planner ranks plans over them last and refuses a re-plan over them. Off in
+    # Thesis and ThesisIk (the thesis ran its PD without limits) and NoTorqueLimits.
+    apply_torque_limits: bool = True
     # The arm's joint ranges (catchbot.kinematics.JOINT_LIMIT_SETS): "human", the human arm's
     # (the SDF's), or "wide", the first sessions' (the thesis's catch poses need them).
     joint_limits: str = "human"

@@ -35,7 +35,7 @@ def test_the_default_is_a_continuous_plant_under_cenic_and_discrete_names_the_ol
         assert not discrete.continuous
         assert discrete.integration_label() == f"time step {step:g} s"
     # The behaviours' variants run on the default plant.
-    for name in ("Catcher", "Camera", "TorqueLimits"):
+    for name in ("Catcher", "Camera", "NoTorqueLimits"):
         assert load_scenario(name).continuous
 
 

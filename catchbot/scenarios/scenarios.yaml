@@ -30,6 +30,7 @@ FineStep:
 # --scenario Thesis). It runs on the discrete 1 ms plant, as it was measured.
 Thesis:
   arm_feedforward: false
+  apply_torque_limits: false
   plant:
     time_step: 0.001
   contact:
@@ -48,6 +49,7 @@ Thesis:
 # The thesis's set-up with its own IK (Newton-Raphson, forward-difference Jacobian).
 ThesisIk:
   arm_feedforward: false
+  apply_torque_limits: false
   plant:
     time_step: 0.001
   contact:
@@ -65,9 +67,10 @@ ThesisIk:
   ik:
     method: thesis
 
-# The defaults with the motors' torque limits (sdf/actuator_limits.yaml) applied.
-TorqueLimits:
-  apply_torque_limits: true
+# The defaults with the motors unlimited (the defaults before 2026-12-24's second session; the
+# defaults clamp every motor to sdf/actuator_limits.yaml).
+NoTorqueLimits:
+  apply_torque_limits: false
 
 # What a camera would see, in air: air drag on the ball; positions at 100 Hz, 30 ms late, 5 mm
 # of noise per axis (catchbot.sensing); a Kalman filter with drag, re-planning during the flight.

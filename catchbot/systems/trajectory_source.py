@@ -6,6 +6,7 @@ from collections.abc import Callable
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
+from pydrake.trajectories import PiecewisePolynomial
 
 from catchbot.ballistics import FLOOR_Z
 from catchbot.contract import (
@@ -18,6 +19,7 @@ from catchbot.contract import (
     declare_typed_input,
     declare_typed_output,
 )
+from catchbot.dynamics import plan_torque_ratio
 from catchbot.kinematics import ARM_JOINT_LIMITS, NUM_JOINTS, IkConfig, JointLimits
 from catchbot.planning import (
     PlanConfig,
@@ -31,6 +33,11 @@ from catchbot.throwing.plan import ThrowPlanner, join
 #: After a plan that found no path, a re-measured catch is tried again only once it has moved
 #: by more than this many re-plan tolerances from the failed one.
 RETRY_AFTER_FAILURE = 4.0
+
+
+#: Refuse a re-plan whose motion to its catch needs more torque than a limit (where the scenario
+#: applies them); a test turns it off to show the spike it prevents.
+REFUSE_REPLANS_OVER_TORQUE_LIMITS = True
 
 
 class CatchTrajectorySource(LeafSystem):
@@ -181,6 +188,17 @@ class CatchTrajectorySource(LeafSystem):
                 replan_joint_space if record.plan.joint_cubic is not None else replan_task_space
             )
             plan = replan(record.plan, q0, t, catch, config, self._ik, self._period, self._limits)
+            if (
+                REFUSE_REPLANS_OVER_TORQUE_LIMITS
+                and plan.reaches_catch
+                and self._over_torque_limits(plan, t, catch.t)
+            ):
+                # Too late to move the catch that far: the arm goes on with the plan it has
+                # (a re-plan 3 ms before the catch asked 8 x the shoulder's limit: docs/region.md).
+                state.get_mutable_abstract_state(self._record).set_value(
+                    dataclasses.replace(record, seen=seen)
+                )
+                return EventStatus.Succeeded()
         elif along_path and not record.following:
             plan, catch = plan_along_path(
                 q0,
@@ -229,6 +247,16 @@ class CatchTrajectorySource(LeafSystem):
             new = PlanRecord(seen, catch, plan, t)  # nothing to follow: hold (not on the port)
         state.get_mutable_abstract_state(self._record).set_value(new)
         return EventStatus.Succeeded()
+
+    def _over_torque_limits(self, plan, t0: float, t1: float) -> bool:
+        """Whether a re-plan's motion from t0 to its catch at t1 (s) needs more torque than a
+        limit (inverse dynamics; never without torque limits)."""
+        if self._torque_limits is None or t1 <= t0:
+            return False
+        trajectory = plan.trajectory()
+        if not isinstance(trajectory, PiecewisePolynomial):
+            return False  # (a task-space follower: the thesis's, which applies no limits)
+        return plan_torque_ratio(trajectory, t0, t1, self._torque_limits) > 1.0
 
     def _calc_plan(self, context, output):
         record = self.record(context)
