@@ -136,12 +136,16 @@ def test_under_cenic_the_pd_gets_no_desired_velocity_and_its_torque_is_still_the
         tau_ff = system.GetOutputPort("actuation").Eval(system.GetMyContextFromRoot(context))
         assert np.abs(tau_ff).max() > 1.0  # N m: gravity and the reach's
     applied = plant.get_net_actuation_output_port(arm).Eval(plant_context)
-    np.testing.assert_allclose(applied, np.asarray(expected) + tau_ff, rtol=1e-9, atol=1e-9)
+    # (The plant clamps the sum to each motor's limit: the defaults apply them.)
+    limit = np.array([a.effort_limit() for a in actuators])
+    total = np.clip(np.asarray(expected) + tau_ff, -limit, limit)
+    np.testing.assert_allclose(applied, total, rtol=1e-9, atol=1e-9)
     # The negative control: the plant's PD with vd = 0 and the sources' own qd is another torque.
     without = [
         e - a.get_controller_gains().d * vd[a.joint().name()] for e, a in zip(expected, actuators)
     ]
-    assert np.abs(np.asarray(applied) - tau_ff - without).max() > 1.0  # N m
+    wrong = np.clip(np.asarray(without) + tau_ff, -limit, limit)
+    assert np.abs(np.asarray(applied) - wrong).max() > 1.0  # N m
 
 
 def test_cenic_resolves_the_bounce_that_the_discrete_step_damps():
