@@ -329,11 +329,14 @@ def replan_joint_space(
     ik: IkConfig = IkConfig(),
     dt: float = 1e-3,
     limits: JointLimits = ARM_JOINT_LIMITS,
+    torque_limits=None,
 ) -> CatchPlan:
     """A joint-space plan moved to a new catch (a re-measured ball): from the arm at q_now,
     moving as `plan` moves at t, to the configuration that puts the palm at the new catch point
     facing the ball as well as the ranges allow (one fit from plan's catch configuration, the
-    roll free: the palm turns little), then `plan`'s drop. Cheap: one IK fit, no roll search."""
+    roll free: the palm turns little), then `plan`'s drop. Cheap: one IK fit, no roll search.
+    With torque_limits (N m, JOINT_NAMES order) its torque_ratio is measured from t to the
+    catch (inverse dynamics), as plan_catch measures its candidates'."""
     t_catch, p_WCatch, v_WCatch = catch.t, catch.p_W, catch.v_W
     q_old = plan.trajectory().value(plan.task.t_catch).ravel()
     start_velocity, q_drop = plan.continuation(t)
@@ -352,7 +355,10 @@ def replan_joint_space(
     new = _plan_joint_space(
         q_now, t, t_catch, q_catch, shortfall, q_drop, config, dt, start_velocity, v_WCatch, limits
     )
-    return dataclasses.replace(new, roll_deg=plan.roll_deg)
+    found = {"roll_deg": plan.roll_deg}
+    if torque_limits is not None and new.reaches_catch and t_catch > t:
+        found["torque_ratio"] = plan_torque_ratio(new.joint_cubic, t, t_catch, torque_limits)
+    return dataclasses.replace(new, **found)
 
 
 def replan_task_space(

@@ -6,7 +6,6 @@ from collections.abc import Callable
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
-from pydrake.trajectories import PiecewisePolynomial
 
 from catchbot.ballistics import FLOOR_Z
 from catchbot.contract import (
@@ -19,7 +18,6 @@ from catchbot.contract import (
     declare_typed_input,
     declare_typed_output,
 )
-from catchbot.dynamics import plan_torque_ratio
 from catchbot.kinematics import ARM_JOINT_LIMITS, NUM_JOINTS, IkConfig, JointLimits
 from catchbot.planning import (
     PlanConfig,
@@ -184,21 +182,11 @@ class CatchTrajectorySource(LeafSystem):
             # A joint-space plan moves its catch configuration by one fit; a task-space one
             # makes one cubic and one IK check, its follower solving the path step by step
             # (solving the whole path again at each re-plan was most of a camera catch's time).
-            replan = (
-                replan_joint_space if record.plan.joint_cubic is not None else replan_task_space
-            )
-            plan = replan(record.plan, q0, t, catch, config, self._ik, self._period, self._limits)
-            if (
-                REFUSE_REPLANS_OVER_TORQUE_LIMITS
-                and plan.reaches_catch
-                and self._over_torque_limits(plan, t, catch.t)
-            ):
-                # Too late to move the catch that far: the arm goes on with the plan it has
-                # (a re-plan 3 ms before the catch asked 8 x the shoulder's limit: docs/region.md).
-                state.get_mutable_abstract_state(self._record).set_value(
-                    dataclasses.replace(record, seen=seen)
-                )
-                return EventStatus.Succeeded()
+            args = (record.plan, q0, t, catch, config, self._ik, self._period, self._limits)
+            if record.plan.joint_cubic is not None:
+                plan = replan_joint_space(*args, torque_limits=self._torque_limits)
+            else:
+                plan = replan_task_space(*args)
         elif along_path and not record.following:
             plan, catch = plan_along_path(
                 q0,
@@ -227,7 +215,11 @@ class CatchTrajectorySource(LeafSystem):
                 self.clearance,
                 self._torque_limits,
             )
-        if plan.reaches_catch:
+        # Too late to move the catch that far: a re-plan over the motors' limits is refused,
+        # and the arm goes on with the plan it has (one 3 ms before the catch asked 8 x the
+        # shoulder's limit: docs/region.md). (nan, not measured, is not over.)
+        refused = record.following and REFUSE_REPLANS_OVER_TORQUE_LIMITS and plan.torque_ratio > 1.0
+        if plan.reaches_catch and not refused:
             # (A path that fails on the way to the drop is followed to its last solution.)
             new = PlanRecord(
                 seen,
@@ -247,16 +239,6 @@ class CatchTrajectorySource(LeafSystem):
             new = PlanRecord(seen, catch, plan, t)  # nothing to follow: hold (not on the port)
         state.get_mutable_abstract_state(self._record).set_value(new)
         return EventStatus.Succeeded()
-
-    def _over_torque_limits(self, plan, t0: float, t1: float) -> bool:
-        """Whether a re-plan's motion from t0 to its catch at t1 (s) needs more torque than a
-        limit (inverse dynamics; never without torque limits)."""
-        if self._torque_limits is None or t1 <= t0:
-            return False
-        trajectory = plan.trajectory()
-        if not isinstance(trajectory, PiecewisePolynomial):
-            return False  # (a task-space follower: the thesis's, which applies no limits)
-        return plan_torque_ratio(trajectory, t0, t1, self._torque_limits) > 1.0
 
     def _calc_plan(self, context, output):
         record = self.record(context)
