@@ -64,9 +64,8 @@ def test_release_above_the_elevations_line_is_refused():
         plan_release([0.1, 0.45, -0.45], [0.2, 1.0, 0.0], 45.0)
 
 
-def test_drag_release_lands_on_the_target_in_an_independent_integration():
-    p0, target = np.array([0.1, 0.45, -0.45]), np.array([0.2, 3.1, 0.14])
-    plan = plan_release(p0, target, 45.0, K_AIR)
+def _flown_in_air(p0, plan):
+    """m: where catchbot.drag's own integration puts the ball at the plan's flight time."""
     p, _ = drag_flight(
         p0,
         plan.v_WRelease,
@@ -75,20 +74,18 @@ def test_drag_release_lands_on_the_target_in_an_independent_integration():
         BALL_RADIUS,
         DragConfig(enabled=True),
     )
-    assert np.linalg.norm(p[-1] - target) < 1e-6
+    return p[-1]
+
+
+def test_drag_release_lands_on_the_target_in_an_independent_integration():
+    p0, target = np.array([0.1, 0.45, -0.45]), np.array([0.2, 3.1, 0.14])
+    plan = plan_release(p0, target, 45.0, K_AIR)
+    assert np.linalg.norm(_flown_in_air(p0, plan) - target) < 1e-6
     # The negative control: the vacuum's release, flown through the air, is short by 1.9 cm
     # at its flight time.
     vacuum = plan_release(p0, target, 45.0)
     assert plan.speed > vacuum.speed
-    q, _ = drag_flight(
-        p0,
-        vacuum.v_WRelease,
-        [0.0, vacuum.flight_time_s],
-        BALL_MASS,
-        BALL_RADIUS,
-        DragConfig(enabled=True),
-    )
-    assert np.linalg.norm(q[-1][:2] - target[:2]) > 0.01
+    assert np.linalg.norm(_flown_in_air(p0, vacuum)[:2] - target[:2]) > 0.01
 
 
 def test_release_rates_give_the_release_velocity_by_finite_differences():

@@ -4,8 +4,12 @@ times of its phases after the catch's hold."""
 import dataclasses
 import math
 
+from catchbot.control_config import in_range
+
 #: m; the farthest target a throw may be asked for, from the shoulder.
 MAX_TARGET_DISTANCE_M = 10.0
+#: What the palm's normal at the release may be along (ThrowConfig.palm_normal).
+PALM_NORMALS = ("load", "velocity")
 
 
 @dataclasses.dataclass
@@ -65,12 +69,11 @@ class ThrowConfig:
             ("max_joint_speed_rad_s", 1.0, 50.0),
             ("flight_allowance_s", 0.5, 10.0),
         ):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and low <= value <= high):
-                raise ValueError(f"throw.{name} must be in [{low:g}, {high:g}], got {value}")
-        if self.palm_normal not in ("load", "velocity"):
+            in_range(f"throw.{name}", getattr(self, name), low, high)
+        if self.palm_normal not in PALM_NORMALS:
             raise ValueError(
-                f"throw.palm_normal must be 'load' or 'velocity', got {self.palm_normal!r}"
+                f"throw.palm_normal must be one of {', '.join(PALM_NORMALS)}, got "
+                f"{self.palm_normal!r}"
             )
         if self.open_lead_s >= self.swing_s:
             raise ValueError(

@@ -97,10 +97,6 @@ def _inside(p, box) -> float:
 RANGE_WEIGHT = 30.0
 
 
-#: What the palm's normal at the release is along (ThrowConfig.palm_normal).
-PALM_NORMALS = ("load", "velocity")
-
-
 def palm_load_direction(q, qdot, swing_s: float) -> np.ndarray:
     """The unit direction (in T) of the specific force the palm gives a ball moving with it at
     the swing's end: its acceleration J qdot / swing_s + J' qdot (the swing's joints accelerate
