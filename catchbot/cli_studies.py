@@ -275,19 +275,28 @@ def add_camera_study_parser(sub) -> None:
     p.set_defaults(func=cmd_camera_study)
 
 
+@_batch_command
 def cmd_throw_study(args) -> int:
     from catchbot.throw_study import run_throw_study, write_throw_study
 
     scenario = _scenario(args)
+    _check_workers(args)
     if not all(0.5 <= d <= 8.0 for d in args.distances):
         raise UsageError(f"--distances must be in [0.5, 8] m, got {_listed(args.distances)}")
     if not all(-1.0 <= h <= 1.5 for h in args.heights):
         raise UsageError(f"--heights must be in [-1, 1.5] m, got {_listed(args.heights)}")
-    if not 1 <= args.workers <= 8:
-        raise UsageError(f"--workers must be in [1, 8], got {args.workers}")
-    rows = run_throw_study(scenario, args.distances, args.heights, workers=args.workers)
-    print(write_throw_study(rows, Path(args.out)))
-    print(f"\nresults in {args.out}/ (throw_study.csv, throw_study.md, throw_study.png)")
+    out = _out_folder(args)
+    rows = run_throw_study(
+        scenario,
+        out,
+        args.distances,
+        args.heights,
+        workers=args.workers,
+        resume=args.resume,
+        overwrite=args.overwrite,
+    )
+    print(write_throw_study(rows, out))
+    print(f"\nresults in {out}/ (results.csv, throw_study.csv, throw_study.md, throw_study.png)")
     return EXIT_CAUGHT if all(r["verdict"] == "thrown" for r in rows) else EXIT_NOT_CAUGHT
 
 
@@ -317,16 +326,14 @@ def add_throw_study_parser(sub) -> None:
         help=f"target heights z_W, m (default {_listed(DEFAULT_HEIGHTS_M)}: hip, shoulder, "
         "above the head)",
     )
-    p.add_argument("--workers", type=int, default=1, help="processes (default 1)")
-    p.add_argument("--out", default="catchbot_out/throw_study", help="the output folder")
     _add_scenario_options(p)
+    _add_batch_options(p, "catchbot_out/throw_study")
     p.set_defaults(func=cmd_throw_study)
 
 
 def cmd_rally(args) -> int:
-    import dataclasses as _dataclasses
-
-    from catchbot.rally import format_rally, longest_run, run_rally
+    from catchbot.batch import write_atomically
+    from catchbot.rally import format_rally, rally_record, run_rally
 
     scenario = _scenario(args)
     if not 1 <= args.cycles <= 1000:
@@ -337,24 +344,23 @@ def cmd_rally(args) -> int:
         raise UsageError(f"--spread must be in [0, --speed) m/s, got {args.spread:g}")
     # --seed (the scenario's random_seed, validated with it) seeds the partner's draws too.
     seed = scenario.random_seed
-    cycles = run_rally(scenario, args.cycles, seed, args.speed, args.spread)
+    save = None
+    if args.out:  # checked, locked and refused if it holds a rally, before any cycle runs
+        out = _out_folder(args)
+        if (out / "rally.json").exists() and not args.overwrite:
+            raise UsageError(
+                f"the output folder {out} already holds a rally (rally.json); give --overwrite "
+                "to replace it, or another --out"
+            )
+
+        def save(cycles):  # after every cycle: a run stopped part-way keeps those done
+            record = rally_record(seed, args.speed, cycles)
+            write_atomically(out / "rally.json", json.dumps(record, indent=2) + "\n")
+
+    cycles = run_rally(scenario, args.cycles, seed, args.speed, args.spread, on_cycle=save)
     print(format_rally(cycles))
     if args.out:
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "rally.json").write_text(
-            json.dumps(
-                {
-                    "seed": seed,
-                    "speed_m_s": args.speed,
-                    "longest_run": longest_run(cycles),
-                    "cycles": [_dataclasses.asdict(c) for c in cycles],
-                },
-                indent=2,
-            )
-            + "\n"
-        )
-        print(f"\nresults in {out}/rally.json")
+        print(f"\nresults in {args.out}/rally.json")
     return EXIT_CAUGHT if all(c.kept_up for c in cycles) else EXIT_NOT_CAUGHT
 
 
@@ -374,6 +380,11 @@ def add_rally_parser(sub) -> None:
         default=0.2,
         help="the partner's speed is uniform within this of --speed (m/s, 0.2)",
     )
-    p.add_argument("--out", help="write rally.json to this folder")
+    p.add_argument(
+        "--out", help="write rally.json to this folder, cycle by cycle (one run at a time)"
+    )
+    p.add_argument(
+        "--overwrite", action="store_true", help="replace the rally.json already in --out"
+    )
     _add_scenario_options(p)
     p.set_defaults(func=cmd_rally)

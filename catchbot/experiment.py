@@ -34,6 +34,8 @@ class Throw:
     p_WBall: list[float]
     v_WBall: list[float]
     target: list[float] | None = None  # (x, h) on the catch plane
+    # m, W: where a scenario that throws back aims this throw (None: throw_target's rule).
+    throw_to: list[float] | None = None
 
     @staticmethod
     def at_target(
@@ -46,6 +48,8 @@ class Throw:
         """BallFlightError (a ValueError) when the ball cannot be caught on the plane."""
         check_state(self.p_WBall, self.v_WBall)
         plane_crossing(self.p_WBall, self.v_WBall, floor_z=scenario.floor_z)
+        if self.throw_to is not None:  # checked as the scenario's own target is
+            dataclasses.replace(scenario.throw, target_m=list(self.throw_to)).validate()
 
 
 def duration_for(scenario: Scenario, t_catch: float | None) -> float:
@@ -67,8 +71,10 @@ def duration_for(scenario: Scenario, t_catch: float | None) -> float:
 
 
 def throw_target(scenario: Scenario, throw: Throw) -> list[float]:
-    """m, W: where a throw back aims: the scenario's throw.target_m, or the point the ball was
-    launched from."""
+    """m, W: where a throw back aims: the throw's own throw_to, the scenario's throw.target_m,
+    or the point the ball was launched from."""
+    if throw.throw_to is not None:
+        return list(map(float, throw.throw_to))
     return list(scenario.throw.target_m) or list(map(float, throw.p_WBall))
 
 

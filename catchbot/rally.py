@@ -61,8 +61,10 @@ def run_rally(
     speed: float = 5.2,
     spread: float = 0.2,
     hand=PARTNER_HAND_M,
+    on_cycle=None,
 ) -> list[RallyCycle]:
-    """cycles cycles of the rally (each a full catch and throw back to `hand`)."""
+    """cycles cycles of the rally (each a full catch and throw back to `hand`); on_cycle, if
+    given, is called with the cycles so far after each one (to save them as they come)."""
     s = dataclasses.replace(scenario)
     s.throw = dataclasses.replace(scenario.throw, enabled=True, target_m=list(map(float, hand)))
     s.validate()
@@ -91,7 +93,20 @@ def run_rally(
         )
         # The partner's next throw starts where this one came down (their hand, had it not).
         start = np.array(landing) if landing is not None else np.asarray(hand, dtype=float)
+        if on_cycle is not None:
+            on_cycle(list(out))
     return out
+
+
+def rally_record(seed: int, speed: float, cycles: list[RallyCycle]) -> dict:
+    """rally.json's content: the seed, the partner's speed (m/s), the longest run and every
+    cycle."""
+    return {
+        "seed": seed,
+        "speed_m_s": speed,
+        "longest_run": longest_run(cycles),
+        "cycles": [dataclasses.asdict(c) for c in cycles],
+    }
 
 
 def longest_run(cycles: list[RallyCycle]) -> int:
@@ -140,5 +155,6 @@ __all__ = [
     "format_rally",
     "longest_run",
     "partner_throw",
+    "rally_record",
     "run_rally",
 ]

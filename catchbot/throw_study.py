@@ -1,19 +1,17 @@
 """The throw study: how near the arm throws the caught ball to targets over distance and height.
 The grid's centre throw is caught each time, and thrown back to (x, d, z) in W for every target
-distance d in front of the shoulder and height z (hip to above the head); each a full catch and
-throw (catchbot.experiment.run_catch). Writes throw_study.csv, throw_study.md and
-throw_study.png (the landing error against the distance, a line per height)."""
+distance d in front of the shoulder and height z (hip to above the head): one batch of
+catchbot.batch (results.csv written as each throw finishes, a lock, --resume), each throw a
+full catch and throw with its own throw_to. Writes throw_study.csv, throw_study.md and
+throw_study.png (the landing error against the distance, a line per height) beside it."""
 
-import concurrent.futures
 import csv
 import dataclasses
-import multiprocessing
 import statistics
 from pathlib import Path
 
-from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
-
-from catchbot.experiment import Throw, run_catch
+from catchbot.batch import BatchThrow, run_batch
+from catchbot.experiment import Throw
 from catchbot.scenario import Scenario
 
 #: m in front of the shoulder (y_W) of the study's targets, and their heights (z_W): the hip,
@@ -38,40 +36,66 @@ COLUMNS = (
 )
 
 
-def _one(args) -> dict:
-    scenario, x, distance, height, catch_target = args
-    if isinstance(scenario, str):  # (from a worker process: Drake's configs do not pickle)
-        scenario = yaml_load_typed(schema=Scenario, data=scenario)
-    result = run_catch(scenario, Throw.at_target(*catch_target)).result
-    row = {"distance_m": distance, "height_m": height}
-    row.update({k: getattr(result, k) for k in COLUMNS[2:]})
-    return row
-
-
-def run_throw_study(
-    scenario: Scenario,
+def study_throws(
     distances=DEFAULT_DISTANCES_M,
     heights=DEFAULT_HEIGHTS_M,
     x: float = 0.2,
     catch_target=(0.2, 0.14),
-    workers: int = 1,
+) -> list[BatchThrow]:
+    """The study's throws: the grid's catch at catch_target (x, h), thrown back to (x, d, z)
+    for every distance d and height z (m, W), numbered 1, 2, ... distance by distance."""
+    catch = Throw.at_target(*catch_target)
+    targets = [(float(d), float(z)) for d in distances for z in heights]
+    return [
+        BatchThrow(k + 1, dataclasses.replace(catch, throw_to=[float(x), d, z]))
+        for k, (d, z) in enumerate(targets)
+    ]
+
+
+def study_row(row: dict) -> dict:
+    """A results.csv row (strings, as catchbot.batch keeps them) as the study's row."""
+
+    def number(name):
+        return float(row[name]) if row.get(name) not in (None, "") else None
+
+    out = {"distance_m": float(row["throw_to_1"]), "height_m": float(row["throw_to_2"])}
+    out["verdict"] = row["verdict"]
+    out.update({name: number(name) for name in COLUMNS[3:-1]})
+    out["throw_note"] = row.get("throw_note") or row.get("error") or None
+    return out
+
+
+def run_throw_study(
+    scenario: Scenario,
+    out_dir: Path,
+    distances=DEFAULT_DISTANCES_M,
+    heights=DEFAULT_HEIGHTS_M,
+    x: float = 0.2,
+    catch_target=(0.2, 0.14),
+    workers: int | None = None,
+    resume: bool = False,
+    overwrite: bool = True,
+    executor=None,
+    progress: bool = True,
 ) -> list[dict]:
-    """One row per target (distance, height): the throw's verdict and measurements."""
-    jobs = []
-    for distance in distances:
-        for height in heights:
-            s = dataclasses.replace(scenario)
-            s.throw = dataclasses.replace(
-                scenario.throw, enabled=True, target_m=[x, distance, height]
-            )
-            s.validate()
-            jobs.append((s, x, float(distance), float(height), tuple(catch_target)))
-    if workers <= 1:
-        return [_one(j) for j in jobs]
-    jobs = [(yaml_dump_typed(j[0], schema=Scenario), *j[1:]) for j in jobs]
-    context = multiprocessing.get_context("spawn")
-    with concurrent.futures.ProcessPoolExecutor(workers, mp_context=context) as pool:
-        return list(pool.map(_one, jobs))
+    """One row per target (distance, height): the throw's verdict and measurements, from the
+    batch of study_throws run into out_dir (catchbot.batch.run_batch: its BatchError and
+    BatchFailed, and its resume and overwrite rules)."""
+    scenario = dataclasses.replace(
+        scenario, throw=dataclasses.replace(scenario.throw, enabled=True)
+    )
+    scenario.validate()
+    rows = run_batch(
+        study_throws(distances, heights, x, catch_target),
+        scenario,
+        Path(out_dir),
+        executor=executor,
+        workers=workers,
+        resume=resume,
+        progress=progress,
+        overwrite=overwrite,
+    )
+    return [study_row(r) for r in rows]
 
 
 def reach_within(rows: list[dict], error_m: float = STUDY_ERROR_M) -> float | None:
@@ -94,7 +118,6 @@ def reach_within(rows: list[dict], error_m: float = STUDY_ERROR_M) -> float | No
 def write_throw_study(rows: list[dict], out: Path) -> str:
     """throw_study.csv, .md and .png in out; returns the table (Markdown)."""
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     with open(out / "throw_study.csv", "w", newline="") as f:
         writer = csv.DictWriter(f, COLUMNS)
         writer.writeheader()
@@ -161,5 +184,7 @@ __all__ = [
     "DEFAULT_HEIGHTS_M",
     "reach_within",
     "run_throw_study",
+    "study_row",
+    "study_throws",
     "write_throw_study",
 ]

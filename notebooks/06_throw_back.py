@@ -85,11 +85,12 @@ show(fig)
 # ## 3. The throw study
 
 # %%
+STUDY = OUT / "throw_study"  # a batch folder (catchbot.batch): results.csv as throws finish
 if QUICK:
-    rows = run_throw_study(scenario, distances=(2.0, 3.0), heights=(0.14,))
+    rows = run_throw_study(scenario, STUDY, distances=(2.0, 3.0), heights=(0.14,))
 else:
-    rows = run_throw_study(scenario, workers=2)
-print(write_throw_study(rows, OUT))
+    rows = run_throw_study(scenario, STUDY, workers=2)
+print(write_throw_study(rows, STUDY))
 show_table(
     ["distance (m)", "height (m)", "verdict", "error (cm)"],
     [
@@ -106,4 +107,4 @@ show_table(
 # %%
 from IPython.display import Image, display
 
-display(Image(filename=str(OUT / "throw_study.png")))
+display(Image(filename=str(STUDY / "throw_study.png")))

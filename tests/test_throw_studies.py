@@ -81,6 +81,7 @@ def test_longest_run_counts_the_cycles_kept_up_in_a_row():
         (["throw-study", "--distances", "0.1"], "--distances"),
         (["throw-study", "--heights", "3"], "--heights"),
         (["throw-study", "--workers", "0"], "--workers"),
+        (["throw-study", "--resume", "--overwrite"], "not allowed with"),
         (["rally", "--cycles", "0"], "--cycles"),
         (["rally", "--spread", "9"], "--spread"),
         (["rally", "--seed", "-1"], "random_seed"),
@@ -116,3 +117,76 @@ def test_the_rallys_summary_counts_the_throws_and_their_errors():
     assert "2 / 4 cycles kept up" in last and "2 / 4 thrown" in last
     assert "median 12.0 cm, max 40.0 cm" in last  # of the three that came down
     assert format_rally([cycle("dropped", None, False)]).endswith("no throw came down")
+
+
+def test_the_throw_study_is_a_batch_whose_throws_know_their_targets(tmp_path, monkeypatch):
+    """One target simulated for real; then, without simulating, the batch engine's rules: a
+    resume keeps it (its row's throw_to is its throw's), a resume with another target is
+    refused (the throw-back target is part of a throw), and so is a second run unless it
+    overwrites."""
+    import concurrent.futures
+
+    import yaml
+
+    import catchbot.batch.runner as runner
+    from catchbot.batch import BatchError
+    from catchbot.scenario import load_scenario
+    from catchbot.throw_study import run_throw_study
+
+    out = tmp_path / "study"
+    scenario = load_scenario()
+    (row,) = run_throw_study(scenario, out, (3.0,), (0.14,), workers=1, progress=False)
+    assert (row["distance_m"], row["height_m"]) == (3.0, 0.14)
+    assert row["verdict"] in ("thrown", "throw_missed") and row["throw_error_m"] < 0.5
+    recorded = yaml.safe_load((out / "throws.yaml").read_text())["throws"]
+    assert recorded[0]["throw_to"] == [0.2, 3.0, 0.14]
+
+    def not_again(*_):
+        raise AssertionError("a resume ran a throw it had")
+
+    monkeypatch.setattr(runner, "run_one", not_again)
+    with concurrent.futures.ThreadPoolExecutor(1) as pool:
+        (again,) = run_throw_study(
+            scenario, out, (3.0,), (0.14,), resume=True, executor=pool, progress=False
+        )
+    assert again == row
+    with pytest.raises(BatchError, match="throw-back target"):
+        run_throw_study(scenario, out, (4.0,), (0.14,), resume=True, progress=False)
+    with pytest.raises(BatchError, match="already holds a batch"):
+        run_throw_study(scenario, out, (3.0,), (0.14,), overwrite=False, progress=False)
+
+
+def test_a_rallys_folder_is_checked_before_it_runs_and_saved_cycle_by_cycle(tmp_path, monkeypatch):
+    """Without simulating (run_rally replaced): rally.json written after every cycle, so a run
+    stopped part-way keeps the cycles done; a second run into the folder refused unless it
+    overwrites; an unwritable --out refused before any cycle."""
+    import json
+
+    import catchbot.rally as rally
+
+    def fake_rally(scenario, cycles, seed, speed, spread, on_cycle=None):
+        done = []
+        for k in range(cycles):
+            done.append(
+                RallyCycle(
+                    k + 1, [0, 0, 0], speed, [0, 0], "thrown", 0.1, [0, 3, 0], True, True, 1.0
+                )
+            )
+            on_cycle(list(done))
+            if k == 1:
+                saved = json.loads((tmp_path / "r" / "rally.json").read_text())
+                assert len(saved["cycles"]) == 2  # the cycles so far, on disk
+        return done
+
+    monkeypatch.setattr(rally, "run_rally", fake_rally)
+    status, _, err = run(["rally", "--cycles", "3", "--out", str(tmp_path / "r")])
+    assert status == 0, err
+    assert len(json.loads((tmp_path / "r" / "rally.json").read_text())["cycles"]) == 3
+    status, _, err = run(["rally", "--cycles", "2", "--out", str(tmp_path / "r")])
+    assert status == 2 and "already holds a rally" in err and len(err.strip().splitlines()) == 1
+    status, _, _ = run(["rally", "--cycles", "2", "--out", str(tmp_path / "r"), "--overwrite"])
+    assert status == 0
+    assert len(json.loads((tmp_path / "r" / "rally.json").read_text())["cycles"]) == 2
+    (tmp_path / "file").write_text("")
+    status, _, err = run(["rally", "--cycles", "2", "--out", str(tmp_path / "file" / "r")])
+    assert status == 2 and "Traceback" not in err

@@ -50,6 +50,7 @@ from catchbot.batch.store import (
     prepare_out_dir,
     read_results,
     result_columns,
+    write_atomically,
 )
 from catchbot.batch.throws import (
     GRID_H,
@@ -92,5 +93,6 @@ __all__ = [
     "result_columns",
     "run_batch",
     "run_one",
+    "write_atomically",
     "throws_from_file",
 ]

@@ -24,11 +24,11 @@ from catchbot.batch.store import (
     _resume,
     _short,
     _throw_record,
-    _write_atomically,
     _write_throws_record,
     check_fresh,
     prepare_out_dir,
     read_results,
+    write_atomically,
 )
 from catchbot.batch.throws import BatchThrow
 from catchbot.batch.verdicts import INVALID
@@ -40,7 +40,7 @@ from catchbot.scenario import Scenario
 
 
 def _row_start(item: BatchThrow) -> dict:
-    row = {"test": item.test, "target_x": None, "target_h": None}
+    row = {"test": item.test, "target_x": None, "target_h": None, "throw_to": item.throw.throw_to}
     if item.throw.target is not None:
         row["target_x"], row["target_h"] = item.throw.target
     return row
@@ -208,7 +208,7 @@ def _run_locked(throws, scenario, out_dir, executor, workers, resume, progress, 
                 raise IsADirectoryError(21, "Is a directory", str(results_path))
             results_path.unlink(missing_ok=True)
             earlier = []
-            _write_atomically(out_dir / SCENARIO_FILE, scenario_yaml)
+            write_atomically(out_dir / SCENARIO_FILE, scenario_yaml)
             _write_throws_record(out_dir, {t.test: _throw_record(t) for t in throws})
         writer = ResultsWriter(results_path)
     except OSError as e:

@@ -51,7 +51,7 @@ def prepare_out_dir(out_dir: Path) -> Path:
     return out_dir
 
 
-def _write_atomically(path: Path, text: str) -> None:
+def write_atomically(path: Path, text: str) -> None:
     """path holds text, or (after a crash) what it held before: never a part of it."""
     tmp = path.with_name(path.name + ".tmp")
     with tmp.open("w", newline="", encoding="utf-8", errors="surrogateescape") as f:
@@ -165,47 +165,62 @@ def read_results(path: Path) -> list[dict]:
     return [r.row for r in _scan(Path(path)).records]
 
 
-def _throw_key(p, v, target) -> tuple:
-    """A throw's initial state and target, exactly (repr of each float; nan equals nan)."""
+def _throw_key(record: dict) -> tuple:
+    """A throw as throws.yaml keeps it (_throw_record), exactly: its initial state, its target
+    and where it is thrown back to (repr of each float; nan equals nan)."""
 
     def exact(values):
         return None if values is None else tuple(repr(float(x)) for x in values)
 
-    return exact(p), exact(v), exact(target)
+    required = (exact(record[name]) for name in ("p_WBall", "v_WBall", "target"))
+    return (*required, exact(record.get("throw_to")))  # (KeyError for a record without one)
 
 
 def _throw_record(item: BatchThrow) -> dict:
-    """A throw as throws.yaml keeps it."""
+    """A throw as throws.yaml keeps it (throw_to only for a throw that has one)."""
     t = item.throw
-    return {
+    record = {
         "test": item.test,
         "p_WBall": [float(x) for x in t.p_WBall],
         "v_WBall": [float(x) for x in t.v_WBall],
         "target": None if t.target is None else [float(x) for x in t.target],
     }
+    if t.throw_to is not None:
+        record["throw_to"] = [float(x) for x in t.throw_to]
+    return record
+
+
+def _row_throw(row: dict, test: int) -> dict:
+    """The throw a results row was made with, as throws.yaml keeps it (KeyError, ValueError for
+    a row without those columns)."""
+
+    def floats(names, optional=True):
+        cells = [row[name] for name in names]
+        return None if optional and "" in cells else [float(x) for x in cells]
+
+    record = {
+        "test": test,
+        "p_WBall": floats([f"p_WBall0_{i}" for i in range(3)], optional=False),
+        "v_WBall": floats([f"v_WBall0_{i}" for i in range(3)], optional=False),
+        "target": floats(["target_x", "target_h"]),
+    }
+    throw_to = floats([f"throw_to_{i}" for i in range(3)]) if "throw_to_0" in row else None
+    if throw_to is not None:
+        record["throw_to"] = throw_to
+    return record
 
 
 def _row_key(row: dict) -> tuple | None:
     """The throw a results row was made with (None for a file without those columns)."""
     try:
-        p = [row[f"p_WBall0_{i}"] for i in range(3)]
-        v = [row[f"v_WBall0_{i}"] for i in range(3)]
-        target = [row["target_x"], row["target_h"]]
-        return _throw_key(p, v, None if "" in target else target)
+        return _throw_key(_row_throw(row, 0))
     except (KeyError, ValueError):
         return None
 
 
 def _row_record(record: _Record) -> dict:
     """The throw a results row was made with, as throws.yaml keeps it."""
-    row = record.row
-    target = [row["target_x"], row["target_h"]]
-    return {
-        "test": record.test,
-        "p_WBall": [float(row[f"p_WBall0_{i}"]) for i in range(3)],
-        "v_WBall": [float(row[f"v_WBall0_{i}"]) for i in range(3)],
-        "target": None if "" in target else [float(x) for x in target],
-    }
+    return _row_throw(record.row, record.test)
 
 
 def _read_throws_record(out_dir: Path) -> dict[int, dict] | None:
@@ -217,7 +232,7 @@ def _read_throws_record(out_dir: Path) -> dict[int, dict] | None:
         items = yaml.safe_load(path.read_text(encoding="utf-8"))["throws"]
         record = {int(t["test"]): t for t in items}
         for t in record.values():
-            _throw_key(t["p_WBall"], t["v_WBall"], t["target"])
+            _throw_key(t)
     except (OSError, UnicodeDecodeError, yaml.YAMLError, KeyError, TypeError, ValueError) as e:
         raise BatchError(
             f"cannot resume in {out_dir}: its {THROWS_FILE} is damaged "
@@ -236,7 +251,7 @@ def _write_throws_record(out_dir: Path, record: dict[int, dict]) -> None:
             sort_keys=False,
         )
     )
-    _write_atomically(out_dir / THROWS_FILE, text)
+    write_atomically(out_dir / THROWS_FILE, text)
 
 
 START_OVER = "run with --overwrite (without --resume) to start the folder over, or use another one"
@@ -292,21 +307,21 @@ def _throws_differ(
     another initial state or target; None if none has."""
     recorded = {}
     for test, t in (record or {}).items():
-        recorded.setdefault(test, set()).add(_throw_key(t["p_WBall"], t["v_WBall"], t["target"]))
+        recorded.setdefault(test, set()).add(_throw_key(t))
     for r in scan.records:
         key = _row_key(r.row)
         if key is not None:
             recorded.setdefault(r.test, set()).add(key)
     differ = []
     for item in throws:
-        key = _throw_key(item.throw.p_WBall, item.throw.v_WBall, item.throw.target)
+        key = _throw_key(_throw_record(item))
         if item.test in recorded and recorded[item.test] != {key}:
             differ.append(item.test)
     if not differ:
         return None
     return (
         f"the throws differ from those it was made with: test {_short(differ)} has another "
-        "initial state or target (another speed, elevation or throws file?)"
+        "initial state, target or throw-back target (another speed, elevation or throws file?)"
     )
 
 
@@ -376,9 +391,9 @@ def _resume(out_dir: Path, scenario_yaml: str, throws: list[BatchThrow]) -> list
     # A throw whose simulation raised is run again (the cause may be gone); its row goes.
     errors = scan.drop(lambda r: r.row.get("verdict") != "error")
     if scan.damaged or errors:
-        _write_atomically(path, scan.text() if scan.header else "")
+        write_atomically(path, scan.text() if scan.header else "")
     if not (out_dir / SCENARIO_FILE).exists():
-        _write_atomically(out_dir / SCENARIO_FILE, scenario_yaml)
+        write_atomically(out_dir / SCENARIO_FILE, scenario_yaml)
     added = {t.test: _throw_record(t) for t in throws if t.test not in record}
     if added or legacy:
         _write_throws_record(out_dir, record | added)
@@ -415,7 +430,7 @@ class ResultsWriter:
 
 #: Every column a result row can have, in a stable order (a file starts with all of them).
 def result_columns() -> list[str]:
-    sample = {"test": 0, "target_x": 0.0, "target_h": 0.0}
+    sample = {"test": 0, "target_x": 0.0, "target_h": 0.0, "throw_to": [0.0] * 3}
     for field in dataclasses.fields(CatchResult):
         n = {
             "catch_point_m": 3,
