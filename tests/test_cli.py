@@ -5,8 +5,6 @@ In-process through catchbot.cli.main, except one test of the installed console s
 catches: the grid centre (with --json and --plots, once for the module) and one unreachable
 throw; the other runs are cut to 0.05 s of simulated time with --set."""
 
-import contextlib
-import io
 import json
 import math
 import subprocess
@@ -15,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import QUICK, QUICK_BALL, run_cli
+from helpers import QUICK, QUICK_BALL, run, run_cli
 
 from catchbot.ballistics import plane_crossing
 
@@ -51,10 +49,8 @@ def centre_catch(tmp_path_factory):
     """The grid's centre throw (test 15), the thesis's way, with --json and --plots (capsys is
     function-scoped, so this captures by hand)."""
     plots = tmp_path_factory.mktemp("plots")
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        status = run_cli(["catch", "--target", "0.2", "0.14", "--json", "--plots", str(plots)])
-    return status, out.getvalue(), err.getvalue(), plots
+    status, out, err = run(["catch", "--target", "0.2", "0.14", "--json", "--plots", str(plots)])
+    return status, out, err, plots
 
 
 # ---------------------------------------------------------------------------------------------
