@@ -8,6 +8,8 @@ scenario's air) whose plane crossing is within MAX_REACH_M, from the home pose: 
 position check (PlanConfig.position_check, the default) and without it, interleaved, and
 whether the two agree. Prints figures; asserts nothing.
 
+A joint-space re-plan with the motors' torque check and without it, too.
+
     python benchmarks/plan_benchmark.py [--region-throws 60]
 """
 
@@ -31,7 +33,7 @@ from catchbot.kinematics import (
     shoulder_angles,
     shoulder_angles_of,
 )
-from catchbot.planning import PlanConfig, plan_catch, thesis_plan
+from catchbot.planning import PlanConfig, plan_catch, replan_joint_space, thesis_plan
 from catchbot.prediction import PredictedCatch
 from catchbot.region import region_throws
 from catchbot.scenario import load_scenario
@@ -103,7 +105,41 @@ def main():
         f"kinematics.shoulder_angles: {1e6 * whole:.1f} us a call, of which "
         f"shoulder_angles_of {1e6 * angles:.1f} us"
     )
+    replans(crossings, scenario)
     region_plans(args.region_throws, clearance)
+
+
+def replans(crossings, scenario) -> None:
+    """A camera's re-plan (replan_joint_space, 0.1 s before the catch, to a catch moved 1 cm)
+    on each grid throw's default plan, with the motors' torque check (the defaults: a re-plan
+    over a limit is refused) and without it, interleaved."""
+    from catchbot.measurement import torque_limits
+
+    limits, times = torque_limits(), {True: [], False: []}
+    for c in crossings:
+        catch = PredictedCatch.from_crossing(c)
+        plan = plan_catch(Q_HOME, 0.0, catch, PlanConfig(), limits=scenario.arm_joint_limits())
+        t = c.time - 0.1
+        q_now = plan.trajectory().value(t).ravel()
+        moved = PredictedCatch(c.time, c.p_WBall + np.array([0.01, 0.0, 0.0]), c.v_WBall)
+        for checked in (True, False):
+            start = time.perf_counter()
+            replan_joint_space(
+                plan,
+                q_now,
+                t,
+                moved,
+                PlanConfig(),
+                limits=scenario.arm_joint_limits(),
+                torque_limits=limits if checked else None,
+            )
+            times[checked].append(time.perf_counter() - start)
+    with_check, without = (1e3 * statistics.mean(times[k]) for k in (True, False))
+    print(
+        f"a joint-space re-plan: {with_check:.1f} ms with the torque check, {without:.1f} ms "
+        f"without (the check {with_check - without:.1f} ms a re-plan; ratio "
+        f"{with_check / without:.2f})"
+    )
 
 
 def region_plans(n: int, clearance) -> None:
