@@ -1,9 +1,11 @@
-"""What several test modules share: the command line run in-process, a strict JSON parse, and
-a cut-short scenario and throw."""
+"""What several test modules share: the command line run in-process, a strict JSON parse, a
+cut-short scenario and throw, and a study script of tools/studies loaded by its path."""
 
 import contextlib
+import importlib.util
 import io
 import json
+from pathlib import Path
 
 from catchbot import cli
 
@@ -40,3 +42,12 @@ def strict_json(text: str):
         raise ValueError(f"invalid JSON constant {name}")
 
     return json.loads(text, parse_constant=refuse)
+
+
+def load_study_tool(name: str):
+    """tools/studies/NAME.py as a module (tools/ is not a package)."""
+    path = Path(__file__).resolve().parents[1] / "tools" / "studies" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(name, path)
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    return tool

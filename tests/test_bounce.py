@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from helpers import load_study_tool
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.framework import DiagramBuilder
@@ -204,14 +205,8 @@ def test_the_digit_calibration_meets_hertzs_ratio():
     """tools/studies/calibrate_digits.py: the pad numbers it finds put each model's digit at Hertz's
     ratio to the flat pad (at 3 m/s): softer than the pads' for point contact (which ignores
     the shape), stiffer for hydroelastic contact (a thin capsule's field is weak)."""
-    import importlib.util
-    from pathlib import Path
 
-    spec = importlib.util.spec_from_file_location(
-        "calibrate_digits", Path(__file__).parents[1] / "tools" / "studies" / "calibrate_digits.py"
-    )
-    tool = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(tool)
+    tool = load_study_tool("calibrate_digits")
     for model, softer in (("point", True), ("hydroelastic", False)):
         value = tool.calibrate(model, 3.0, trials=8)
         flat = bounce.simulate_bounce("padding", model, 3.0, 0.0, accuracy=1e-5)

@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+from helpers import load_study_tool
 
 from catchbot.ballistics import CATCH_PLANE_Y, plane_crossing
 from catchbot.region import (
@@ -344,16 +345,10 @@ def test_map_throws_writes_a_maps_sampled_throws_and_refuses_another_maps_seed(t
     """tools/studies/map_throws.py: the throws drawn again from the map's seed and speeds, checked
     against the map's launch points, a seeded sample of each verdict's (fewer: all of them)."""
     import csv
-    import importlib.util
-    from pathlib import Path
 
     from catchbot.batch import throws_from_file
 
-    spec = importlib.util.spec_from_file_location(
-        "map_throws", Path(__file__).parents[1] / "tools" / "studies" / "map_throws.py"
-    )
-    tool = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(tool)
+    tool = load_study_tool("map_throws")
     throws = region_throws(12, seed=4, distribution=ThrowDistribution(speed_m_s=(5.0, 6.0)))
     verdicts = ["caught", "dropped"] * 5 + ["missed", "unreachable"]
     planes = [0.35, 0.2, 0.35, 0.1] * 3  # where each throw's catch ended (y_W, m)
@@ -439,14 +434,8 @@ def test_a_map_with_some_of_its_throws_run_again_is_compared_and_written_whole(t
     tools/studies/merge_map.py writes that map (verdicts, summary, figures); a batch throw the map
     has not is refused."""
     import csv
-    import importlib.util
-    from pathlib import Path
 
-    spec = importlib.util.spec_from_file_location(
-        "compare_regions", Path(__file__).parents[1] / "tools" / "studies" / "compare_regions.py"
-    )
-    tool = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(tool)
+    tool = load_study_tool("compare_regions")
     throws = region_throws(12, seed=4, distribution=ThrowDistribution(speed_m_s=(5.0, 6.0)))
     verdicts = ["caught"] * 8 + ["dropped", "missed", "unreachable", "unreachable"]
     rows = region_rows(
@@ -480,11 +469,7 @@ def test_a_map_with_some_of_its_throws_run_again_is_compared_and_written_whole(t
     assert tool.main([a, b, a, "--over"]) == 2
 
     # tools/studies/merge_map.py writes that whole map as a docs/region* folder.
-    spec = importlib.util.spec_from_file_location(
-        "merge_map", Path(__file__).parents[1] / "tools" / "studies" / "merge_map.py"
-    )
-    merge = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(merge)
+    merge = load_study_tool("merge_map")
     out = tmp_path / "merged"
     assert merge.main([a, b, "--out", str(out)]) == 0
     with (out / "verdicts.csv").open() as f:

@@ -2,22 +2,15 @@
 (the speed at the last touch is CatchResult's, measured from other logs), the palm pushes the
 ball until the release and not after it (the ball leaves by contact), and its table prints."""
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
+from helpers import load_study_tool
 
 from catchbot.experiment import Throw
 from catchbot.scenario import load_scenario
 
-TOOL = Path(__file__).resolve().parents[1] / "tools" / "studies" / "throw_release.py"
-
 
 def _tool():
-    spec = importlib.util.spec_from_file_location("throw_release", TOOL)
-    tool = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(tool)
-    return tool
+    return load_study_tool("throw_release")
 
 
 def test_the_release_seen_step_by_step_is_the_runs(capsys):

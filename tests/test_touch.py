@@ -4,6 +4,7 @@ against statics and against the palm's restitution measured from the ball's own 
 
 import numpy as np
 import pytest
+from helpers import load_study_tool
 from pydrake.geometry import TriangleSurfaceMesh
 from pydrake.systems.analysis import Simulator
 
@@ -199,14 +200,8 @@ def test_every_phalanx_has_a_bone_that_contact_digit_bones_can_take_out():
 
 
 def _touch_forces_tool():
-    import importlib.util
-    from pathlib import Path
 
-    spec = importlib.util.spec_from_file_location(
-        "touch_forces", Path(__file__).parents[1] / "tools" / "studies" / "touch_forces.py"
-    )
-    tool = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(tool)
+    tool = load_study_tool("touch_forces")
     return tool
 
 
