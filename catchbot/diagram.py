@@ -398,15 +398,19 @@ def _connect_plant_inputs(builder, scene: Scene, scenario, source, desired: _Des
     desired_state = desired.output
     names, n = desired.actuator_joints, len(desired.actuator_joints)
     actuation_terms = []
-    if scenario.arm_feedforward:
-        feedforward = builder.AddNamedSystem("arm_feedforward", ArmFeedforward(Q_HOME, names))
+    if scenario.arm_feedforward or scenario.hand_feedforward:
+        digits = [d.joint for d in scene.digits] if scenario.hand_feedforward else None
+        feedforward = builder.AddNamedSystem(
+            "arm_feedforward", ArmFeedforward(Q_HOME, names, digits, scenario.arm_feedforward)
+        )
         builder.Connect(source.GetOutputPort("plan"), feedforward.GetInputPort("plan"))
         if desired.folded:
             # As qd + tau_ff / Kp: the same torque before the plant's effort clamp, which acts
-            # on the sum either way. The digits get none.
-            arm_entries = [names.index(j) for j in JOINT_NAMES]
+            # on the sum either way. The entries fed nothing are zero.
+            fed = [*(JOINT_NAMES if scenario.arm_feedforward else []), *(digits or [])]
+            entries = [names.index(j) for j in fed]
             to_position = np.zeros((2 * n, n))
-            to_position[arm_entries, arm_entries] = 1.0 / desired.kp[arm_entries]
+            to_position[entries, entries] = 1.0 / desired.kp[entries]
             fold = builder.AddNamedSystem("feedforward_to_position", MatrixGain(to_position))
             total = builder.AddNamedSystem("desired_state_sum", Adder(2, 2 * n))
             builder.Connect(feedforward.GetOutputPort("actuation"), fold.get_input_port())

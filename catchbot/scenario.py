@@ -111,6 +111,11 @@ class Scenario:
     # it the PD lags; docs/region.md, "Why the reached throws are lost"); off: the thesis's PD
     # alone (Table 5.2), as `Thesis` runs it.
     arm_feedforward: bool = True
+    # And to each digit's PD the torque that holds it still in the palm as the arm moves
+    # (ArmFeedforward's digits): without it a fast reach swings the soft digits open. Off by
+    # default: with the cup's 0.3 then really held, more balls meet a digit first than bounce
+    # less (docs/region.md, "The digits held still").
+    hand_feedforward: bool = False
     hand_gains: HandGains = dataclasses.field(default_factory=HandGains)
     grasp: GraspConfig = dataclasses.field(default_factory=GraspConfig)
     # s; the IK trajectory source's rate (the thesis solves the IK every step).

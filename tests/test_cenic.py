@@ -96,7 +96,7 @@ def test_under_cenic_the_pd_gets_no_desired_velocity_and_its_torque_is_still_the
     from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
     scenario = load_scenario(overrides=QUICK)
-    scenario.arm_feedforward = feedforward
+    scenario.arm_feedforward = scenario.hand_feedforward = feedforward
     built = diagram_module.build_catch_diagram(scenario)
     context = built.new_context(scenario.random_seed)
     simulator = Simulator(built.diagram, context)

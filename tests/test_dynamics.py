@@ -117,3 +117,60 @@ def test_the_planner_ranks_plans_over_the_torque_limits_after_those_within(centr
     worse = dataclasses.replace(worse, torque_ratio=0.9)
     config = PlanConfig()
     assert _roll_cost(worse, config) < _roll_cost(over, config)
+
+
+def test_the_digits_torques_hold_them_still_as_the_arm_moves(dynamics, centre_plan):
+    """Drake's own forward dynamics as the truth (a discrete SAP plant of the arm, whose couplers
+    keep each digit's joints together): mid-reach of the centre plan, the arm's and the digits'
+    inverse-dynamics torques (torques_with_digits) give the planned arm accelerations and leave
+    the open digits still in the palm; with the digits' torques zero (the negative control) the
+    reach swings them."""
+    from pydrake.multibody.parsing import Parser
+    from pydrake.multibody.plant import DiscreteContactApproximation, MultibodyPlant
+    from pydrake.systems.analysis import Simulator
+
+    from catchbot.arm_model import load_hand, model_path, set_hand, weld_arm
+
+    h = 1e-4  # s, one step: the velocity change over it is the acceleration times h
+    plant = MultibodyPlant(h)
+    plant.set_discrete_contact_approximation(DiscreteContactApproximation.kSap)
+    arm = Parser(plant).AddModels(model_path("catchbot_arm.sdf"))[0]
+    weld_arm(plant, arm)
+    plant.Finalize()
+    context = plant.CreateDefaultContext()
+    digits = load_hand()
+    set_hand(plant, context, arm, digits, closed=False)
+    q_of_t = centre_plan.trajectory()
+    times = np.linspace(q_of_t.start_time(), centre_plan.task.t_catch, 200)
+    t = times[np.argmax([np.abs(q_of_t.EvalDerivative(ti, 2)).max() for ti in times])]
+    q, v, a = (q_of_t.EvalDerivative(t, k).ravel() for k in (0, 1, 2))  # the hardest instant
+    assert np.abs(a).max() > 5.0  # rad/s^2
+    joints = [plant.GetJointByName(n, arm) for n in JOINT_NAMES]
+    for joint, qi, vi in zip(joints, q, v):
+        joint.set_angle(context, qi)
+        joint.set_angular_rate(context, vi)
+    arm_tau, digit_tau = dynamics.torques_with_digits(q, v, a)
+    actuators = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices(arm)]
+    names = [actuator.joint().name() for actuator in actuators]
+    proximal = [plant.GetJointByName(d.joint, arm) for d in digits]
+
+    def digit_accelerations(with_digits: bool) -> tuple[np.ndarray, np.ndarray]:
+        u = np.zeros(len(actuators))
+        for name, tau in zip(JOINT_NAMES, arm_tau[0]):
+            u[names.index(name)] = tau
+        if with_digits:
+            for d, tau in zip(digits, digit_tau[0]):
+                u[names.index(d.joint)] = tau
+        step = context.Clone()
+        plant.get_actuation_input_port(arm).FixValue(step, u)
+        simulator = Simulator(plant, step)
+        simulator.AdvanceTo(h)
+        v_next = plant.GetVelocities(step)
+        arm_a = np.array([(v_next[j.velocity_start()] - vi) / h for j, vi in zip(joints, v)])
+        return arm_a, np.array([v_next[j.velocity_start()] / h for j in proximal])
+
+    arm_a, held = digit_accelerations(True)
+    np.testing.assert_allclose(arm_a, a, rtol=0.02, atol=0.05)
+    _, swung = digit_accelerations(False)
+    assert np.abs(swung).max() > 50.0  # rad/s^2: the reach flings the unheld digits
+    assert np.abs(held).max() < 0.01 * np.abs(swung).max()

@@ -3,6 +3,7 @@ dynamics added to the PD. Its output against catchbot.dynamics, and its effect e
 
 import numpy as np
 
+from catchbot.arm_model import load_hand
 from catchbot.ballistics import plane_crossing, thesis_throw
 from catchbot.contract import NO_CATCH, NO_PLAN, PlanRecord
 from catchbot.dynamics import shared_arm_dynamics
@@ -54,6 +55,35 @@ def test_feedforward_is_the_plans_inverse_dynamics_in_actuator_order():
         ).max()
         > 0.5
     )
+
+
+def test_the_digits_feedforward_is_theirs_and_the_arms_can_be_left_out():
+    """With digits, their entries are torques_with_digits' (in actuator order); with arm=False
+    the arm's entries are zero and the digits' the same."""
+    hand = [d.joint for d in load_hand()]
+    actuators = [*reversed(hand[:3]), *JOINT_NAMES, *hand[3:]]  # any order
+    c = plane_crossing(*thesis_throw(0.2, 0.14))
+    plan = plan_catch(
+        Q_HOME, 0.0, PredictedCatch.from_crossing(c), PlanConfig(), limits=HUMAN_JOINT_LIMITS
+    )
+    q_of_t = plan.trajectory()
+    record = PlanRecord(NO_CATCH, NO_CATCH, plan, 0.0, q_of_t)
+    arm, each = shared_arm_dynamics().torques_with_digits(
+        *(q_of_t.EvalDerivative(0.3, k).ravel() for k in (0, 1, 2))
+    )
+    outputs = []
+    for arm_on in (True, False):
+        system = ArmFeedforward(Q_HOME, actuators, hand, arm=arm_on)
+        context = system.CreateDefaultContext()
+        system.GetInputPort("plan").FixValue(context, record)
+        context.SetTime(0.3)
+        outputs.append(_output(system, context))
+    for tau in outputs:
+        np.testing.assert_array_equal([tau[actuators.index(n)] for n in hand], each[0])
+    assert np.abs(each[0]).max() > 0.01  # N m: the reach loads the digits
+    arm_rows = [actuators.index(n) for n in JOINT_NAMES]
+    np.testing.assert_allclose(outputs[0][arm_rows], arm[0])
+    assert not outputs[1][arm_rows].any()
 
 
 def test_with_feedforward_the_pd_tracks_the_plan_far_closer(centre_catch):

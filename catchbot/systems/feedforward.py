@@ -18,13 +18,23 @@ class ArmFeedforward(LeafSystem):
 
     Input ``plan`` (abstract): the PlanRecord the arm follows (CatchTrajectorySource's), or
     NO_PLAN: then the gravity torque of q_start. Output ``actuation``: one value per actuator of
-    the arm's model instance, in `actuator_joints` order (the digits' are zero). It depends on
-    time and the plan only (the desired motion, not the measured state: no feedback loop)."""
+    the arm's model instance, in `actuator_joints` order. It depends on time and the plan only
+    (the desired motion, not the measured state: no feedback loop).
 
-    def __init__(self, q_start, actuator_joints):
+    The digits' entries are zero, or with ``digits`` (their proximal joints' names, in
+    sdf/hand.yaml's order) the torque that holds each open digit still in the palm as the arm
+    moves (ArmDynamics.torques_with_digits): the soft digits' PD (HandGains) then shapes the
+    hand instead of being swung open by the reach (docs/region.md measures it). arm=False
+    leaves the arm's entries zero (the digits' alone)."""
+
+    def __init__(self, q_start, actuator_joints, digits=None, arm: bool = True):
         super().__init__()
         self._q_start = np.asarray(q_start, dtype=float)
         self._index = np.array([list(actuator_joints).index(n) for n in JOINT_NAMES])
+        self._arm = arm
+        self._digits = (
+            None if digits is None else np.array([list(actuator_joints).index(n) for n in digits])
+        )
         self._n = len(actuator_joints)
         self._dynamics = shared_arm_dynamics()
         self._plan = declare_typed_input(self, "plan", NO_PLAN, PlanRecord)
@@ -41,5 +51,11 @@ class ArmFeedforward(LeafSystem):
                 v = trajectory.EvalDerivative(t, 1).ravel()
                 a = trajectory.EvalDerivative(t, 2).ravel()
         tau = np.zeros(self._n)
-        tau[self._index] = self._dynamics.torques(q, v, a)[0]
+        if self._digits is None:
+            tau[self._index] = self._dynamics.torques(q, v, a)[0]
+        else:
+            arm, digits = self._dynamics.torques_with_digits(q, v, a)
+            tau[self._index], tau[self._digits] = arm[0], digits[0]
+        if not self._arm:
+            tau[self._index] = 0.0
         output.SetFromVector(tau)
