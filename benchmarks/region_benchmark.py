@@ -6,9 +6,9 @@ per throw, the reached-catch rate, and the ratio B / A; asserts nothing.
     python benchmarks/region_benchmark.py [--throws 100] [--rounds 2] [--workers N]
         [--a YAML] [--b YAML]
 
-The defaults compare the defaults before issue 32 (A: the PD alone, the path's first clear
-point from 0.35 s ahead, the cup not turned) with today's (B): the goal is B at most 1.25
-times A.
+The defaults compare the defaults before issue 32 (A: the PD alone, unlimited motors, the
+path's first clear point from 0.35 s ahead, the cup not turned, the free-roll fit from one
+spread seed) with today's (B): the goal is B at most 1.25 times A.
 """
 
 import argparse
@@ -23,8 +23,10 @@ from catchbot.region import region_throws
 from catchbot.scenario import load_scenario
 
 BEFORE = (
-    "{arm_feedforward: false, grasp: {turn_cup: false}, plan: {path_facing_deg: 0, "
-    "catch_point: path, path_min_lead_s: 0.35, path_step_s: 0.02}}"
+    "{arm_feedforward: false, hand_feedforward: false, apply_torque_limits: false, "
+    "grasp: {turn_cup: false}, "
+    "plan: {path_facing_deg: 0, catch_point: path, path_min_lead_s: 0.35, path_step_s: 0.02, "
+    "facing_seeds: 1}}"
 )
 TODAY = "{plan: {catch_point: path}}"
 

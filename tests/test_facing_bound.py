@@ -2,25 +2,19 @@
 InverseKinematics: its frames are catchbot's, it faces a grid throw's ball as the planner does,
 and it finds nothing out of reach (negative control)."""
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
+from helpers import load_study_tool
 
 from catchbot.ballistics import plane_crossing
 from catchbot.experiment import Throw
 from catchbot.kinematics import forward_kinematics, to_world
 from catchbot.scenario import load_scenario
 
-TOOL = Path(__file__).resolve().parents[1] / "tools" / "studies" / "facing_bound.py"
-
 
 @pytest.fixture(scope="module")
 def facing():
-    spec = importlib.util.spec_from_file_location("facing_bound", TOOL)
-    tool = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(tool)
+    tool = load_study_tool("facing_bound")
     return tool, tool.FacingIk(load_scenario("Camera").arm_joint_limits())
 
 
@@ -41,3 +35,38 @@ def test_it_faces_a_grid_throws_ball_and_finds_nothing_out_of_reach(facing):
     found = ik.solutions(p, v, seeds, shoulder=True)
     assert found and min(angle for angle, _ in found) < 0.5
     assert ik.solutions(p * (1.5 / np.linalg.norm(p)), v, seeds, shoulder=False) == []
+
+
+def test_the_planners_free_roll_fit_faces_a_hard_throw_as_well_as_drakes_bound(facing):
+    """Map throw 103 (Camera, 8.3 m/s, 0.08 m across the body), planned on its plane crossing
+    from the start pose: the free-roll fit from PlanConfig.facing_seeds spread seeds faces the
+    ball within 5 deg of Drake's bound at the same point; from the arm's and the drop's poses
+    and one spread seed (facing_seeds 1, the old fit: the negative control) it stays over 25 deg
+    worse, in a local minimum."""
+    from catchbot.clearance import shared_arm_clearance
+    from catchbot.kinematics import HUMAN_JOINT_LIMITS, Q_HOME
+    from catchbot.planning import PlanConfig, plan_catch
+    from catchbot.prediction import PredictedCatch
+
+    tool, ik = facing
+    p0 = np.array([0.8820420193445997, 2.471323561500695, 0.26647106092136774])
+    v0 = np.array([-3.429006310605993, -7.567143691317298, 0.5694100196452078])
+    crossing = plane_crossing(p0, v0)
+    p, v = crossing.p_WBall, crossing.v_WBall
+    seeds = list(np.random.default_rng(0).uniform(ik.lower[ik.idx], ik.upper[ik.idx], (8, 6)))
+    bound = min(angle for angle, _ in ik.solutions(p, v, seeds, shoulder=True))
+
+    def shortfall_deg(config):
+        plan = plan_catch(
+            Q_HOME,
+            0.12,
+            PredictedCatch.from_crossing(crossing),
+            config,
+            limits=HUMAN_JOINT_LIMITS,
+            clearance=shared_arm_clearance().path_clearance,
+        )
+        assert plan.reaches_catch
+        return np.degrees(plan.orientation_shortfall)
+
+    assert shortfall_deg(PlanConfig()) <= bound + 5.0
+    assert shortfall_deg(PlanConfig(facing_seeds=1)) > bound + 25.0

@@ -71,6 +71,10 @@ class PlanConfig:
     # check): out of reach at once if it does not reach the point. False: the whole search
     # (every roll's IK scan, then the free-roll fits) decides every point, at seconds a point.
     position_check: bool = True
+    # How many of the spread IK seeds (planning.ik_seeds) the free-roll fit starts from, besides
+    # the arm's pose and the drop's: the fit has local minima that face the ball 30-130 deg
+    # worse than Drake's bound at the same point (tools/studies/facing_bound.py).
+    facing_seeds: int = 8
     # A cushioning catch (joint-space plans only): the palm meets the ball moving along the
     # ball's velocity at this fraction of its speed (0: at rest, the thesis's), then brakes to
     # rest at a constant rate over cushion_stroke_m along the ball's path, so the hand takes
@@ -115,6 +119,8 @@ class PlanConfig:
             raise ValueError(
                 f"plan path_facing_deg must be in [0, 180] deg, got {self.path_facing_deg}"
             )
+        if not 1 <= self.facing_seeds <= 32:
+            raise ValueError(f"plan facing_seeds must be in [1, 32], got {self.facing_seeds}")
         if not 1 <= self.path_candidates <= 50:
             raise ValueError(f"plan path_candidates must be in [1, 50], got {self.path_candidates}")
         for name, allowed in (

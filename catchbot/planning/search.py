@@ -217,7 +217,7 @@ def plan_catch(
     q, shortfall = nearest_facing_configuration(
         poses[0][1][:3, 3],
         R_rule[:, 2],
-        seeds + ik_seeds(limits)[:1],
+        seeds + ik_seeds(limits, config.facing_seeds),
         ik,
         limits,
         shoulder_ranges=config.shoulder_ranges,
