@@ -38,12 +38,12 @@ class ArmDynamics:
         # Each digit's coupled joints as one coordinate, its proximal angle: the generalized
         # force on it is the proximal joint's torque plus each coupled joint's times its
         # multiplier (virtual work of q_dependent = multiplier * q_proximal).
-        self._digit_coupling = np.zeros((len(load_hand()), self._plant.num_velocities()))
-        for k, digit in enumerate(load_hand()):
+        hand = load_hand()
+        self._digit_coupling = np.zeros((len(hand), self._plant.num_velocities()))
+        for k, digit in enumerate(hand):
             for name, m in ((digit.joint, 1.0), *zip(digit.dependent_joints, digit.multipliers)):
-                self._digit_coupling[
-                    k, self._plant.GetJointByName(name, self._arm).velocity_start()
-                ] = m
+                joint = self._plant.GetJointByName(name, self._arm)
+                self._digit_coupling[k, joint.velocity_start()] = m
         # Reused by every call (the feedforward calls at every step): the full state's
         # buffers, the digits' entries staying at their open, resting values.
         self._positions = self._plant.GetPositions(self._context).copy()
@@ -54,15 +54,20 @@ class ArmDynamics:
     def torques(self, q, qdot, qddot) -> np.ndarray:
         """(N, 6) N m: the arm joints' torques that give accelerations qddot (N, 6) rad/s^2 at
         q (N, 6) rad, qdot (N, 6) rad/s, gravity included (JOINT_NAMES order)."""
-        return self.torques_with_digits(q, qdot, qddot)[0]
+        return self._inverse_dynamics(q, qdot, qddot)[:, self._v_index]
 
     def torques_with_digits(self, q, qdot, qddot) -> tuple[np.ndarray, np.ndarray]:
         """((N, 6), (N, n_digits)) N m: as torques, and the torque on each digit's proximal
         joint (sdf/hand.yaml's order) that holds the open digit still in the palm as the arm
         moves so, gravity included (its coupled joints' torques carried by the coupling)."""
+        tau = self._inverse_dynamics(q, qdot, qddot)
+        return tau[:, self._v_index], tau @ self._digit_coupling.T
+
+    def _inverse_dynamics(self, q, qdot, qddot) -> np.ndarray:
+        """(N, num_velocities) N m: every joint's torque, the digits open and still."""
         plant, context, forces = self._plant, self._context, self._forces
         q, qdot, qddot = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, qdot, qddot))
-        arm, digits = np.empty((len(q), 6)), np.empty((len(q), len(self._digit_coupling)))
+        out = np.empty((len(q), plant.num_velocities()))
         for i in range(len(q)):
             self._positions[self._q_index] = q[i]
             self._v[self._v_index] = qdot[i]
@@ -70,9 +75,8 @@ class ArmDynamics:
             plant.SetPositions(context, self._positions)
             plant.SetVelocities(context, self._v)
             plant.CalcForceElementsContribution(context, forces)  # gravity
-            tau = plant.CalcInverseDynamics(context, self._vdot, forces)
-            arm[i], digits[i] = tau[self._v_index], self._digit_coupling @ tau
-        return arm, digits
+            out[i] = plant.CalcInverseDynamics(context, self._vdot, forces)
+        return out
 
     def trajectory_torques(
         self, q_of_t, t0: float, t1: float, samples: int = PLAN_SAMPLES
