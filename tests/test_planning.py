@@ -385,3 +385,40 @@ def test_a_point_the_quick_fit_cannot_reach_is_out_of_reach_without_the_search(m
     times = np.linspace(q[0].start_time(), q[0].end_time(), 50)
     assert np.array_equal(q[0].vector_values(times), q[1].vector_values(times))
     assert reached[0].roll_deg == reached[1].roll_deg
+
+
+def test_the_free_roll_fit_stops_at_the_first_seed_that_faces_the_ball(monkeypatch):
+    """PlanConfig.facing_enough_deg. On the grid's (0.4, 0.21) throw no roll's pose is reachable
+    and clear, and the free-roll fit's first seeds already face the ball: with the early stop
+    (1 deg) it runs fewer fits than from every seed (0: the negative control, the best fit), and
+    the palm still faces the ball within 1 deg; the full search faces it no better than 1 deg."""
+    import dataclasses
+
+    from catchbot.clearance import shared_arm_clearance
+    from catchbot.planning import poses
+
+    fits = []
+    solve = poses.least_squares
+
+    def counted(*args, **kwargs):
+        fits.append(kwargs.get("max_nfev"))
+        return solve(*args, **kwargs)
+
+    monkeypatch.setattr(poses, "least_squares", counted)
+    catch = PredictedCatch.from_crossing(plane_crossing(*thesis_throw(0.4, 0.21)))
+    out = {}
+    for enough in (1.0, 0.0):
+        fits.clear()
+        plan = plan_catch(
+            Q_HOME,
+            0.0,
+            catch,
+            dataclasses.replace(PlanConfig(), facing_enough_deg=enough),
+            limits=HUMAN_JOINT_LIMITS,
+            clearance=shared_arm_clearance().path_clearance,
+        )
+        assert plan.reaches_catch
+        out[enough] = (fits.count(300), math.degrees(plan.orientation_shortfall))  # full fits
+    assert out[1.0][0] >= 1  # the free roll's fit ran
+    assert out[1.0][0] < out[0.0][0]
+    assert out[1.0][1] <= 1.0 and out[0.0][1] <= 1.0

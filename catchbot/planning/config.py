@@ -75,6 +75,10 @@ class PlanConfig:
     # the arm's pose and the drop's: the fit has local minima that face the ball 30-130 deg
     # worse than Drake's bound at the same point (tools/studies/facing_bound.py).
     facing_seeds: int = 8
+    # deg; the free-roll fit tries its seeds in order (the arm's pose first) and stops at the
+    # first that faces the ball within this: the others would only break a tie, at half of
+    # the fit's time (0: every seed, the best fit; docs/speed.md measures it).
+    facing_enough_deg: float = 1.0
     # A cushioning catch (joint-space plans only): the palm meets the ball moving along the
     # ball's velocity at this fraction of its speed (0: at rest, the thesis's), then brakes to
     # rest at a constant rate over cushion_stroke_m along the ball's path, so the hand takes
@@ -118,6 +122,10 @@ class PlanConfig:
         if not (math.isfinite(self.path_facing_deg) and 0.0 <= self.path_facing_deg <= 180.0):
             raise ValueError(
                 f"plan path_facing_deg must be in [0, 180] deg, got {self.path_facing_deg}"
+            )
+        if not (math.isfinite(self.facing_enough_deg) and 0.0 <= self.facing_enough_deg <= 180.0):
+            raise ValueError(
+                f"plan facing_enough_deg must be in [0, 180] deg, got {self.facing_enough_deg}"
             )
         if not 1 <= self.facing_seeds <= 32:
             raise ValueError(f"plan facing_seeds must be in [1, 32], got {self.facing_seeds}")

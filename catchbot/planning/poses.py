@@ -260,13 +260,15 @@ def nearest_facing_configuration(
     position_weight: float = 1000.0,
     max_nfev: int = 300,
     shoulder_ranges: bool = False,
+    enough_rad: float = 0.0,
 ) -> tuple[np.ndarray | None, float]:
     """Joint angles that put the palm frame's origin at p_TP (m, T) with its normal z_P as near
     to n_T as the limits allow, the roll about the normal free: a bounded least-squares fit
     (scipy, analytic Jacobian) from each seed. With shoulder_ranges the shoulder's excess past
     its human ranges is a residual too (_shoulder_residual): the palm then faces the ball as
-    well as those ranges allow. Returns (q, the angle between z_P and n_T, rad), or (None, inf)
-    when the position is out of reach."""
+    well as those ranges allow. The seeds are tried in order, and the first fit within enough_rad
+    of facing ends the search (0: every seed, the best fit). Returns (q, the angle between z_P
+    and n_T, rad), or (None, inf) when the position is out of reach."""
 
     p_d, n_d = np.asarray(p_TP, dtype=float), np.asarray(n_T, dtype=float)
 
@@ -308,6 +310,8 @@ def nearest_facing_configuration(
             angle = math.acos(float(np.clip(X[:3, 2] @ n_d, -1.0, 1.0)))
             if angle < best[1]:
                 best = (fit.x, angle)
+                if angle <= enough_rad:
+                    break
     return best
 
 

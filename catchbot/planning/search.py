@@ -221,6 +221,7 @@ def plan_catch(
         ik,
         limits,
         shoulder_ranges=config.shoulder_ranges,
+        enough_rad=math.radians(config.facing_enough_deg),
     )
     roll = math.nan
     if q is not None:
