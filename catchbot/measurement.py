@@ -118,6 +118,7 @@ class CatchResult:
     throw_planned_speed_m_s: float | None = None
     throw_direction_error_deg: float | None = None
     throw_spin_rad_s: float | None = None
+    throw_release_residual: list[float] | None = None
     throw_torque_ratio_windup: float | None = None
     throw_torque_ratio_swing: float | None = None
     throw_torque_ratio_follow_through: float | None = None

@@ -10,6 +10,8 @@ import dataclasses
 import statistics
 from pathlib import Path
 
+import numpy as np
+
 from catchbot.batch import BatchThrow, run_batch
 from catchbot.experiment import Throw
 from catchbot.scenario import Scenario
@@ -30,6 +32,9 @@ COLUMNS = (
     "throw_planned_speed_m_s",
     "throw_direction_error_deg",
     "throw_spin_rad_s",
+    "throw_release_residual_0",
+    "throw_release_residual_1",
+    "throw_release_residual_2",
     "throw_torque_ratio_swing",
     "throw_torque_ratio_follow_through",
     "throw_note",
@@ -115,6 +120,23 @@ def reach_within(rows: list[dict], error_m: float = STUDY_ERROR_M) -> float | No
     return reach
 
 
+def release_residual(rows: list[dict]):
+    """The measured release residual (the palm's frame, per m/s) over the rows whose ball left
+    the hand, fitted as a + b s over their planned release speed s (m/s; numpy least squares):
+    (a, b, the fit's rms residual, n), 3 numbers each but n; None if fewer than 2 throws left
+    the hand or their speeds are all the same."""
+    names = [f"throw_release_residual_{k}" for k in range(3)]
+    done = [r for r in rows if r.get(names[0]) is not None]
+    speeds = np.array([r["throw_planned_speed_m_s"] for r in done], dtype=float)
+    if len(done) < 2 or np.ptp(speeds) == 0.0:
+        return None
+    R = np.array([[r[k] for k in names] for r in done], dtype=float)
+    A = np.column_stack([np.ones_like(speeds), speeds])
+    (a, b), *_ = np.linalg.lstsq(A, R, rcond=None)
+    rms = np.sqrt(np.mean((R - A @ np.vstack([a, b])) ** 2, axis=0))
+    return a.tolist(), b.tolist(), rms.tolist(), len(done)
+
+
 def write_throw_study(rows: list[dict], out: Path) -> str:
     """throw_study.csv, .md and .png in out; returns the table (Markdown)."""
     out = Path(out)
@@ -146,6 +168,21 @@ def write_throw_study(rows: list[dict], out: Path) -> str:
         f"heights stays under {100 * STUDY_ERROR_M:.0f} cm up to "
         + (f"{reach:g} m." if reach is not None else "no distance studied.")
     )
+    residual = release_residual(rows)
+    if residual is not None:
+        a, b, rms, n = residual
+
+        def listed(values):
+            return "[" + ", ".join(f"{v:.4f}" for v in values) + "]"
+
+        lines.append("")
+        lines.append(
+            "The release's residual (the ball's velocity as it left the hand less the palm's "
+            "planned one, in the palm's frame, per m/s of the palm's speed), fitted as a + b s "
+            f"over the planned release speed s of the {n} throws that left the hand: "
+            f"throw: {{release_residual: {listed(a)}, release_residual_slope: {listed(b)}}} "
+            f"(rms {listed(rms)})."
+        )
     table = "\n".join(lines)
     (out / "throw_study.md").write_text(table + "\n")
     _figure(rows, heights, out / "throw_study.png")
@@ -183,6 +220,7 @@ __all__ = [
     "DEFAULT_DISTANCES_M",
     "DEFAULT_HEIGHTS_M",
     "reach_within",
+    "release_residual",
     "run_throw_study",
     "study_row",
     "study_throws",

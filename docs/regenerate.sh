@@ -165,6 +165,8 @@ run region hydro_300      30min   "@CB@ region --scenario Camera --catch-point p
 run throw grid            10min   "@CB@ grid --throw-to launch --out @OUT@"
 run throw grid_camera     10min   "@CB@ grid --throw-to launch --scenario Camera --out @OUT@"
 run throw study           5min    "@CB@ throw-study --out @OUT@"
+run throw calibrate       5min    "@CB@ throw-study --distances 2 2.5 3 3.5 4 --heights -0.45 -0.2 0 0.2 --set '{throw: {release_residual: [], release_residual_slope: []}}' --out @OUT@"
+run throw practice        5min    "@CB@ throw-study --distances 2 2.5 3 3.5 4 --heights -0.45 -0.2 0 0.2 --out @OUT@"
 for s in 0 1 2; do
     run throw "rally_$s"  5min    "@CB@ rally --cycles 20 --seed $s --out @OUT@"
 done
@@ -177,6 +179,8 @@ run speed catch_profile   quick   "@PY@ benchmarks/catch_benchmark.py --profile"
 run speed catch_models    5min    "@PY@ benchmarks/catch_benchmark.py --contact hydroelastic point --scenarios Defaults --repeat 3"
 run speed catch_bones     5min    "@PY@ benchmarks/catch_benchmark.py --bones"
 run speed plan_bench      5min    "@PY@ benchmarks/plan_benchmark.py"
+run speed region_profile  10min   "@PY@ benchmarks/region_profile.py B"
+run speed region_profileA 10min   "@PY@ benchmarks/region_profile.py A"
 run speed camera_bench    10min   "@PY@ benchmarks/camera_benchmark.py --repeat 5"
 run speed goals           25min   "@PY@ benchmarks/goals_benchmark.py"
 run speed tests           10min   "@PY@ -m pytest"

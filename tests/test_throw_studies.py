@@ -10,7 +10,7 @@ from catchbot.ballistics import plane_crossing
 from catchbot.rally import PARTNER_HAND_M, RallyCycle, format_rally, longest_run, partner_throw
 from catchbot.report import catch_rate_cell
 from catchbot.throw_report import format_throw_summary, throw_summary
-from catchbot.throw_study import reach_within
+from catchbot.throw_study import reach_within, release_residual
 
 
 def _row(test, verdict, error, speed=5.0, planned=5.1):
@@ -53,6 +53,27 @@ def test_reach_is_the_last_distance_whose_median_error_is_under_10_cm():
     ]
     assert reach_within(rows) == 2.0  # not 4: the errors must stay under it from the nearest on
     assert reach_within([{"distance_m": 1.0, "throw_error_m": None}]) is None
+
+
+def test_the_release_residuals_fit_recovers_a_line_over_the_speed():
+    """throw_study.release_residual: rows made from a + b s (and a throw that did not leave the
+    hand, skipped) give back a and b with no rms; one throw, or one speed, gives no fit."""
+    a, b = np.array([0.004, -0.05, 0.07]), np.array([-0.016, 0.007, 0.002])
+
+    def row(s, r):
+        out = {"throw_planned_speed_m_s": s}
+        out.update(
+            {f"throw_release_residual_{k}": r[k] if r is not None else None for k in range(3)}
+        )
+        return out
+
+    rows = [row(s, a + b * s) for s in (3.8, 4.9, 5.4, 6.2)] + [row(None, None)]
+    fit_a, fit_b, rms, n = release_residual(rows)
+    np.testing.assert_allclose(fit_a, a, atol=1e-12)
+    np.testing.assert_allclose(fit_b, b, atol=1e-12)
+    assert max(rms) < 1e-12 and n == 4
+    assert release_residual(rows[:1]) is None
+    assert release_residual([row(5.0, a), row(5.0, a)]) is None
 
 
 @pytest.mark.parametrize("cycle", range(5))

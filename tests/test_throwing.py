@@ -18,6 +18,7 @@ from catchbot.throwing import ThrowConfig, throw_phases
 from catchbot.throwing.release import ReleaseError, plan_release, vacuum_speed
 from catchbot.throwing.swing import (
     palm_load_direction,
+    palm_release_velocity,
     palm_velocity_W,
     plan_swing,
     release_configuration,
@@ -148,6 +149,24 @@ def test_phases_without_a_throw_are_the_catchs_and_with_one_in_order():
     assert phases.close == plain.close and phases.hold_end == plain.hold_end
 
 
+def test_the_palms_release_velocity_with_the_residual_gives_the_ball_its_velocity():
+    """palm_release_velocity inverts v_ball = v + |v| R_WP r: the palm's velocity it returns,
+    with the residual added in the palm's frame, is the ball's asked velocity; with no residual
+    it is the ball's own, and a residual along the palm's normal changes only the normal's
+    component (the negative control of the frame: R_WP, not R_WT)."""
+    q = np.array([0.75, 3.43, -1.03, -3.01, -0.49, 1.5])
+    R_WP = R_W_T @ forward_kinematics(q)[:3, :3]
+    v_ball = np.array([0.3, 4.2, 3.9])
+    r = np.array([0.02, -0.11, 0.015])
+    v = palm_release_velocity(v_ball, q, r)
+    np.testing.assert_allclose(v + np.linalg.norm(v) * R_WP @ r, v_ball, atol=1e-12)
+    assert np.linalg.norm(v - v_ball) > 0.4  # 11 % of 5.7 m/s
+    np.testing.assert_array_equal(palm_release_velocity(v_ball, q, []), v_ball)
+    along_normal = palm_release_velocity(v_ball, q, [0.0, 0.0, 0.1])
+    tangential = (np.eye(3) - np.outer(R_WP[:, 2], R_WP[:, 2])) @ (along_normal - v_ball)
+    np.testing.assert_allclose(tangential, 0.0, atol=1e-12)
+
+
 @pytest.mark.parametrize(
     "override, field",
     [
@@ -155,6 +174,8 @@ def test_phases_without_a_throw_are_the_catchs_and_with_one_in_order():
         ("{throw: {tolerance_m: 0}}", "throw.tolerance_m"),
         ("{throw: {elevation_deg: 89}}", "throw.elevation_deg"),
         ("{throw: {open_lead_s: 0.2, swing_s: 0.1}}", "throw.open_lead_s"),
+        ("{throw: {release_residual: [0.6, 0, 0]}}", "throw.release_residual"),
+        ("{throw: {release_residual: [0.1, 0]}}", "throw.release_residual"),
     ],
 )
 def test_bad_throw_settings_name_the_field(override, field):
@@ -196,6 +217,75 @@ def test_a_caught_ball_leaves_the_hand_by_contact_within_the_torque_limits(throw
 
 
 def test_a_catch_and_throw_lands_within_the_tolerance(thrown):
-    # The grid's centre throw: measured 0.116 m from its launch point (docs/throw.md).
     assert thrown.verdict == "thrown"
     assert thrown.throw_error_m <= 0.15
+
+
+def test_the_calibrated_release_residual_brings_the_throw_within_5_cm(thrown):
+    """ThrowConfig's release residual, fitted on the throw study's practice throws (none of
+    them this one): the grid's (0.2, 0.14) throw comes down within 5 cm of its launch point,
+    and the ball leaves with the residual the model expects (within 0.02 per m/s a component:
+    the fit's rms is 0.004-0.015). Without it (the negative control) the same throw comes
+    down more than 8 cm off (11.6 cm when the residual was calibrated: docs/throw.md)."""
+    from catchbot.experiment import Throw, run_catch
+    from catchbot.throwing.config import CALIBRATED_RESIDUAL, CALIBRATED_RESIDUAL_SLOPE
+
+    assert thrown.throw_error_m <= 0.05
+    s = thrown.throw_planned_speed_m_s
+    expected = np.array(CALIBRATED_RESIDUAL) + np.array(CALIBRATED_RESIDUAL_SLOPE) * s
+    np.testing.assert_allclose(thrown.throw_release_residual, expected, atol=0.02)
+    none = load_scenario(
+        "ThrowBack", overrides="{throw: {release_residual: [], release_residual_slope: []}}"
+    )
+    assert run_catch(none, Throw.at_target(0.2, 0.14)).result.throw_error_m > 0.08
+
+
+def test_every_measurement_of_a_throw_has_a_results_column(thrown):
+    """A batch keeps only results.csv's columns (a resumed file keeps its header): each of a
+    thrown run's measurements, lists as name_0, name_1, ..., must have one, or it is lost."""
+    from catchbot.batch.store import _flatten, result_columns
+
+    row = {k: v for k, v in _flatten(thrown.to_dict()).items() if v is not None}  # (empty)
+    assert row.keys() <= set(result_columns()), sorted(row.keys() - set(result_columns()))
+    assert row["throw_release_residual_2"] is not None
+
+
+def test_the_residual_keeps_the_release_branch_or_is_left_out():
+    """ThrowPlanner with the calibrated residual, against one without it (the negative control
+    of the release the ball would get): for the grid's (0.2, 0.14) target the palm is asked for
+    the velocity that, with the residual, gives the ball the planned one, and the configuration
+    stays on the same branch (no joint moves 0.2 rad); for (0, 0.35), where a step's fit fails,
+    the release is the one without the residual, to the bit."""
+    from catchbot.diagram import actuator_limits, bin_keep_out
+    from catchbot.kinematics import JOINT_NAMES
+    from catchbot.throwing.plan import ThrowPlanner
+
+    def planner(overrides):
+        scenario = load_scenario("ThrowBack", overrides=overrides)
+        motors = actuator_limits()
+        return ThrowPlanner(
+            scenario.throw,
+            0.0,
+            scenario.arm_joint_limits(),
+            [motors[name] for name in JOINT_NAMES],
+            [bin_keep_out(scenario.bin_position)],
+        ), scenario.throw
+
+    (on, config), (off, _) = (
+        planner(""),
+        planner("{throw: {release_residual: [], release_residual_slope: []}}"),
+    )
+    release, q, v_palm = on.release_for([0.2, 3.106, 0.14])
+    release0, q0, v0 = off.release_for([0.2, 3.106, 0.14])
+    np.testing.assert_array_equal(v0, release0.v_WRelease)
+    r = np.array(config.release_residual) + np.array(config.release_residual_slope) * release.speed
+    R_WP = R_W_T @ forward_kinematics(q)[:3, :3]
+    np.testing.assert_allclose(
+        v_palm + np.linalg.norm(v_palm) * R_WP @ r, release.v_WRelease, atol=1e-9
+    )
+    assert np.linalg.norm(v_palm - release.v_WRelease) > 0.3
+    assert 0.0 < np.abs(q - q0).max() < 0.2
+    left_out = on.release_for([0.0, 3.106, 0.35])
+    plain = off.release_for([0.0, 3.106, 0.35])
+    np.testing.assert_array_equal(left_out[1], plain[1])
+    np.testing.assert_array_equal(left_out[2], plain[2])

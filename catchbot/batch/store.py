@@ -440,6 +440,7 @@ def result_columns() -> list[str]:
             "target": 2,
             "throw_landing_m": 3,
             "throw_target_m": 3,
+            "throw_release_residual": 3,
         }.get(field.name)
         if field.name.startswith("peak_torque"):
             n = 6  # the arm's joints

@@ -8,6 +8,14 @@ from catchbot.control_config import in_range
 
 #: m; the farthest target a throw may be asked for, from the shoulder.
 MAX_TARGET_DISTANCE_M = 10.0
+#: The largest norm of ThrowConfig.release_residual (per m/s) and of its slope (per (m/s)^2).
+MAX_RELEASE_RESIDUAL = 0.5
+#: ThrowConfig.release_residual's default and its slope: the fit printed by
+#: `catchbot throw-study --distances 2 2.5 3 3.5 4 --heights -0.45 -0.2 0 0.2
+#: --set "{throw: {release_residual: [], release_residual_slope: []}}"` (20 practice throws,
+#: none of them the grid's; docs/throw.md, "The release's residual").
+CALIBRATED_RESIDUAL = (0.0041, -0.0465, 0.0655)
+CALIBRATED_RESIDUAL_SLOPE = (-0.0157, 0.0066, 0.0020)
 #: What the palm's normal at the release may be along (ThrowConfig.palm_normal).
 PALM_NORMALS = ("load", "velocity")
 
@@ -44,6 +52,19 @@ class ThrowConfig:
     # rad/s: no joint may be asked to move faster (a human arm's joints reach 10-50 rad/s in
     # a throw; this arm's motors are sized for the catch).
     max_joint_speed_rad_s: float = 15.0
+    # The release's residual: the ball's velocity as it leaves the hand less the palm's, in
+    # the palm's frame at the release, per m/s of the palm's speed (the ball rolls on the palm
+    # as the digits open, and the palm overshoots once unloaded: docs/throw.md), as
+    # release_residual + release_residual_slope x the planned release speed (m/s). The planner
+    # asks the palm for the velocity that, with it, gives the ball the planned one. Calibrated
+    # from practice throws: `catchbot throw-study` fits it (docs/throw.md names the command
+    # that gave these values). Both empty: none (the palm's velocity is the ball's).
+    release_residual: list[float] = dataclasses.field(
+        default_factory=lambda: list(CALIBRATED_RESIDUAL)
+    )
+    release_residual_slope: list[float] = dataclasses.field(  # per m/s
+        default_factory=lambda: list(CALIBRATED_RESIDUAL_SLOPE)
+    )
     # s after the release the run may go on for the ball to come down through the target's
     # height (it ends earlier once the ball lies on the floor).
     flight_allowance_s: float = 2.5
@@ -70,6 +91,17 @@ class ThrowConfig:
             ("flight_allowance_s", 0.5, 10.0),
         ):
             in_range(f"throw.{name}", getattr(self, name), low, high)
+        for name in ("release_residual", "release_residual_slope"):
+            value = getattr(self, name)
+            if value and (
+                len(value) != 3
+                or not all(math.isfinite(v) for v in value)
+                or math.hypot(*value) > MAX_RELEASE_RESIDUAL
+            ):
+                raise ValueError(
+                    f"throw.{name} must be empty (none) or 3 finite numbers (the palm's frame) "
+                    f"of norm at most {MAX_RELEASE_RESIDUAL:g}, got {value}"
+                )
         if self.palm_normal not in PALM_NORMALS:
             raise ValueError(
                 f"throw.palm_normal must be one of {', '.join(PALM_NORMALS)}, got "

@@ -9,6 +9,7 @@ import math
 
 import numpy as np
 
+from catchbot.kinematics import R_W_T, forward_kinematics
 from catchbot.throwing.plan import ThrowPlan
 
 #: The throw's phases, for the torques: (name, start, end) attributes of ThrowPhases.
@@ -33,6 +34,10 @@ class ThrowOutcome:
     throw_planned_speed_m_s: float | None
     throw_direction_error_deg: float | None  # the measured release velocity against the plan's
     throw_spin_rad_s: float | None  # |w| of the ball just after the release
+    # The ball's velocity just after the release less the palm's planned one, in the palm's
+    # frame at the release configuration, per m/s of the palm's speed: what
+    # ThrowConfig.release_residual models (the same to the measurement when it is right).
+    throw_release_residual: list[float] | None
     # max over the joints of peak |torque| / limit in each throw phase
     throw_torque_ratio_windup: float | None
     throw_torque_ratio_swing: float | None
@@ -77,6 +82,7 @@ def throw_outcome(
             "throw_planned_speed_m_s",
             "throw_direction_error_deg",
             "throw_spin_rad_s",
+            "throw_release_residual",
             "throw_torque_ratio_windup",
             "throw_torque_ratio_swing",
             "throw_torque_ratio_follow_through",
@@ -104,6 +110,9 @@ def throw_outcome(
         cos = float(v @ planned) / (np.linalg.norm(v) * np.linalg.norm(planned))
         out["throw_direction_error_deg"] = math.degrees(math.acos(min(1.0, max(-1.0, cos))))
         out["throw_spin_rad_s"] = float(np.linalg.norm(w_ball[i]))
+        v_palm = plan.swing.v_WRelease
+        R_WP = R_W_T @ forward_kinematics(plan.swing.q_release)[:3, :3]
+        out["throw_release_residual"] = (R_WP.T @ (v - v_palm) / np.linalg.norm(v_palm)).tolist()
         down = crossing_down(t, p_ball, float(target[2]), float(t[i]))
         if down is None:
             note = "the ball did not come down through the target's height"

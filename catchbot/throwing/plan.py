@@ -17,6 +17,7 @@ from catchbot.throwing.swing import (
     Swing,
     SwingError,
     palm_position_W,
+    palm_release_velocity,
     plan_swing,
     release_configuration,
 )
@@ -24,6 +25,9 @@ from catchbot.throwing.swing import (
 #: How many times the release point and the release velocity are solved in turn (the release
 #: configuration's palm is where the ball leaves; the velocity depends on that point).
 RELEASE_ITERATIONS = 3
+#: The shares of the release residual taken in turn, each from the last one's configuration
+#: (ThrowPlanner._with_residual): the configuration follows the residual in steps.
+RESIDUAL_STEPS = (0.5, 1.0, 1.0)
 #: rad: an underarm release (the palm below the shoulder and in front of it, facing forward and
 #: up), the release configuration's fit's first seed: the fit is many-valued (the ranges'
 #: hinges), and from the home pose or spread-out seeds it often stops short of the ranges.
@@ -59,10 +63,11 @@ class ThrowPlanner:
         self.config, self.k, self.limits = config, k, limits
         self.keep_out = tuple(keep_out)  # ((lower, upper) m, W) boxes the palm stays out of
         self.torque_limits = np.asarray(torque_limits, dtype=float)
-        self._release: dict[tuple, tuple[ReleasePlan, np.ndarray]] = {}
+        self._release: dict[tuple, tuple[ReleasePlan, np.ndarray, np.ndarray]] = {}
 
-    def release_for(self, target) -> tuple[ReleasePlan, np.ndarray]:
-        """(the release plan, the release configuration q_r) for a target (m, W)."""
+    def release_for(self, target) -> tuple[ReleasePlan, np.ndarray, np.ndarray]:
+        """(the release plan, the release configuration q_r, the palm's velocity there, m/s
+        in W: the plan's ball velocity less ThrowConfig.release_residual) for a target (m, W)."""
         key = tuple(np.round(np.asarray(target, dtype=float), 12))
         if key not in self._release:
             c = self.config
@@ -74,23 +79,49 @@ class ThrowPlanner:
             last: list[np.ndarray] = []
             for _ in range(RELEASE_ITERATIONS):
                 try:
-                    q_r = self._configuration(release, [last, spread] if last else [spread])
+                    q_r = self._configuration(
+                        release.v_WRelease, [last, spread] if last else [spread]
+                    )
                 except SwingError:
                     if not last:
                         raise
                     break  # keep the last fit: its normal is along the last velocity's load
                 release = plan_release(palm_position_W(q_r), target, c.elevation_deg, self.k)
                 last = [q_r]
-            self._release[key] = (release, q_r)
+            v_palm = release.v_WRelease
+            if c.release_residual or c.release_residual_slope:
+                release, q_r, v_palm = self._with_residual(release, q_r, target)
+            self._release[key] = (release, q_r, v_palm)
         return self._release[key]
 
-    def _configuration(self, release: ReleasePlan, stages) -> np.ndarray:
+    def _with_residual(self, release: ReleasePlan, q_r, target):
+        """(release, q_r, the palm's velocity) with ThrowConfig.release_residual made up: the
+        palm asked for the velocity that gives the ball the release's, the residual taken in
+        RESIDUAL_STEPS and q_r fitted anew at each from the last (the same branch of the
+        release configuration: the residual is calibrated on it, docs/throw.md). Where a fit
+        fails, the release without it (release, q_r and the ball's own velocity)."""
+        c = self.config
+        a, b = (
+            np.asarray(c.release_residual or [0.0] * 3),
+            np.asarray(c.release_residual_slope or [0.0] * 3),
+        )
+        plan, q = release, q_r
+        for share in RESIDUAL_STEPS:
+            v = palm_release_velocity(plan.v_WRelease, q, share * a, share * b)
+            try:
+                q = self._configuration(v, [[q]])
+            except SwingError:
+                return release, q_r, release.v_WRelease
+            plan = plan_release(palm_position_W(q), target, c.elevation_deg, self.k)
+        return plan, q, palm_release_velocity(plan.v_WRelease, q, a, b)
+
+    def _configuration(self, v_palm, stages) -> np.ndarray:
         """The release configuration from the first stage of seeds whose fit succeeds."""
         c = self.config
         for k, seeds in enumerate(stages):
             try:
                 return release_configuration(
-                    release.v_WRelease,
+                    v_palm,
                     seeds,
                     self.limits,
                     c.swing_s,
@@ -108,11 +139,11 @@ class ThrowPlanner:
         target = np.asarray(target, dtype=float)
         c = self.config
         try:
-            release, q_r = self.release_for(target)
+            release, q_r, v_palm = self.release_for(target)
             swing = plan_swing(
                 q_hold,
                 phases.windup,
-                release.v_WRelease,
+                v_palm,
                 c.windup_s,
                 c.swing_s,
                 c.follow_through_s,

@@ -76,6 +76,30 @@ def palm_position_W(q) -> np.ndarray:
     return R_W_T @ forward_kinematics(np.asarray(q, dtype=float))[:3, 3]
 
 
+def palm_release_velocity(v_WBall, q_release, residual=(), slope=()) -> np.ndarray:
+    """m/s: the palm's velocity in W at the release configuration q_release that gives the ball
+    v_WBall there, when the ball leaves at the palm's velocity v plus |v| R_WP r, the residual
+    r = residual + slope |v_WBall| in the palm's frame (per m/s: ThrowConfig.release_residual;
+    both empty: v_WBall itself). A fixed point, contracting while |r| < 1."""
+    v_ball = np.asarray(v_WBall, dtype=float)
+    if not (len(residual) or len(slope)):
+        return v_ball.copy()
+    r = np.zeros(3)
+    if len(residual):
+        r += np.asarray(residual, dtype=float)
+    if len(slope):
+        r += np.asarray(slope, dtype=float) * np.linalg.norm(v_ball)
+    r_W = R_W_T @ forward_kinematics(np.asarray(q_release, dtype=float))[:3, :3] @ r
+    v = v_ball.copy()
+    for _ in range(RESIDUAL_ITERATIONS):
+        v = v_ball - np.linalg.norm(v) * r_W
+    return v
+
+
+#: Fixed-point steps of palm_release_velocity (|residual| 0.1 leaves 1e-20 of the speed).
+RESIDUAL_ITERATIONS = 20
+
+
 def release_rates(q, v_WRelease) -> np.ndarray:
     """rad/s: qdot = J(q)^-1 [0; v_TP], the joint rates that move the palm at v_WRelease (m/s)
     with no angular velocity."""
@@ -233,6 +257,7 @@ __all__ = [
     "palm_position_W",
     "palm_velocity_W",
     "palm_load_direction",
+    "palm_release_velocity",
     "plan_swing",
     "release_configuration",
     "release_rates",
