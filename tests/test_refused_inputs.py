@@ -257,8 +257,13 @@ def test_d13_a_ctrl_c_while_the_command_line_starts_is_exit_130(monkeypatch, cap
 def test_d13_a_ctrl_c_early_in_a_real_catch_is_exit_130():
     """SIGINT at times across the start-up (Python's, Drake's and scipy's imports, the parser,
     the first plan): always 130, 'interrupted', no traceback (an interrupted extension's
-    initialisation, an ImportError, included)."""
+    initialisation, an ImportError, included). A signal that comes while the interpreter itself
+    starts (a loaded machine, the earliest delays) is CPython's, before any of catchbot runs:
+    before its handler is installed SIGINT kills the process with nothing written (a shell
+    shows 130 too), during its own initialisation CPython stops with "Fatal Python error:
+    init_..."; most delays must reach Python's handler."""
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    handled = 0
     for delay in (0.2, 0.4, 0.6, 0.7, 0.8, 0.9, 1.2):
         proc = subprocess.Popen(
             [sys.executable, "-m", "catchbot.cli", "catch", "--target", "0.2", "0.14"],
@@ -270,8 +275,13 @@ def test_d13_a_ctrl_c_early_in_a_real_catch_is_exit_130():
         time.sleep(delay)
         proc.send_signal(signal.SIGINT)
         out, err = proc.communicate(timeout=120)
+        if proc.returncode == -signal.SIGINT or err.startswith("Fatal Python error: init_"):
+            assert proc.returncode in (-signal.SIGINT, 1) and "catchbot" not in err, (delay, err)
+            continue
         assert proc.returncode == 130, (delay, err)
         assert "interrupted" in err and "Traceback" not in err
+        handled += 1
+    assert handled >= 4
 
 
 # ---------------------------------------------------------------------------------------------
