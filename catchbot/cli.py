@@ -7,7 +7,6 @@ import argparse
 import contextlib
 import json
 import os
-import signal
 import sys
 from pathlib import Path
 
@@ -354,50 +353,20 @@ def _forget_the_interrupt() -> None:
         pass
 
 
-#: How many SIGINTs this process has had since main first watched for them (_watch_sigint).
-_SIGINTS = [0]
-
-
-def _count_sigint(signum, frame):
-    _SIGINTS[0] += 1
-    raise KeyboardInterrupt  # as Python's own handler does
-
-
-def _watch_sigint() -> None:
-    """Count the Ctrl-Cs, so that one a library swallows is not lost: an extension whose
-    initialisation a Ctrl-C interrupts fails with an ImportError, and an optional import's
-    fallback then carries on (a Ctrl-C 0.2 s after the start let a catch run to exit 0)."""
-    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
-        try:
-            signal.signal(signal.SIGINT, _count_sigint)
-        except ValueError:  # not the main thread: Python's own handler stays
-            pass
-
-
-def _raise_if_interrupted(seen: int) -> None:
-    if _SIGINTS[0] > seen:
-        raise KeyboardInterrupt
-
-
 def main(argv=None) -> int:
     """The command line: the command's exit status; every failure is one line on stderr
     (usage: 2; a run stopped part-way, a file that cannot be written: 1; Ctrl-C: 130)."""
     command = "catchbot"
-    _watch_sigint()
-    seen = _SIGINTS[0]
     try:
         with contextlib.ExitStack() as stack:  # what the command holds (its folder's lock)
             parser = build_parser()  # (it imports Drake: a Ctrl-C may come here too)
-            _raise_if_interrupted(seen)
             args = parser.parse_args(argv)
             if not getattr(args, "func", None):
                 parser.print_help()
                 return EXIT_USAGE
             command = f"catchbot {args.command}"
             args.exit_stack = stack
-            status = args.func(args)
-            _raise_if_interrupted(seen)
-            return status
+            return args.func(args)
     except UsageError as e:
         print(f"{command}: error: {one_line(e)}", file=sys.stderr)
         return EXIT_USAGE

@@ -254,39 +254,6 @@ def test_d13_a_ctrl_c_while_the_command_line_starts_is_exit_130(monkeypatch, cap
     assert "interrupted" in capsys.readouterr().err
 
 
-def test_d13_a_ctrl_c_a_library_swallows_is_not_lost(monkeypatch, capsys):
-    """A real SIGINT while the command line starts, which a library catches and carries on from
-    (an optional import's fallback, after an interrupted extension's ImportError): main still
-    ends with 130 and 'interrupted'. The negative control, main's SIGINT count turned off:
-    the interrupt is lost and the command goes on to its usage error (2)."""
-    import threading
-
-    if threading.current_thread() is not threading.main_thread():
-        pytest.skip("a real SIGINT needs the main thread")
-    real = cli.build_parser
-
-    def swallowing():
-        try:
-            os.kill(os.getpid(), signal.SIGINT)
-            time.sleep(0.5)  # (the handler runs here)
-        except KeyboardInterrupt:
-            pass  # the library's fallback
-        return real()
-
-    monkeypatch.setattr(cli, "build_parser", swallowing)
-    try:
-        assert main_status(["catch", "--target", "0.2"]) == 130
-        assert capsys.readouterr().err.strip() == "catchbot: interrupted"
-        signal.signal(signal.SIGINT, signal.default_int_handler)
-        monkeypatch.setattr(cli, "_watch_sigint", lambda: None)
-        with pytest.raises(SystemExit) as usage:  # (argparse's own exit)
-            main_status(["catch", "--target", "0.2"])
-        assert usage.value.code == 2
-        assert "interrupted" not in capsys.readouterr().err
-    finally:
-        signal.signal(signal.SIGINT, signal.default_int_handler)
-
-
 def test_d13_a_ctrl_c_early_in_a_real_catch_is_exit_130():
     """SIGINT at times across the start-up (Python's, Drake's and scipy's imports, the parser,
     the first plan): always 130, 'interrupted', no traceback (an interrupted extension's
