@@ -271,6 +271,10 @@ def test_d13_a_ctrl_c_early_in_a_real_catch_is_exit_130():
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,
+            # SIGINT at its default, as at a terminal: a background job of a non-interactive
+            # shell starts with it ignored, and an ignored SIGINT is inherited (CPython then
+            # installs no handler, and the Ctrl-C does nothing).
+            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
         )
         time.sleep(delay)
         proc.send_signal(signal.SIGINT)
