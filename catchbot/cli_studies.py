@@ -332,8 +332,11 @@ def add_throw_study_parser(sub) -> None:
 
 
 def cmd_rally(args) -> int:
+    from pydrake.common.yaml import yaml_dump_typed
+
     from catchbot.batch import write_atomically
-    from catchbot.rally import format_rally, rally_record, run_rally
+    from catchbot.rally import format_rally, rally_record, resumed_cycles, run_rally
+    from catchbot.scenario import Scenario
 
     scenario = _scenario(args)
     if not 1 <= args.cycles <= 1000:
@@ -342,22 +345,36 @@ def cmd_rally(args) -> int:
         raise UsageError(f"--speed must be in [1, 15] m/s, got {args.speed:g}")
     if not 0.0 <= args.spread < args.speed:
         raise UsageError(f"--spread must be in [0, --speed) m/s, got {args.spread:g}")
+    if args.resume and not args.out:
+        raise UsageError("--resume needs --out (the folder whose rally.json to go on with)")
     # --seed (the scenario's random_seed, validated with it) seeds the partner's draws too.
     seed = scenario.random_seed
-    save = None
+    scenario_yaml = yaml_dump_typed(scenario, schema=Scenario)
+    save, done = None, []
     if args.out:  # checked, locked and refused if it holds a rally, before any cycle runs
         out = _out_folder(args)
-        if (out / "rally.json").exists() and not args.overwrite:
+        saved = out / "rally.json"
+        if args.resume and saved.exists():
+            try:
+                record = json.loads(saved.read_text())
+                done = resumed_cycles(record, seed, args.speed, args.spread, scenario_yaml)
+            except (ValueError, AttributeError) as e:
+                raise UsageError(f"cannot resume the rally in {out}: {e}") from None
+        elif saved.exists() and not args.overwrite:
             raise UsageError(
-                f"the output folder {out} already holds a rally (rally.json); give --overwrite "
-                "to replace it, or another --out"
+                f"the output folder {out} already holds a rally (rally.json); give --resume "
+                "to go on with it, --overwrite to replace it, or another --out"
             )
 
         def save(cycles):  # after every cycle: a run stopped part-way keeps those done
-            record = rally_record(seed, args.speed, cycles)
-            write_atomically(out / "rally.json", json.dumps(record, indent=2) + "\n")
+            record = rally_record(seed, args.speed, cycles, args.spread, scenario_yaml)
+            write_atomically(saved, json.dumps(record, indent=2) + "\n")
 
-    cycles = run_rally(scenario, args.cycles, seed, args.speed, args.spread, on_cycle=save)
+    cycles = run_rally(
+        scenario, args.cycles, seed, args.speed, args.spread, on_cycle=save, done=done
+    )
+    if save is not None and len(done) >= args.cycles:
+        save(cycles)  # (nothing left to run: the record as it was)
     print(format_rally(cycles))
     if args.out:
         print(f"\nresults in {args.out}/rally.json")
@@ -383,7 +400,14 @@ def add_rally_parser(sub) -> None:
     p.add_argument(
         "--out", help="write rally.json to this folder, cycle by cycle (one run at a time)"
     )
-    p.add_argument(
+    again = p.add_mutually_exclusive_group()
+    again.add_argument(
+        "--resume",
+        action="store_true",
+        help="go on with the rally in --out (the same seed, speed, spread and scenario): run "
+        "only the cycles it does not have, as they would have run",
+    )
+    again.add_argument(
         "--overwrite", action="store_true", help="replace the rally.json already in --out"
     )
     _add_scenario_options(p)

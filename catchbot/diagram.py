@@ -342,6 +342,7 @@ def _add_trajectory_source(builder, scenario: Scenario, replan_tolerance: float)
             scenario.arm_joint_limits(),
             [motors[name] for name in JOINT_NAMES],
             [bin_keep_out(scenario.bin_position)],
+            scenario.contact.model,
         )
     return builder.AddNamedSystem(
         "trajectory_source",

@@ -62,15 +62,18 @@ def run_rally(
     spread: float = 0.2,
     hand=PARTNER_HAND_M,
     on_cycle=None,
+    done=(),
 ) -> list[RallyCycle]:
     """cycles cycles of the rally (each a full catch and throw back to `hand`); on_cycle, if
-    given, is called with the cycles so far after each one (to save them as they come)."""
+    given, is called with the cycles so far after each one (to save them as they come). done:
+    the first cycles of the same rally, already run (a resume): the rest follow as they would
+    have (each partner throw is drawn from (seed, cycle) and starts where the last came down)."""
     s = dataclasses.replace(scenario)
     s.throw = dataclasses.replace(scenario.throw, enabled=True, target_m=list(map(float, hand)))
     s.validate()
-    start = np.asarray(hand, dtype=float)
-    out = []
-    for cycle in range(cycles):
+    out = list(done)
+    start = _next_start(out, hand)
+    for cycle in range(len(out), cycles):
         p0, v0, aim, speed_k = partner_throw(seed, cycle, start, speed, spread)
         result = run_catch(s, Throw(p0.tolist(), v0.tolist(), aim.tolist())).result
         landing = result.throw_landing_m
@@ -91,22 +94,49 @@ def run_rally(
                 result.wall_time_s,
             )
         )
-        # The partner's next throw starts where this one came down (their hand, had it not).
-        start = np.array(landing) if landing is not None else np.asarray(hand, dtype=float)
+        start = _next_start(out, hand)
         if on_cycle is not None:
             on_cycle(list(out))
     return out
 
 
-def rally_record(seed: int, speed: float, cycles: list[RallyCycle]) -> dict:
-    """rally.json's content: the seed, the partner's speed (m/s), the longest run and every
-    cycle."""
+def _next_start(cycles: list[RallyCycle], hand) -> np.ndarray:
+    """m, W: where the partner's next throw starts: where the last one came down (their hand,
+    had it not, or before the first)."""
+    landing = cycles[-1].throw_landing_m if cycles else None
+    return np.array(landing, dtype=float) if landing is not None else np.asarray(hand, float)
+
+
+def rally_record(
+    seed: int, speed: float, cycles: list[RallyCycle], spread: float = 0.2, scenario: str = ""
+) -> dict:
+    """rally.json's content: the seed, the partner's speed and its spread (m/s), the scenario
+    (YAML; what a resume must match), the longest run and every cycle."""
     return {
         "seed": seed,
         "speed_m_s": speed,
+        "spread_m_s": spread,
+        "scenario": scenario,
         "longest_run": longest_run(cycles),
         "cycles": [dataclasses.asdict(c) for c in cycles],
     }
+
+
+def resumed_cycles(record: dict, seed: int, speed: float, spread: float, scenario: str):
+    """The cycles of rally.json's record to resume from, as RallyCycles; ValueError naming what
+    differs when the record is not of the same rally (seed, speed, spread, scenario)."""
+    asked = {"seed": seed, "speed_m_s": speed, "spread_m_s": spread, "scenario": scenario}
+    for key, value in asked.items():
+        if key not in record:
+            raise ValueError(f"its rally.json has no {key} (written before resumes were kept)")
+        if record[key] != value:
+            what = "the scenario" if key == "scenario" else f"{key} {record[key]!r}"
+            shown = "" if key == "scenario" else f", not {value!r}"
+            raise ValueError(f"its rally was run with {what}{shown}")
+    try:
+        return [RallyCycle(**c) for c in record["cycles"]]
+    except (KeyError, TypeError) as e:
+        raise ValueError(f"its rally.json's cycles are not a rally's ({e})") from None
 
 
 def longest_run(cycles: list[RallyCycle]) -> int:
@@ -156,5 +186,6 @@ __all__ = [
     "longest_run",
     "partner_throw",
     "rally_record",
+    "resumed_cycles",
     "run_rally",
 ]

@@ -7,6 +7,7 @@ throw_study.png (the landing error against the distance, a line per height) besi
 
 import csv
 import dataclasses
+import math
 import statistics
 from pathlib import Path
 
@@ -103,28 +104,51 @@ def run_throw_study(
     return [study_row(r) for r in rows]
 
 
+def median_errors(rows: list[dict]) -> dict[float, float]:
+    """m: the median landing error over the heights at each distance (m), a throw that did not
+    come down counting as infinitely far."""
+    errors: dict[float, list[float]] = {}
+    for r in rows:
+        e = r["throw_error_m"]
+        errors.setdefault(r["distance_m"], []).append(float("inf") if e is None else e)
+    return {d: statistics.median(errors[d]) for d in sorted(errors)}
+
+
 def reach_within(rows: list[dict], error_m: float = STUDY_ERROR_M) -> float | None:
     """m: the largest distance up to which, at every distance, the median landing error over
-    the heights is under error_m (a throw that did not come down counts as infinitely far);
-    None if not even the nearest."""
+    the heights is under error_m; None if not even the nearest."""
     reach = None
-    for distance in sorted({r["distance_m"] for r in rows}):
-        errors = [
-            r["throw_error_m"] if r["throw_error_m"] is not None else float("inf")
-            for r in rows
-            if r["distance_m"] == distance
-        ]
-        if statistics.median(errors) >= error_m:
+    for distance, median in median_errors(rows).items():
+        if median >= error_m:
             break
         reach = distance
     return reach
 
 
+def band_within(rows: list[dict], error_m: float = STUDY_ERROR_M) -> tuple[float, float] | None:
+    """(nearest, farthest) m: the longest run of consecutive studied distances whose median
+    landing error is under error_m (of equal runs, the nearest); None if at no distance."""
+    best: list[float] = []
+    run: list[float] = []
+    for distance, median in median_errors(rows).items():
+        run = run + [distance] if median < error_m else []
+        if len(run) > len(best):
+            best = run
+    return (best[0], best[-1]) if best else None
+
+
+#: A throw whose residual is this many times the fit's median distance from the line is left
+#: out of it (a release on another branch of the release configuration; docs/throw.md).
+OUTLIER_FACTOR = 5.0
+
+
 def release_residual(rows: list[dict]):
     """The measured release residual (the palm's frame, per m/s) over the rows whose ball left
-    the hand, fitted as a + b s over their planned release speed s (m/s; numpy least squares):
-    (a, b, the fit's rms residual, n), 3 numbers each but n; None if fewer than 2 throws left
-    the hand or their speeds are all the same."""
+    the hand, fitted as a + b s over their planned release speed s (m/s; numpy least squares),
+    refitted without the throws more than OUTLIER_FACTOR times the median distance (the
+    residual's norm) from the line, one at a time, the farthest first, while 3 are left:
+    (a, b, the fit's rms residual: 3 numbers each; n fitted; the (distance, height) of those
+    left out); None if fewer than 2 throws left the hand or their speeds are all the same."""
     names = [f"throw_release_residual_{k}" for k in range(3)]
     done = [r for r in rows if r.get(names[0]) is not None]
     speeds = np.array([r["throw_planned_speed_m_s"] for r in done], dtype=float)
@@ -132,9 +156,18 @@ def release_residual(rows: list[dict]):
         return None
     R = np.array([[r[k] for k in names] for r in done], dtype=float)
     A = np.column_stack([np.ones_like(speeds), speeds])
-    (a, b), *_ = np.linalg.lstsq(A, R, rcond=None)
-    rms = np.sqrt(np.mean((R - A @ np.vstack([a, b])) ** 2, axis=0))
-    return a.tolist(), b.tolist(), rms.tolist(), len(done)
+    kept = np.ones(len(done), dtype=bool)
+    while True:
+        (a, b), *_ = np.linalg.lstsq(A[kept], R[kept], rcond=None)
+        distance = np.linalg.norm(R - A @ np.vstack([a, b]), axis=1)
+        worst = int(np.argmax(np.where(kept, distance, -1.0)))
+        median = float(np.median(distance[kept]))
+        if kept.sum() <= 3 or distance[worst] <= OUTLIER_FACTOR * median:
+            break
+        kept[worst] = False
+    rms = np.sqrt(np.mean((R[kept] - A[kept] @ np.vstack([a, b])) ** 2, axis=0))
+    left_out = [(done[i].get("distance_m"), done[i].get("height_m")) for i in np.flatnonzero(~kept)]
+    return a.tolist(), b.tolist(), rms.tolist(), int(kept.sum()), left_out
 
 
 def write_throw_study(rows: list[dict], out: Path) -> str:
@@ -160,17 +193,29 @@ def write_throw_study(rows: list[dict], out: Path) -> str:
     ]
     for d in distances:
         lines.append(f"| {d:g} | " + " | ".join(text(cell[d, h]) for h in heights) + " |")
-    reach = reach_within(rows)
+    medians = median_errors(rows)
+    band = band_within(rows)
     lines.append("")
     lines.append(
         "The landing error: from the target to where the ball came down through its height; "
         "* not thrown (missed, or no throw within the arm's limits). The median error over the "
-        f"heights stays under {100 * STUDY_ERROR_M:.0f} cm up to "
-        + (f"{reach:g} m." if reach is not None else "no distance studied.")
+        "heights: "
+        + ", ".join(
+            f"{d:g} m " + (f"{100 * m:.1f} cm" if math.isfinite(m) else "none down")
+            for d, m in medians.items()
+        )
+        + f"; under {100 * STUDY_ERROR_M:.0f} cm "
+        + (
+            "at no distance studied."
+            if band is None
+            else f"at {band[0]:g} m."
+            if band[0] == band[1]
+            else f"from {band[0]:g} to {band[1]:g} m."
+        )
     )
     residual = release_residual(rows)
     if residual is not None:
-        a, b, rms, n = residual
+        a, b, rms, n, left_out = residual
 
         def listed(values):
             return "[" + ", ".join(f"{v:.4f}" for v in values) + "]"
@@ -179,8 +224,14 @@ def write_throw_study(rows: list[dict], out: Path) -> str:
         lines.append(
             "The release's residual (the ball's velocity as it left the hand less the palm's "
             "planned one, in the palm's frame, per m/s of the palm's speed), fitted as a + b s "
-            f"over the planned release speed s of the {n} throws that left the hand: "
-            f"throw: {{release_residual: {listed(a)}, release_residual_slope: {listed(b)}}} "
+            f"over the planned release speed s of the {n} throws that left the hand"
+            + (
+                f" ({len(left_out)} left out, over {OUTLIER_FACTOR:g} x the median distance from "
+                "the line: " + ", ".join(f"{d:g} m at {h:+.2f} m" for d, h in left_out) + ")"
+                if left_out
+                else ""
+            )
+            + f": throw: {{release_residual: {listed(a)}, release_residual_slope: {listed(b)}}} "
             f"(rms {listed(rms)})."
         )
     table = "\n".join(lines)
@@ -219,6 +270,8 @@ def _figure(rows, heights, path: Path) -> None:
 __all__ = [
     "DEFAULT_DISTANCES_M",
     "DEFAULT_HEIGHTS_M",
+    "band_within",
+    "median_errors",
     "reach_within",
     "release_residual",
     "run_throw_study",

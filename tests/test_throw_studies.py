@@ -10,7 +10,7 @@ from catchbot.ballistics import plane_crossing
 from catchbot.rally import PARTNER_HAND_M, RallyCycle, format_rally, longest_run, partner_throw
 from catchbot.report import catch_rate_cell
 from catchbot.throw_report import format_throw_summary, throw_summary
-from catchbot.throw_study import reach_within, release_residual
+from catchbot.throw_study import band_within, median_errors, reach_within, release_residual
 
 
 def _row(test, verdict, error, speed=5.0, planned=5.1):
@@ -55,6 +55,24 @@ def test_reach_is_the_last_distance_whose_median_error_is_under_10_cm():
     assert reach_within([{"distance_m": 1.0, "throw_error_m": None}]) is None
 
 
+def test_the_band_is_the_longest_run_of_distances_under_10_cm():
+    """The study states where the median error stays under 10 cm even when the nearest
+    distance does not (1 m throws, slow, are the least accurate): the longest run, of equal
+    ones the nearest; a throw that did not come down counts as infinitely far."""
+    medians = {1.0: 0.15, 2.0: 0.07, 3.0: 0.03, 4.0: 0.02, 5.0: 0.4, 6.0: 0.05}
+    rows = [
+        {"distance_m": d, "throw_error_m": e}
+        for d, m in medians.items()
+        for e in (m - 0.01, m, None if d == 5.0 else m + 0.5)
+    ]
+    assert median_errors(rows) == pytest.approx(medians)
+    assert band_within(rows) == (2.0, 4.0)
+    assert reach_within(rows) is None  # the nearest is over 10 cm
+    rows_tie = [{"distance_m": d, "throw_error_m": e} for d, e in ((1, 0.01), (2, 0.5), (3, 0.01))]
+    assert band_within(rows_tie) == (1, 1)
+    assert band_within([{"distance_m": 1.0, "throw_error_m": None}]) is None
+
+
 def test_the_release_residuals_fit_recovers_a_line_over_the_speed():
     """throw_study.release_residual: rows made from a + b s (and a throw that did not leave the
     hand, skipped) give back a and b with no rms; one throw, or one speed, gives no fit."""
@@ -68,12 +86,35 @@ def test_the_release_residuals_fit_recovers_a_line_over_the_speed():
         return out
 
     rows = [row(s, a + b * s) for s in (3.8, 4.9, 5.4, 6.2)] + [row(None, None)]
-    fit_a, fit_b, rms, n = release_residual(rows)
+    fit_a, fit_b, rms, n, left_out = release_residual(rows)
     np.testing.assert_allclose(fit_a, a, atol=1e-12)
     np.testing.assert_allclose(fit_b, b, atol=1e-12)
-    assert max(rms) < 1e-12 and n == 4
+    assert max(rms) < 1e-12 and n == 4 and left_out == []
     assert release_residual(rows[:1]) is None
     assert release_residual([row(5.0, a), row(5.0, a)]) is None
+
+
+def test_the_residuals_fit_leaves_out_a_release_on_another_branch():
+    """Eight throws on a line with a little scatter and one far off it (a release on another
+    branch, as test 5 of the practice set): the fit leaves that one out and recovers the line;
+    the negative control, the plain least squares over all nine, is pulled off it."""
+    rng = np.random.default_rng(0)
+    a, b = np.array([0.03, -0.08, 0.02]), np.array([-0.02, 0.013, 0.01])
+    speeds = np.linspace(3.8, 6.3, 9)
+    residuals = [a + b * s + rng.normal(0.0, 0.001, 3) for s in speeds]
+    residuals[3] = residuals[3] + np.array([0.0, -0.1, -0.2])
+    rows = [
+        {"distance_m": 2.0 + 0.25 * i, "height_m": 0.0, "throw_planned_speed_m_s": s}
+        | {f"throw_release_residual_{k}": r[k] for k in range(3)}
+        for i, (s, r) in enumerate(zip(speeds, residuals))
+    ]
+    fit_a, fit_b, rms, n, left_out = release_residual(rows)
+    assert left_out == [(2.75, 0.0)] and n == 8
+    np.testing.assert_allclose(fit_b, b, atol=0.002)
+    assert max(rms) < 0.002
+    A = np.column_stack([np.ones_like(speeds), speeds])
+    (_, plain_b), *_ = np.linalg.lstsq(A, np.array(residuals), rcond=None)
+    assert np.abs(plain_b - b).max() > 0.005
 
 
 @pytest.mark.parametrize("cycle", range(5))
@@ -185,7 +226,7 @@ def test_a_rallys_folder_is_checked_before_it_runs_and_saved_cycle_by_cycle(tmp_
 
     import catchbot.rally as rally
 
-    def fake_rally(scenario, cycles, seed, speed, spread, on_cycle=None):
+    def fake_rally(scenario, cycles, seed, speed, spread, on_cycle=None, done=()):
         done = []
         for k in range(cycles):
             done.append(
@@ -205,9 +246,63 @@ def test_a_rallys_folder_is_checked_before_it_runs_and_saved_cycle_by_cycle(tmp_
     assert len(json.loads((tmp_path / "r" / "rally.json").read_text())["cycles"]) == 3
     status, _, err = run(["rally", "--cycles", "2", "--out", str(tmp_path / "r")])
     assert status == 2 and "already holds a rally" in err and len(err.strip().splitlines()) == 1
+    status, _, err = run(["rally", "--cycles", "2", "--resume"])
+    assert status == 2 and "--resume needs --out" in err
     status, _, _ = run(["rally", "--cycles", "2", "--out", str(tmp_path / "r"), "--overwrite"])
     assert status == 0
     assert len(json.loads((tmp_path / "r" / "rally.json").read_text())["cycles"]) == 2
     (tmp_path / "file").write_text("")
     status, _, err = run(["rally", "--cycles", "2", "--out", str(tmp_path / "file" / "r")])
     assert status == 2 and "Traceback" not in err
+
+
+def test_a_stopped_rally_resumed_is_the_rally_run_at_once(tmp_path, monkeypatch):
+    """catchbot rally --resume: a rally stopped after 2 cycles and resumed to 4 writes the same
+    rally.json as one run to 4 at once (the catch replaced by a deterministic stand-in whose
+    landing depends on the partner's throw, so a resume that drew the wrong throws or started
+    from the wrong point would differ); a resume with another seed, speed or scenario, or of
+    a rally.json written without them, is refused, naming what differs."""
+    import json
+    from types import SimpleNamespace
+
+    import catchbot.rally as rally
+
+    calls = []
+
+    def stand_in(scenario, throw):
+        calls.append(throw.p_WBall)
+        p, v = np.asarray(throw.p_WBall), np.asarray(throw.v_WBall)
+        landing = [float(PARTNER_HAND_M[0] + 0.1 * v[0]), float(p[1] + 0.01), 0.14]
+        error = float(np.linalg.norm(np.subtract(landing, PARTNER_HAND_M)))
+        result = SimpleNamespace(
+            verdict="thrown", throw_error_m=error, throw_landing_m=landing, caught=True
+        )
+        result.wall_time_s = 0.0
+        return SimpleNamespace(result=result)
+
+    monkeypatch.setattr(rally, "run_catch", stand_in)
+
+    def saved(folder):
+        return json.loads((tmp_path / folder / "rally.json").read_text())
+
+    assert run(["rally", "--cycles", "4", "--out", str(tmp_path / "once")])[0] == 0
+    assert run(["rally", "--cycles", "2", "--out", str(tmp_path / "split")])[0] == 0
+    calls.clear()
+    status, _, err = run(["rally", "--cycles", "4", "--out", str(tmp_path / "split"), "--resume"])
+    assert status == 0, err
+    assert len(calls) == 2  # only the two cycles it did not have
+    assert saved("split") == saved("once")
+    assert len({tuple(c["p_WBall0"]) for c in saved("once")["cycles"]}) == 4
+    for extra, what in (
+        (["--seed", "1"], "seed"),
+        (["--speed", "5.0"], "speed_m_s"),
+        (["--set", "{plan: {hold_s: 0.3}}"], "the scenario"),
+    ):
+        args = ["rally", "--cycles", "5", "--out", str(tmp_path / "split"), "--resume", *extra]
+        status, _, err = run(args)
+        assert status == 2 and what in err and len(err.strip().splitlines()) == 1, err
+    record = saved("split")
+    del record["spread_m_s"]
+    (tmp_path / "split" / "rally.json").write_text(json.dumps(record))
+    status, _, err = run(["rally", "--cycles", "5", "--out", str(tmp_path / "split"), "--resume"])
+    assert status == 2 and "no spread_m_s" in err

@@ -15,7 +15,13 @@ from catchbot.drag import DragConfig, drag_flight
 from catchbot.kinematics import ARM_JOINT_LIMITS, Q_HOME, R_W_T, forward_kinematics
 from catchbot.scenario import Scenario, load_scenario
 from catchbot.throwing import ThrowConfig, throw_phases
-from catchbot.throwing.release import ReleaseError, plan_release, vacuum_speed
+from catchbot.throwing.config import CALIBRATED_RESIDUALS, release_residual_for
+from catchbot.throwing.release import (
+    ReleaseError,
+    least_speed_elevation_deg,
+    plan_release,
+    vacuum_speed,
+)
 from catchbot.throwing.swing import (
     palm_load_direction,
     palm_release_velocity,
@@ -63,6 +69,52 @@ def test_release_above_the_elevations_line_is_refused():
     # Below the line but reached only on the way up (the apex 1.4 m out, the target 0.56 m).
     with pytest.raises(ReleaseError, match="on its way up"):
         plan_release([0.1, 0.45, -0.45], [0.2, 1.0, 0.0], 45.0)
+
+
+@pytest.mark.parametrize("target", [[0.2, 1.0, 0.45], [0.0, 3.1, 0.0], [0.3, 5.0, -0.45]])
+def test_the_least_speed_elevation_is_the_minimum_of_the_release_speed(target):
+    """release.least_speed_elevation_deg (the closed form) against a scan of the closed-form
+    vacuum speed over the elevations, and of the drag planner's (its minimum is flat: the
+    rule's speed within 0.1 % of the scan's least)."""
+    p0 = np.array([0.1, 0.45, -0.45])
+    rule = least_speed_elevation_deg(p0, target)
+
+    def speed(e, k=None):
+        try:
+            return (
+                vacuum_speed(p0, target, e) if k is None else plan_release(p0, target, e, k).speed
+            )
+        except ReleaseError:
+            return math.inf
+
+    scan = np.arange(10.0, 85.0, 0.05)
+    vacuum = [speed(e) for e in scan]
+    assert rule == pytest.approx(scan[int(np.argmin(vacuum))], abs=0.05)
+    assert speed(rule) <= min(vacuum) + 1e-9
+    coarse = np.arange(rule - 6.0, rule + 6.0, 0.5)
+    assert speed(rule, K_AIR) <= 1.001 * min(speed(e, K_AIR) for e in coarse)
+
+
+def test_the_least_speed_rule_throws_where_45_degrees_cannot():
+    """A target 0.55 m out and 0.9 m above the release: at 45 deg the ball passes it on its way
+    up (the negative control); the planner's least-speed rule plans a 74 deg throw that lands."""
+    from catchbot.throwing.plan import ThrowPlanner
+
+    target = [0.2, 1.0, 0.45]
+    with pytest.raises(ReleaseError, match="raise the elevation"):
+        plan_release([0.1, 0.45, -0.45], target, 45.0)
+    for rule, ok in (("fixed", False), ("least_speed", True)):
+        config = ThrowConfig(enabled=True, elevation_rule=rule)
+        planner = ThrowPlanner(config, 0.0, ARM_JOINT_LIMITS, [100.0] * 6)
+        if not ok:
+            with pytest.raises(ReleaseError):
+                planner.release_for(target)
+            continue
+        release, q_r, _ = planner.release_for(target)
+        elevation = math.degrees(math.asin(release.direction[2]))
+        assert elevation == pytest.approx(least_speed_elevation_deg(release.p_WRelease, target))
+        assert 70.0 < elevation < 78.0
+        assert np.linalg.norm(release.p_WLanding - target) < 1e-6
 
 
 def _flown_in_air(p0, plan):
@@ -173,6 +225,7 @@ def test_the_palms_release_velocity_with_the_residual_gives_the_ball_its_velocit
         ("{throw: {target_m: [1, 2]}}", "throw.target_m"),
         ("{throw: {tolerance_m: 0}}", "throw.tolerance_m"),
         ("{throw: {elevation_deg: 89}}", "throw.elevation_deg"),
+        ("{throw: {elevation_rule: steep}}", "throw.elevation_rule"),
         ("{throw: {open_lead_s: 0.2, swing_s: 0.1}}", "throw.open_lead_s"),
         ("{throw: {release_residual: [0.6, 0, 0]}}", "throw.release_residual"),
         ("{throw: {release_residual: [0.1, 0]}}", "throw.release_residual"),
@@ -225,19 +278,44 @@ def test_the_calibrated_release_residual_brings_the_throw_within_5_cm(thrown):
     """ThrowConfig's release residual, fitted on the throw study's practice throws (none of
     them this one): the grid's (0.2, 0.14) throw comes down within 5 cm of its launch point,
     and the ball leaves with the residual the model expects (within 0.02 per m/s a component:
-    the fit's rms is 0.004-0.015). Without it (the negative control) the same throw comes
-    down more than 8 cm off (11.6 cm when the residual was calibrated: docs/throw.md)."""
+    the fit's rms is under 0.002). Without it (the negative control) the same throw comes
+    down more than 8 cm off (18.7 cm at the least-speed elevation: docs/throw.md)."""
     from catchbot.experiment import Throw, run_catch
-    from catchbot.throwing.config import CALIBRATED_RESIDUAL, CALIBRATED_RESIDUAL_SLOPE
 
     assert thrown.throw_error_m <= 0.05
     s = thrown.throw_planned_speed_m_s
-    expected = np.array(CALIBRATED_RESIDUAL) + np.array(CALIBRATED_RESIDUAL_SLOPE) * s
+    a, b = CALIBRATED_RESIDUALS["point"]
+    expected = np.array(a) + np.array(b) * s
     np.testing.assert_allclose(thrown.throw_release_residual, expected, atol=0.02)
     none = load_scenario(
         "ThrowBack", overrides="{throw: {release_residual: [], release_residual_slope: []}}"
     )
     assert run_catch(none, Throw.at_target(0.2, 0.14)).result.throw_error_m > 0.08
+
+
+def test_the_residual_is_the_contact_models_calibration_unless_set():
+    """ThrowConfig's residual None takes the scenario's contact model's calibration (each from
+    its own practice throws, docs/throw.md); a list set is used as it is, [] is none; the
+    planner of a hydroelastic scenario asks the palm for another velocity than a point one's
+    (the negative control: the calibration is not ignored)."""
+    from catchbot.throwing.plan import ThrowPlanner
+
+    config = ThrowConfig(enabled=True)
+    assert config.release_residual is None and config.release_residual_slope is None
+    for model in ("point", "hydroelastic"):
+        expected = tuple(list(x) for x in CALIBRATED_RESIDUALS[model])
+        assert release_residual_for(config, model) == expected
+    assert CALIBRATED_RESIDUALS["point"] != CALIBRATED_RESIDUALS["hydroelastic"]
+    mine = ThrowConfig(release_residual=[0.01, 0.0, 0.0], release_residual_slope=[])
+    assert release_residual_for(mine, "hydroelastic") == ([0.01, 0.0, 0.0], [])
+    with pytest.raises(ValueError, match="no release residual is calibrated for contact model"):
+        release_residual_for(config, "rigid")
+    target = [0.2, 3.106, 0.14]
+    palms = [
+        ThrowPlanner(config, 0.0, ARM_JOINT_LIMITS, [100.0] * 6, (), model).release_for(target)[2]
+        for model in ("point", "hydroelastic")
+    ]
+    assert np.linalg.norm(palms[0] - palms[1]) > 0.05
 
 
 def test_every_measurement_of_a_throw_has_a_results_column(thrown):
@@ -254,8 +332,8 @@ def test_the_residual_keeps_the_release_branch_or_is_left_out():
     """ThrowPlanner with the calibrated residual, against one without it (the negative control
     of the release the ball would get): for the grid's (0.2, 0.14) target the palm is asked for
     the velocity that, with the residual, gives the ball the planned one, and the configuration
-    stays on the same branch (no joint moves 0.2 rad); for (0, 0.35), where a step's fit fails,
-    the release is the one without the residual, to the bit."""
+    stays on the same branch (no joint moves 0.2 rad); for the practice target 4 m out at +0.2 m,
+    where a step's fit fails, the release is the one without the residual, to the bit."""
     from catchbot.diagram import actuator_limits, bin_keep_out
     from catchbot.kinematics import JOINT_NAMES
     from catchbot.throwing.plan import ThrowPlanner
@@ -271,21 +349,23 @@ def test_the_residual_keeps_the_release_branch_or_is_left_out():
             [bin_keep_out(scenario.bin_position)],
         ), scenario.throw
 
-    (on, config), (off, _) = (
+    (on, _), (off, _) = (
         planner(""),
         planner("{throw: {release_residual: [], release_residual_slope: []}}"),
     )
     release, q, v_palm = on.release_for([0.2, 3.106, 0.14])
     release0, q0, v0 = off.release_for([0.2, 3.106, 0.14])
     np.testing.assert_array_equal(v0, release0.v_WRelease)
-    r = np.array(config.release_residual) + np.array(config.release_residual_slope) * release.speed
+    a, b = on.residual
+    assert (a, b) == tuple(list(x) for x in CALIBRATED_RESIDUALS["point"])
+    r = np.array(a) + np.array(b) * release.speed
     R_WP = R_W_T @ forward_kinematics(q)[:3, :3]
     np.testing.assert_allclose(
         v_palm + np.linalg.norm(v_palm) * R_WP @ r, release.v_WRelease, atol=1e-9
     )
     assert np.linalg.norm(v_palm - release.v_WRelease) > 0.3
     assert 0.0 < np.abs(q - q0).max() < 0.2
-    left_out = on.release_for([0.0, 3.106, 0.35])
-    plain = off.release_for([0.0, 3.106, 0.35])
+    left_out = on.release_for([0.2, 4.0, 0.2])
+    plain = off.release_for([0.2, 4.0, 0.2])
     np.testing.assert_array_equal(left_out[1], plain[1])
     np.testing.assert_array_equal(left_out[2], plain[2])

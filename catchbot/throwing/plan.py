@@ -11,8 +11,13 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from catchbot.kinematics import Q_HOME, JointLimits
 from catchbot.planning import ik_seeds
-from catchbot.throwing.config import ThrowConfig, ThrowPhases
-from catchbot.throwing.release import ReleaseError, ReleasePlan, plan_release
+from catchbot.throwing.config import ThrowConfig, ThrowPhases, release_residual_for
+from catchbot.throwing.release import (
+    ReleaseError,
+    ReleasePlan,
+    least_speed_elevation_deg,
+    plan_release,
+)
 from catchbot.throwing.swing import (
     Swing,
     SwingError,
@@ -58,24 +63,31 @@ class ThrowPlanner:
     camera's re-plans re-join the swing to each new catch path)."""
 
     def __init__(
-        self, config: ThrowConfig, k: float, limits: JointLimits, torque_limits, keep_out=()
+        self,
+        config: ThrowConfig,
+        k: float,
+        limits: JointLimits,
+        torque_limits,
+        keep_out=(),
+        contact_model: str = "point",
     ):
         self.config, self.k, self.limits = config, k, limits
+        # The residual (a, b) it plans with: the config's, or contact_model's calibration.
+        self.residual = release_residual_for(config, contact_model)
         self.keep_out = tuple(keep_out)  # ((lower, upper) m, W) boxes the palm stays out of
         self.torque_limits = np.asarray(torque_limits, dtype=float)
         self._release: dict[tuple, tuple[ReleasePlan, np.ndarray, np.ndarray]] = {}
 
     def release_for(self, target) -> tuple[ReleasePlan, np.ndarray, np.ndarray]:
         """(the release plan, the release configuration q_r, the palm's velocity there, m/s
-        in W: the plan's ball velocity less ThrowConfig.release_residual) for a target (m, W)."""
+        in W: the plan's ball velocity less the release residual) for a target (m, W)."""
         key = tuple(np.round(np.asarray(target, dtype=float), 12))
         if key not in self._release:
-            c = self.config
             # Seeded by spread-out seeds, then by the configuration found as the release point
             # moved (and the spread ones if that fit fails). Not by another target's: a throw's
             # plan must not depend on which throws a worker ran before it.
             spread = [np.array(RELEASE_SEED), Q_HOME, *ik_seeds(self.limits, RELEASE_SEEDS)]
-            release = plan_release([0.1, 0.45, -0.45], target, c.elevation_deg, self.k)
+            release = self._release_from([0.1, 0.45, -0.45], target)
             last: list[np.ndarray] = []
             for _ in range(RELEASE_ITERATIONS):
                 try:
@@ -86,25 +98,21 @@ class ThrowPlanner:
                     if not last:
                         raise
                     break  # keep the last fit: its normal is along the last velocity's load
-                release = plan_release(palm_position_W(q_r), target, c.elevation_deg, self.k)
+                release = self._release_from(palm_position_W(q_r), target)
                 last = [q_r]
             v_palm = release.v_WRelease
-            if c.release_residual or c.release_residual_slope:
+            if any(self.residual):
                 release, q_r, v_palm = self._with_residual(release, q_r, target)
             self._release[key] = (release, q_r, v_palm)
         return self._release[key]
 
     def _with_residual(self, release: ReleasePlan, q_r, target):
-        """(release, q_r, the palm's velocity) with ThrowConfig.release_residual made up: the
-        palm asked for the velocity that gives the ball the release's, the residual taken in
+        """(release, q_r, the palm's velocity) with the release residual (self.residual) made
+        up: the palm asked for the velocity that gives the ball the release's, the residual taken in
         RESIDUAL_STEPS and q_r fitted anew at each from the last (the same branch of the
         release configuration: the residual is calibrated on it, docs/throw.md). Where a fit
         fails, the release without it (release, q_r and the ball's own velocity)."""
-        c = self.config
-        a, b = (
-            np.asarray(c.release_residual or [0.0] * 3),
-            np.asarray(c.release_residual_slope or [0.0] * 3),
-        )
+        a, b = (np.asarray(r or [0.0] * 3) for r in self.residual)
         plan, q = release, q_r
         for share in RESIDUAL_STEPS:
             v = palm_release_velocity(plan.v_WRelease, q, share * a, share * b)
@@ -112,8 +120,18 @@ class ThrowPlanner:
                 q = self._configuration(v, [[q]])
             except SwingError:
                 return release, q_r, release.v_WRelease
-            plan = plan_release(palm_position_W(q), target, c.elevation_deg, self.k)
+            plan = self._release_from(palm_position_W(q), target)
         return plan, q, palm_release_velocity(plan.v_WRelease, q, a, b)
+
+    def _release_from(self, p_release, target) -> ReleasePlan:
+        """The release plan from p_release (m, W) at the elevation ThrowConfig's rule asks."""
+        c = self.config
+        elevation = (
+            c.elevation_deg
+            if c.elevation_rule == "fixed"
+            else least_speed_elevation_deg(p_release, target)
+        )
+        return plan_release(p_release, target, elevation, self.k)
 
     def _configuration(self, v_palm, stages) -> np.ndarray:
         """The release configuration from the first stage of seeds whose fit succeeds."""

@@ -73,6 +73,21 @@ def vacuum_speed(p_release, p_target, elevation_deg: float, g: float = GRAVITY) 
     return speed
 
 
+#: deg: the least-speed elevation is kept this far inside (0, 90) (plan_release's range).
+ELEVATION_MARGIN_DEG = 5.0
+
+
+def least_speed_elevation_deg(p_release, p_target) -> float:
+    """deg: the elevation that brings a ball from p_release down through p_target (m, W) with
+    the least speed in a vacuum, 45 deg + half the target's angle above the horizontal from
+    p_release (the closed form; with drag the least speed is at a slightly lower elevation,
+    and the speed's minimum is flat: docs/throw.md), kept ELEVATION_MARGIN_DEG inside (0, 90).
+    At that elevation the landing point does not move, to first order, with the elevation."""
+    p0, p1 = np.asarray(p_release, dtype=float), np.asarray(p_target, dtype=float)
+    angle = math.degrees(math.atan2(float(p1[2] - p0[2]), float(np.hypot(*(p1[:2] - p0[:2])))))
+    return float(np.clip(45.0 + angle / 2.0, ELEVATION_MARGIN_DEG, 90.0 - ELEVATION_MARGIN_DEG))
+
+
 def flight_to_height(p0, v0, z: float, k: float = 0.0, g: float = GRAVITY):
     """(t, p, v): the flight from (p0, v0) first crossing the height z coming down (gravity and
     drag k, solve_ivp at tolerances 1e-11), or None when it does not within MAX_FLIGHT_S."""
@@ -156,6 +171,7 @@ __all__ = [
     "ReleaseError",
     "ReleasePlan",
     "flight_to_height",
+    "least_speed_elevation_deg",
     "plan_release",
     "vacuum_speed",
 ]
