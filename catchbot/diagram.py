@@ -402,7 +402,14 @@ def _connect_plant_inputs(builder, scene: Scene, scenario, source, desired: _Des
     if scenario.arm_feedforward or scenario.hand_feedforward:
         digits = [d.joint for d in scene.digits] if scenario.hand_feedforward else None
         feedforward = builder.AddNamedSystem(
-            "arm_feedforward", ArmFeedforward(Q_HOME, names, digits, scenario.arm_feedforward)
+            "arm_feedforward",
+            ArmFeedforward(
+                Q_HOME,
+                names,
+                digits,
+                scenario.arm_feedforward,
+                scenario.hand_feedforward_max_slant_deg,
+            ),
         )
         builder.Connect(source.GetOutputPort("plan"), feedforward.GetInputPort("plan"))
         if desired.folded:

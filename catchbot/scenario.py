@@ -116,6 +116,9 @@ class Scenario:
     # default: with the cup's 0.3 then really held, more balls meet a digit first than bounce
     # less (docs/region.md, "The digits held still").
     hand_feedforward: bool = False
+    # deg: with hand_feedforward, the digits are held only for a catch whose ball comes in
+    # within this of the palm's normal (180: every catch).
+    hand_feedforward_max_slant_deg: float = 180.0
     hand_gains: HandGains = dataclasses.field(default_factory=HandGains)
     grasp: GraspConfig = dataclasses.field(default_factory=GraspConfig)
     # s; the IK trajectory source's rate (the thesis solves the IK every step).
@@ -234,6 +237,7 @@ class Scenario:
         in_range("grasp.release_pause_s", grasp.release_pause_s, 0.0, MAX_PHASE_S)
         in_range("plan.hold_s", plan.hold_s, 0.0, MAX_PHASE_S, low_open=True)
         in_range("plan.drop_duration_s", plan.drop_duration_s, 0.0, MAX_PHASE_S, low_open=True)
+        in_range("hand_feedforward_max_slant_deg", self.hand_feedforward_max_slant_deg, 0.0, 180.0)
         in_range("min_duration_s", self.min_duration_s, 0.0, MAX_PHASE_S)
         in_range("settle_time_s", self.settle_time_s, 0.0, MAX_PHASE_S)
         if len(self.bin_position) != 3:

@@ -97,3 +97,39 @@ def test_with_feedforward_the_pd_tracks_the_plan_far_closer(centre_catch):
     assert result.verdict == plain.verdict == "caught"
     assert result.mean_position_error_mm < 0.5 * plain.mean_position_error_mm
     assert result.max_position_error_mm < plain.max_position_error_mm
+
+
+def test_the_digits_are_held_only_for_a_ball_near_the_palms_normal():
+    """hand_feedforward_max_slant_deg: the digits' entries are torques_with_digits' for a catch
+    whose ball comes in along the palm's normal (the thesis's throw, the palm facing it), and
+    zero for the same plan's ball 45 deg off it (the arm's entries the same); with 180 deg (the
+    default) they are held for both (the negative control)."""
+    from catchbot.kinematics import R_W_T
+
+    hand = [d.joint for d in load_hand()]
+    actuators = [*JOINT_NAMES, *hand]
+    c = plane_crossing(*thesis_throw(0.2, 0.14))
+    head_on = PredictedCatch.from_crossing(c)
+    plan = plan_catch(Q_HOME, 0.0, head_on, PlanConfig(), limits=HUMAN_JOINT_LIMITS)
+    q_of_t = plan.trajectory()
+    R_WP = R_W_T @ plan.task.X_TP_catch[:3, :3]
+    speed = float(np.linalg.norm(head_on.v_W))
+    slanted_v = R_WP @ (speed * np.array([np.sin(np.pi / 4), 0.0, -np.cos(np.pi / 4)]))
+    slanted = PredictedCatch(head_on.t, head_on.p_W, slanted_v)
+    _, each = shared_arm_dynamics().torques_with_digits(
+        *(q_of_t.EvalDerivative(0.3, k).ravel() for k in (0, 1, 2))
+    )
+    digit_rows = [actuators.index(n) for n in hand]
+
+    def digits(max_slant, catch):
+        system = ArmFeedforward(Q_HOME, actuators, hand, max_slant_deg=max_slant)
+        context = system.CreateDefaultContext()
+        record = PlanRecord(catch, catch, plan, 0.0, q_of_t)
+        system.GetInputPort("plan").FixValue(context, record)
+        context.SetTime(0.3)
+        return _output(system, context)[digit_rows]
+
+    np.testing.assert_array_equal(digits(15.0, head_on), each[0])
+    assert np.abs(each[0]).max() > 0.01
+    assert not digits(15.0, slanted).any()
+    np.testing.assert_array_equal(digits(180.0, slanted), each[0])

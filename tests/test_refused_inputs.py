@@ -393,6 +393,10 @@ def test_d16_yaml_merges_may_still_override(tmp_path):
         (["--set", "{contact: {ball: {bogus: 1}}}"], "contact.ball has no field 'bogus'"),
         (["--set", "{plan: {bogus: 1}}"], "plan has no field 'bogus' (its fields: hold_s"),
         (["--set", "{plan: {facing_enough_deg: -1}}"], "facing_enough_deg must be in [0, 180]"),
+        (
+            ["--set", "{hand_feedforward_max_slant_deg: 200}"],
+            "hand_feedforward_max_slant_deg is 200.0; it must be in [0, 180]",
+        ),
         (["--noise-mm", "-1"], "--noise-mm is -1 mm; it must be in [0, 100] mm"),
         (["--sensor-rate", "5000"], "--sensor-rate is 5000 Hz; it must be in [1, 1000] Hz"),
         (["--speed", "1e-320"], "m/s is too small"),

@@ -5,7 +5,7 @@ from pydrake.systems.framework import LeafSystem
 
 from catchbot.contract import NO_PLAN, PlanRecord, declare_typed_input
 from catchbot.dynamics import shared_arm_dynamics
-from catchbot.kinematics import JOINT_NAMES
+from catchbot.kinematics import JOINT_NAMES, R_W_T
 
 
 class ArmFeedforward(LeafSystem):
@@ -27,8 +27,14 @@ class ArmFeedforward(LeafSystem):
     hand instead of being swung open by the reach (docs/region.md measures it). arm=False
     leaves the arm's entries zero (the digits' alone)."""
 
-    def __init__(self, q_start, actuator_joints, digits=None, arm: bool = True):
+    def __init__(
+        self, q_start, actuator_joints, digits=None, arm: bool = True, max_slant_deg=180.0
+    ):
         super().__init__()
+        # deg: the digits are held only for a catch whose ball comes in within this of the
+        # palm's normal (the plan's catch pose and velocity), else their entries are zero.
+        self._max_slant = float(max_slant_deg)
+        self._slant = (None, 0.0)  # (the plan record, its catch's slant, deg)
         self._q_start = np.asarray(q_start, dtype=float)
         self._index = np.array([list(actuator_joints).index(n) for n in JOINT_NAMES])
         self._arm = arm
@@ -51,7 +57,7 @@ class ArmFeedforward(LeafSystem):
                 v = trajectory.EvalDerivative(t, 1).ravel()
                 a = trajectory.EvalDerivative(t, 2).ravel()
         tau = np.zeros(self._n)
-        if self._digits is None:
+        if self._digits is None or not self._holds_digits(record):
             tau[self._index] = self._dynamics.torques(q, v, a)[0]
         else:
             arm, digits = self._dynamics.torques_with_digits(q, v, a)
@@ -59,3 +65,17 @@ class ArmFeedforward(LeafSystem):
         if not self._arm:
             tau[self._index] = 0.0
         output.SetFromVector(tau)
+
+    def _holds_digits(self, record: PlanRecord) -> bool:
+        """Whether the digits are held for record's catch (its slant within max_slant_deg)."""
+        if self._max_slant >= 180.0:
+            return True
+        if not record.following:
+            return False
+        last, slant = self._slant
+        if last is not record:
+            R_TP = record.plan.task.X_TP_catch[:3, :3]
+            v_P = R_TP.T @ (R_W_T.T @ np.asarray(record.catch.v_W, dtype=float))
+            slant = float(np.degrees(np.arccos(np.clip(-v_P[2] / np.linalg.norm(v_P), -1, 1))))
+            self._slant = (record, slant)
+        return slant <= self._max_slant
