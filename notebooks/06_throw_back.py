@@ -20,8 +20,8 @@
 # instead of dropping it in the bin, throws it back to where it was thrown from
 # (`--scenario ThrowBack`, docs/throw.md):
 #
-# 1. the release state the planner asks for (`plan_release`: the velocity at 45 deg that
-#    comes down through the target);
+# 1. the release state the planner asks for (`plan_release`: the velocity at the elevation of
+#    least speed that comes down through the target);
 # 2. one catch and throw (`run_catch`), its summary, and the ball's path against the palm's;
 # 3. the throw study: the landing error against the target's distance and height
 #    (`catchbot throw-study`; in quick mode two targets only).
@@ -40,7 +40,7 @@ from catchbot.cli import format_result
 from catchbot.experiment import Throw, run_catch, throw_target
 from catchbot.scenario import load_scenario
 from catchbot.throw_study import run_throw_study, write_throw_study
-from catchbot.throwing.release import plan_release
+from catchbot.throwing.release import least_speed_elevation_deg, plan_release
 
 scenario = load_scenario("ThrowBack")
 throw = Throw.at_target(0.2, 0.14)
@@ -51,14 +51,19 @@ print("throw back to (m, W):", np.round(target, 3))
 # ## 1. The release state
 #
 # From a release point below and in front of the shoulder (the swing's, found by the planner
-# for each target), the velocity at 45 deg that brings the ball down through the target.
+# for each target), the velocity that brings the ball down through the target at the elevation
+# that needs the least speed (`least_speed_elevation_deg`, the planner's default rule), and,
+# for comparison, at 45 deg.
 
 # %%
-release = plan_release([0.0, 0.47, -0.36], target, 45.0)
-print(
-    f"release speed {release.speed:.3f} m/s, velocity {np.round(release.v_WRelease, 3)} m/s, "
-    f"flight {release.flight_time_s:.3f} s, landing {np.round(release.p_WLanding, 4)} m"
-)
+p_release = [0.0, 0.47, -0.36]
+for elevation in (least_speed_elevation_deg(p_release, target), 45.0):
+    release = plan_release(p_release, target, elevation)
+    print(
+        f"at {elevation:.1f} deg: release speed {release.speed:.3f} m/s, velocity "
+        f"{np.round(release.v_WRelease, 3)} m/s, flight {release.flight_time_s:.3f} s, "
+        f"landing {np.round(release.p_WLanding, 4)} m"
+    )
 
 # %% [markdown]
 # ## 2. One catch and throw
