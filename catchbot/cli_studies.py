@@ -360,6 +360,11 @@ def cmd_rally(args) -> int:
                 done = resumed_cycles(record, seed, args.speed, args.spread, scenario_yaml)
             except (ValueError, AttributeError) as e:
                 raise UsageError(f"cannot resume the rally in {out}: {e}") from None
+            if len(done) > args.cycles:
+                raise UsageError(
+                    f"cannot resume the rally in {out}: it has {len(done)} cycles, more than "
+                    f"--cycles {args.cycles} (nothing is cut from it)"
+                )
         elif saved.exists() and not args.overwrite:
             raise UsageError(
                 f"the output folder {out} already holds a rally (rally.json); give --resume "

@@ -140,15 +140,18 @@ def band_within(rows: list[dict], error_m: float = STUDY_ERROR_M) -> tuple[float
 #: A throw whose residual is this many times the fit's median distance from the line is left
 #: out of it (a release on another branch of the release configuration; docs/throw.md).
 OUTLIER_FACTOR = 5.0
+#: ... and at least this far (per m/s of the palm's speed: a line fitted to rounding keeps all).
+OUTLIER_FLOOR = 0.01
 
 
 def release_residual(rows: list[dict]):
     """The measured release residual (the palm's frame, per m/s) over the rows whose ball left
     the hand, fitted as a + b s over their planned release speed s (m/s; numpy least squares),
     refitted without the throws more than OUTLIER_FACTOR times the median distance (the
-    residual's norm) from the line, one at a time, the farthest first, while 3 are left:
-    (a, b, the fit's rms residual: 3 numbers each; n fitted; the (distance, height) of those
-    left out); None if fewer than 2 throws left the hand or their speeds are all the same."""
+    residual's norm) from the line and over OUTLIER_FLOOR, one at a time, the farthest first,
+    while 3 are left: (a, b, the fit's rms residual: 3 numbers each; n fitted; the (distance,
+    height) of those left out); None if fewer than 2 throws left the hand or their speeds are
+    all the same."""
     names = [f"throw_release_residual_{k}" for k in range(3)]
     done = [r for r in rows if r.get(names[0]) is not None]
     speeds = np.array([r["throw_planned_speed_m_s"] for r in done], dtype=float)
@@ -162,7 +165,7 @@ def release_residual(rows: list[dict]):
         distance = np.linalg.norm(R - A @ np.vstack([a, b]), axis=1)
         worst = int(np.argmax(np.where(kept, distance, -1.0)))
         median = float(np.median(distance[kept]))
-        if kept.sum() <= 3 or distance[worst] <= OUTLIER_FACTOR * median:
+        if kept.sum() <= 3 or distance[worst] <= max(OUTLIER_FACTOR * median, OUTLIER_FLOOR):
             break
         kept[worst] = False
     rms = np.sqrt(np.mean((R[kept] - A[kept] @ np.vstack([a, b])) ** 2, axis=0))

@@ -301,6 +301,9 @@ def test_a_stopped_rally_resumed_is_the_rally_run_at_once(tmp_path, monkeypatch)
         args = ["rally", "--cycles", "5", "--out", str(tmp_path / "split"), "--resume", *extra]
         status, _, err = run(args)
         assert status == 2 and what in err and len(err.strip().splitlines()) == 1, err
+    status, _, err = run(["rally", "--cycles", "3", "--out", str(tmp_path / "split"), "--resume"])
+    assert status == 2 and "more than --cycles 3" in err
+    assert len(saved("split")["cycles"]) == 4  # nothing written is lost
     record = saved("split")
     del record["spread_m_s"]
     (tmp_path / "split" / "rally.json").write_text(json.dumps(record))
