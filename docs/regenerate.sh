@@ -167,6 +167,10 @@ run throw grid_camera     10min   "@CB@ grid --throw-to launch --scenario Camera
 run throw study           5min    "@CB@ throw-study --out @OUT@"
 run throw calibrate       5min    "@CB@ throw-study --distances 2 2.5 3 3.5 4 --heights -0.45 -0.2 0 0.2 --set '{throw: {release_residual: [], release_residual_slope: []}}' --out @OUT@"
 run throw practice        5min    "@CB@ throw-study --distances 2 2.5 3 3.5 4 --heights -0.45 -0.2 0 0.2 --out @OUT@"
+run throw calibrate_hydro 10min   "@CB@ throw-study --distances 2 2.5 3 3.5 4 --heights -0.45 -0.2 0 0.2 --contact hydroelastic --set '{throw: {release_residual: [], release_residual_slope: []}}' --out @OUT@"
+run throw grid_hydro      10min   "@CB@ grid --throw-to launch --contact hydroelastic --out @OUT@"
+run throw grid_45         10min   "@CB@ grid --throw-to launch --set '{throw: {elevation_rule: fixed, release_residual: [0.0316, -0.0391, 0.1179], release_residual_slope: [-0.0205, 0.0053, -0.0071]}}' --out @OUT@"
+run throw convergence     10min   "@CB@ convergence --throw-to launch --out @OUT@"
 for s in 0 1 2; do
     run throw "rally_$s"  5min    "@CB@ rally --cycles 20 --seed $s --out @OUT@"
 done
