@@ -378,8 +378,6 @@ def cmd_rally(args) -> int:
     cycles = run_rally(
         scenario, args.cycles, seed, args.speed, args.spread, on_cycle=save, done=done
     )
-    if save is not None and len(done) >= args.cycles:
-        save(cycles)  # (nothing left to run: the record as it was)
     print(format_rally(cycles))
     if args.out:
         print(f"\nresults in {args.out}/rally.json")

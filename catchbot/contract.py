@@ -13,9 +13,11 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.trajectories import PiecewisePolynomial
 
+from catchbot.kinematics import R_W_T
 from catchbot.planning import CatchPlan, TaskPathFollower
 from catchbot.prediction import PredictedCatch
 from catchbot.throwing import ThrowPhases
@@ -80,6 +82,12 @@ class PlanRecord:
     def following(self) -> bool:
         """Whether the arm follows the plan (False: it holds its start pose)."""
         return self.trajectory is not None
+
+    def catch_velocity_P(self) -> np.ndarray:
+        """m/s: the catch's ball velocity in the palm frame of the plan's catch pose (a
+        following record's)."""
+        R_TP = self.plan.task.X_TP_catch[:3, :3]
+        return R_TP.T @ (R_W_T.T @ np.asarray(self.catch.v_W, dtype=float))
 
     def __deepcopy__(self, memo):
         # Never changed once made, so a copy may share it: Drake copies the state at every

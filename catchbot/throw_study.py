@@ -114,17 +114,6 @@ def median_errors(rows: list[dict]) -> dict[float, float]:
     return {d: statistics.median(errors[d]) for d in sorted(errors)}
 
 
-def reach_within(rows: list[dict], error_m: float = STUDY_ERROR_M) -> float | None:
-    """m: the largest distance up to which, at every distance, the median landing error over
-    the heights is under error_m; None if not even the nearest."""
-    reach = None
-    for distance, median in median_errors(rows).items():
-        if median >= error_m:
-            break
-        reach = distance
-    return reach
-
-
 def band_within(rows: list[dict], error_m: float = STUDY_ERROR_M) -> tuple[float, float] | None:
     """(nearest, farthest) m: the longest run of consecutive studied distances whose median
     landing error is under error_m (of equal runs, the nearest); None if at no distance."""
@@ -201,8 +190,9 @@ def write_throw_study(rows: list[dict], out: Path) -> str:
     lines.append("")
     lines.append(
         "The landing error: from the target to where the ball came down through its height; "
-        "* not thrown (missed, or no throw within the arm's limits). The median error over the "
-        "heights: "
+        "* not thrown (missed, or no throw within the arm's limits). "
+        f"{sum(r['verdict'] == 'thrown' for r in rows)} of {len(rows)} thrown. "
+        "The median error over the heights: "
         + ", ".join(
             f"{d:g} m " + (f"{100 * m:.1f} cm" if math.isfinite(m) else "none down")
             for d, m in medians.items()
@@ -275,7 +265,6 @@ __all__ = [
     "DEFAULT_HEIGHTS_M",
     "band_within",
     "median_errors",
-    "reach_within",
     "release_residual",
     "run_throw_study",
     "study_row",

@@ -10,7 +10,7 @@ from catchbot.ballistics import plane_crossing
 from catchbot.rally import PARTNER_HAND_M, RallyCycle, format_rally, longest_run, partner_throw
 from catchbot.report import catch_rate_cell
 from catchbot.throw_report import format_throw_summary, throw_summary
-from catchbot.throw_study import band_within, median_errors, reach_within, release_residual
+from catchbot.throw_study import band_within, median_errors, release_residual
 
 
 def _row(test, verdict, error, speed=5.0, planned=5.1):
@@ -40,19 +40,20 @@ def test_throw_summary_counts_and_medians():
     assert "2 / 4 thrown" in format_throw_summary(s)
 
 
-def test_reach_is_the_last_distance_whose_median_error_is_under_10_cm():
+def test_the_band_counts_a_throw_not_down_as_infinitely_far():
     rows = [
         {"distance_m": d, "throw_error_m": e}
         for d, errors in (
             (1.0, (0.02, 0.03, 0.5)),
             (2.0, (0.05, 0.2, 0.08)),
-            (3.0, (0.2, 0.3, None)),
+            (3.0, (0.02, None, None)),
             (4.0, (0.01, 0.01, 0.01)),
         )
         for e in errors
     ]
-    assert reach_within(rows) == 2.0  # not 4: the errors must stay under it from the nearest on
-    assert reach_within([{"distance_m": 1.0, "throw_error_m": None}]) is None
+    # 3 m's median is a throw that did not come down (not its 2 cm): 1-2 m is the longest run.
+    assert median_errors(rows)[3.0] == float("inf")
+    assert band_within(rows) == (1.0, 2.0)
 
 
 def test_the_band_is_the_longest_run_of_distances_under_10_cm():
@@ -67,7 +68,6 @@ def test_the_band_is_the_longest_run_of_distances_under_10_cm():
     ]
     assert median_errors(rows) == pytest.approx(medians)
     assert band_within(rows) == (2.0, 4.0)
-    assert reach_within(rows) is None  # the nearest is over 10 cm
     rows_tie = [{"distance_m": d, "throw_error_m": e} for d, e in ((1, 0.01), (2, 0.5), (3, 0.01))]
     assert band_within(rows_tie) == (1, 1)
     assert band_within([{"distance_m": 1.0, "throw_error_m": None}]) is None
@@ -309,3 +309,27 @@ def test_a_stopped_rally_resumed_is_the_rally_run_at_once(tmp_path, monkeypatch)
     (tmp_path / "split" / "rally.json").write_text(json.dumps(record))
     status, _, err = run(["rally", "--cycles", "5", "--out", str(tmp_path / "split"), "--resume"])
     assert status == 2 and "no spread_m_s" in err
+
+
+def test_the_studys_page_counts_the_throws_and_names_the_band(tmp_path):
+    """write_throw_study: the table's line counts the throws thrown and names the distances
+    where the median error is under 10 cm; a throw not down is '-' and starred."""
+    from catchbot.throw_study import COLUMNS, write_throw_study
+
+    def row(d, h, verdict, error):
+        r = dict.fromkeys(COLUMNS)
+        r.update(distance_m=d, height_m=h, verdict=verdict, throw_error_m=error)
+        return r
+
+    rows = [
+        row(1.0, 0.0, "thrown", 0.02),
+        row(1.0, 0.45, "throw_missed", 0.3),
+        row(2.0, 0.0, "thrown", 0.05),
+        row(2.0, 0.45, "throw_missed", None),
+    ]
+    table = write_throw_study(rows, tmp_path)
+    assert "2 of 4 thrown" in table
+    assert "1 m 16.0 cm, 2 m none down" in table  # (the median of two: their mean)
+    assert "under 10 cm at no distance studied" in table
+    assert "| 2 | 5.0 cm | - * |" in table
+    assert (tmp_path / "throw_study.png").exists() and (tmp_path / "throw_study.csv").exists()

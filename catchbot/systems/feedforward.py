@@ -5,7 +5,7 @@ from pydrake.systems.framework import LeafSystem
 
 from catchbot.contract import NO_PLAN, PlanRecord, declare_typed_input
 from catchbot.dynamics import shared_arm_dynamics
-from catchbot.kinematics import JOINT_NAMES, R_W_T
+from catchbot.kinematics import JOINT_NAMES
 
 
 class ArmFeedforward(LeafSystem):
@@ -74,8 +74,7 @@ class ArmFeedforward(LeafSystem):
             return False
         last, slant = self._slant
         if last is not record:
-            R_TP = record.plan.task.X_TP_catch[:3, :3]
-            v_P = R_TP.T @ (R_W_T.T @ np.asarray(record.catch.v_W, dtype=float))
+            v_P = record.catch_velocity_P()
             slant = float(np.degrees(np.arccos(np.clip(-v_P[2] / np.linalg.norm(v_P), -1, 1))))
             self._slant = (record, slant)
         return slant <= self._max_slant

@@ -4,7 +4,6 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from catchbot.contract import NO_PLAN, PlanRecord, declare_typed_input
-from catchbot.kinematics import R_W_T
 
 
 def cup_turn(bases_P, v_P, full_at_deg: float = 30.0) -> tuple[np.ndarray, np.ndarray]:
@@ -121,8 +120,7 @@ class GraspSequencer(LeafSystem):
         """[q; 0] of the pre-shape turned toward plan's catch (made once per plan record)."""
         record, value = self._turned
         if record is not plan:
-            R_TP = plan.plan.task.X_TP_catch[:3, :3]
-            v_P = R_TP.T @ (R_W_T.T @ plan.catch.v_W)
+            v_P = plan.catch_velocity_P()
             wall = self._preshape if self._wall is None else self._wall
             q = turned_preshape(self._preshape, self._open, wall, self._bases, v_P)
             value = np.concatenate([q, np.zeros(q.size)])

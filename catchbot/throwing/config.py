@@ -103,14 +103,10 @@ class ThrowConfig:
             in_range(f"throw.{name}", getattr(self, name), low, high)
         for name in ("release_residual", "release_residual_slope"):
             value = getattr(self, name)
-            if (
-                value is not None
-                and value
-                and (
-                    len(value) != 3
-                    or not all(math.isfinite(v) for v in value)
-                    or math.hypot(*value) > MAX_RELEASE_RESIDUAL
-                )
+            if value and (  # (None: the calibration; []: none)
+                len(value) != 3
+                or not all(math.isfinite(v) for v in value)
+                or math.hypot(*value) > MAX_RELEASE_RESIDUAL
             ):
                 raise ValueError(
                     f"throw.{name} must be empty (none) or 3 finite numbers (the palm's frame) "
