@@ -3,6 +3,8 @@ their YAML companions say (the hand's digits, the bin's inside, the motors' torq
 the helpers that pose the arm, the hand and the ball in a plant. No systems."""
 
 import dataclasses
+import functools
+import math
 from importlib.resources import files
 from pathlib import Path
 
@@ -11,6 +13,9 @@ import yaml
 from pydrake.geometry import CollisionFilterDeclaration, GeometrySet
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.math import SpatialVelocity
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import FixedOffsetFrame, PdControllerGains, RevoluteJoint
 
 from catchbot.kinematics import R_W_T
 from catchbot.metrics import BinGeometry
@@ -140,10 +145,11 @@ def hand_bodies(plant, arm) -> list:
     return bodies
 
 
-def weld_arm(plant, arm) -> None:
-    """The arm's base frame (the thesis's T) at the world's origin, y up (R_W_T)."""
+def weld_arm(plant, arm, parent=None) -> None:
+    """The arm's base frame (the thesis's T) at the world's origin, y up (R_W_T); or at the
+    origin of `parent` (the turning body's frame, at the shoulder: add_body with a waist)."""
     plant.WeldFrames(
-        plant.world_frame(),
+        plant.world_frame() if parent is None else parent,
         plant.GetFrameByName("arm_base", arm),
         RigidTransform(RotationMatrix(R_W_T), np.zeros(3)),
     )
@@ -154,13 +160,39 @@ def weld_arm(plant, arm) -> None:
 BODY_ADJACENT_LINKS = ("shoulder_link_1", "shoulder_link_2", "shoulder_link_3", "upper_arm")
 
 
-def add_body(plant, parser):
-    """Adds the body the arm belongs to (sdf/body.sdf: torso to the hips, neck, head), welded
-    at the shoulder, and returns its model instance. Call declare_body_filters once the plant's
-    geometry is registered (after Finalize)."""
+def add_body(plant, parser, waist_limit_rad: float = 0.0):
+    """Adds the body the arm belongs to (sdf/body.sdf: torso to the hips, neck, head) at the
+    shoulder, and returns its model instance: welded, or with waist_limit_rad > 0 on a revolute
+    joint ``waist_yaw`` about the vertical axis through the SDF's ``waist`` frame, within that
+    range either way (its actuator: add_waist_actuator). Call declare_body_filters once the
+    plant's geometry is registered (after Finalize)."""
     body = parser.AddModels(model_path("body.sdf"))[0]
-    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("body", body), RigidTransform())
+    frame = plant.GetFrameByName("body", body)
+    if waist_limit_rad <= 0.0:
+        plant.WeldFrames(plant.world_frame(), frame, RigidTransform())
+        return body
+    waist = plant.GetFrameByName("waist", body)
+    X_BW = waist.GetFixedPoseInBodyFrame()  # the body's frame is at the world's origin
+    axis = plant.AddFrame(FixedOffsetFrame("waist_axis", plant.world_frame(), X_BW))
+    plant.AddJoint(
+        RevoluteJoint("waist_yaw", axis, waist, [0.0, 0.0, 1.0], -waist_limit_rad, waist_limit_rad)
+    )
     return body
+
+
+def add_waist_actuator(plant, kp: float, kd: float, effort_limit: float = math.inf) -> None:
+    """The waist joint's PD-controlled actuator (N m/rad, N m s/rad, N m)."""
+    joint = plant.GetJointByName("waist_yaw")
+    actuator = plant.AddJointActuator("waist_yaw", joint, effort_limit)
+    actuator.set_controller_gains(PdControllerGains(p=kp, d=kd))
+
+
+@functools.lru_cache(maxsize=1)
+def waist_axis_x() -> float:
+    """x_W (m) of the waist's vertical axis (sdf/body.sdf's ``waist`` frame: the midline)."""
+    plant = MultibodyPlant(0.0)
+    body = Parser(plant).AddModels(model_path("body.sdf"))[0]
+    return float(plant.GetFrameByName("waist", body).GetFixedPoseInBodyFrame().translation()[0])
 
 
 def body_geometries(plant, body) -> list:

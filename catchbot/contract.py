@@ -21,6 +21,7 @@ from catchbot.kinematics import R_W_T
 from catchbot.planning import CatchPlan, TaskPathFollower
 from catchbot.prediction import PredictedCatch
 from catchbot.throwing import ThrowPhases
+from catchbot.yaw import turn_vectors
 
 
 @dataclasses.dataclass(frozen=True)
@@ -77,6 +78,15 @@ class PlanRecord:
     on_plane: bool = True  # the catch is where the ball crosses the plane (else on its path)
     # The throw after the catch (catchbot.throwing.plan.ThrowPlan), None without one.
     throw: object = None
+    # The waist's turn the plan was made for (catchbot.planning.waist.WaistTurn: the plan is in
+    # the turned trunk's frame), and the waist's yaw over time (rad); None: no turn.
+    waist_turn: object = None
+    waist: PiecewisePolynomial | None = None
+
+    @property
+    def waist_yaw(self) -> float:
+        """rad: the turn of the trunk the plan was made for (0: none)."""
+        return 0.0 if self.waist_turn is None else self.waist_turn.yaw
 
     @property
     def following(self) -> bool:
@@ -87,7 +97,8 @@ class PlanRecord:
         """m/s: the catch's ball velocity in the palm frame of the plan's catch pose (a
         following record's)."""
         R_TP = self.plan.task.X_TP_catch[:3, :3]
-        return R_TP.T @ (R_W_T.T @ np.asarray(self.catch.v_W, dtype=float))
+        v_W = turn_vectors(np.asarray(self.catch.v_W, dtype=float), -self.waist_yaw)
+        return R_TP.T @ (R_W_T.T @ v_W)
 
     def __deepcopy__(self, memo):
         # Never changed once made, so a copy may share it: Drake copies the state at every

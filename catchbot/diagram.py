@@ -22,14 +22,11 @@ import dataclasses
 import math
 
 import numpy as np
-from pydrake.geometry import (
-    SceneGraph,
-)
+from pydrake.geometry import SceneGraph
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.framework import Diagram, DiagramBuilder, TriggerType
+from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import (
     Adder,
-    LogVectorOutput,
     MatrixGain,
     Multiplexer,
     VectorLogSink,
@@ -37,7 +34,6 @@ from pydrake.systems.primitives import (
 from pydrake.visualization import AddDefaultVisualization
 
 from catchbot.arm_model import (
-    BODY_ADJACENT_LINKS,
     Digit,
     actuator_limits,
     digit_bases_P,
@@ -51,8 +47,9 @@ from catchbot.contact import BALL_MASS, BALL_RADIUS
 from catchbot.drag import AirDrag, JointDampingDrag
 from catchbot.estimation import FlightModel
 from catchbot.kinematics import JOINT_NAMES, Q_HOME
+from catchbot.run_logs import add_contact_monitors, add_loggers
 from catchbot.scenario import Scenario
-from catchbot.scene import STATION_OUTPUTS, Scene, add_scene
+from catchbot.scene import STATION_OUTPUTS, Scene, add_scene, waist_drive
 from catchbot.systems import (
     ArmFeedforward,
     BallCamera,
@@ -193,7 +190,7 @@ def build_catch_diagram(
     scene = add_scene(builder, scenario)
     desired = _add_desired_state(builder, scene, scenario)
     camera, predictor, replan_tolerance = _add_sensing(builder, scene, scenario)
-    source = _add_trajectory_source(builder, scenario, replan_tolerance)
+    source = _add_trajectory_source(builder, scene, scenario, replan_tolerance)
     builder.Connect(predictor.GetOutputPort("catch"), source.GetInputPort("catch"))
     builder.Connect(source.GetOutputPort("desired_state"), desired.arm)
     grasp = _add_grasp(builder, scene, scenario)
@@ -202,9 +199,9 @@ def build_catch_diagram(
     builder.Connect(source.GetOutputPort("plan"), grasp.GetInputPort("plan"))
     builder.Connect(grasp.GetOutputPort("hand_desired_state"), desired.hand)
     _connect_plant_inputs(builder, scene, scenario, source, desired)
-    monitor, body_monitor = _add_contact_monitors(builder, scene)
+    monitor, body_monitor = add_contact_monitors(builder, scene)
     drag_damping = _add_drag(builder, scene, scenario)
-    loggers = _add_loggers(
+    loggers = add_loggers(
         builder, scene, scenario, source, grasp, (monitor, body_monitor), log_period
     )
     for name in STATION_OUTPUTS:
@@ -325,10 +322,11 @@ def _add_sensing(builder, scene: Scene, scenario: Scenario):
     return camera, predictor, sensing.replan_tolerance_m
 
 
-def _add_trajectory_source(builder, scenario: Scenario, replan_tolerance: float):
+def _add_trajectory_source(builder, scene: Scene, scenario: Scenario, replan_tolerance: float):
     """The planner's system, with the arm's clearance for the roll's choice, the body's (a
     scenario with a body) and the motors' limits for the plans' ranking where the scenario asks
-    for them."""
+    for them; with a waist, driving the waist's PD too."""
+    waist = waist_drive(scene, scenario, scenario.continuous and CENIC_DESIRED_VELOCITY_WORKAROUND)
     clearance = (
         shared_arm_clearance().path_clearance if scenario.plan.roll_choice == "best" else None
     )
@@ -349,7 +347,7 @@ def _add_trajectory_source(builder, scenario: Scenario, replan_tolerance: float)
             scenario.contact.model,
             body,
         )
-    return builder.AddNamedSystem(
+    source = builder.AddNamedSystem(
         "trajectory_source",
         CatchTrajectorySource(
             Q_HOME,
@@ -364,8 +362,14 @@ def _add_trajectory_source(builder, scenario: Scenario, replan_tolerance: float)
             torque_limits,
             throw_planner,
             body,
+            waist,
         ),
     )
+    if waist is not None:
+        builder.Connect(
+            source.GetOutputPort("waist_desired_state"), scene.port("body.desired_state")
+        )
+    return source
 
 
 def _add_grasp(builder, scene: Scene, scenario: Scenario) -> GraspSequencer:
@@ -429,33 +433,6 @@ def _connect_plant_inputs(builder, scene: Scene, scenario, source, desired: _Des
         builder.Connect(adder.get_output_port(), scene.port("arm.actuation"))
 
 
-def _add_contact_monitors(builder, scene: Scene) -> tuple[ContactMonitor, ContactMonitor | None]:
-    """What the ball touches: the palm, each digit, the arm's other links (a ball that touches
-    them is in the arm's way: the forearm, say) or the body; and, with a body, what of the arm
-    touches it (its links past the upper arm, the hand)."""
-    plant, arm = scene.plant, scene.arm
-    groups = {"palm": [plant.GetBodyByName("palm", arm)]}
-    for digit in scene.digits:
-        groups[digit.name] = digit.bodies(plant, arm)
-    hand = {b.index() for bodies in groups.values() for b in bodies}
-    groups["arm"] = [plant.get_body(i) for i in plant.GetBodyIndices(arm) if i not in hand]
-    body = None if scene.body is None else plant.GetBodyByName("body", scene.body)
-    if body is not None:
-        groups["body"] = [body]
-    ball = ContactMonitor(plant, plant.GetBodyByName("ball", scene.ball), groups)
-    monitors = [builder.AddNamedSystem("contact_monitor", ball), None]
-    if body is not None:
-        touching = {
-            "arm": [b for b in groups["arm"] if b.name() not in BODY_ADJACENT_LINKS],
-            "hand": [plant.get_body(i) for i in sorted(hand)],
-        }
-        arm_on_body = ContactMonitor(plant, body, touching, port_name="body_contacts")
-        monitors[1] = builder.AddNamedSystem("body_contact_monitor", arm_on_body)
-    for monitor in filter(None, monitors):
-        builder.Connect(scene.port("contact_results"), monitor.get_input_port())
-    return tuple(monitors)
-
-
 def _add_drag(builder, scene: Scene, scenario: Scenario) -> JointDampingDrag | None:
     """The air's drag on the ball, if the scenario has air: the ball's joint damping on a
     continuous plant (returned, for CatchDiagram.advance_to), else an AirDrag system."""
@@ -470,27 +447,3 @@ def _add_drag(builder, scene: Scene, scenario: Scenario) -> JointDampingDrag | N
     builder.Connect(scene.port("ball.state"), drag.get_input_port())
     builder.Connect(drag.get_output_port(), scene.port("applied_spatial_force"))
     return None
-
-
-def _add_loggers(builder, scene, scenario, source, grasp, monitors, log_period):
-    """VectorLogSinks of what a run measures, at the scenario's sample period (or log_period);
-    on a continuous plant also the arm's net actuation at every integrator step, for the
-    torques' peaks (a light joint's torque changes within a millisecond at the impact)."""
-    period = log_period if log_period is not None else scenario.sample_period_s
-    loggers = {
-        "arm_state": LogVectorOutput(scene.port("arm.state"), builder, period),
-        "desired_state": LogVectorOutput(source.GetOutputPort("desired_state"), builder, period),
-        "actuation": LogVectorOutput(scene.port("arm.net_actuation"), builder, period),
-        "ball_state": LogVectorOutput(scene.port("ball.state"), builder, period),
-        "hand_closed": LogVectorOutput(grasp.GetOutputPort("closed"), builder, period),
-        "ball_contacts": LogVectorOutput(monitors[0].get_output_port(), builder, period),
-    }
-    if monitors[1] is not None:  # the body's
-        loggers["body_contacts"] = LogVectorOutput(monitors[1].get_output_port(), builder, period)
-    if scenario.continuous:
-        loggers["step_actuation"] = LogVectorOutput(
-            scene.port("arm.net_actuation"), builder, {TriggerType.kPerStep}
-        )
-    for name, logger in loggers.items():
-        logger.set_name(f"log_{name}")
-    return loggers

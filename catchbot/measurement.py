@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from catchbot import losses, metrics
-from catchbot.arm_model import actuator_limits, load_bin_geometry
+from catchbot.arm_model import actuator_limits, load_bin_geometry, waist_axis_x
 from catchbot.ballistics import CATCH_PLANE_Y
 from catchbot.diagram import CatchDiagram
 from catchbot.kinematics import JOINT_NAMES, R_W_T, shoulder_excess_deg
@@ -16,6 +16,7 @@ from catchbot.metrics import finite_or_none
 from catchbot.scenario import Scenario
 from catchbot.systems import BallFilter
 from catchbot.throwing.measure import throw_outcome
+from catchbot.yaw import turn_points_by
 
 
 @dataclasses.dataclass
@@ -84,6 +85,8 @@ class CatchResult:
     # ranges (kinematics.shoulder_excess_deg, every SHOULDER_SAMPLE_S), 0 within them.
     shoulder_excess_deg: float
     replans: int  # plans made during the flight after the first (a camera's re-measured catch)
+    # deg: the waist's turn the plan was made for (a scenario with a waist; 0: none).
+    waist_yaw_deg: float
     # mm: from the catch point the arm last planned for to the ball's centre at its catch time
     # (the prediction's miss, whatever the hand then did).
     catch_prediction_error_mm: float | None
@@ -260,7 +263,11 @@ def measure(
         [d.open_rad for d in digits],
         [d.closed_rad for d in digits],
     )
-    p_ball_P = metrics.ball_in_palm_frame(p_ball, X_actual)
+    # The palm's poses are the arm's, in its base frame T: with a waist, T turns with the
+    # trunk, so the ball is taken into the trunk's frame at each sample (the same floats without).
+    yaw = logs["waist_state"].data()[0] if "waist_state" in logs else np.zeros(len(t))
+    p_ball_trunk = turn_points_by(p_ball, -yaw, waist_axis_x()) if np.any(yaw) else p_ball
+    p_ball_P = metrics.ball_in_palm_frame(p_ball_trunk, X_actual)
     hold = metrics.analyse_hold(t, p_ball_P, contacts, closure)
     impact_speed, rebound = metrics.impact_and_rebound(t, p_ball_P, hold.impact_time)
     names = built.contact_monitor.group_names
@@ -405,6 +412,7 @@ def measure(
         arm_body_touch_s=arm_body_touch,
         catch_roll_deg=plan.roll_deg if plan is not None else None,
         replans=record.replans,
+        waist_yaw_deg=math.degrees(record.waist_yaw),
         catch_prediction_error_mm=prediction_error,
         prediction_error_by_lead_mm=by_lead,
         palm_off_catch_mm=at.palm_off_catch_mm,
@@ -444,8 +452,8 @@ def measure(
         note=note,
         **throw_fields,
     )
-    p_palm = X_actual[:, :3, 3] @ R_W_T.T
-    p_palm_desired = X_desired[:, :3, 3] @ R_W_T.T
+    p_palm = turn_points_by(X_actual[:, :3, 3] @ R_W_T.T, yaw, waist_axis_x())
+    p_palm_desired = turn_points_by(X_desired[:, :3, 3] @ R_W_T.T, yaw, waist_axis_x())
     q_desired = logs["desired_state"].data()[:6].T
     return CatchRun(
         result,

@@ -9,6 +9,7 @@ import numpy as np
 
 from catchbot.ballistics import GRAVITY
 from catchbot.estimation import rk4_step
+from catchbot.yaw import turn_points, turn_vectors
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -44,6 +45,13 @@ class PredictedPath:
                 y, t = rk4_step(y, h, self.k, self.g), t + h
             out[i] = y
         return out[:, :3], out[:, 3:]
+
+    def turned(self, yaw: float, axis_x: float) -> PredictedPath:
+        """The path as a frame turned by yaw (rad) about the vertical axis through (axis_x, 0)
+        sees it: turned by -yaw (gravity is along the axis, drag the same in every direction)."""
+        p = turn_points(self.x0[:3], -yaw, axis_x)
+        v = turn_vectors(self.x0[3:], -yaw)
+        return dataclasses.replace(self, x0=np.concatenate([p, v]))
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -96,6 +104,20 @@ class PredictedCatch:
     def moved_from(self, other: PredictedCatch) -> float:
         """m between this catch point and other's."""
         return float(np.linalg.norm(self.p_W - other.p_W))
+
+    def turned(self, yaw: float, axis_x: float) -> PredictedCatch:
+        """The catch as the trunk turned by yaw (rad) about the waist's axis at (axis_x, 0) sees
+        it (catchbot.planning.waist): its point, velocity and path turned by -yaw. The
+        filter's estimate (in W) is dropped."""
+        if yaw == 0.0:
+            return self
+        return dataclasses.replace(
+            self,
+            p_W=turn_points(self.p_W, -yaw, axis_x),
+            v_W=turn_vectors(self.v_W, -yaw),
+            estimate=None,
+            path=None if self.path is None else self.path.turned(yaw, axis_x),
+        )
 
     def at(self, t: float) -> PredictedCatch:
         """The same prediction with its catch moved along its path to time t (s)."""

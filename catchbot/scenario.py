@@ -32,6 +32,7 @@ from catchbot.control_config import (
 from catchbot.drag import DragConfig
 from catchbot.kinematics import JOINT_LIMIT_SETS, IkConfig, JointLimits
 from catchbot.planning import PlanConfig, arm_times
+from catchbot.planning.waist import WaistConfig
 from catchbot.sensing import SensingConfig
 from catchbot.throwing import ThrowConfig, throw_phases
 
@@ -137,11 +138,18 @@ class Scenario:
     # null: with it for a catch, without it for a catch thrown back (the throw's residual is
     # calibrated on the arm alone: docs/body.md); false in Thesis, ThesisIk and NoBody.
     body: bool | None = None
+    # The trunk turns at the waist, with the body only (has_waist; catchbot.planning.waist).
+    waist: WaistConfig = dataclasses.field(default_factory=WaistConfig)
     # The arm's joint ranges (catchbot.kinematics.JOINT_LIMIT_SETS): "human", the human arm's
     # (the SDF's), or "wide", the first sessions' (the thesis's catch poses need them).
     joint_limits: str = "human"
     # Throw the caught ball back to a target after the hold (catchbot.throwing), not drop it.
     throw: ThrowConfig = dataclasses.field(default_factory=ThrowConfig)
+
+    @property
+    def has_waist(self) -> bool:
+        """A waist on the body, for a catch (a throw back is planned for a still body)."""
+        return self.waist.enabled and self.has_body and not self.throw.enabled
 
     @property
     def has_body(self) -> bool:
@@ -169,6 +177,7 @@ class Scenario:
         self.ik.validate()
         self.plan.validate()
         self.throw.validate()
+        self.waist.validate()
         plant = self.plant
         # From 10 us (a run costs ~0.35 ms of wall time per step: 30 s at 10 us is ~18 min).
         if plant.time_step == 0.0:

@@ -6,6 +6,7 @@ CENIC needs the plant as a direct child of the simulated diagram, named "plant",
 is added to the caller's builder rather than built as a sub-diagram."""
 
 import dataclasses
+import math
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -33,6 +34,7 @@ from catchbot.arm_model import (
     Digit,
     actuator_limits,
     add_body,
+    add_waist_actuator,
     bin_dimensions,
     declare_body_filters,
     digit_bones,
@@ -42,11 +44,13 @@ from catchbot.arm_model import (
     model_path,
     set_ball,
     set_hand,
+    waist_axis_x,
     weld_arm,
 )
 from catchbot.contact import MATERIALS
 from catchbot.drag import force_at_origin
 from catchbot.kinematics import ARM_JOINT_LIMITS, JOINT_NAMES, Q_HOME
+from catchbot.planning.waist import WaistDrive
 from catchbot.scenario import Scenario
 
 
@@ -111,7 +115,8 @@ class Scene:
     actuator order: ``actuator_joints``), which drive the plant's PD actuators;
     ``arm.actuation`` (N m, added to the PD's torque); ``applied_spatial_force``. Outputs:
     ``arm.state``, ``ball.state`` (the free ball: [quat, p_WBall, w_WBall, v_WBall]),
-    ``arm.net_actuation``, ``contact_results``, ``body_poses``, ``query_object``."""
+    ``arm.net_actuation``, ``contact_results``, ``body_poses``, ``query_object``. With a waist
+    (Scenario.waist) also ``body.desired_state`` [yaw_d; yaw'_d] in and ``body.state`` out."""
 
     plant: MultibodyPlant
     scene_graph: SceneGraph
@@ -137,6 +142,9 @@ class Scene:
             "arm.actuation": lambda: plant.get_actuation_input_port(arm),
             "applied_spatial_force": plant.get_applied_spatial_force_input_port,
             "arm.state": lambda: plant.get_state_output_port(arm),
+            # A scenario with a waist: its joint's [q_d; v_d] in, [q; v] out.
+            "body.desired_state": lambda: plant.get_desired_state_input_port(self.body),
+            "body.state": lambda: plant.get_state_output_port(self.body),
             "ball.state": lambda: plant.get_state_output_port(ball),
             "arm.net_actuation": lambda: plant.get_net_actuation_output_port(arm),
             "contact_results": plant.get_contact_results_output_port,
@@ -186,7 +194,9 @@ def add_scene(builder: DiagramBuilder, scenario: Scenario) -> Scene:
     ball = parser.AddModels(model_path("ball.sdf"))[0]
     bin_ = parser.AddModels(model_path("bin.sdf"))[0]
     room = parser.AddModels(model_path("room.sdf"))[0]
-    weld_arm(plant, arm)
+    waist = scenario.waist if scenario.has_waist else None
+    if waist is None:
+        weld_arm(plant, arm)
     plant.WeldFrames(
         plant.world_frame(),
         plant.GetFrameByName("bin", bin_),
@@ -197,7 +207,13 @@ def add_scene(builder: DiagramBuilder, scenario: Scenario) -> Scene:
         plant.GetFrameByName("room", room),
         RigidTransform([0.0, 0.0, scenario.floor_z]),
     )
-    body = add_body(plant, parser) if scenario.has_body else None
+    body = None
+    if scenario.has_body:
+        body = add_body(plant, parser, math.radians(waist.limit_deg) if waist else 0.0)
+    if waist is not None:  # the arm on the body, which turns at the waist
+        weld_arm(plant, arm, plant.GetFrameByName("body", body))
+        limit = waist.effort_limit if scenario.apply_torque_limits else math.inf
+        add_waist_actuator(plant, waist.kp, waist.kd, limit)
     _add_bin_stand(plant, bin_, scenario)
     _apply_material_overrides(plant, scene_graph, scenario, arm, ball)
     if not scenario.contact.digit_bones:
@@ -266,6 +282,9 @@ def build_held_scene(
     desired = np.concatenate([[q_d[n] for n in names], np.zeros(len(names))])
     source = builder.AddNamedSystem("held_pose", ConstantVectorSource(desired))
     builder.Connect(source.get_output_port(), plant.get_desired_state_input_port(scene.arm))
+    if plant.num_actuators(scene.body) if scene.body is not None else 0:  # the waist, at 0
+        waist = builder.AddNamedSystem("held_waist", ConstantVectorSource(np.zeros(2)))
+        builder.Connect(waist.get_output_port(), scene.port("body.desired_state"))
     if meshcat is not None:
         AddDefaultVisualization(builder, meshcat)
     diagram = builder.Build()
@@ -276,3 +295,18 @@ def build_held_scene(
     set_hand(plant, plant_context, scene.arm, scene.digits, closed=False)
     held.set_ball(load_bin_geometry(scenario.bin_position).resting_position())
     return held
+
+
+def waist_drive(scene: Scene, scenario: Scenario, fold_velocity: bool) -> WaistDrive | None:
+    """The trajectory source's WaistDrive for a scenario with a waist (None without one): the
+    waist's axis, and its own entry of the plant's mass matrix (kg m^2) with the arm at Q_HOME,
+    the inertia its feedforward turns."""
+    if not scenario.has_waist:
+        return None
+    plant = scene.plant
+    context = plant.CreateDefaultContext()
+    for name, q in zip(JOINT_NAMES, Q_HOME):
+        plant.GetJointByName(name, scene.arm).set_angle(context, q)
+    k = plant.GetJointByName("waist_yaw").velocity_start()
+    inertia = float(plant.CalcMassMatrix(context)[k, k])
+    return WaistDrive(scenario.waist, waist_axis_x(), inertia, fold_velocity)

@@ -171,6 +171,15 @@ run body catch_bench      quick   "@PY@ benchmarks/catch_benchmark.py --scenario
 run body torso_bound      15min   "@PY@ tools/studies/facing_bound.py $OUT/body/map/results.csv --tests \$(awk -F, '\$3 == \"facing\" || \$3 == \"digits\" {print \$1}' docs/region_body/verdicts.csv) --seeds 15 --torso-yaw-deg -40 -20 20 40"
 run body clearance_5mm    quick   "@CB@ grid --throws docs/region_body/changed48.csv --scenario Camera --catch-point path --set '{plan: {min_body_clearance_m: 0.005}}' --out @OUT@"
 
+# --- docs/body.md: the waist (the body map's lost and caught throws, then the map) ------------
+for pair in "waist|{}" "welded|{waist: {limit_deg: 0}}" \
+    "halves|{waist: {turn_fractions: [1.0, 0.5, -0.5, -1.0], settle_s: 0.05}}"; do
+    run body "lost61_${pair%%|*}"    5min "@CB@ grid --throws docs/region_body/lost61.csv --scenario Camera --catch-point path --set '${pair#*|}' --out @OUT@"
+    run body "caught120_${pair%%|*}" 6min "@CB@ grid --throws docs/region_body/caught120.csv --scenario Camera --catch-point path --set '${pair#*|}' --out @OUT@"
+done
+run body waist_map        35min   "@CB@ region --scenario Camera --catch-point path --throws 1000 --out @OUT@"
+run body waist_map_welded 25min   "@CB@ region --scenario Camera --catch-point path --throws 1000 --set '{waist: {limit_deg: 0}}' --out @OUT@"
+
 # --- docs/region.md: when the digits close (the body map's lost and caught throws) -----------
 for pair in "defaults|{}" "lead10ms|{grasp: {close_lead_s: 0.01}}" "lead0|{grasp: {close_lead_s: 0.0}}" \
     "late10ms|{grasp: {close_lead_s: -0.01}}" "up0|{grasp: {upstream_close_lag_s: 0.0}}" \

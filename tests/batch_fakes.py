@@ -53,6 +53,7 @@ def fake_row(scenario_yaml, item):
         plan_torque_ratio=None,
         shoulder_excess_deg=0.0,
         replans=0,
+        waist_yaw_deg=0.0,
         catch_prediction_error_mm=1.0,
         prediction_error_by_lead_mm=None,
         palm_off_catch_mm=3.0,

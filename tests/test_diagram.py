@@ -41,7 +41,8 @@ def test_plant_is_continuous_or_discrete_sap_with_the_configured_contact_model(m
             )
         assert scenario.plant_config().contact_model == drake_model
         assert plant.num_constraints() == 9  # the digits' coupled joints
-        assert plant.num_actuators() == 11  # six arm joints, one per digit
+        assert plant.num_actuators(built.arm) == 11  # six arm joints, one per digit
+        assert plant.num_actuators() == 12  # and the waist's
 
 
 def test_pd_law_on_a_known_error():

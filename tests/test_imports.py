@@ -28,6 +28,7 @@ LAYERS = {
         "dynamics",
         "clearance",
         "losses",
+        "yaw",
     },
     1: {
         "planning",
@@ -37,7 +38,7 @@ LAYERS = {
         "scenario",
     },  # the plan, the ports' values, the configuration
     2: {"systems"},  # one LeafSystem per concept
-    3: {"scene", "diagram"},  # the station and the catch diagram
+    3: {"scene", "diagram", "run_logs"},  # the station and the catch diagram
     4: {"experiment", "measurement", "render"},  # one catch and what it measured
     5: {"batch"},  # many catches, crash-safe
     6: {

@@ -79,6 +79,12 @@ NoTorqueLimits:
 NoBody:
   body: false
 
+# The body welded, as it was before the waist (catchbot.planning.waist): the defaults before
+# 2026-12-25's third session.
+NoWaist:
+  waist:
+    limit_deg: 0.0
+
 # What a camera would see, in air: air drag on the ball; positions at 100 Hz, 30 ms late, 5 mm
 # of noise per axis (catchbot.sensing); a Kalman filter with drag, re-planning during the flight.
 Camera:

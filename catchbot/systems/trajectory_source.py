@@ -1,6 +1,7 @@
 """The IK trajectory source: plans the catch and the drop, and outputs the desired arm state."""
 
 import dataclasses
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -27,6 +28,7 @@ from catchbot.planning import (
     replan_joint_space,
     replan_task_space,
 )
+from catchbot.planning.waist import WaistDrive
 from catchbot.throwing.plan import ThrowPlanner, join
 
 #: After a plan that found no path, a re-measured catch is tried again only once it has moved
@@ -82,7 +84,12 @@ class CatchTrajectorySource(LeafSystem):
     With a throw_planner (catchbot.throwing.plan.ThrowPlanner) each plan that reaches the catch
     goes on, from the end of its hold, into the throw's wind-up, swing and follow-through to the
     target in the numeric parameter ``p_WTarget`` (m, W; set_target), instead of the drop; the
-    record's ``throw`` is the ThrowPlan. A throw that cannot be planned leaves the drop."""
+    record's ``throw`` is the ThrowPlan. A throw that cannot be planned leaves the drop.
+
+    With a waist (``waist``, a catchbot.planning.waist.WaistDrive) a first plan that faces the
+    ball badly is tried again with the trunk turned (_first_plan), and the plan is made in the
+    turned trunk's frame, its re-plans too. Output ``waist_desired_state``: the waist's PD
+    command along the record's yaw (WaistDrive.desired_state), [0, 0] without a turn."""
 
     def __init__(
         self,
@@ -98,8 +105,10 @@ class CatchTrajectorySource(LeafSystem):
         torque_limits=None,
         throw_planner: ThrowPlanner | None = None,
         body=None,
+        waist: WaistDrive | None = None,
     ):
         super().__init__()
+        self._waist = waist
         self._throw = throw_planner
         self._target = self.DeclareNumericParameter(BasicVector(np.zeros(3)))
         self._q_start = np.asarray(q_start, dtype=float)
@@ -132,6 +141,16 @@ class CatchTrajectorySource(LeafSystem):
             self._calc_desired,
             prerequisites_of_calc={self.time_ticket(), self.abstract_state_ticket(self._record)},
         )
+        if waist is not None:
+            self.DeclareVectorOutputPort(
+                "waist_desired_state",
+                2,
+                self._calc_waist,
+                prerequisites_of_calc={
+                    self.time_ticket(),
+                    self.abstract_state_ticket(self._record),
+                },
+            )
         declare_typed_output(
             self,
             "plan",
@@ -205,41 +224,15 @@ class CatchTrajectorySource(LeafSystem):
             # A joint-space plan moves its catch configuration by one fit; a task-space one
             # makes one cubic and one IK check, its follower solving the path step by step
             # (solving the whole path again at each re-plan was most of a camera catch's time).
-            args = (record.plan, q0, t, catch, config, self._ik, self._period, self._limits)
+            turned = catch.turned(record.waist_yaw, self._waist.axis_x) if self._waist else catch
+            args = (record.plan, q0, t, turned, config, self._ik, self._period, self._limits)
             if record.plan.joint_cubic is not None:
                 plan = replan_joint_space(*args, torque_limits=self._torque_limits, body=self.body)
             else:
                 plan = replan_task_space(*args)
-        elif along_path and not record.following:
-            plan, catch = plan_along_path(
-                q0,
-                t,
-                catch,
-                config,
-                self._ik,
-                self._period,
-                self._limits,
-                self.clearance,
-                self._floor_z,
-                self._torque_limits,
-                body=self.body,
-            )
-            on_plane = catch is seen
         else:
-            plan = plan_catch(
-                q0,
-                t,
-                catch,
-                config,
-                self._ik,
-                self._period,
-                self._limits,
-                start_velocity,
-                drop,
-                self.clearance,
-                self._torque_limits,
-                body=self.body,
-            )
+            plan, catch, turn = self._first_plan(q0, t, catch, along_path)
+            on_plane = catch is seen
         refused = record.following and refuse_replan(record.plan, plan, self._plan_config)
         if plan.reaches_catch and not refused:
             # (A path that fails on the way to the drop is followed to its last solution.)
@@ -255,12 +248,67 @@ class CatchTrajectorySource(LeafSystem):
             )
             if self._throw is not None:
                 new = self._with_throw(context, new)
+            turn = record.waist_turn if record.following else turn
+            if turn is not None:
+                phases = new.phases
+                new = dataclasses.replace(
+                    new, waist_turn=turn, waist=turn.motion(phases.hold_end, phases.at_drop)
+                )
         elif record.following:
             new = dataclasses.replace(record, seen=seen)  # keep following the old plan
         else:
             new = PlanRecord(seen, catch, plan, t)  # nothing to follow: hold (not on the port)
         state.get_mutable_abstract_state(self._record).set_value(new)
         return EventStatus.Succeeded()
+
+    def _plan_once(self, q0, t, catch, along_path):
+        """(plan, the catch it goes to): the search at the catch point or along its path."""
+        args = (q0, t, catch, self._plan_config, self._ik, self._period, self._limits)
+        if along_path:
+            return plan_along_path(
+                *args,
+                self.clearance,
+                self._floor_z,
+                self._torque_limits,
+                body=self.body,
+            )
+        plan = plan_catch(*args, None, None, self.clearance, self._torque_limits, body=self.body)
+        return plan, catch
+
+    def _first_plan(self, q0, t, catch, along_path):
+        """(plan, its catch in W, the WaistTurn or None): the first plan of a catch; with a
+        waist, where the plan faces the ball worse than its min_shortfall_deg, the plans with
+        the body turned by each of its turns too, the one that faces it best kept where it is
+        at least min_gain_deg better (catchbot.planning.waist)."""
+        plan, chosen = self._plan_once(q0, t, catch, along_path)
+        waist = self._waist
+        if waist is None:
+            return plan, chosen, None
+        cfg = waist.config
+        if plan.reaches_catch and plan.orientation_shortfall <= math.radians(cfg.min_shortfall_deg):
+            return plan, chosen, None
+        best = (plan, chosen, None)
+        for yaw in cfg.turns_rad():
+            if not along_path and waist.turn(t, yaw, catch.t) is None:
+                continue  # too late to turn that far
+            seen = catch.turned(yaw, waist.axis_x)
+            p, at = self._plan_once(q0, t, seen, along_path)
+            turn = waist.turn(t, yaw, at.t)
+            if not p.reaches_catch or turn is None:
+                continue
+            # Against the plan without a turn, a turn must win by min_gain_deg.
+            unturned = best[2] is None and best[0].reaches_catch
+            margin = math.radians(cfg.min_gain_deg) if unturned else 0.0
+            if p.orientation_shortfall < best[0].orientation_shortfall - margin:
+                best = (p, catch if at is seen else catch.at(at.t), turn)
+        return best
+
+    def _calc_waist(self, context, output):
+        record = self.record(context)
+        if not record.following or record.waist is None:
+            output.SetFromVector(np.zeros(2))
+            return
+        output.SetFromVector(self._waist.desired_state(record.waist, context.get_time()))
 
     def _calc_plan(self, context, output):
         record = self.record(context)

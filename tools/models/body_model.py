@@ -26,7 +26,17 @@ from __future__ import annotations
 
 import math
 
-from sdf_xml import Comment, El, collision_el, inertial_el, material_contact, transform, visual_el
+from sdf_xml import (
+    Comment,
+    El,
+    collision_el,
+    fmt,
+    inertial_el,
+    leaf,
+    material_contact,
+    transform,
+    visual_el,
+)
 
 from catchbot.contact import MODEL_MATERIALS
 
@@ -83,7 +93,8 @@ def body_model() -> El:
     head = ("sphere", d["head_radius"])
     X_head = transform(None, (x, 0.0, d["head_z"]))
     link = El("link", {"name": "body"})
-    link.add(inertial_el(1.0, transform(), (1.0, 1.0, 1.0)))  # welded: any valid inertia
+    mass, z_com, moments = body_inertia(d)
+    link.add(inertial_el(mass, transform(None, (x, 0.0, z_com)), moments))
     for name, X, shape, rgba in (
         ("torso", X_torso, torso, BODY_COLOUR),
         ("torso_right", transform(None, (x + side, 0.0, d["torso_z"])), flank, BODY_COLOUR),
@@ -98,4 +109,43 @@ def body_model() -> El:
             "sizes are sourced). Model frame at the right shoulder: weld it at W's origin."
         ),
         link,
+        # The waist's vertical axis, the midline through the shoulders' height, about which a
+        # scenario's waist joint turns the body (catchbot.arm_model.add_body).
+        El("frame", {"name": "waist", "attached_to": "body"}).add(
+            leaf("pose", f"{fmt(x)} 0 0 0 0 0")
+        ),
     )
+
+
+#: kg/m^3: the body's shapes as uniform solids of water's density (a person's is 1.0-1.1).
+BODY_DENSITY = 1000.0
+
+
+def body_inertia(d: dict[str, float]) -> tuple[float, float, tuple[float, float, float]]:
+    """(mass kg, the centre of mass's z m, principal moments kg m^2 about it) of the torso's
+    stadium, the neck and the head as uniform solids of BODY_DENSITY. Only the moment about the
+    vertical axis (the midline) moves anything: the waist's yaw (a scenario's waist joint;
+    welded, the body's inertia has no effect). The stadium's round sides are two half
+    cylinders, whose centres of mass are 4 r / (3 pi) out from their axes."""
+    rho, h = BODY_DENSITY, d["torso_height"]
+    r = 0.5 * d["torso_depth"]
+    flat = d["torso_breadth"] - d["torso_depth"]
+    m_box = rho * flat * d["torso_depth"] * h
+    m_side = rho * 0.5 * math.pi * r * r * h  # each half cylinder
+    off = 0.5 * flat + 4.0 * r / (3.0 * math.pi)  # its centre of mass from the midline
+    izz = m_box * (flat**2 + d["torso_depth"] ** 2) / 12.0
+    izz += 2.0 * (m_side * r * r / 2.0 - m_side * (4.0 * r / (3.0 * math.pi)) ** 2)
+    izz += 2.0 * m_side * off**2
+    m_neck = rho * math.pi * d["neck_radius"] ** 2 * d["neck_top_z"]
+    m_head = rho * 4.0 / 3.0 * math.pi * d["head_radius"] ** 3
+    izz += m_neck * d["neck_radius"] ** 2 / 2.0 + 0.4 * m_head * d["head_radius"] ** 2
+    parts = ((m_box + 2 * m_side, d["torso_z"]), (m_neck, 0.5 * d["neck_top_z"]))
+    parts += ((m_head, d["head_z"]),)
+    mass = sum(m for m, _ in parts)
+    z_com = sum(m * z for m, z in parts) / mass
+    # About the horizontal axes: the whole as a box of its breadth and depth over its height
+    # (a valid inertia; a waist that only yaws never uses them).
+    tall = d["head_z"] + d["head_radius"] - (d["torso_z"] - 0.5 * h)
+    ixx = mass * (d["torso_depth"] ** 2 + tall**2) / 12.0
+    iyy = mass * (d["torso_breadth"] ** 2 + tall**2) / 12.0
+    return mass, z_com, (ixx, iyy, izz)
