@@ -9,7 +9,8 @@ inflate), the reached-catch rate, and the ratios B / A; asserts nothing.
 
 The defaults compare the defaults before issue 32 (A: the PD alone, unlimited motors, the
 path's first clear point from 0.35 s ahead, the cup not turned, the free-roll fit from one
-spread seed, every seed tried) with today's (B): the goal is B at most 1.25 times A.
+spread seed, every seed tried, the body welded) with today's (B): the goal is B at most 1.25
+times A.
 """
 
 import argparse
@@ -26,7 +27,7 @@ from catchbot.scenario import load_scenario
 
 BEFORE = (
     "{arm_feedforward: false, hand_feedforward: false, apply_torque_limits: false, "
-    "grasp: {turn_cup: false}, "
+    "grasp: {turn_cup: false}, waist: {limit_deg: 0}, "
     "plan: {path_facing_deg: 0, catch_point: path, path_min_lead_s: 0.35, path_step_s: 0.02, "
     "facing_seeds: 1, facing_enough_deg: 0}}"
 )

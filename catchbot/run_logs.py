@@ -49,7 +49,7 @@ def add_loggers(builder, scene, scenario, source, grasp, monitors, log_period):
         "hand_closed": LogVectorOutput(grasp.GetOutputPort("closed"), builder, period),
         "ball_contacts": LogVectorOutput(monitors[0].get_output_port(), builder, period),
     }
-    if scene.body is not None and scene.plant.num_actuators(scene.body):  # the waist's yaw
+    if scene.has_waist:  # the waist's yaw
         loggers["waist_state"] = LogVectorOutput(scene.port("body.state"), builder, period)
     if monitors[1] is not None:  # the body's
         loggers["body_contacts"] = LogVectorOutput(monitors[1].get_output_port(), builder, period)

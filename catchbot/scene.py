@@ -126,6 +126,11 @@ class Scene:
     body: object = None  # ModelInstanceIndex of the body (scenario.has_body), else None
 
     @property
+    def has_waist(self) -> bool:
+        """Whether the body turns at the waist (its joint is actuated)."""
+        return self.body is not None and self.plant.num_actuators(self.body) > 0
+
+    @property
     def actuator_joints(self) -> list[str]:
         """The joint of each of the arm instance's actuators, in actuator order."""
         plant = self.plant
@@ -174,9 +179,10 @@ def build_station(scenario: Scenario, meshcat=None) -> tuple[Diagram, Scene]:
     add_scene(builder, scenario) instead of nesting this diagram."""
     builder = DiagramBuilder()
     scene = add_scene(builder, scenario)
-    for name in STATION_INPUTS:
+    waist = scene.has_waist
+    for name in STATION_INPUTS + (("body.desired_state",) if waist else ()):
         builder.ExportInput(scene.port(name), name)
-    for name in STATION_OUTPUTS:
+    for name in STATION_OUTPUTS + (("body.state",) if waist else ()):
         builder.ExportOutput(scene.port(name), name)
     if meshcat is not None:
         AddDefaultVisualization(builder, meshcat)
@@ -282,7 +288,7 @@ def build_held_scene(
     desired = np.concatenate([[q_d[n] for n in names], np.zeros(len(names))])
     source = builder.AddNamedSystem("held_pose", ConstantVectorSource(desired))
     builder.Connect(source.get_output_port(), plant.get_desired_state_input_port(scene.arm))
-    if plant.num_actuators(scene.body) if scene.body is not None else 0:  # the waist, at 0
+    if scene.has_waist:  # the waist held at 0
         waist = builder.AddNamedSystem("held_waist", ConstantVectorSource(np.zeros(2)))
         builder.Connect(waist.get_output_port(), scene.port("body.desired_state"))
     if meshcat is not None:

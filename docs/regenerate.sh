@@ -177,6 +177,13 @@ for pair in "waist|{}" "welded|{waist: {limit_deg: 0}}" \
     run body "lost61_${pair%%|*}"    5min "@CB@ grid --throws docs/region_body/lost61.csv --scenario Camera --catch-point path --set '${pair#*|}' --out @OUT@"
     run body "caught120_${pair%%|*}" 6min "@CB@ grid --throws docs/region_body/caught120.csv --scenario Camera --catch-point path --set '${pair#*|}' --out @OUT@"
 done
+run body waist_tracking   quick   "@PY@ tools/studies/waist_tracking.py docs/region_body/lost61.csv --tests 95 169"
+run body waist_tracking_soft quick "@PY@ tools/studies/waist_tracking.py docs/region_body/lost61.csv --tests 95 169 --set '{waist: {kp: 3000, kd: 150}}'"
+run body waist_convergence 5min   "@CB@ convergence --workers 2 --out @OUT@"
+run body waist_hard       5min    "@CB@ grid --throws docs/hard_throws.csv --out @OUT@"
+run body waist_hard_path  7min    "@CB@ grid --throws docs/hard_throws.csv --catch-point path --out @OUT@"
+run body waist_speed52    25min   "@CB@ region --scenario Camera --speed-range 5.2 5.2 --catch-point path --throws 500 --out @OUT@"
+run body waist_grid_welded quick  "@CB@ grid --scenario NoWaist --out @OUT@"
 run body waist_map        35min   "@CB@ region --scenario Camera --catch-point path --throws 1000 --out @OUT@"
 run body waist_map_welded 25min   "@CB@ region --scenario Camera --catch-point path --throws 1000 --set '{waist: {limit_deg: 0}}' --out @OUT@"
 

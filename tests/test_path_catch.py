@@ -70,20 +70,26 @@ def test_the_candidates_are_the_plane_point_then_points_in_reach_nearest_a_comfo
     assert len(path_candidates(catch, 0.0, PlanConfig(path_candidates=2))) == 2
 
 
-@pytest.mark.parametrize("catch_point", ["plane", "path"])
-def test_a_throw_past_the_planes_reach_is_caught_on_its_path(catch_point):
+@pytest.mark.parametrize("catch_point, waist_deg", [("plane", 0.0), ("path", 0.0), ("plane", 40.0)])
+def test_a_throw_past_the_planes_reach_is_caught_on_its_path(catch_point, waist_deg):
     """The third throw of the region map (seed 0) crosses the plane at (0.70, 0.35, -0.17) m,
-    1 m from the shoulder: unreachable for the plane's rule; on its path the arm catches it
-    nearer the body (negative control: the plane's rule)."""
+    1 m from the shoulder: unreachable for the plane's rule with the body welded; on its path
+    the arm catches it nearer the body (negative control: the plane's rule). With the waist
+    the plane's rule reaches it too, the trunk turned (catchbot.planning.waist)."""
     from catchbot.experiment import run_catch
     from catchbot.region import region_throws
     from catchbot.scenario import load_scenario
 
     throw = region_throws(3, seed=0)[2].throw
-    scenario = load_scenario(overrides=f"{{plan: {{catch_point: {catch_point}}}}}")
+    scenario = load_scenario(
+        overrides=f"{{plan: {{catch_point: {catch_point}}}, waist: {{limit_deg: {waist_deg}}}}}"
+    )
     r = run_catch(scenario, throw).result
-    if catch_point == "plane":
+    if catch_point == "plane" and not waist_deg:
         assert r.verdict == "unreachable"
+    elif catch_point == "plane":
+        assert r.verdict == "caught" and r.waist_yaw_deg != 0.0
+        assert abs(r.catch_point_m[1] - 0.35) < 1e-6  # on the plane
     else:
         # The hand first (the cupped hand's digits may meet the ball before the palm), not
         # the arm's links.

@@ -95,6 +95,16 @@ def test_without_a_waist_or_with_a_throw_the_body_is_welded(overrides):
         assert scene.plant.num_actuators(scene.body) == 0
 
 
+def test_the_station_exports_the_waists_ports_where_it_has_one():
+    """A user's own controller gets the waist's command and state; without a waist there are
+    none (its PD would otherwise be left without a command)."""
+    station, scene = build_station(load_scenario())
+    assert scene.has_waist
+    assert station.HasInputPort("body.desired_state") and station.HasOutputPort("body.state")
+    station, scene = build_station(load_scenario("NoWaist"))
+    assert not scene.has_waist and not station.HasInputPort("body.desired_state")
+
+
 def test_no_body_no_waist():
     scenario = load_scenario("NoBody", overrides=WAIST)
     assert not scenario.has_waist
