@@ -25,7 +25,7 @@ import time
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder, EventStatus
-from pydrake.systems.primitives import TrajectorySource, ZeroOrderHold
+from pydrake.systems.primitives import ConstantVectorSource, TrajectorySource, ZeroOrderHold
 from pydrake.trajectories import PiecewisePolynomial
 
 from catchbot.arm_model import set_ball, set_hand
@@ -85,6 +85,9 @@ def plant_replaying(scenario, throw, times, commands):
     )
     builder.Connect(source.get_output_port(), hold.get_input_port())
     builder.Connect(hold.get_output_port(), scene.plant.get_desired_state_input_port(scene.arm))
+    if scene.has_waist:  # held at 0, as the catch commands it where it is not turned
+        waist = builder.AddNamedSystem("waist", ConstantVectorSource(np.zeros(2)))
+        builder.Connect(waist.get_output_port(), scene.port("body.desired_state"))
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
     plant_context = scene.plant.GetMyMutableContextFromRoot(context)
