@@ -1,14 +1,13 @@
 """Turns about a vertical axis (z_W): the waist's yaw of the trunk, and what the turned trunk
 sees of the world (catchbot.planning.waist). Pure numpy."""
 
-import math
-
 import numpy as np
+from pydrake.math import RotationMatrix
 
 
 def rotation_z(yaw: float) -> np.ndarray:
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    """R (3, 3) of a turn by yaw (rad) about z (Drake's RotationMatrix.MakeZRotation)."""
+    return RotationMatrix.MakeZRotation(yaw).matrix()
 
 
 def turn_points(p: np.ndarray, yaw: float, axis_x: float) -> np.ndarray:
