@@ -405,6 +405,7 @@ def _connect_plant_inputs(builder, scene: Scene, scenario, source, desired: _Des
                 digits,
                 scenario.arm_feedforward,
                 scenario.hand_feedforward_max_slant_deg,
+                waist=scene.has_waist,
             ),
         )
         builder.Connect(source.GetOutputPort("plan"), feedforward.GetInputPort("plan"))

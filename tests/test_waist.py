@@ -2,6 +2,7 @@
 the turned world the planner sees, the plant's joint against the thesis's kinematics turned by
 it, the turn's limits, and a catch the turn wins."""
 
+import dataclasses
 import math
 import re
 import sys
@@ -10,14 +11,20 @@ from pathlib import Path
 import numpy as np
 import pytest
 from helpers import load_study_tool
+from pydrake.multibody.tree import MultibodyForces
 
-from catchbot.arm_model import waist_axis_x
+from catchbot.arm_model import load_hand, set_hand, waist_axis_x
+from catchbot.ballistics import plane_crossing, thesis_throw
+from catchbot.contract import NO_CATCH, PlanRecord
+from catchbot.dynamics import ArmDynamics
 from catchbot.experiment import Throw, run_catch
-from catchbot.kinematics import JOINT_NAMES, R_W_T, forward_kinematics
-from catchbot.planning.waist import TORQUE_SHARE, WaistConfig, WaistDrive
+from catchbot.kinematics import JOINT_NAMES, Q_HOME, R_W_T, forward_kinematics
+from catchbot.planning import PlanConfig, plan_catch
+from catchbot.planning.waist import TORQUE_SHARE, WaistConfig, WaistDrive, yaw_at
 from catchbot.prediction import PredictedCatch, PredictedPath
 from catchbot.scenario import load_scenario
 from catchbot.scene import build_station, waist_drive
+from catchbot.systems import ArmFeedforward
 from catchbot.yaw import turn_points, turn_points_by, turn_vectors
 
 WAIST = "{waist: {limit_deg: 40}}"
@@ -127,6 +134,83 @@ def test_a_turn_keeps_within_the_waists_torque_and_ends_before_the_catch():
     assert peak > 0.9 * TORQUE_SHARE * drive.config.effort_limit  # the fastest: at the bound
     assert motion.value(turn.turned_by)[0, 0] == pytest.approx(yaw)
     assert motion.value(1.2)[0, 0] == pytest.approx(0.0)  # back for the drop
+
+
+def test_the_turning_arms_torques_are_those_of_the_simulated_plant():
+    """ArmDynamics(waist=True), the feedforward's model of a turned catch, against the plant
+    the run simulates (the station's, the trunk on its waist joint): at a state with the trunk
+    turning, its inverse dynamics gives the same arm torques and waist torque. The welded arm's
+    torques miss the turn's share by newton metres (the negative control), and with the trunk
+    still the two models agree to the last digit."""
+    scenario = load_scenario(overrides=WAIST)
+    _, scene = build_station(scenario)
+    plant, arm = scene.plant, scene.arm
+    context = plant.CreateDefaultContext()
+    set_hand(plant, context, arm, load_hand(), closed=False)
+    rng = np.random.default_rng(3)
+    q, v, a = Q_HOME + rng.uniform(-0.4, 0.4, 6), rng.uniform(-2, 2, 6), rng.uniform(-20, 20, 6)
+    yaw = np.array([0.3, 1.5, 25.0])  # rad, rad/s, rad/s^2
+    joints = [plant.GetJointByName(n, arm) for n in JOINT_NAMES]
+    waist = plant.GetJointByName("waist_yaw")
+    vdot = np.zeros(plant.num_velocities())
+    for joint, qi, vi, ai in zip(joints, q, v, a):
+        joint.set_angle(context, qi)
+        joint.set_angular_rate(context, vi)
+        vdot[joint.velocity_start()] = ai
+    waist.set_angle(context, yaw[0])
+    waist.set_angular_rate(context, yaw[1])
+    vdot[waist.velocity_start()] = yaw[2]
+    forces = MultibodyForces(plant)
+    plant.CalcForceElementsContribution(context, forces)
+    tau = plant.CalcInverseDynamics(context, vdot, forces)
+    simulated = tau[[j.velocity_start() for j in joints]]
+    turning, welded = ArmDynamics(waist=True), ArmDynamics()
+    np.testing.assert_allclose(turning.torques(q, v, a, yaw)[0], simulated, atol=1e-9)
+    assert turning.waist_torque(q, v, a, yaw)[0] == pytest.approx(tau[waist.velocity_start()])
+    assert np.abs(welded.torques(q, v, a)[0] - simulated).max() > 1.0  # N m
+    np.testing.assert_array_equal(turning.torques(q, v, a), welded.torques(q, v, a))
+
+
+def test_the_feedforward_counts_the_turn_only_for_a_plan_that_turns():
+    """ArmFeedforward with a waist: a plan with a waist motion gets the turning arm's torques
+    at the motion's yaw, rate and acceleration; a plan without one, and every plan without a
+    waist, the welded arm's."""
+    c = plane_crossing(*thesis_throw(0.2, 0.14))
+    plan = plan_catch(Q_HOME, 0.0, PredictedCatch.from_crossing(c), PlanConfig())
+    q_of_t = plan.trajectory()
+    record = PlanRecord(NO_CATCH, NO_CATCH, plan, 0.0, q_of_t)
+    drive = WaistDrive(WaistConfig(limit_deg=40), waist_axis_x(), 1.3, True)
+    turn = drive.turn(0.0, math.radians(30), 0.5)
+    turned = dataclasses.replace(record, waist_turn=turn, waist=turn.motion(0.8, 1.2))
+    t = 0.5 * turn.turned_by  # turning fastest
+    q, v, a = (q_of_t.EvalDerivative(t, k).ravel() for k in range(3))
+    yaw = yaw_at(turned.waist, t)
+    assert abs(yaw[1]) > 1.0  # rad/s
+
+    def output(waist, record):
+        system = ArmFeedforward(Q_HOME, JOINT_NAMES, waist=waist)
+        context = system.CreateDefaultContext()
+        system.GetInputPort("plan").FixValue(context, record)
+        context.SetTime(t)
+        return system.GetOutputPort("actuation").Eval(context)
+
+    turning, welded = ArmDynamics(waist=True), ArmDynamics()
+    np.testing.assert_allclose(output(True, turned), turning.torques(q, v, a, yaw)[0])
+    np.testing.assert_allclose(output(True, record), welded.torques(q, v, a)[0])
+    np.testing.assert_allclose(output(False, turned), welded.torques(q, v, a)[0])
+    assert np.abs(output(True, turned) - output(False, turned)).max() > 0.1  # N m
+
+
+def test_the_yaw_is_still_outside_its_motion():
+    """yaw_at: the motion's yaw and its derivatives inside its times; outside them the yaw
+    held and the rate and acceleration 0 (a cubic from rest ends with an acceleration)."""
+    drive = WaistDrive(WaistConfig(limit_deg=40), waist_axis_x(), 1.3, True)
+    motion = drive.turn(0.1, 0.5, 0.6).motion(0.8, 1.0)
+    inside = yaw_at(motion, 0.2)
+    np.testing.assert_allclose(inside, [motion.EvalDerivative(0.2, k)[0, 0] for k in range(3)])
+    assert abs(motion.EvalDerivative(1.0, 2)[0, 0]) > 1.0
+    np.testing.assert_array_equal(yaw_at(motion, 1.5), [motion.value(1.0)[0, 0], 0.0, 0.0])
+    np.testing.assert_array_equal(yaw_at(motion, 0.0), [0.0, 0.0, 0.0])
 
 
 def test_the_folded_command_gives_the_pds_torque():

@@ -97,6 +97,15 @@ def waist_motion(
     return PiecewisePolynomial.CubicHermite(breaks, samples, np.zeros((1, 4)))
 
 
+def yaw_at(motion: PiecewisePolynomial, t: float) -> np.ndarray:
+    """[yaw (rad), its rate (rad/s), its acceleration (rad/s^2)] along the motion at t (s),
+    still (rate and acceleration 0) outside its times: the trunk at rest before and after."""
+    if not motion.start_time() < t < motion.end_time():
+        t = min(max(t, motion.start_time()), motion.end_time())
+        return np.array([motion.value(t)[0, 0], 0.0, 0.0])
+    return np.array([motion.value(t)[0, 0], *(motion.EvalDerivative(t, k)[0, 0] for k in (1, 2))])
+
+
 #: The share of the waist's effort limit its planned turn may ask at its peak (the rest for the
 #: PD's corrections and the arm's reactions).
 TORQUE_SHARE = 0.8
@@ -137,10 +146,7 @@ class WaistDrive:
 
     def desired_state(self, motion: PiecewisePolynomial, t: float) -> np.ndarray:
         """[q_d, v_d] for the plant's PD at time t (s) along the yaw's motion."""
-        t = min(max(t, motion.start_time()), motion.end_time())
-        q = motion.value(t)[0, 0]
-        v = motion.EvalDerivative(t, 1)[0, 0]
-        a = motion.EvalDerivative(t, 2)[0, 0]
+        q, v, a = yaw_at(motion, t)
         c = self.config
         f = 1.0 if self.fold_velocity else 0.0
         return np.array([q + (self.inertia * a + f * c.kd * v) / c.kp, (1.0 - f) * v])

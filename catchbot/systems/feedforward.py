@@ -6,6 +6,7 @@ from pydrake.systems.framework import LeafSystem
 from catchbot.contract import NO_PLAN, PlanRecord, declare_typed_input
 from catchbot.dynamics import shared_arm_dynamics
 from catchbot.kinematics import JOINT_NAMES
+from catchbot.planning.waist import yaw_at
 
 
 class ArmFeedforward(LeafSystem):
@@ -25,10 +26,22 @@ class ArmFeedforward(LeafSystem):
     sdf/hand.yaml's order) the torque that holds each open digit still in the palm as the arm
     moves (ArmDynamics.torques_with_digits): the soft digits' PD (HandGains) then shapes the
     hand instead of being swung open by the reach (docs/region.md measures it). arm=False
-    leaves the arm's entries zero (the digits' alone)."""
+    leaves the arm's entries zero (the digits' alone).
+
+    With ``waist`` (the arm on a body that turns at the waist), a plan that turns the trunk
+    (PlanRecord.waist) has the torques of the arm's motion on the turning trunk: the turn's
+    acceleration and rate act on the arm as its base's do (ArmDynamics(waist=True)); a plan
+    that does not turn it has the welded arm's, as before (docs/body.md measures the
+    difference)."""
 
     def __init__(
-        self, q_start, actuator_joints, digits=None, arm: bool = True, max_slant_deg=180.0
+        self,
+        q_start,
+        actuator_joints,
+        digits=None,
+        arm: bool = True,
+        max_slant_deg=180.0,
+        waist: bool = False,
     ):
         super().__init__()
         # deg: the digits are held only for a catch whose ball comes in within this of the
@@ -43,12 +56,16 @@ class ArmFeedforward(LeafSystem):
         )
         self._n = len(actuator_joints)
         self._dynamics = shared_arm_dynamics()
+        self._turning = shared_arm_dynamics(waist=True) if waist else None
         self._plan = declare_typed_input(self, "plan", NO_PLAN, PlanRecord)
         self.DeclareVectorOutputPort("actuation", self._n, self._calc)
 
     def _calc(self, context, output):
         record = self._plan.Eval(context)
         q, v, a = self._q_start, np.zeros(6), np.zeros(6)
+        dynamics, yaw = self._dynamics, None
+        if record.following and record.waist is not None and self._turning is not None:
+            dynamics, yaw = self._turning, yaw_at(record.waist, context.get_time())
         if record.following:
             trajectory = record.trajectory
             t = min(max(context.get_time(), trajectory.start_time()), trajectory.end_time())
@@ -58,9 +75,9 @@ class ArmFeedforward(LeafSystem):
                 a = trajectory.EvalDerivative(t, 2).ravel()
         tau = np.zeros(self._n)
         if self._digits is None or not self._holds_digits(record):
-            tau[self._index] = self._dynamics.torques(q, v, a)[0]
+            tau[self._index] = dynamics.torques(q, v, a, yaw)[0]
         else:
-            arm, digits = self._dynamics.torques_with_digits(q, v, a)
+            arm, digits = dynamics.torques_with_digits(q, v, a, yaw)
             tau[self._index], tau[self._digits] = arm[0], digits[0]
         if not self._arm:
             tau[self._index] = 0.0
