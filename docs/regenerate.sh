@@ -187,6 +187,14 @@ run body waist_grid_welded quick  "@CB@ grid --scenario NoWaist --out @OUT@"
 run body waist_map        35min   "@CB@ region --scenario Camera --catch-point path --throws 1000 --out @OUT@"
 run body waist_map_welded 25min   "@CB@ region --scenario Camera --catch-point path --throws 1000 --set '{waist: {limit_deg: 0}}' --out @OUT@"
 
+# --- docs/body.md: the arm's feedforward on the turning trunk (the waist map's turned throws) --
+run body ff_turned_lost   5min    "@CB@ grid --throws docs/region_waist/turned_lost17.csv --scenario Camera --catch-point path --workers 1 --out @OUT@"
+run body ff_turned_caught 8min    "@CB@ grid --throws docs/region_waist/turned_caught25.csv --scenario Camera --catch-point path --workers 1 --out @OUT@"
+run body ff_turned_convergence 15min "@CB@ convergence --scenario Camera --catch-point path --throws docs/region_waist/turned5.csv --out @OUT@"
+# (docs/region_waist_ff/ is "body waist_map" above on today's defaults: there it was the waist
+# map's folder with its 165 turned throws' rows taken out, run again with --resume.)
+run body ff_speed52       90min   "@CB@ region --scenario Camera --speed-range 5.2 5.2 --catch-point path --throws 2000 --out @OUT@"
+
 # --- docs/region.md: when the digits close (the body map's lost and caught throws) -----------
 for pair in "defaults|{}" "lead10ms|{grasp: {close_lead_s: 0.01}}" "lead0|{grasp: {close_lead_s: 0.0}}" \
     "late10ms|{grasp: {close_lead_s: -0.01}}" "up0|{grasp: {upstream_close_lag_s: 0.0}}" \
