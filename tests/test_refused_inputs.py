@@ -254,19 +254,25 @@ def test_d13_a_ctrl_c_while_the_command_line_starts_is_exit_130(monkeypatch, cap
     assert "interrupted" in capsys.readouterr().err
 
 
-def _needs_the_main_thread():
+@pytest.fixture
+def python_sigint():
+    """A real SIGINT's premise: Python's own handler, on the main thread. A process started
+    with SIGINT ignored (a shell's background job is) has none, and SigintWatch then leaves the
+    signal alone; the handler it had comes back after the test."""
     import threading
 
     if threading.current_thread() is not threading.main_thread():
         pytest.skip("a real SIGINT needs the main thread")
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
 
 
-def test_d13_a_ctrl_c_a_library_swallows_is_not_lost(monkeypatch, capsys):
+def test_d13_a_ctrl_c_a_library_swallows_is_not_lost(monkeypatch, capsys, python_sigint):
     """A real SIGINT while the command line starts, which a library catches and carries on from
     (an optional import's fallback, after an interrupted extension's ImportError): main still
     ends with 130 and 'interrupted'. The negative control, main's SIGINT count turned off:
     the interrupt is lost and the command goes on to its usage error (2)."""
-    _needs_the_main_thread()
     real = cli.build_parser
 
     def swallowing():
@@ -277,26 +283,22 @@ def test_d13_a_ctrl_c_a_library_swallows_is_not_lost(monkeypatch, capsys):
         return real()
 
     monkeypatch.setattr(cli, "build_parser", swallowing)
-    try:
-        assert main_status(["catch", "--target", "0.2"]) == 130
-        assert capsys.readouterr().err.strip() == "catchbot: interrupted"
-        monkeypatch.setattr(cli.cli_interrupt.SigintWatch, "__enter__", lambda self: self)
-        with pytest.raises(SystemExit) as usage:  # (argparse's own exit)
-            main_status(["catch", "--target", "0.2"])
-        assert usage.value.code == 2
-        assert "interrupted" not in capsys.readouterr().err
-    finally:
-        signal.signal(signal.SIGINT, signal.default_int_handler)
+    assert main_status(["catch", "--target", "0.2"]) == 130
+    assert capsys.readouterr().err.strip() == "catchbot: interrupted"
+    monkeypatch.setattr(cli.cli_interrupt.SigintWatch, "__enter__", lambda self: self)
+    with pytest.raises(SystemExit) as usage:  # (argparse's own exit)
+        main_status(["catch", "--target", "0.2"])
+    assert usage.value.code == 2
+    assert "interrupted" not in capsys.readouterr().err
 
 
-def test_d13_a_ctrl_c_cpython_can_only_report_is_not_lost(monkeypatch, capsys):
+def test_d13_a_ctrl_c_cpython_can_only_report_is_not_lost(monkeypatch, capsys, python_sigint):
     """A SIGINT whose handler runs in a weakref callback (as in importlib's module locks, a
     Ctrl-C 0.1 s into a real catch): CPython reports the KeyboardInterrupt as unraisable and
     carries on. main ends with 130 and only 'interrupted' on stderr. The negative control,
     without the watch: CPython's 'Exception ignored' and the command carries on."""
     import weakref
 
-    _needs_the_main_thread()
     real = cli.build_parser
 
     class Lock:
@@ -312,16 +314,13 @@ def test_d13_a_ctrl_c_cpython_can_only_report_is_not_lost(monkeypatch, capsys):
     reported = []  # (what CPython's own hook would print as "Exception ignored")
     monkeypatch.setattr(sys, "unraisablehook", lambda u: reported.append(u.exc_type))
     monkeypatch.setattr(cli, "build_parser", with_a_callback)
-    try:
-        assert main_status(["catch", "--target", "0.2"]) == 130
-        assert capsys.readouterr().err.strip() == "catchbot: interrupted"
-        assert reported == []
-        monkeypatch.setattr(cli.cli_interrupt.SigintWatch, "__enter__", lambda self: self)
-        with pytest.raises(SystemExit) as usage:  # (argparse's own exit: it carried on)
-            main_status(["catch", "--target", "0.2"])
-        assert usage.value.code == 2 and reported == [KeyboardInterrupt]
-    finally:
-        signal.signal(signal.SIGINT, signal.default_int_handler)
+    assert main_status(["catch", "--target", "0.2"]) == 130
+    assert capsys.readouterr().err.strip() == "catchbot: interrupted"
+    assert reported == []
+    monkeypatch.setattr(cli.cli_interrupt.SigintWatch, "__enter__", lambda self: self)
+    with pytest.raises(SystemExit) as usage:  # (argparse's own exit: it carried on)
+        main_status(["catch", "--target", "0.2"])
+    assert usage.value.code == 2 and reported == [KeyboardInterrupt]
 
 
 def test_d13_a_ctrl_c_in_an_import_ends_the_process_without_finalising(
