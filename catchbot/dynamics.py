@@ -77,10 +77,6 @@ class ArmDynamics:
         tau = self._inverse_dynamics(q, qdot, qddot, yaw)
         return tau[:, self._v_index], tau @ self._digit_coupling.T
 
-    def waist_torque(self, q, qdot, qddot, yaw) -> np.ndarray:
-        """(N,) N m: the waist's torque for the same motion (the trunk's and the arm's)."""
-        return self._inverse_dynamics(q, qdot, qddot, yaw)[:, self._waist.velocity_start()]
-
     def _inverse_dynamics(self, q, qdot, qddot, yaw=None) -> np.ndarray:
         """(N, num_velocities) N m: every joint's torque, the digits open and still."""
         plant, context, forces = self._plant, self._context, self._forces

@@ -1,5 +1,5 @@
 """Turns about a vertical axis (z_W): the waist's yaw of the trunk, and what the turned trunk
-sees of the world (catchbot.planning.waist). Pure numpy."""
+sees of the world (catchbot.planning.waist). numpy, and Drake's RotationMatrix."""
 
 import numpy as np
 from pydrake.math import RotationMatrix

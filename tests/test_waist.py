@@ -139,7 +139,7 @@ def test_a_turn_keeps_within_the_waists_torque_and_ends_before_the_catch():
 def test_the_turning_arms_torques_are_those_of_the_simulated_plant():
     """ArmDynamics(waist=True), the feedforward's model of a turned catch, against the plant
     the run simulates (the station's, the trunk on its waist joint): at a state with the trunk
-    turning, its inverse dynamics gives the same arm torques and waist torque. The welded arm's
+    turning, its inverse dynamics gives the same arm torques. The welded arm's
     torques miss the turn's share by newton metres (the negative control), and with the trunk
     still the two models agree to the last digit."""
     scenario = load_scenario(overrides=WAIST)
@@ -166,7 +166,6 @@ def test_the_turning_arms_torques_are_those_of_the_simulated_plant():
     simulated = tau[[j.velocity_start() for j in joints]]
     turning, welded = ArmDynamics(waist=True), ArmDynamics()
     np.testing.assert_allclose(turning.torques(q, v, a, yaw)[0], simulated, atol=1e-9)
-    assert turning.waist_torque(q, v, a, yaw)[0] == pytest.approx(tau[waist.velocity_start()])
     assert np.abs(welded.torques(q, v, a)[0] - simulated).max() > 1.0  # N m
     np.testing.assert_array_equal(turning.torques(q, v, a), welded.torques(q, v, a))
 
